@@ -1,0 +1,39 @@
+"""bary-comp: barycentric compositing of T0/T1/W render sequences, C = T1*W + T0*(1-W).
+
+Python API::
+
+    from compositor import composite, render
+    c = composite(t0, t1, w)                      # float32 H x W x C arrays
+    render("T0/", "T1/", "W/", "out.mp4", chain="hue=30")
+
+Heavy modules load on first use, so that importing this package (and ``bary-comp --help``) is
+fast.
+"""
+
+__version__ = "0.1.0"
+
+__all__ = ["composite", "render", "make_plan", "RenderOptions", "BaryCompError", "__version__"]
+
+
+def __getattr__(name):
+    if name == "composite":
+        from .blend import composite
+
+        return composite
+    if name == "render":
+        from .pipeline import render
+
+        return render
+    if name == "make_plan":
+        from .plan import make_plan
+
+        return make_plan
+    if name == "RenderOptions":
+        from .options import RenderOptions
+
+        return RenderOptions
+    if name == "BaryCompError":
+        from .errors import BaryCompError
+
+        return BaryCompError
+    raise AttributeError(f"module 'compositor' has no attribute {name!r}")

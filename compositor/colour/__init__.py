@@ -1,0 +1,1 @@
+"""Colour spaces of inputs and outputs, the working space of the blend, and conversions."""

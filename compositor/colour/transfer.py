@@ -1,0 +1,67 @@
+"""The sRGB transfer function (IEC 61966-2-1), extended to all reals by odd symmetry.
+
+Domain/range: float32 arrays of any shape; values outside [0, 1] (HDR, negatives) pass through
+the extended curve, NaN stays NaN.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+_A = np.float32(0.055)
+_GAMMA = np.float32(2.4)
+_LIN_CUT = np.float32(0.0031308)
+_ENC_CUT = np.float32(0.04045)
+
+
+def srgb_to_linear(encoded: np.ndarray) -> np.ndarray:
+    """Decode sRGB-encoded values to linear light."""
+    x = np.asarray(encoded, dtype=np.float32)
+    mag = np.abs(x)
+    with np.errstate(invalid="ignore"):
+        curve = np.power((mag + _A) / (1 + _A), _GAMMA, dtype=np.float32)
+        out = np.where(mag <= _ENC_CUT, mag / np.float32(12.92), curve)
+    return np.copysign(out, x).astype(np.float32, copy=False)
+
+
+def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
+    """Encode linear-light values with the sRGB curve."""
+    x = np.asarray(linear, dtype=np.float32)
+    mag = np.abs(x)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        curve = (1 + _A) * np.power(mag, np.float32(1 / 2.4), dtype=np.float32) - _A
+        out = np.where(mag <= _LIN_CUT, mag * np.float32(12.92), curve)
+    return np.copysign(out, x).astype(np.float32, copy=False)
+
+
+@lru_cache(maxsize=4)
+def decode_lut(bits: int, srgb: bool) -> np.ndarray:
+    """float32 values of every ``bits``-bit code: normalised, and sRGB-decoded when ``srgb``."""
+    codes = np.arange(2**bits, dtype=np.float64) / (2**bits - 1)
+    values = srgb_to_linear(codes.astype(np.float32)) if srgb else codes.astype(np.float32)
+    values.setflags(write=False)
+    return values
+
+
+_ENCODE_STEPS = 65535
+
+
+@lru_cache(maxsize=1)
+def _encode_lut_8bit() -> np.ndarray:
+    # Linear [0, 1] in 65535 steps to 8-bit sRGB codes; one step moves the output by at most
+    # 0.05 of a code (the curve's steepest slope is 12.92), so rounding stays exact to a code.
+    linear = np.arange(_ENCODE_STEPS + 1, dtype=np.float32) / np.float32(_ENCODE_STEPS)
+    codes = np.rint(np.clip(linear_to_srgb(linear), 0, 1) * 255).astype(np.uint8)
+    codes.setflags(write=False)
+    return codes
+
+
+def linear_to_srgb_uint8(linear: np.ndarray) -> np.ndarray:
+    """Linear values to 8-bit sRGB codes in one table lookup (clips to [0, 1]; NaN gives 0)."""
+    idx = np.multiply(linear, np.float32(_ENCODE_STEPS), dtype=np.float32)
+    np.clip(idx, 0, _ENCODE_STEPS, out=idx)
+    np.nan_to_num(idx, copy=False, nan=0.0)
+    idx += np.float32(0.5)
+    return _encode_lut_8bit()[idx.astype(np.uint16)]

@@ -1,0 +1,53 @@
+"""The one place where pixel dtypes are converted.
+
+Policy (as in scikit-image): the middle of bary-comp works on float32 ``H x W x C`` arrays.
+- float32 stays float32; float16 (EXR half) and float64 are converted to float32 by value.
+- Unsigned integers that encode a [0, 1] signal (8- and 16-bit PNG/TIFF/JPEG/DPX) map their
+  full code range onto [0, 1]: ``value / (2**bits - 1)``.
+- 32-bit unsigned integer channels (ID passes) keep their integer values, never normalised.
+- Going back to integers is the one step that clips: to [0, 2**bits - 1] after rounding.
+Nothing else rescales or clips values; HDR values above 1 pass through float paths untouched.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_INT_MAX = {np.dtype(np.uint8): 255.0, np.dtype(np.uint16): 65535.0}
+
+
+def to_float32(array: np.ndarray) -> np.ndarray:
+    """Return ``array`` as float32 under the policy above (no copy when already float32)."""
+    dtype = array.dtype
+    if dtype == np.float32:
+        return array
+    if dtype in _INT_MAX:
+        out = array.astype(np.float32)
+        out *= np.float32(1.0 / _INT_MAX[dtype])
+        return out
+    if dtype.kind == "f" or dtype == np.uint32:
+        return array.astype(np.float32)
+    raise TypeError(f"unsupported pixel dtype {dtype}")
+
+
+def to_uint(array: np.ndarray, bits: int) -> np.ndarray:
+    """Quantise a float array in [0, 1] to ``bits`` (8 or 16) unsigned integer codes.
+
+    Rounds to nearest and clips to the code range; NaN becomes 0.
+    """
+    if bits not in (8, 16):
+        raise ValueError(f"bits must be 8 or 16, got {bits}")
+    scale = np.float32(255.0 if bits == 8 else 65535.0)
+    tmp = np.multiply(array, scale, dtype=np.float32)
+    np.clip(tmp, 0.0, scale, out=tmp)
+    np.nan_to_num(tmp, copy=False, nan=0.0)
+    np.rint(tmp, out=tmp)
+    return tmp.astype(np.uint8 if bits == 8 else np.uint16)
+
+
+def codes_to_float32(codes: np.ndarray, lut: np.ndarray) -> np.ndarray:
+    """Map 8- or 16-bit integer codes through a float32 lookup table (decoding and
+    normalising in one step)."""
+    if codes.dtype not in _INT_MAX:
+        raise TypeError(f"lookup needs uint8 or uint16 codes, got {codes.dtype}")
+    return lut[codes]

@@ -1,0 +1,96 @@
+"""Which channels of a file are an input's colour and alpha.
+
+Without ``--*-layer``: the first part's R, G, B (and A); else its Y (grey, and A); else a lone
+channel. With a layer name: the EXR part of that name, or the channels ``NAME.R``/``NAME.G``/
+``NAME.B`` (``NAME.A``, ``NAME.Y``) of a multi-layer part. Deep images are refused.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import InputError
+from .probe import ImageProps, Part
+
+
+@dataclass(frozen=True)
+class Selection:
+    """Channels to read from one part: 1 or 3 colour channels and an optional alpha."""
+
+    part: int
+    colour: tuple[int, ...]
+    alpha: int | None
+    names: tuple[str, ...]
+    integer_ids: bool  # 32-bit unsigned channels: values are taken as stored, not normalised
+
+    @property
+    def indices(self) -> tuple[int, ...]:
+        return self.colour + (() if self.alpha is None else (self.alpha,))
+
+
+def layers_of(props: ImageProps) -> list[str]:
+    """Names a user can pass as a layer: part names and channel prefixes."""
+    names = [p.name for p in props.parts if p.name]
+    for part in props.parts:
+        for channel in part.channels:
+            if "." in channel:
+                prefix = channel.rsplit(".", 1)[0]
+                if prefix not in names:
+                    names.append(prefix)
+    return names
+
+
+def _pick(part: Part, prefix: str) -> tuple[tuple[int, ...], int | None] | None:
+    by_name: dict[str, int] = {}
+    for index, channel in enumerate(part.channels):
+        if prefix and not channel.startswith(prefix):
+            continue
+        rest = channel[len(prefix):]
+        if "." in rest:
+            continue
+        by_name.setdefault(rest.upper(), index)
+    alpha = by_name.get("A", by_name.get("ALPHA"))
+    if all(c in by_name for c in "RGB"):
+        return (by_name["R"], by_name["G"], by_name["B"]), alpha
+    for grey in ("Y", "L", "LUMINANCE", "V"):
+        if grey in by_name:
+            return (by_name[grey],), alpha
+    others = [i for n, i in by_name.items() if n not in ("A", "ALPHA")]
+    if len(others) == 1:
+        return (others[0],), alpha
+    if not others and alpha is not None:
+        return (alpha,), None
+    return None
+
+
+def select_channels(props: ImageProps, layer: str | None, *, label: str) -> Selection:
+    if any(p.deep for p in props.parts):
+        raise InputError(f"{label}: deep images are not supported; flatten it first (e.g. oiiotool --flatten)", path=props.path)
+    choices: list[tuple[Part, str]] = []
+    if layer:
+        choices = [(p, "") for p in props.parts if p.name == layer]
+        choices += [(p, layer + ".") for p in props.parts if any(c.startswith(layer + ".") for c in p.channels)]
+        if not choices:
+            available = ", ".join(layers_of(props)) or "none (one layer only)"
+            raise InputError(f"{label}: no layer or part named {layer!r}; layers: {available}", path=props.path)
+    else:
+        choices = [(props.parts[0], "")]
+    for part, prefix in choices:
+        picked = _pick(part, prefix)
+        if picked is None:
+            continue
+        colour, alpha = picked
+        indices = colour + (() if alpha is None else (alpha,))
+        types = {part.channel_types[i] if i < len(part.channel_types) else part.channel_types[0] for i in indices}
+        return Selection(
+            part=part.index,
+            colour=colour,
+            alpha=alpha,
+            names=tuple(part.channels[i] for i in indices),
+            integer_ids=types == {"uint"} or types == {"uint32"},
+        )
+    raise InputError(
+        f"{label}: unsupported channel layout {', '.join(choices[0][0].channels)}; "
+        "expected R,G,B[,A], Y[,A] or one channel (pick a layer with --t0-layer/--t1-layer/--w-layer)",
+        path=props.path,
+    )

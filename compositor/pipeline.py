@@ -1,0 +1,286 @@
+"""The render: read three frames, filter W, blend, encode, write; many frames at once.
+
+Frames run on a thread pool (OpenImageIO, OpenCV and numpy release the GIL), with a bounded
+number in flight so memory does not grow with the sequence. Results are consumed in frame
+order: a video is encoded in order, image files are written by the workers themselves.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Callable
+
+import numpy as np
+
+from . import tempfiles
+from .blend import composite
+from .colour.primaries import rgb_to_xyz
+from .colour.transfer import linear_to_srgb_uint8
+from .dtype import to_uint
+from .errors import BaryCompError, Interrupted, RenderError
+from .images.write import write_image
+from .loader import InputLoader
+from .options import RenderOptions
+from .plan import Plan, make_plan
+from .wstage import LazyImages, WStage
+
+Progress = Callable[[int, int, int], None]  # (frames done, frames total, frame number)
+
+
+@dataclass
+class RenderSummary:
+    """What a render did, for the summary line and ``--json``."""
+
+    output: str
+    frames_rendered: int = 0
+    frames_skipped: int = 0
+    frames_total: int = 0
+    seconds: float = 0.0
+    working_space: str = ""
+    input_spaces: dict = field(default_factory=dict)
+    output_space: str = ""
+    chain: str = ""
+    nonfinite: dict = field(default_factory=dict)  # frame -> {input: count}
+    notes: list = field(default_factory=list)
+
+    @property
+    def fps(self) -> float:
+        return self.frames_rendered / self.seconds if self.seconds > 0 else 0.0
+
+    def to_dict(self) -> dict:
+        return {
+            "output": self.output,
+            "frames_rendered": self.frames_rendered,
+            "frames_skipped": self.frames_skipped,
+            "frames_total": self.frames_total,
+            "seconds": round(self.seconds, 3),
+            "fps": round(self.fps, 2),
+            "working_space": self.working_space,
+            "input_spaces": self.input_spaces,
+            "output_space": self.output_space,
+            "w_chain": self.chain,
+            "nonfinite": {str(k): v for k, v in self.nonfinite.items()},
+            "notes": self.notes,
+        }
+
+    def line(self) -> str:
+        text = (
+            f"bary-comp: rendered {self.frames_rendered} frame(s) to {self.output} in {self.seconds:.1f} s "
+            f"({self.fps:.1f} frames/s); blend in {self.working_space}"
+        )
+        if self.frames_skipped:
+            text += f"; kept {self.frames_skipped} existing frame(s)"
+        if self.nonfinite:
+            frames = sorted(self.nonfinite)
+            text += f"; NaN/Inf replaced in {len(frames)} frame(s) (first: frame {frames[0]} {self.nonfinite[frames[0]]})"
+        return text
+
+
+@dataclass(frozen=True)
+class _Result:
+    frame: int
+    planes: list | None
+    nonfinite: dict
+
+
+def _broadcast(colour: np.ndarray, channels: int) -> np.ndarray:
+    return colour if colour.shape[2] == channels else np.repeat(colour, channels, axis=2)
+
+
+class _FrameRenderer:
+    """Everything needed to render one frame; shared by the worker threads."""
+
+    def __init__(self, plan: Plan):
+        self.plan = plan
+        self.loaders = {label: InputLoader(p, plan.width, plan.height) for label, p in plan.inputs.items()}
+        chroma = plan.config.chromaticities(plan.working.name)
+        self._rgb_to_xyz = rgb_to_xyz(chroma) if chroma else None
+        self._blend_space = plan.options.blend_space
+        self.wstage = WStage(plan.chain, plan.timeline, self._load_w, self._context, self._guides)
+        self.channels = plan.channels
+        out = plan.output
+        self._names = ("R", "G", "B")[: 3 if self.channels == 3 else 0] or ("Y",)
+        if plan.has_alpha and not out.is_video:
+            self._names += ("A",)
+        self._metadata = out.metadata + (("bary-comp:w_chain", str(plan.chain)),)
+
+    def _load_w(self, frame: int) -> np.ndarray:
+        return self.loaders["W"].load(frame).colour
+
+    def _guides(self, frame: int) -> LazyImages:
+        return LazyImages({
+            "t0": lambda: self.loaders["T0"].load(frame).colour,
+            "t1": lambda: self.loaders["T1"].load(frame).colour,
+            "w": lambda: self._load_w(frame),
+        })
+
+    def _context(self, frame, guides, neighbours):
+        from filters.base import FrameContext
+
+        kwargs = dict(frame=frame, blend_space=self._blend_space, guides=guides, neighbours=neighbours)
+        if self._rgb_to_xyz is not None:
+            kwargs["rgb_to_xyz"] = self._rgb_to_xyz
+        return FrameContext(**kwargs)
+
+    def blend(self, frame: int) -> tuple[np.ndarray, np.ndarray | None, dict]:
+        """The composite of one frame in the working space, its alpha, and NaN/Inf counts."""
+        t0 = self.loaders["T0"].load(frame)
+        t1 = self.loaders["T1"].load(frame)
+        guides = LazyImages({"t0": lambda: t0.colour, "t1": lambda: t1.colour, "w": lambda: self._load_w(frame)})
+        w = self.wstage(frame, guides)
+        if w.dtype != np.float32:
+            raise RenderError(f"the W chain returned {w.dtype}, not float32", frame=frame)
+        if self.plan.options.clamp_w:
+            w = np.clip(w, 0.0, 1.0)
+        else:
+            w = np.nan_to_num(w, nan=0.0, posinf=1.0, neginf=0.0)
+        channels = max(self.channels, w.shape[2])
+        c0, c1 = _broadcast(t0.colour, channels), _broadcast(t1.colour, channels)
+        colour = composite(c0, c1, w)
+        alpha = None
+        if self.plan.has_alpha:
+            a0 = t0.alpha if t0.alpha is not None else np.ones_like(colour[:, :, :1])
+            a1 = t1.alpha if t1.alpha is not None else np.ones_like(colour[:, :, :1])
+            weight = w if w.shape[2] == 1 else w.mean(axis=2, keepdims=True, dtype=np.float32)
+            alpha = composite(a0, a1, weight)
+        counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", self.loaders["W"].load(frame).nonfinite)) if v}
+        return colour, alpha, counts
+
+    def encode(self, colour: np.ndarray, alpha: np.ndarray | None) -> np.ndarray:
+        """Pixels as the output file stores them."""
+        out = self.plan.output
+        if out.linear:
+            pixels = out.from_working(colour)
+            return pixels if alpha is None else np.concatenate([pixels, alpha], axis=2)
+        if out.fast_srgb8:
+            pixels = linear_to_srgb_uint8(colour)
+        else:
+            pixels = to_uint(out.from_working(colour), 8 if out.bit_depth == 8 else 16)
+        if alpha is None:
+            return pixels
+        return np.concatenate([pixels, to_uint(alpha, 8 if out.bit_depth == 8 else 16)], axis=2)
+
+    def __call__(self, frame: int) -> _Result:
+        colour, alpha, counts = self.blend(frame)
+        out = self.plan.output
+        if out.is_video:
+            from .video import to_planes
+
+            display = out.from_working(colour)
+            if display.shape[2] == 1:
+                display = np.repeat(display, 3, axis=2)
+            return _Result(frame, to_planes(display, alpha, self.pix_fmt), counts)
+        write_image(out.path(frame), self.encode(colour, alpha), out.file_format, self._names, self._metadata)
+        return _Result(frame, None, counts)
+
+    pix_fmt = "yuv420p"
+
+
+def render(t0: str, t1: str, w: str, output: str, *, progress: Progress | None = None,
+           cancel: threading.Event | None = None, **options) -> RenderSummary:
+    """Render ``output`` from the three inputs; ``options`` are those of :class:`RenderOptions`
+    (the command line's, by their Python names)."""
+    plan = make_plan(t0, t1, w, output, RenderOptions(**options))
+    return run_plan(plan, progress=progress, cancel=cancel)
+
+
+def run_plan(plan: Plan, *, progress: Progress | None = None, cancel: threading.Event | None = None) -> RenderSummary:
+    out = plan.output
+    summary = RenderSummary(
+        output=out.spec,
+        frames_total=len(plan.frames),
+        working_space=str(plan.working),
+        input_spaces={k: str(v.space) for k, v in plan.inputs.items()},
+        output_space=out.space,
+        chain=str(plan.chain),
+        notes=list(plan.notes),
+    )
+    frames = list(plan.frames)
+    if plan.options.skip_existing and not out.is_video:
+        existing = set(out.existing)
+        frames = [f for f in frames if out.path(f) not in existing]
+        summary.frames_skipped = len(plan.frames) - len(frames)
+    folder = os.path.dirname(os.path.abspath(out.path(plan.frames[0])))
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except OSError as exc:
+        raise RenderError(f"cannot create the output folder ({exc.strerror})", path=folder) from None
+    renderer = _FrameRenderer(plan)
+    start = time.perf_counter()
+    writer = None
+    try:
+        if out.is_video:
+            from .video import VideoWriter
+
+            writer = VideoWriter(
+                out.spec, width=plan.width, height=plan.height, fps=out.fps, codec=out.codec,
+                crf=plan.options.crf, preset=plan.options.encoder_preset,
+                has_alpha=plan.has_alpha, transfer=out.transfer,
+                metadata={"comment": f"bary-comp {summary.chain}".strip()},
+            )
+            renderer.pix_fmt = writer.pix_fmt
+        _run_frames(renderer, frames, plan.options.workers, writer, summary, progress, cancel)
+        if writer is not None:
+            writer.close()
+            writer = None
+    except BaseException:
+        if writer is not None:
+            writer._discard()
+        tempfiles.remove_all()
+        raise
+    finally:
+        summary.seconds = time.perf_counter() - start
+    return summary
+
+
+def _run_frames(renderer: _FrameRenderer, frames: list[int], workers: int, writer, summary: RenderSummary,
+                progress: Progress | None, cancel: threading.Event | None) -> None:
+    total = len(frames)
+    pending: deque = deque()
+    todo = iter(frames)
+    pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="bary-comp")
+
+    def submit_next() -> None:
+        frame = next(todo, None)
+        if frame is not None:
+            pending.append((frame, pool.submit(renderer, frame)))
+
+    try:
+        for _ in range(workers + 1):
+            submit_next()
+        while pending:
+            frame, future = pending.popleft()
+            try:
+                result = future.result()
+            except BaryCompError as exc:
+                if exc.frame is None:
+                    exc.frame = frame
+                raise
+            except MemoryError:
+                raise RenderError("out of memory; lower --jobs", frame=frame) from None
+            except Exception as exc:  # noqa: BLE001 - reported as one line naming the frame
+                raise RenderError(f"unexpected failure: {type(exc).__name__}: {exc}", frame=frame) from exc
+            if writer is not None:
+                writer.write_planes(result.planes)
+            if result.nonfinite:
+                summary.nonfinite[frame] = result.nonfinite
+            summary.frames_rendered += 1
+            if progress is not None:
+                progress(summary.frames_rendered, total, frame)
+            if cancel is not None and cancel.is_set():
+                raise Interrupted(
+                    f"stopped after {summary.frames_rendered} of {total} frames (last complete: frame {frame})",
+                    signum=int(getattr(cancel, "signum", 2)),
+                )
+            renderer.wstage.release_before(pending[0][0] if pending else frame)
+            submit_next()
+    finally:
+        for _, future in pending:
+            future.cancel()
+        pool.shutdown(wait=True, cancel_futures=True)
