@@ -35,9 +35,9 @@ def composite(
         out = np.empty_like(t0)
     elif out.shape != t0.shape or out.dtype != np.float32:
         raise ValueError(f"out must be float32 of shape {t0.shape}")
-    # Two passes over the frame and no temporary: out = t1 - t0; out *= w; out += t0.
-    # Where out is t0 itself, the difference has to be kept apart first.
-    if out is t0:
+    # Three in-place passes and no temporary: out = t1 - t0; out *= w; out += t0.
+    # Where out is t0 or w, those are still needed after the first pass: keep the difference apart.
+    if out is t0 or out is w:
         diff = np.subtract(t1, t0)
         np.multiply(diff, w, out=diff)
         np.add(t0, diff, out=out)

@@ -34,6 +34,10 @@ _DROP_NAMES = {"compression", "planarconfig", "Orientation", "chromaticities", "
                "screenWindowCenter", "screenWindowWidth", "PixelAspectRatio", "worldToCamera", "worldToNDC"}
 
 
+# Colour is stored as computed: OIIO must not un-premultiply it on write.
+_STRAIGHT = ("oiio:UnassociatedAlpha", 1)
+
+
 @dataclass(frozen=True)
 class OutputPlan:
     spec: str
@@ -87,10 +91,10 @@ def _file_format(ext: str, depth: int, opts: RenderOptions) -> FileFormat:
         # SUB prediction with a low zlib level: a fifth of the CPU of zlib 6 with adaptive
         # filters, for files a little larger.
         return FileFormat("uint8" if depth == 8 else "uint16",
-                          (("png:compressionLevel", opts.png_compression), ("png:filter", 16)))
+                          (("png:compressionLevel", opts.png_compression), ("png:filter", 16), _STRAIGHT))
     if ext in (".tif", ".tiff"):
         pixel = {8: "uint8", 16: "uint16", 32: "float"}[depth]
-        return FileFormat(pixel, (("compression", "zip"),))
+        return FileFormat(pixel, (("compression", "zip"), _STRAIGHT))
     if ext in (".jpg", ".jpeg"):
         if not 1 <= opts.jpeg_quality <= 100:
             raise UsageError(f"--jpeg-quality must be 1-100, got {opts.jpeg_quality}")
@@ -236,4 +240,4 @@ def _check_safe(paths: list[str], input_paths: list[str], directory_inputs: list
     existing = [p for p in paths if os.path.lexists(p)]
     if existing and not (opts.overwrite or opts.skip_existing):
         more = f" and {len(existing) - 1} more" if len(existing) > 1 else ""
-        raise UsageError(f"-o: {existing[0]}{more} exists; use --overwrite to replace or --skip-existing to keep")
+        raise UsageError(f"-o: {existing[0]}{more} already exist(s); use --overwrite to replace or --skip-existing to keep")

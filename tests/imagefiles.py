@@ -60,3 +60,44 @@ def srgb_decode(x):
 def srgb_encode(x):
     x = np.clip(np.asarray(x, np.float64), 0, None)
     return np.where(x <= 0.0031308, x * 12.92, 1.055 * x ** (1 / 2.4) - 0.055)
+
+
+def write_raw_png(path, rows: np.ndarray, *, color_type: int, bit_depth: int, palette=None, trns=None):
+    """A PNG written byte by byte, for layouts OIIO cannot write (palette, 1/2/4-bit grey).
+
+    ``rows`` holds the sample values (palette indices or grey levels), ``H x W`` (or ``H x W x C``).
+    """
+    import struct
+    import zlib
+
+    rows = np.asarray(rows)
+    h, w = rows.shape[:2]
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    raw = bytearray()
+    for y in range(h):
+        raw.append(0)
+        if bit_depth < 8:
+            line = rows[y].reshape(-1)
+            per_byte = 8 // bit_depth
+            padded = np.zeros(-(-w // per_byte) * per_byte, np.uint8)
+            padded[:w] = line
+            for i in range(0, len(padded), per_byte):
+                byte = 0
+                for v in padded[i : i + per_byte]:
+                    byte = (byte << bit_depth) | int(v)
+                raw.append(byte)
+        elif bit_depth == 16:
+            raw += rows[y].astype(">u2").tobytes()
+        else:
+            raw += rows[y].astype(np.uint8).tobytes()
+    data = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, bit_depth, color_type, 0, 0, 0))
+    if palette is not None:
+        data += chunk(b"PLTE", bytes(np.asarray(palette, np.uint8).reshape(-1)))
+    if trns is not None:
+        data += chunk(b"tRNS", bytes(trns))
+    data += chunk(b"IDAT", zlib.compress(bytes(raw))) + chunk(b"IEND", b"")
+    Path(path).write_bytes(data)
+    return Path(path)

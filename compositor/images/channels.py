@@ -68,8 +68,9 @@ def select_channels(props: ImageProps, layer: str | None, *, label: str) -> Sele
         raise InputError(f"{label}: deep images are not supported; flatten it first (e.g. oiiotool --flatten)", path=props.path)
     choices: list[tuple[Part, str]] = []
     if layer:
-        choices = [(p, "") for p in props.parts if p.name == layer]
-        choices += [(p, layer + ".") for p in props.parts if any(c.startswith(layer + ".") for c in p.channels)]
+        named = [p for p in props.parts if p.name == layer]
+        choices = [(p, prefix) for p in named for prefix in (layer + ".", "")]
+        choices += [(p, layer + ".") for p in props.parts if p not in named and any(c.startswith(layer + ".") for c in p.channels)]
         if not choices:
             available = ", ".join(layers_of(props)) or "none (one layer only)"
             raise InputError(f"{label}: no layer or part named {layer!r}; layers: {available}", path=props.path)
