@@ -93,12 +93,17 @@ def _broadcast(colour: np.ndarray, channels: int) -> np.ndarray:
     return colour if colour.shape[2] == channels else np.repeat(colour, channels, axis=2)
 
 
-class _FrameRenderer:
-    """Everything needed to render one frame; shared by the worker threads."""
+class FrameRenderer:
+    """Everything needed to render one frame of a plan; shared by the worker threads.
 
-    def __init__(self, plan: Plan):
+    ``renderer(frame)`` renders and writes a frame; ``renderer.stages(frame)`` returns the
+    intermediate images (for previews and the tuner).
+    """
+
+    def __init__(self, plan: Plan, loaders: dict[str, InputLoader] | None = None):
         self.plan = plan
-        self.loaders = {label: InputLoader(p, plan.width, plan.height) for label, p in plan.inputs.items()}
+        # Loaders may be shared by renderers of one plan with different chains (the tuner).
+        self.loaders = loaders or {label: InputLoader(p, plan.width, plan.height) for label, p in plan.inputs.items()}
         chroma = plan.config.chromaticities(plan.working.name)
         self._rgb_to_xyz = rgb_to_xyz(chroma) if chroma else None
         self._blend_space = plan.options.blend_space
@@ -109,6 +114,7 @@ class _FrameRenderer:
         if plan.has_alpha and not out.is_video:
             self._names += ("A",)
         self._metadata = out.metadata + (("bary-comp:w_chain", str(plan.chain)),)
+        self.pix_fmt = "yuv420p"  # set by the video writer
 
     def _load_w(self, frame: int) -> np.ndarray:
         return self.loaders["W"].load(frame).colour
@@ -128,11 +134,14 @@ class _FrameRenderer:
             kwargs["rgb_to_xyz"] = self._rgb_to_xyz
         return FrameContext(**kwargs)
 
-    def blend(self, frame: int) -> tuple[np.ndarray, np.ndarray | None, dict]:
-        """The composite of one frame in the working space, its alpha, and NaN/Inf counts."""
+    def stages(self, frame: int) -> dict[str, np.ndarray | dict | None]:
+        """Every stage of one frame in the working space: ``t0``, ``t1``, ``w`` (as read),
+        ``w_filtered`` (after the chain and the clamp), ``composite``, ``alpha`` (or None) and
+        ``nonfinite`` (NaN/Inf counts per input)."""
         t0 = self.loaders["T0"].load(frame)
         t1 = self.loaders["T1"].load(frame)
-        guides = LazyImages({"t0": lambda: t0.colour, "t1": lambda: t1.colour, "w": lambda: self._load_w(frame)})
+        w_layer = self.loaders["W"].load(frame)
+        guides = LazyImages({"t0": lambda: t0.colour, "t1": lambda: t1.colour, "w": lambda: w_layer.colour})
         w = self.wstage(frame, guides)
         if w.dtype != np.float32:
             raise RenderError(f"the W chain returned {w.dtype}, not float32", frame=frame)
@@ -149,8 +158,16 @@ class _FrameRenderer:
             a1 = t1.alpha if t1.alpha is not None else np.ones_like(colour[:, :, :1])
             weight = w if w.shape[2] == 1 else w.mean(axis=2, keepdims=True, dtype=np.float32)
             alpha = composite(a0, a1, weight)
-        counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", self.loaders["W"].load(frame).nonfinite)) if v}
-        return colour, alpha, counts
+        counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", w_layer.nonfinite)) if v}
+        return {"t0": t0.colour, "t1": t1.colour, "w": w_layer.colour, "w_filtered": w,
+                "composite": colour, "alpha": alpha, "nonfinite": counts}
+
+    def to_display(self, array: np.ndarray) -> np.ndarray:
+        """A working-space image as the display outputs show it (float32, [0, 1] not enforced)."""
+        from .colour.config import SRGB
+        from .colour.convert import conversion
+
+        return conversion(self.plan.config, self.plan.working.name, SRGB)(array)
 
     def encode(self, colour: np.ndarray, alpha: np.ndarray | None) -> np.ndarray:
         """Pixels as the output file stores them."""
@@ -167,7 +184,8 @@ class _FrameRenderer:
         return np.concatenate([pixels, to_uint(alpha, 8 if out.bit_depth == 8 else 16)], axis=2)
 
     def __call__(self, frame: int) -> _Result:
-        colour, alpha, counts = self.blend(frame)
+        stages = self.stages(frame)
+        colour, alpha, counts = stages["composite"], stages["alpha"], stages["nonfinite"]
         out = self.plan.output
         if out.is_video:
             from .video import to_planes
@@ -178,8 +196,6 @@ class _FrameRenderer:
             return _Result(frame, to_planes(display, alpha, self.pix_fmt), counts)
         write_image(out.path(frame), self.encode(colour, alpha), out.file_format, self._names, self._metadata)
         return _Result(frame, None, counts)
-
-    pix_fmt = "yuv420p"
 
 
 def render(t0: str, t1: str, w: str, output: str, *, progress: Progress | None = None,
@@ -211,7 +227,7 @@ def run_plan(plan: Plan, *, progress: Progress | None = None, cancel: threading.
         os.makedirs(folder, exist_ok=True)
     except OSError as exc:
         raise RenderError(f"cannot create the output folder ({exc.strerror})", path=folder) from None
-    renderer = _FrameRenderer(plan)
+    renderer = FrameRenderer(plan)
     start = time.perf_counter()
     writer = None
     try:
@@ -239,7 +255,7 @@ def run_plan(plan: Plan, *, progress: Progress | None = None, cancel: threading.
     return summary
 
 
-def _run_frames(renderer: _FrameRenderer, frames: list[int], workers: int, writer, summary: RenderSummary,
+def _run_frames(renderer: FrameRenderer, frames: list[int], workers: int, writer, summary: RenderSummary,
                 progress: Progress | None, cancel: threading.Event | None) -> None:
     total = len(frames)
     pending: deque = deque()
