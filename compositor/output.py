@@ -7,6 +7,7 @@ integer TIFF, DPX and video are written sRGB-encoded (or through ``--display/--v
 from __future__ import annotations
 
 import os
+import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable, Mapping
 
@@ -23,6 +24,7 @@ from .sequence import FramePattern, output_pattern
 from .video import DISPLAY_TRANSFER, Codec, choose_codec, is_video_path
 
 if TYPE_CHECKING:
+    from .images.probe import ImageProps
     from .plan import InputPlan
 
 _LINEAR_FORMATS = {".exr", ".hdr"}
@@ -104,12 +106,17 @@ def _file_format(ext: str, depth: int, opts: RenderOptions) -> FileFormat:
     raise UsageError(f"-o: unsupported output type {ext}")
 
 
-def carried_metadata(t1_attributes) -> tuple[tuple[str, object], ...]:
-    kept = []
-    for name, value in t1_attributes:
-        if name in _DROP_NAMES or name.startswith(_DROP_PREFIXES):
-            continue
-        kept.append((name, value))
+def carried_metadata(t1: "ImageProps") -> tuple[tuple[str, object], ...]:
+    """T1's metadata for the composite of the same frame, and a DateTime taken from T1 (its
+    own, else its file's time), so that the same inputs always give the same bytes."""
+    kept = [(n, v) for n, v in t1.attributes if n not in _DROP_NAMES and not n.startswith(_DROP_PREFIXES)]
+    stamp = dict(t1.attributes).get("DateTime")
+    if not isinstance(stamp, str) or not stamp:
+        try:
+            stamp = time.strftime("%Y:%m:%d %H:%M:%S", time.gmtime(os.stat(t1.path).st_mtime))
+        except OSError:
+            stamp = ""
+    kept.append(("DateTime", stamp))
     return tuple(kept)
 
 
@@ -166,8 +173,7 @@ def plan_output(
     fps = opts.fps or _input_fps(inputs) or 24.0
     if not (0 < fps <= 1000):
         raise UsageError(f"--fps must be in (0, 1000], got {fps}")
-    t1_first = next(iter(sorted(inputs["T1"].props.items())))[1]
-    metadata = carried_metadata(t1_first.attributes) + (
+    metadata = (
         ("Software", f"bary-comp {__version__}"),
         ("bary-comp:version", __version__),
         ("bary-comp:T0", inputs["T0"].source.describe()),

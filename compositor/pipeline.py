@@ -27,6 +27,7 @@ from .errors import BaryCompError, Interrupted, RenderError
 from .images.write import write_image
 from .loader import InputLoader
 from .options import RenderOptions
+from .output import carried_metadata
 from .plan import Plan, make_plan
 from .wstage import LazyImages, WStage
 
@@ -194,7 +195,10 @@ class FrameRenderer:
             if display.shape[2] == 1:
                 display = np.repeat(display, 3, axis=2)
             return _Result(frame, to_planes(display, alpha, self.pix_fmt), counts)
-        write_image(out.path(frame), self.encode(colour, alpha), out.file_format, self._names, self._metadata)
+        t1 = self.plan.inputs["T1"]
+        t1_props = t1.props[t1.source_frame(frame)] if t1.source_frame(frame) is not None else None
+        metadata = (carried_metadata(t1_props) if t1_props else ()) + self._metadata
+        write_image(out.path(frame), self.encode(colour, alpha), out.file_format, self._names, metadata)
         return _Result(frame, None, counts)
 
 
@@ -227,6 +231,9 @@ def run_plan(plan: Plan, *, progress: Progress | None = None, cancel: threading.
         os.makedirs(folder, exist_ok=True)
     except OSError as exc:
         raise RenderError(f"cannot create the output folder ({exc.strerror})", path=folder) from None
+    stale = tempfiles.remove_stale(folder)
+    if stale:
+        summary.notes.append(f"removed {len(stale)} unfinished file(s) of an interrupted run")
     renderer = FrameRenderer(plan)
     start = time.perf_counter()
     writer = None

@@ -19,6 +19,7 @@ import fileseq
 
 from .errors import InputError, UsageError
 
+MAX_FRAME = 999_999_999
 _NUMBERED = re.compile(r"^(?P<head>.*?)(?P<digits>-?\d+)(?P<ext>\.[^.]+)$")
 
 
@@ -45,11 +46,13 @@ def parse_frames(text: str) -> tuple[int, ...]:
     """Parse a fileseq frame set (``1001-1048``, ``1-100x2``, ``1,5,9``) into sorted frames."""
     try:
         frame_set = fileseq.FrameSet(text.strip())
-    except (ValueError, fileseq.FileSeqException) as exc:
+        frames = tuple(sorted({int(f) for f in frame_set}))
+    except Exception as exc:  # noqa: BLE001 - fileseq raises ValueError, ArithmeticError and more
         raise UsageError(f"--frames: cannot parse {text!r} as a frame set ({exc_line(exc)})") from None
-    frames = tuple(sorted({int(f) for f in frame_set}))
     if not frames:
         raise UsageError(f"--frames: {text!r} holds no frames")
+    if frames[0] < -MAX_FRAME or frames[-1] > MAX_FRAME:
+        raise UsageError(f"--frames: frame numbers must be within +/-{MAX_FRAME}")
     return frames
 
 

@@ -15,7 +15,7 @@ from fractions import Fraction
 import numpy as np
 
 from .errors import RenderError, UsageError
-from .tempfiles import temp_path_for
+from .tempfiles import done, temp_path_for
 
 
 @dataclass(frozen=True)
@@ -172,6 +172,7 @@ class VideoWriter:
         try:
             self._container = av.open(self._tmp, mode="w")
         except (OSError, av.FFmpegError) as exc:
+            done(self._tmp)
             raise RenderError(f"cannot create the video file ({exc})", path=path) from None
         try:
             options = dict(codec.options)
@@ -232,16 +233,14 @@ class VideoWriter:
             self._discard()
             raise RenderError(f"finishing the video failed ({exc})", path=self.path) from None
         os.replace(self._tmp, self.path)
+        done(self._tmp)
 
     def _discard(self) -> None:
         try:
             self._container.close()
         except Exception:  # noqa: BLE001 - the file is removed whatever state the muxer is in
             pass
-        try:
-            os.unlink(self._tmp)
-        except FileNotFoundError:
-            pass
+        done(self._tmp)
 
     def __enter__(self) -> "VideoWriter":
         return self

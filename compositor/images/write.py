@@ -50,12 +50,6 @@ def write_image(path: str, pixels: np.ndarray, fmt: FileFormat, channels: tuple[
         if not ok or not closed:
             raise RenderError(f"writing failed ({error_text(out)})", path=path)
         os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
     finally:
         done(tmp)
 

@@ -1,79 +1,11 @@
-"""Shared fixtures and helpers of the filter tests (small arrays: the suite must stay fast)."""
+"""Fixtures of the filter tests (small arrays: the suite must stay fast)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-import filters as F
 from filters import FrameContext
-
-H, W = 48, 64
-
-#: One representative, non-identity setting per filter (used by the laws run on every filter).
-EXAMPLES = {
-    "hue": [F.Hue(shift_deg=45.0), F.Hue(shift_deg=-80.0, space="hsv")],
-    "saturation": [F.Saturation(factor=1.7), F.Saturation(factor=0.3, space="hsv")],
-    "blur": [
-        F.Blur(sigma_px=2.0),
-        F.Blur(sigma_px=12.0),
-        F.Blur(sigma_px=2.0, kind="box"),
-        F.Blur(sigma_px=1.0, kind="median"),
-        F.Blur(sigma_px=4.0, kind="median"),
-        F.Blur(sigma_px=2.0, kind="bilateral"),
-        F.Blur(sigma_px=3.0, kind="guided"),
-    ],
-    "dither": [
-        F.Dither(),
-        F.Dither(method="floyd-steinberg", levels=3),
-        F.Dither(method="atkinson"),
-        F.Dither(method="blue-noise", dot_px=3),
-        F.Dither(method="random", mode="luma", seed=7),
-    ],
-    "temporal": [F.Temporal(), F.Temporal(kind="median", motion="flow")],
-    "levels": [F.Levels(in_black=0.1, in_white=0.8, gamma=1.4, out_black=0.05, out_white=0.9)],
-    "gamma": [F.Gamma(gamma=2.2)],
-    "contrast": [F.Contrast(factor=1.8, pivot=0.4)],
-    "posterize": [F.Posterize(bands=5, softness=0.2), F.Posterize()],
-    "ramp": [F.Ramp(stops=(0.0, 0.3, 0.7, 1.0), values=(0.0, 0.1, 0.9, 1.0))],
-    "invert": [F.Invert()],
-    "clamp": [F.Clamp(lo=0.2, hi=0.7)],
-    "grain": [F.Grain(strength=0.5, scale_px=2.0, seed=3)],
-}
-
-#: Settings documented as the identity of each filter.
-IDENTITIES = {
-    "hue": [F.Hue(shift_deg=0.0), F.Hue(shift_deg=360.0), F.Hue(shift_deg=-720.0, space="hsv")],
-    "saturation": [F.Saturation(factor=1.0), F.Saturation(factor=1.0, space="hsv")],
-    "blur": [F.Blur(sigma_px=0.0, kind=k) for k in ("gaussian", "box", "median", "bilateral", "guided")],
-    "temporal": [F.Temporal(radius_frames=0), F.Temporal(radius_frames=0, motion="flow")],
-    "levels": [F.Levels()],
-    "gamma": [F.Gamma(gamma=1.0)],
-    "contrast": [F.Contrast(factor=1.0, pivot=0.3)],
-    "posterize": [F.Posterize(bands=3, softness=1.0)],
-    "ramp": [F.Ramp()],
-    "clamp": [F.Clamp(lo=-10.0, hi=10.0)],
-    "grain": [F.Grain(strength=0.0, seed=9)],
-    # dither has no exact identity; invert's identity (twice) is tested in test_filters_tone.
-}
-
-POINTWISE = {"hue", "saturation", "levels", "gamma", "contrast", "posterize", "ramp", "invert", "clamp", "grain"}
-
-
-def smooth(rng: np.random.Generator, h: int = H, w: int = W, c: int = 3, sigma: float = 3.0) -> np.ndarray:
-    """A smooth random image in about [0.05, 0.95], float32."""
-    import cv2
-
-    x = rng.random((h, w, c), dtype=np.float32)
-    x = cv2.GaussianBlur(x, (0, 0), sigma, borderType=cv2.BORDER_REFLECT).reshape(h, w, c)
-    x = (x - x.min()) / (x.max() - x.min() + 1e-12)
-    return (0.05 + 0.9 * x).astype(np.float32)
-
-
-def box_mean(x: np.ndarray, k: int) -> np.ndarray:
-    import cv2
-
-    return cv2.blur(x.astype(np.float32), (k, k), borderType=cv2.BORDER_REFLECT).reshape(x.shape)
 
 
 @pytest.fixture
@@ -84,15 +16,3 @@ def rng() -> np.random.Generator:
 @pytest.fixture(params=["linear", "display"])
 def ctx(request) -> FrameContext:
     return FrameContext(frame=5, blend_space=request.param)
-
-
-def all_examples():
-    for name, items in EXAMPLES.items():
-        for f in items:
-            yield pytest.param(f, id=f"{name}:{f}")
-
-
-def all_identities():
-    for name, items in IDENTITIES.items():
-        for f in items:
-            yield pytest.param(f, id=f"{name}:{f}")

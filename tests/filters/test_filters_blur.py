@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import smooth
+from tests.filters.helpers import smooth
 
 from filters import Blur, FilterError, FrameContext, colour
 from filters.blur import box_width

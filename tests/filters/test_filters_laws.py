@@ -7,7 +7,7 @@ import inspect
 
 import numpy as np
 import pytest
-from conftest import EXAMPLES, IDENTITIES, POINTWISE, all_examples, all_identities, smooth
+from tests.filters.helpers import EXAMPLES, IDENTITIES, POINTWISE, all_examples, all_identities, smooth
 
 import filters as F
 from filters import FilterError, FrameContext
