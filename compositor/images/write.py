@@ -47,7 +47,8 @@ def write_image(path: str, pixels: np.ndarray, fmt: FileFormat, channels: tuple[
             raise RenderError(f"cannot create the file ({error_text(out)})", path=path)
         ok = out.write_image(np.ascontiguousarray(pixels))
         closed = out.close()
-        if not ok or not closed:
+        # Some writers report success and leave a short write (disk full) only in has_error.
+        if not ok or not closed or out.has_error:
             raise RenderError(f"writing failed ({error_text(out)})", path=path)
         os.replace(tmp, path)
     finally:

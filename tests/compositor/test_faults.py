@@ -1,0 +1,208 @@
+"""Faults and interruptions on the real code paths: nothing is lost, nothing half-written,
+and every failure explains itself with the file and the frame."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from compositor.errors import BaryCompError
+from compositor.options import RenderOptions
+from compositor.pipeline import run_plan
+from compositor.plan import make_plan
+from tests.imagefiles import read_file, write_sequence
+
+SLOW_CHAIN = "blur=sigma_px=12"
+
+
+def make_inputs(root, frames=range(1, 13), size=(96, 128), ext="png"):
+    rng = np.random.default_rng(5)
+    for label in ("T0", "T1", "W"):
+        seq = {f: rng.integers(0, 256, size=(*size, 3)).astype(np.uint8) for f in frames}
+        write_sequence(root / label, label.lower(), seq, ext=ext)
+    return [str(root / "T0"), str(root / "T1"), str(root / "W")]
+
+
+def cli(*args, **kw):
+    return subprocess.Popen([sys.executable, "-m", "compositor", *map(str, args)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kw)
+
+
+def leftovers(folder):
+    return [n for n in os.listdir(folder) if n.startswith(".bctmp-")]
+
+
+def wait_for_files(folder, count, timeout=60):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if os.path.isdir(folder) and len([n for n in os.listdir(folder) if not n.startswith(".")]) >= count:
+            return
+        time.sleep(0.02)
+    raise AssertionError(f"{folder} never got {count} files")
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_signal_stops_quickly_and_leaves_valid_frames(tmp_path, signum):
+    inputs = make_inputs(tmp_path, frames=range(1, 121), size=(160, 240))
+    out = tmp_path / "out"
+    proc = cli(*inputs, "-o", out / "c.####.png", "-w", SLOW_CHAIN, "-j", "2")
+    wait_for_files(out, 2)
+    sent = time.time()
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=10)
+    assert time.time() - sent < 2.0
+    assert proc.returncode == 128 + signum, err
+    assert "stopped after" in err and "Traceback" not in err
+    done = sorted(os.listdir(out))
+    assert 0 < len(done) < 120 and not leftovers(out)
+    for name in done:
+        assert read_file(out / name).shape == (160, 240, 3)
+
+
+def test_signal_during_video_removes_it(tmp_path):
+    inputs = make_inputs(tmp_path, frames=range(1, 121), size=(160, 240))
+    proc = cli(*inputs, "-o", tmp_path / "v.mp4", "-w", SLOW_CHAIN, "-j", "2")
+    time.sleep(1.5)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=10)
+    assert proc.returncode == 130, err
+    assert not (tmp_path / "v.mp4").exists() and not leftovers(tmp_path)
+
+
+def test_kill_9_then_resume_equals_an_uninterrupted_run(tmp_path):
+    inputs = make_inputs(tmp_path, frames=range(1, 61), size=(120, 160))
+    chain = SLOW_CHAIN + ",dither=method=bayer:levels=3,grain=strength=0.3:seed=4"
+    ref = tmp_path / "ref"
+    subprocess.run([sys.executable, "-m", "compositor", *inputs, "-o", str(ref / "c.####.png"), "-w", chain, "-q"], check=True)
+    out = tmp_path / "out"
+    proc = cli(*inputs, "-o", out / "c.####.png", "-w", chain, "-j", "2")
+    wait_for_files(out, 5)
+    proc.kill()
+    proc.communicate()
+    partial = len(os.listdir(out))
+    result = subprocess.run([sys.executable, "-m", "compositor", *inputs, "-o", str(out / "c.####.png"), "-w", chain,
+                             "--resume", "-q"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert not leftovers(out)
+    names = sorted(os.listdir(ref))
+    assert sorted(os.listdir(out)) == names and partial < len(names) + 1
+    for name in names:
+        assert (ref / name).read_bytes() == (out / name).read_bytes(), name
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    mount = tmp_path / "disk"
+    mount.mkdir()
+    if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=400k", "tmpfs", str(mount)]).returncode:
+        pytest.skip("needs root to mount a small tmpfs")
+    yield mount
+    subprocess.run(["umount", str(mount)])
+
+
+def test_disk_full_keeps_completed_frames_valid(tmp_path, small_disk):
+    inputs = make_inputs(tmp_path, frames=range(1, 31), size=(128, 128))
+    proc = cli(*inputs, "-o", small_disk / "c.####.png", "--png-compression", "0")
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1, err
+    assert "c.0" in err and "frame" in err and "Traceback" not in err
+    assert not leftovers(small_disk)
+    names = sorted(os.listdir(small_disk))
+    assert 0 < len(names) < 30
+    for name in names:
+        assert read_file(small_disk / name).shape == (128, 128, 3)
+
+
+def test_disk_full_video_is_removed(tmp_path, small_disk):
+    inputs = make_inputs(tmp_path, frames=range(1, 41), size=(128, 128))
+    proc = cli(*inputs, "-o", small_disk / "c.mkv")
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1, err
+    assert os.listdir(small_disk) == []
+
+
+def test_read_only_output(tmp_path):
+    inputs = make_inputs(tmp_path, frames=range(1, 3))
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    if os.geteuid() == 0:
+        if subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(ro)]).returncode:
+            pytest.skip("cannot mount a read-only tmpfs")
+    else:
+        ro.chmod(0o555)
+    try:
+        proc = cli(*inputs, "-o", ro / "c.####.png")
+        _, err = proc.communicate(timeout=30)
+        assert proc.returncode == 1, err
+        assert str(ro) in err and "Traceback" not in err
+    finally:
+        if os.geteuid() == 0:
+            subprocess.run(["umount", str(ro)])
+
+
+def test_input_truncated_after_preflight(tmp_path):
+    inputs = make_inputs(tmp_path, frames=range(1, 9))
+    plan = make_plan(*inputs, str(tmp_path / "o" / "c.####.png"), RenderOptions(jobs=2))
+    victim = tmp_path / "T1" / "t1.0006.png"
+    victim.write_bytes(victim.read_bytes()[:200])
+    with pytest.raises(BaryCompError) as info:
+        run_plan(plan)
+    assert info.value.exit_code == 1 and info.value.frame == 6 and "t1.0006.png" in str(info.value)
+    assert not leftovers(tmp_path / "o")
+    for name in os.listdir(tmp_path / "o"):
+        read_file(tmp_path / "o" / name)
+
+
+def test_input_deleted_after_preflight_via_cli(tmp_path):
+    inputs = make_inputs(tmp_path, frames=range(1, 61), size=(120, 160))
+    victim = tmp_path / "W" / "w.0055.png"
+    proc = cli(*inputs, "-o", tmp_path / "o" / "c.####.png", "-w", SLOW_CHAIN, "-j", "2")
+    wait_for_files(tmp_path / "o", 1)
+    victim.unlink()
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1, err
+    assert "w.0055.png" in err and "frame 55" in err and err.count("\n") <= 3
+
+
+@pytest.mark.parametrize("jobs", [1, 2, 3])
+def test_deterministic_across_jobs_and_chunks(tmp_path, jobs):
+    inputs = make_inputs(tmp_path, frames=range(1001, 1011), size=(40, 56))
+    chain = "temporal=radius_frames=2,dither=method=floyd-steinberg:levels=4:seed=3,grain=strength=0.2:seed=9"
+    outs = {}
+    for name, frames in (("full", "1001-1010"), ("a", "1001-1004"), ("b", "1005-1010")):
+        folder = "chunks" if name in "ab" else f"full{jobs}"
+        plan = make_plan(*inputs, str(tmp_path / folder / "c.####.exr"), RenderOptions(frames=frames, chain=chain, jobs=jobs, overwrite=True))
+        run_plan(plan)
+        outs[folder] = tmp_path / folder
+    for f in range(1001, 1011):
+        assert (outs[f"full{jobs}"] / f"c.{f}.exr").read_bytes() == (outs["chunks"] / f"c.{f}.exr").read_bytes()
+    if jobs > 1:
+        plan = make_plan(*inputs, str(tmp_path / "one" / "c.####.exr"), RenderOptions(chain=chain, jobs=1))
+        run_plan(plan)
+        for f in range(1001, 1011):
+            assert (tmp_path / "one" / f"c.{f}.exr").read_bytes() == (outs[f"full{jobs}"] / f"c.{f}.exr").read_bytes()
+
+
+def test_nan_and_inf_policy(tmp_path):
+    t0 = np.full((4, 4, 3), 0.25, np.float32)
+    t1 = np.full((4, 4, 3), 0.75, np.float32)
+    w = np.full((4, 4, 3), 0.5, np.float32)
+    t0[0, 0, 0] = np.nan
+    t1[1, 1, 1] = np.inf
+    w[2, 2, 2] = np.nan
+    w[3, 3, 0] = np.inf
+    for name, px in (("t0", t0), ("t1", t1), ("w", w)):
+        write_sequence(tmp_path / name, name, {1: px}, ext="exr", pixel_type="float")
+    plan = make_plan(str(tmp_path / "t0"), str(tmp_path / "t1"), str(tmp_path / "w"), str(tmp_path / "o.exr"),
+                     RenderOptions(exr_type="float"))
+    summary = run_plan(plan)
+    got = read_file(tmp_path / "o.exr")
+    assert np.isfinite(got).all()
+    assert got[0, 0, 0] == pytest.approx(0.5 * 0.75)  # T0 NaN written as 0
+    assert got[2, 2, 2] == pytest.approx(0.25)  # W NaN is 0: T0
+    assert got[3, 3, 0] == pytest.approx(0.75)  # W +Inf clamps to 1: T1
+    assert summary.nonfinite == {1: {"T0": 1, "T1": 1, "W": 2}}
