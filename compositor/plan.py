@@ -245,6 +245,7 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
     for label, info in plans.items():
         selections: dict[int, Selection] = {}
         layouts: dict[tuple[int, bool], int] = {}
+        tags: dict[tuple, int] = {}
         for sf, props in sorted(info["props"].items()):
             try:
                 sel = select_channels(props, layer_of[label], label=label)
@@ -254,11 +255,17 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
                 continue
             selections[sf] = sel
             layouts.setdefault((len(sel.colour), sel.alpha is not None), sf)
-            size = (props.width, props.height)
-            sizes.setdefault(size, []).append(f"{label} {props.path}")
+            tags.setdefault((props.colorspace, props.chromaticities), sf)
+            window = props.parts[sel.part].display_window
+            sizes.setdefault(window, []).append(f"{label} {props.path}")
         if len(layouts) > 1:
             described = ", ".join(f"{c} colour channel(s){' + alpha' if a else ''} from frame {f}" for (c, a), f in layouts.items())
             problems.add(InputError(f"{label}: frames differ in channel layout: {described}", path=info["source"].spec))
+        if len(tags) > 1 and not space_of[label]:
+            described = ", ".join(f"{cs or chroma or 'none'} from frame {f}" for (cs, chroma), f in tags.items())
+            problems.add(InputError(
+                f"{label}: frames disagree on their colour space ({described}); set --{label.lower()}-colorspace",
+                path=info["source"].spec))
         first_props = next(iter(sorted(info["props"].items())), (None, None))[1]
         if first_props is None or not selections:
             continue
@@ -270,8 +277,10 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
         (channels, alpha) = next(iter(layouts))
         info.update(selections=selections, channels=channels, alpha=alpha)
     if len(sizes) > 1:
-        described = "; ".join(f"{w_}x{h_}: {', '.join(names[:2])}{' ...' if len(names) > 2 else ''}" for (w_, h_), names in sizes.items())
-        problems.add(InputError(f"inputs differ in resolution: {described}"))
+        described = "; ".join(
+            f"{_window_text(window)}: {', '.join(names[:2])}{' ...' if len(names) > 2 else ''}" for window, names in sizes.items()
+        )
+        problems.add(InputError(f"inputs differ in resolution (display window): {described}"))
     problems.raise_if_any()
 
     working = choose_working_space(spaces, cfg, opts.blend_space, opts.working_space)
@@ -287,7 +296,7 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
             colour_channels=info["channels"],
             has_alpha=info["alpha"],
         )
-    width, height = next(iter(sizes))
+    width, height = next(iter(sizes))[2:]
     notes = []
     if inputs["W"].has_alpha:
         notes.append("W's alpha is ignored: its colour channels are the weights")
@@ -307,6 +316,11 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
         options=opts,
         notes=tuple(notes),
     )
+
+
+def _window_text(window: tuple[int, int, int, int]) -> str:
+    x, y, w, h = window
+    return f"{w}x{h}" + (f" at {x},{y}" if x or y else "")
 
 
 def _input_files(inputs: Mapping[str, InputPlan]) -> list[str]:

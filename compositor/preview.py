@@ -155,13 +155,30 @@ def sheet_rows(plan, frames: Sequence[int], chains: Sequence, tile_width: int | 
     return rows
 
 
+def _input_files(plan) -> set[str]:
+    """Every file of the three inputs, not only the frames shown (a sheet must not replace any)."""
+    files = set()
+    for ip in plan.inputs.values():
+        src = ip.source
+        paths = [src.still_path] if src.is_still else [src.path(f) for f in src.frames]
+        files.update(os.path.realpath(p) for p in paths)
+    return files
+
+
+def _identity(path: str):
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return (st.st_dev, st.st_ino)
+
+
 def check_sheet_path(path: str, plan, t_specs: Sequence[str], overwrite: bool) -> None:
     """Refuse a sheet path that is not .png, is an input, sits in an input folder or exists."""
     if os.path.splitext(path)[1].lower() != ".png":
         raise UsageError(f"-o: the contact sheet is a PNG; give a name ending in .png, not {path}")
     real = os.path.realpath(path)
-    inputs = {os.path.realpath(p.path) for ip in plan.inputs.values() for p in ip.props.values()}
-    if real in inputs:
+    if real in _input_files(plan) or _identity(path) in {_identity(p) for p in _input_files(plan)} - {None}:
         raise UsageError(f"-o: {path} would overwrite an input file; choose another name")
     folders = {os.path.realpath(s) for s in t_specs if os.path.isdir(s)}
     if os.path.dirname(real) in folders:

@@ -20,6 +20,8 @@ import fileseq
 from .errors import InputError, UsageError
 
 MAX_FRAME = 999_999_999
+_TOKEN = re.compile(r"^(#+|@+|%0?\d*d|\$F\d*)$")
+_RANGE = re.compile(r"^(-?\d+(-(-?\d+)([x:y]\d+)?)?(,-?\d+(-(-?\d+)([x:y]\d+)?)?)*)?$")
 _NUMBERED = re.compile(r"^(?P<head>.*?)(?P<digits>-?\d+)(?P<ext>\.[^.]+)$")
 
 
@@ -36,6 +38,20 @@ def image_extensions() -> frozenset[str]:
     exts.discard(".nul")
     exts.discard(".term")
     return frozenset(exts)
+
+
+@lru_cache(maxsize=1)
+def formats_by_extension() -> dict[str, str]:
+    """Extension (with the dot) -> OpenImageIO format name."""
+    import OpenImageIO as oiio
+
+    table = {}
+    for entry in oiio.get_string_attribute("extension_list").split(";"):
+        fmt, _, names = entry.partition(":")
+        for n in names.split(","):
+            if n:
+                table.setdefault("." + n.lower(), fmt)
+    return table
 
 
 def is_image_name(name: str) -> bool:
@@ -113,15 +129,23 @@ def parse_pattern(text: str) -> FramePattern | None:
     padding = seq.padding()
     # fileseq also reads a lone frame number ("lily.1001.exr") as a sequence; only an explicit
     # frame token makes a pattern.
-    if not padding or padding.startswith("<") or padding not in os.path.basename(text):
+    if not _TOKEN.match(padding) or padding not in os.path.basename(text):
+        return None
+    head = seq.dirname() + seq.basename()
+    tail = seq.extension()
+    middle = text[len(head) : len(text) - len(tail)] if text.startswith(head) and text.endswith(tail) else None
+    if middle is None or not middle.endswith(padding) or not _RANGE.match(middle[: len(middle) - len(padding)]):
         return None
     frame_set = seq.frameSet()
     declared = None
     if frame_set is not None:
         declared = tuple(sorted({int(f) for f in frame_set}))
-    return FramePattern(
-        head=seq.dirname() + seq.basename(), pad=max(1, seq.zfill()), tail=seq.extension(), declared=declared
-    )
+    pattern = FramePattern(head=head, pad=max(1, seq.zfill()), tail=tail, declared=declared)
+    if text == str(pattern):
+        return pattern
+    # A name that does not read back the same way (such as a bare hidden '.#') is no pattern.
+    again = parse_pattern(str(pattern))
+    return pattern if again is not None and (again.head, again.pad, again.tail) == (head, pattern.pad, tail) else None
 
 
 @dataclass(frozen=True)

@@ -102,6 +102,14 @@ def read_props(path: str, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> ImageProps
                         f"image of {w_}x{h_} pixels is over the limit of {max_pixels} pixels (--max-pixels)",
                         path=path,
                     )
+        from ..sequence import formats_by_extension
+
+        expected = formats_by_extension().get(os.path.splitext(path)[1].lower())
+        if expected and inp.format_name() != expected:
+            raise InputError(
+                f"the file is {inp.format_name().upper()} data but its name says {expected.upper()}; rename it",
+                path=path,
+            )
         attributes = tuple((p.name, p.value) for p in first.extra_attribs)
         chroma = first.getattribute("chromaticities")
         return ImageProps(

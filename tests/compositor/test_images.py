@@ -212,3 +212,16 @@ def test_write_is_atomic_and_round_trips(tmp_path):
     write_image(path, data, FileFormat("float", (("compression", "zip"),)), ("R", "G", "B", "A"), (("bary-comp:version", "x"),))
     np.testing.assert_array_equal(read_file(path), data)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o.exr"]
+
+
+def test_extension_that_lies_is_refused(tmp_path):
+    png = write_file(tmp_path / "a.png", np.zeros((2, 2, 3), np.uint8))
+    liar = tmp_path / "a.exr"
+    liar.write_bytes(png.read_bytes())
+    with pytest.raises(InputError, match="PNG data but its name says OPENEXR"):
+        read_props(str(liar))
+
+
+def test_one_pixel_image_is_fine(tmp_path):
+    px, _ = load(write_file(tmp_path / "one.exr", np.ones((1, 1, 3), np.float32)))
+    assert px.shape == (1, 1, 3)

@@ -122,3 +122,27 @@ def test_function_twin_matches_class(cls, rng):
 
 def test_identities_cover_documented_filters():
     assert set(IDENTITIES) | {"dither", "invert"} == set(F.REGISTRY)
+
+
+@pytest.mark.parametrize("f", list(all_examples()))
+def test_filters_pickle_and_hash(f):
+    import pickle
+
+    g = pickle.loads(pickle.dumps(f))
+    assert g == f and hash(g) == hash(f)
+
+
+def test_every_numeric_parameter_has_a_sane_bounded_range():
+    import math
+
+    for cls in F.FILTER_CLASSES:
+        for p in F.params_of(cls):
+            if p.type in ("int", "float", "floats"):
+                lo, hi = p.range
+                assert math.isfinite(lo) and math.isfinite(hi) and lo < hi, (cls.name, p.name)
+                assert hi - lo <= 2**32, (cls.name, p.name)
+                if p.type != "floats":
+                    assert lo <= p.default <= hi
+            if p.type == "str":
+                assert p.default in p.choices
+            assert p.doc and (p.unit or p.type in ("str", "bool") or p.name == "seed"), (cls.name, p.name)
