@@ -35,6 +35,11 @@ def composite(
         out = np.empty_like(t0)
     elif out.shape != t0.shape or out.dtype != np.float32:
         raise ValueError(f"out must be float32 of shape {t0.shape}")
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _blend(t0, t1, w, out)
+
+
+def _blend(t0: np.ndarray, t1: np.ndarray, w: np.ndarray, out: np.ndarray) -> np.ndarray:
     # Three in-place passes and no temporary: out = t1 - t0; out *= w; out += t0.
     # Where out is t0 or w, those are still needed after the first pass: keep the difference apart.
     if out is t0 or out is w:

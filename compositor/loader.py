@@ -28,7 +28,9 @@ class Layer:
 
 def _sanitise(colour: np.ndarray, *, weights: bool) -> int:
     # A full-frame sum is one cheap pass; only frames that hold NaN/Inf pay for the mask.
-    if np.isfinite(np.add.reduce(colour, axis=None)):
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = np.add.reduce(colour, axis=None)
+    if np.isfinite(total):
         return 0
     bad = ~np.isfinite(colour)
     count = int(np.count_nonzero(bad))
