@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import enum
 import json
+import os
 import signal
 import sys
 import threading
@@ -154,8 +155,6 @@ def _install_signals(cancel: _Cancel):
 
             remove_all()
             typer.echo("bary-comp: stopped at once; frames in flight removed", err=True)
-            import os
-
             os._exit(128 + signum)
         cancel.signum = signum
         cancel.set()
@@ -198,6 +197,8 @@ def render_command(
     codec: Annotated[Optional[CodecName], typer.Option(help="Video codec (default by container: mp4 h264, mov prores, webm vp9, mkv ffv1).")] = None,
     encoder_preset: Annotated[str, typer.Option(help="x264/x265 preset.")] = "medium",
     jobs: Annotated[int, typer.Option("-j", "--jobs", min=0, help="Frames in parallel (0: one per core).")] = 0,
+    scheduler: Annotated[Optional[str], typer.Option(help="Render on a Dask cluster: its scheduler address, e.g. tcp://HOST:8786.")] = None,
+    use_dask: Annotated[bool, typer.Option("--dask", help="Render on Dask: $DASK_SCHEDULER_ADDRESS if set, else a local cluster of --jobs worker processes.")] = False,
     overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,
     skip_existing: Annotated[bool, typer.Option("--skip-existing", "--resume", help="Keep existing output frames and render the rest.")] = False,
     max_pixels: Annotated[int, typer.Option(min=1, help="Refuse images larger than this many pixels.")] = 100_000_000,
@@ -238,7 +239,13 @@ def render_command(
     previous = _install_signals(cancel)
     bar = _Progress(not quiet and sys.stderr.isatty(), len(plan.frames))
     try:
-        summary = run_plan(plan, progress=bar, cancel=cancel)
+        address = scheduler or (os.environ.get("DASK_SCHEDULER_ADDRESS") if use_dask else None)
+        if address or use_dask:
+            from .distributed import run_distributed
+
+            summary = run_distributed(plan, (t0, t1, w), scheduler=address, progress=bar, cancel=cancel)
+        else:
+            summary = run_plan(plan, progress=bar, cancel=cancel)
     except BaryCompError as exc:
         bar.stop()
         _fail(str(exc), exc.exit_code)
@@ -275,8 +282,6 @@ def main(argv: list[str] | None = None) -> None:
         else:
             render_app(args, prog_name="bary-comp")
     except Exception as exc:  # noqa: BLE001 - a user sees one line, a developer can ask for more
-        import os
-
         if os.environ.get("BARY_COMP_DEBUG"):
             raise
         typer.echo(f"bary-comp: internal error: {type(exc).__name__}: {exc} (BARY_COMP_DEBUG=1 shows the traceback)", err=True)

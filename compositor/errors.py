@@ -21,6 +21,10 @@ class BaryCompError(Exception):
         self.path = None if path is None else os.fspath(path)
         self.frame = frame
 
+    def __reduce__(self):
+        # Errors cross process boundaries (Dask workers) with their file and frame.
+        return (_rebuild, (type(self), self.message, self.path, self.frame, self.exit_code))
+
     def __str__(self) -> str:
         where = []
         if self.path is not None:
@@ -28,6 +32,13 @@ class BaryCompError(Exception):
         if self.frame is not None:
             where.append(f"frame {self.frame}")
         return f"{', '.join(where)}: {self.message}" if where else self.message
+
+
+def _rebuild(cls, message, path, frame, exit_code):
+    error = BaryCompError.__new__(cls)
+    BaryCompError.__init__(error, message, path=path, frame=frame)
+    error.exit_code = exit_code
+    return error
 
 
 class UsageError(BaryCompError):

@@ -203,14 +203,22 @@ class FrameRenderer:
 
 
 def render(t0: str, t1: str, w: str, output: str, *, progress: Progress | None = None,
-           cancel: threading.Event | None = None, **options) -> RenderSummary:
+           cancel: threading.Event | None = None, scheduler: str | None = None, dask: bool = False,
+           **options) -> RenderSummary:
     """Render ``output`` from the three inputs; ``options`` are those of :class:`RenderOptions`
-    (the command line's, by their Python names)."""
+    (the command line's, by their Python names). ``scheduler`` (a Dask address) or ``dask=True``
+    (a local Dask cluster) render on Dask instead of this process's threads."""
     plan = make_plan(t0, t1, w, output, RenderOptions(**options))
+    if scheduler or dask:
+        from .distributed import run_distributed
+
+        return run_distributed(plan, (t0, t1, w), scheduler=scheduler, progress=progress, cancel=cancel)
     return run_plan(plan, progress=progress, cancel=cancel)
 
 
-def run_plan(plan: Plan, *, progress: Progress | None = None, cancel: threading.Event | None = None) -> RenderSummary:
+def new_summary(plan: Plan) -> tuple[RenderSummary, list[int]]:
+    """The summary of a run about to start and the frames it must render; creates the output
+    folder and removes what a killed run left there."""
     out = plan.output
     summary = RenderSummary(
         output=out.spec,
@@ -234,19 +242,31 @@ def run_plan(plan: Plan, *, progress: Progress | None = None, cancel: threading.
     stale = tempfiles.remove_stale(folder)
     if stale:
         summary.notes.append(f"removed {len(stale)} unfinished file(s) of an interrupted run")
+    return summary, frames
+
+
+def open_video(plan: Plan):
+    """The video writer of a plan whose output is a video."""
+    from .video import VideoWriter
+
+    out = plan.output
+    return VideoWriter(
+        out.spec, width=plan.width, height=plan.height, fps=out.fps, codec=out.codec,
+        crf=plan.options.crf, preset=plan.options.encoder_preset, has_alpha=plan.has_alpha,
+        transfer=out.transfer, metadata={"comment": f"bary-comp {plan.chain}".strip()},
+    )
+
+
+def run_plan(plan: Plan, *, progress: Progress | None = None, cancel: threading.Event | None = None) -> RenderSummary:
+    """Render a plan on this machine."""
+    out = plan.output
+    summary, frames = new_summary(plan)
     renderer = FrameRenderer(plan)
     start = time.perf_counter()
     writer = None
     try:
         if out.is_video:
-            from .video import VideoWriter
-
-            writer = VideoWriter(
-                out.spec, width=plan.width, height=plan.height, fps=out.fps, codec=out.codec,
-                crf=plan.options.crf, preset=plan.options.encoder_preset,
-                has_alpha=plan.has_alpha, transfer=out.transfer,
-                metadata={"comment": f"bary-comp {summary.chain}".strip()},
-            )
+            writer = open_video(plan)
             renderer.pix_fmt = writer.pix_fmt
         _run_frames(renderer, frames, plan.options.workers, writer, summary, progress, cancel)
         if writer is not None:

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import threading
+from collections import OrderedDict
 from typing import Sequence
 
 import numpy as np
@@ -27,6 +29,48 @@ _TEXT = (235, 235, 235)
 _LABEL_H = 22
 _GAP = 4
 _FONT_SCALE = 0.45
+LOADER_BUDGET = 256 * 2**20  # bytes of decoded frames kept per input
+
+
+class CachedLoader:
+    """An :class:`InputLoader` with an LRU of decoded frames (it keeps only the last one).
+
+    A frame's stages read W once for the blend and again for a temporal filter's window, and
+    the tuner re-filters the same frames over and over; each frame is decoded once.
+    """
+
+    def __init__(self, loader, budget: int = LOADER_BUDGET):
+        self._loader = loader
+        self.plan = loader.plan
+        self._budget = budget
+        self._items: OrderedDict = OrderedDict()
+        self._bytes = 0
+        self._lock = threading.Lock()
+
+    def load(self, frame: int):
+        key = self.plan.source_frame(frame)
+        with self._lock:
+            layer = self._items.get(key)
+            if layer is not None:
+                self._items.move_to_end(key)
+                return layer
+        layer = self._loader.load(frame)
+        size = layer.colour.nbytes + (layer.alpha.nbytes if layer.alpha is not None else 0)
+        with self._lock:
+            if key not in self._items:
+                self._items[key] = layer
+                self._bytes += size
+            while self._bytes > self._budget and len(self._items) > 2:
+                _, old = self._items.popitem(last=False)
+                self._bytes -= old.colour.nbytes + (old.alpha.nbytes if old.alpha is not None else 0)
+        return layer
+
+
+def cached_loaders(plan) -> dict:
+    """Frame-caching loaders for the three inputs of ``plan``, to share between renderers."""
+    from .loader import InputLoader
+
+    return {label: CachedLoader(InputLoader(p, plan.width, plan.height)) for label, p in plan.inputs.items()}
 
 
 def display_uint8(renderer, array: np.ndarray) -> np.ndarray:
@@ -133,12 +177,8 @@ def sheet_rows(plan, frames: Sequence[int], chains: Sequence, tile_width: int | 
     """Render the stages of each frame for each chain; rows of (label, tile)."""
     from .pipeline import FrameRenderer
 
-    renderers = []
-    loaders = None
-    for chain in chains:
-        r = FrameRenderer(dataclasses.replace(plan, chain=chain), loaders=loaders)
-        loaders = r.loaders  # decoded inputs are shared between the chains
-        renderers.append(r)
+    loaders = cached_loaders(plan)  # decoded inputs are shared between the chains
+    renderers = [FrameRenderer(dataclasses.replace(plan, chain=chain), loaders=loaders) for chain in chains]
     names = ("A", "B") if len(chains) > 1 else ("",)
     rows = []
     for frame in frames:

@@ -25,44 +25,10 @@ from ..errors import BaryCompError
 VIEWS = ("composite", "w", "w_filtered", "t0", "t1")
 FORMATS = {"png": "image/png", "jpeg": "image/jpeg"}
 _VIEW_BUDGET = 512 * 2**20  # bytes of finished views kept
-_LOADER_BUDGET = 256 * 2**20  # bytes of decoded frames kept per input
 
 
 class RequestError(Exception):
     """A bad request from the page (HTTP 400): the message is shown to the user."""
-
-
-class _CachedLoader:
-    """An :class:`InputLoader` with an LRU of decoded frames (it keeps only the last one).
-
-    Temporal filters read a window of W frames; scrubbing back and forth reads them again.
-    """
-
-    def __init__(self, loader, budget: int = _LOADER_BUDGET):
-        self._loader = loader
-        self.plan = loader.plan
-        self._budget = budget
-        self._items: OrderedDict = OrderedDict()
-        self._bytes = 0
-        self._lock = threading.Lock()
-
-    def load(self, frame: int):
-        key = self.plan.source_frame(frame)
-        with self._lock:
-            layer = self._items.get(key)
-            if layer is not None:
-                self._items.move_to_end(key)
-                return layer
-        layer = self._loader.load(frame)
-        size = layer.colour.nbytes + (layer.alpha.nbytes if layer.alpha is not None else 0)
-        with self._lock:
-            if key not in self._items:
-                self._items[key] = layer
-                self._bytes += size
-            while self._bytes > self._budget and len(self._items) > 2:
-                _, old = self._items.popitem(last=False)
-                self._bytes -= old.colour.nbytes + (old.alpha.nbytes if old.alpha is not None else 0)
-        return layer
 
 
 def chain_json(chain) -> list[dict]:
@@ -87,15 +53,14 @@ class TuneSession:
         import filters
 
         from ..inspect import view_plan
-        from ..loader import InputLoader
+        from ..preview import cached_loaders
 
         # Every frame of the sequence: the page may scrub anywhere and add a temporal filter,
         # so W's frame map must cover the whole timeline.
         self.plan = view_plan(t0, t1, w, dataclasses.replace(options, frames=None))
         chain = self.plan.chain
         self.initial_chain = chain if isinstance(chain, filters.Chain) else filters.Chain([])
-        self.loaders = {label: _CachedLoader(InputLoader(p, self.plan.width, self.plan.height))
-                        for label, p in self.plan.inputs.items()}
+        self.loaders = cached_loaders(self.plan)
         self.save_path = Path(save_path)
         self.preview_width = int(preview_width)
         self.inputs = (t0, t1, w)
