@@ -23,7 +23,6 @@ from .options import RenderOptions
 from .sequence import Source, format_frames
 
 LABELS = ("T0", "T1", "W")
-_PROBLEMS_HEADER = "problems found before rendering:"
 
 
 def scratch_output() -> str:
@@ -45,14 +44,7 @@ def view_plan(t0: str, t1: str, w: str, options: RenderOptions, output: str | No
 
 def problem_lines(exc: BaryCompError) -> list[str]:
     """The single problems inside one pre-flight error (it joins several into one message)."""
-    items = getattr(exc, "problems", None)
-    if items:
-        return [str(e) for e in items]
-    text = str(exc)
-    first, _, rest = text.partition("\n")
-    if rest and first.endswith(_PROBLEMS_HEADER):
-        return [line.strip() for line in rest.splitlines() if line.strip()]
-    return [text]
+    return [str(e) for e in getattr(exc, "problems", None) or [exc]]
 
 
 @dataclass
@@ -274,7 +266,8 @@ def inspect_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOpti
     # Problems found here that the pre-flight never reached (it stops at its first failing stage).
     reached = "\n".join(problems)
     extra = [e for r in inputs.values() for e in r.errors if e not in reached]
-    stopped_early = bool(problems) and bool(extra)
+    unresolved = any(r.kind == "unresolved" for r in inputs.values())
+    stopped_early = bool(problems) and (bool(extra) or unresolved)
     return Report(inputs, render, problems + extra, stopped_early)
 
 

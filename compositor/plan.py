@@ -82,12 +82,15 @@ class Problems:
         if not self.items:
             return
         if len(self.items) == 1:
-            raise self.items[0]
-        lines = [str(e) for e in self.items[:_MAX_LISTED]]
-        more = len(self.items) - _MAX_LISTED
-        if more > 0:
-            lines.append(f"... and {more} more problems")
-        raise InputError(f"{len(self.items)} problems found before rendering:\n  " + "\n  ".join(lines))
+            error = self.items[0]
+        else:
+            lines = [str(e) for e in self.items[:_MAX_LISTED]]
+            more = len(self.items) - _MAX_LISTED
+            if more > 0:
+                lines.append(f"... and {more} more problems")
+            error = InputError(f"{len(self.items)} problems found before rendering:\n  " + "\n  ".join(lines))
+        error.problems = list(self.items)  # each problem on its own, for inspect
+        raise error
 
 
 def _parse_chain(chain):

@@ -356,13 +356,14 @@ def test_tuner_in_a_browser(browser, tuner, tmp_path):
 
 @pytest.mark.skipif(not os.environ.get("BARY_COMP_TUNER_SCREENSHOT"),
                     reason="set BARY_COMP_TUNER_SCREENSHOT=PATH to write the tuner screenshot")
-def test_screenshot_for_the_docs(browser, tmp_path):
+def test_screenshot_for_the_docs(browser, tmp_path, monkeypatch):
     """Writes the docs' screenshot of the tuner on the sample sequences."""
-    target = os.environ["BARY_COMP_TUNER_SCREENSHOT"]
-    samples = Path(os.environ.get("BARY_COMP_SAMPLES", REPO / "sample_sequences"))
+    target = Path(os.environ["BARY_COMP_TUNER_SCREENSHOT"]).absolute()
+    samples = Path(os.environ.get("BARY_COMP_SAMPLES", REPO / "sample_sequences")).absolute()
     if not (samples / "W").is_dir():
         pytest.skip(f"no sample sequences in {samples}")
-    t = Tuner(samples, tmp_path, chain="hue=shift_deg=40,saturation=factor=1.6,blur=sigma_px=3")
+    monkeypatch.chdir(samples.parent)  # the page then shows relative input names
+    t = Tuner(Path(samples.name), tmp_path, chain="hue=shift_deg=40,saturation=factor=1.6,blur=sigma_px=3")
     try:
         browser.set_window_size(1500, 720)
         browser.get(t.url)

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 import filters as F
-from filters import FrameContext
 
 H, W = 48, 64
 

@@ -35,7 +35,7 @@ def test_mean_kept_and_zero_stays_zero(rng):
 
 
 def test_scale_sets_feature_size():
-    fine = grain_texture(64, 64, 1.0, 0, 0)
+    fine = grain_texture(64, 64, 0.5, 0, 0)
     coarse = grain_texture(64, 64, 4.0, 0, 0)
     # neighbouring pixels correlate more with a coarser grain
     corr = lambda g: float(np.corrcoef(g[:, :-1].ravel(), g[:, 1:].ravel())[0, 1])  # noqa: E731

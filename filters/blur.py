@@ -1,0 +1,196 @@
+"""Spatial blurs of W: Gaussian, box, median, bilateral and guided."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, ClassVar
+
+import numpy as np
+
+from . import colour
+from ._neighbourhood import as3d, fill_nonfinite, nonfinite_mask, restore_nonfinite
+from .base import FrameContext
+from .errors import FilterError
+from .params import ParamFilter, param
+
+#: Above this sigma the Gaussian is done in the DCT domain (same result, constant time).
+_DCT_SIGMA = 10.0
+#: The bilateral window radius is capped (its cost grows with the square of the radius).
+_BILATERAL_MAX_RADIUS = 15
+
+
+def box_width(sigma_px: float) -> int:
+    """Odd box width whose variance ``(k^2 - 1) / 12`` is closest to ``sigma_px ** 2``."""
+    return 2 * int(round((math.sqrt(12.0 * sigma_px * sigma_px + 1.0) - 1.0) / 2.0)) + 1
+
+
+def _gaussian_dct(x: np.ndarray, sigma: float) -> np.ndarray:
+    from scipy import fft  # scipy comes with scikit-image
+
+    h, w = x.shape[:2]
+    c = fft.dctn(x, type=2, axes=(0, 1), norm="ortho")
+    gy = np.exp(-0.5 * (sigma * np.pi * np.arange(h) / h) ** 2).astype(np.float32)
+    gx = np.exp(-0.5 * (sigma * np.pi * np.arange(w) / w) ** 2).astype(np.float32)
+    c *= gy[:, None, None]
+    c *= gx[None, :, None]
+    return fft.idctn(c, type=2, axes=(0, 1), norm="ortho").astype(np.float32, copy=False)
+
+
+def _linear_filter(kind: str, sigma: float) -> Callable[[np.ndarray], np.ndarray] | None:
+    import cv2
+
+    if kind == "box":
+        k = box_width(sigma)
+        if k == 1:
+            return None
+        return lambda x: as3d(cv2.blur(x, (k, k), borderType=cv2.BORDER_REFLECT))
+    if sigma > _DCT_SIGMA:
+        return lambda x: _gaussian_dct(x, sigma)
+    ksize = 2 * int(math.ceil(4.0 * sigma)) + 1
+    if ksize == 1:  # pragma: no cover - sigma_px > 0 always gives ksize >= 3
+        return None
+    return lambda x: as3d(
+        cv2.GaussianBlur(x, (ksize, ksize), sigma, sigmaY=sigma, borderType=cv2.BORDER_REFLECT)
+    )
+
+
+@dataclass(frozen=True)
+class Blur(ParamFilter):
+    """Blur W.
+
+    Colour space: ``gaussian`` and ``box`` average in linear light (W is decoded first in the
+    display blend space) with reflected borders, so they keep the mean of W exactly (in linear
+    light) and lower its variance. ``median``, ``bilateral`` and ``guided`` work on
+    display-encoded values (perceptual edges); ``sigma_value`` (bilateral) and ``eps`` (guided)
+    are in display-encoded units.
+
+    Kinds: ``gaussian`` (sigma ``sigma_px``; done in the DCT domain above 10 px),
+    ``box`` (odd width with the variance of that Gaussian), ``median`` (window
+    ``2*round(sigma_px)+1``; windows above 5 px run on 8-bit values, so they are quantised to
+    1/255 and clipped to [0, 1]), ``bilateral`` (``cv2.bilateralFilter``, spatial sigma
+    ``sigma_px`` with the window radius capped at 15 px, value sigma ``sigma_value``),
+    ``guided`` (``cv2.ximgproc.guidedFilter``, radius ``round(sigma_px)``, regulariser ``eps``,
+    guided by display-encoded ``ctx.guides[guide]``, channel by channel when the channel counts
+    match, else by its luma; ``guide=w`` without a ``"w"`` guide guides W by itself).
+
+    Identity: ``sigma_px=0`` for every kind. NaN/Inf keep their own pixel and do not spread
+    (see ``filters._neighbourhood``).
+    """
+
+    name: ClassVar[str] = "blur"
+    colour_space: ClassVar[str] = "linear light (gaussian, box); display-encoded (median, bilateral, guided)"
+    identity: ClassVar[str] = "sigma_px=0"
+
+    sigma_px: float = param(2.0, "blur size (Gaussian sigma; median/guided radius)", unit="px", range=(0.0, 256.0))
+    kind: str = param("gaussian", "blur kernel", choices=("gaussian", "box", "median", "bilateral", "guided"))
+    guide: str = param("w", "guide image of the guided kind", choices=("w", "t0", "t1"))
+    eps: float = param(1e-3, "guided-filter regulariser (edge threshold squared)", unit="value^2", range=(1e-6, 1.0))
+    sigma_value: float = param(0.1, "bilateral value sigma", unit="value", range=(1e-4, 10.0))
+
+    def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
+        if self.sigma_px == 0.0:
+            return w.copy()
+        if self.kind in ("gaussian", "box"):
+            return self._linear(w, ctx)
+        import cv2
+
+        d = colour.to_display(w, ctx)
+        bad = nonfinite_mask(d)
+        src = np.ascontiguousarray(fill_nonfinite(d, bad))
+        if self.kind == "median":
+            k = 2 * int(round(self.sigma_px)) + 1
+            if k == 1:
+                return w.copy()
+            if k <= 5:
+                out = as3d(cv2.medianBlur(src, k))
+            else:
+                u8 = np.rint(np.clip(src, 0.0, 1.0) * 255.0).astype(np.uint8)
+                out = as3d(cv2.medianBlur(u8, k)).astype(np.float32) / np.float32(255.0)
+        elif self.kind == "bilateral":
+            radius = min(int(round(1.5 * self.sigma_px)), _BILATERAL_MAX_RADIUS)
+            if radius == 0:
+                return w.copy()
+            out = as3d(
+                cv2.bilateralFilter(
+                    src, 2 * radius + 1, self.sigma_value, self.sigma_px, borderType=cv2.BORDER_REFLECT
+                )
+            )
+        else:
+            radius = int(round(self.sigma_px))
+            if radius == 0:
+                return w.copy()
+            out = self._guided(src, w, ctx, radius)
+        return colour.from_display(restore_nonfinite(out, d, bad), ctx)
+
+    def _linear(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
+        run = _linear_filter(self.kind, self.sigma_px)
+        if run is None:
+            return w.copy()
+        lin = np.ascontiguousarray(colour.to_linear(w, ctx))
+        bad = nonfinite_mask(lin)
+        if bad is None:
+            out = run(lin)
+        else:  # normalised convolution: non-finite samples count as absent
+            ok = (~bad).astype(np.float32)
+            num = run(np.where(bad, np.float32(0), lin))
+            den = run(ok)
+            out = np.where(den > 1e-6, num / np.maximum(den, np.float32(1e-6)), lin)
+            out = restore_nonfinite(out, lin, bad)
+        return colour.from_linear(out, ctx)
+
+    def _guided(self, src: np.ndarray, w: np.ndarray, ctx: FrameContext, radius: int) -> np.ndarray:
+        # One-channel guides only: OpenCV's three-channel guide path degrades to a plain box
+        # filter for [0, 1] data (its covariance determinants are tiny). Channel c of W is
+        # guided by channel c of the guide when their channel counts match, else by its luma.
+        import cv2
+
+        guide = self._guide(w, ctx)
+        if guide is None:
+            guide = src
+        elif guide.shape[2] != src.shape[2]:
+            guide = colour.luma(guide)[:, :, None]
+        out = np.empty_like(src)
+        for c in range(src.shape[2]):
+            g = np.ascontiguousarray(guide[:, :, min(c, guide.shape[2] - 1)])
+            out[:, :, c] = cv2.ximgproc.guidedFilter(g, np.ascontiguousarray(src[:, :, c]), radius, self.eps)
+        # Rounding can make a window variance slightly negative: never emit NaN for finite input.
+        return np.where(np.isfinite(out), out, src)
+
+    def _guide(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray | None:
+        """The display-encoded guide image, or None to guide W by itself."""
+        try:
+            g = ctx.guides[self.guide]
+        except KeyError:
+            if self.guide != "w":
+                raise FilterError(
+                    f"blur: guide={self.guide} needs the pipeline's {self.guide!r} guide image, "
+                    f"but this frame has none (guides given: {sorted(ctx.guides) or 'none'}); "
+                    "use guide=w to guide by W itself"
+                ) from None
+            return None
+        g = np.asarray(g)
+        if g.ndim == 2:
+            g = g[:, :, None]
+        if g.ndim != 3 or g.shape[:2] != w.shape[:2] or g.dtype.kind != "f" or g.shape[2] < 1:
+            raise FilterError(
+                f"blur: guide {self.guide!r} must be a float H x W x C image of W's size "
+                f"{w.shape[:2]}, got shape {g.shape} and dtype {g.dtype}"
+            )
+        g = g[:, :, :3] if g.shape[2] >= 3 else g[:, :, :1]
+        g = colour.to_display(g.astype(np.float32, copy=False), ctx)
+        return np.nan_to_num(g, nan=0.0, posinf=1.0, neginf=0.0).astype(np.float32, copy=False)
+
+
+def blur(
+    w: np.ndarray,
+    sigma_px: float = 2.0,
+    kind: str = "gaussian",
+    guide: str = "w",
+    eps: float = 1e-3,
+    sigma_value: float = 0.1,
+    *,
+    ctx: FrameContext | None = None,
+) -> np.ndarray:
+    """Function form of :class:`Blur`."""
+    return Blur(sigma_px, kind, guide, eps, sigma_value)(w, ctx)

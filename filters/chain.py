@@ -1,0 +1,86 @@
+"""An ordered, immutable chain of filters."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable, Iterator
+
+import numpy as np
+
+from .base import DEFAULT_CONTEXT, Filter, FrameContext
+from .errors import FilterError
+
+
+def _as_filters(items: object, what: str) -> tuple[Filter, ...]:
+    if isinstance(items, Chain):
+        return items.filters
+    if isinstance(items, Filter):
+        return (items,)
+    if isinstance(items, (str, bytes)) or not isinstance(items, Iterable):
+        raise FilterError(f"{what} must be filters, got {type(items).__name__}")
+    out = []
+    for f in items:
+        if isinstance(f, Chain):
+            out.extend(f.filters)
+        elif isinstance(f, Filter):
+            out.append(f)
+        else:
+            raise FilterError(f"{what} must hold filters, got {type(f).__name__}")
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class Chain:
+    """Filters applied in order: ``Chain([hue, blur])(w, ctx)``.
+
+    ``chain + [filters]``, ``chain + chain`` and ``chain + filter`` make longer chains;
+    ``str(chain)`` is its FFmpeg-style filtergraph (``parse(str(chain)) == chain``), the empty
+    chain being ``""``. ``radius_frames`` is the sum over the filters: a temporal filter after
+    another needs the earlier one's output on its whole window. Calling a chain passes the same
+    ``ctx`` to every filter; temporal filters then see only the ``ctx.neighbours`` given (the
+    pipeline, not the chain, evaluates temporal windows).
+    """
+
+    filters: tuple[Filter, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "filters", _as_filters(self.filters, "a chain"))
+
+    def __iter__(self) -> Iterator[Filter]:
+        return iter(self.filters)
+
+    def __len__(self) -> int:
+        return len(self.filters)
+
+    def __getitem__(self, i):
+        got = self.filters[i]
+        return Chain(got) if isinstance(i, slice) else got
+
+    def __add__(self, other: object) -> Chain:
+        try:
+            return Chain(self.filters + _as_filters(other, "what is added to a chain"))
+        except FilterError:
+            return NotImplemented
+
+    def __radd__(self, other: object) -> Chain:
+        try:
+            return Chain(_as_filters(other, "what is added to a chain") + self.filters)
+        except FilterError:
+            return NotImplemented
+
+    @property
+    def radius_frames(self) -> int:
+        return sum(f.radius_frames for f in self.filters)
+
+    def __str__(self) -> str:
+        return ",".join(str(f) for f in self.filters)
+
+    def __call__(self, w: np.ndarray, ctx: FrameContext | None = None) -> np.ndarray:
+        ctx = DEFAULT_CONTEXT if ctx is None else ctx
+        if not self.filters:
+            from .params import prepare_w
+
+            return np.array(prepare_w("chain", w), dtype=np.float32)
+        for f in self.filters:
+            w = f(w, ctx)
+        return w

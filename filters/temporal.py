@@ -1,0 +1,174 @@
+"""Temporal smoothing of W over a centred window of frames, optionally motion-compensated."""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import ClassVar
+
+import numpy as np
+
+from . import colour
+from .base import FrameContext
+from .errors import FilterError
+from .params import ParamFilter, param
+
+#: Optical flow is computed on 8-bit luma downscaled so that its longer side is at most this.
+FLOW_MAX_SIDE = 480
+
+_local = threading.local()
+
+
+def _dis():
+    """One DIS optical-flow object per thread (OpenCV algorithms are not re-entrant)."""
+    import cv2
+
+    dis = getattr(_local, "dis", None)
+    if dis is None:
+        dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_FAST)
+        _local.dis = dis
+    return dis
+
+
+@lru_cache(maxsize=4)
+def _grid(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    gx, gy = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
+    gx.flags.writeable = False
+    gy.flags.writeable = False
+    return gx, gy
+
+
+def _small_luma(d: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    import cv2
+
+    if size != (d.shape[1], d.shape[0]):
+        d = cv2.resize(np.ascontiguousarray(d), size, interpolation=cv2.INTER_AREA)
+        d = d[:, :, None] if d.ndim == 2 else d
+    y = colour.luma(d)
+    return np.nan_to_num(y, nan=0.0, posinf=1.0, neginf=0.0).astype(np.float32, copy=False)
+
+
+def warp_to(current: np.ndarray, other: np.ndarray, ctx: FrameContext) -> np.ndarray:
+    """``other`` warped onto ``current`` with DIS optical flow (computed on small 8-bit luma).
+
+    The flow goes from the current frame to the other one, so that ``current(x)`` matches
+    ``other(x + flow(x))``; ``cv2.remap`` then samples ``other`` there (bilinear, replicated
+    borders). Luma of both frames is stretched by their joint range before going to 8 bits.
+    """
+    import cv2
+
+    h, w = current.shape[:2]
+    scale = min(1.0, FLOW_MAX_SIDE / max(h, w))
+    size = (max(8, int(round(w * scale))), max(8, int(round(h * scale))))
+    a = _small_luma(colour.to_display(current, ctx), size)
+    b = _small_luma(colour.to_display(other, ctx), size)
+    lo = min(float(a.min()), float(b.min()))
+    hi = max(float(a.max()), float(b.max()))
+    if not hi - lo > 1e-6:
+        return other
+    k = np.float32(255.0 / (hi - lo))
+    a8 = np.rint((a - np.float32(lo)) * k).astype(np.uint8)
+    b8 = np.rint((b - np.float32(lo)) * k).astype(np.uint8)
+    flow = _dis().calc(a8, b8, None)
+    flow *= np.array([w / size[0], h / size[1]], dtype=np.float32)
+    flow = cv2.resize(flow, (w, h), interpolation=cv2.INTER_LINEAR)
+    gx, gy = _grid(h, w)
+    map_x = gx + flow[..., 0]
+    map_y = gy + flow[..., 1]
+    src = np.ascontiguousarray(other, dtype=np.float32)
+    out = cv2.remap(src, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    return out[:, :, None] if out.ndim == 2 else out
+
+
+@dataclass(frozen=True)
+class Temporal(ParamFilter):
+    """Smooth W over time with a centred window of ``2*radius_frames+1`` frames.
+
+    Colour space: the blend space as it is (a weighted mean or median of W values).
+
+    ``ctx.neighbours`` gives W of the neighbouring frames (after the preceding filters) for the
+    offsets that exist; missing offsets (sequence ends) are left out and the weights
+    renormalised over the present ones. Offset 0 is always ``w`` itself. Kinds: ``gaussian``
+    (weights ``exp(-o^2 / (2 sigma_frames^2))``, ``sigma_frames=0`` meaning ``radius_frames/2``),
+    ``box`` (equal weights), ``median`` (per-pixel, per-channel median). ``motion=flow`` first
+    warps each neighbour onto the current frame with DIS optical flow computed on 8-bit luma
+    downscaled to at most 480 px (``cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_FAST)``,
+    ``cv2.remap``), which removes the ghosting of moving content.
+
+    Identity: ``radius_frames=0``; also any constant sequence and a frame without neighbours.
+    Non-finite neighbour samples are left out of the mean (replaced by the current value for
+    the median); a non-finite current pixel stays as it is. Neighbour-wise only: finite
+    inputs stay finite.
+    """
+
+    name: ClassVar[str] = "temporal"
+    colour_space: ClassVar[str] = "the blend space as it is (linear or display)"
+    identity: ClassVar[str] = "radius_frames=0"
+
+    radius_frames: int = param(2, "frames on each side of the current one", unit="frames", range=(0, 12))
+    kind: str = param("gaussian", "temporal kernel", choices=("gaussian", "box", "median"))
+    motion: str = param("none", "motion compensation", choices=("none", "flow"))
+    sigma_frames: float = param(0.0, "Gaussian sigma (0 = radius_frames/2)", unit="frames", range=(0.0, 24.0))
+
+    def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
+        r = self.radius_frames
+        if r == 0:
+            return w.copy()
+        samples: list[tuple[int, np.ndarray]] = [(0, w)]
+        for off in range(-r, r + 1):
+            if off == 0 or off not in ctx.neighbours:
+                continue
+            nb = ctx.neighbours[off]
+            if not isinstance(nb, np.ndarray) or nb.shape != w.shape or nb.dtype.kind != "f":
+                raise FilterError(
+                    f"temporal: neighbour {off:+d} must be a float array of W's shape {w.shape}, "
+                    f"got {getattr(nb, 'shape', type(nb).__name__)}"
+                )
+            nb = nb.astype(np.float32, copy=False)
+            if self.motion == "flow":
+                nb = warp_to(w, nb, ctx)
+            samples.append((off, nb))
+        if len(samples) == 1:
+            return w.copy()
+        cur_ok = np.isfinite(w)
+        if self.kind == "median":
+            stack = np.stack(
+                [np.where(np.isfinite(s), s, w) if o else s for o, s in samples], axis=0
+            )
+            out = np.median(stack, axis=0)
+            return np.where(cur_ok, out, w)
+        sigma = self.sigma_frames or r / 2.0
+        num = np.zeros(w.shape, dtype=np.float32)
+        den_all = 0.0  # weight of the samples that are finite everywhere
+        den = None  # per-pixel weights, only once a sample has non-finite values
+        for off, s in samples:
+            wt = float(np.exp(-(off * off) / (2.0 * sigma * sigma))) if self.kind == "gaussian" else 1.0
+            ok = np.isfinite(s)
+            if ok.all():
+                num += s * np.float32(wt)
+                den_all += wt
+            else:
+                num += np.where(ok, s, np.float32(0)) * np.float32(wt)
+                den = ok * np.float32(wt) if den is None else den + ok * np.float32(wt)
+        if den is None:
+            out = num * np.float32(1.0 / den_all)
+            return out if cur_ok.all() else np.where(cur_ok, out, w)
+        den += np.float32(den_all)
+        out = num / np.where(den > 0, den, np.float32(1))
+        return np.where(cur_ok, out, w)
+
+    # ``radius_frames`` is a field here; it overrides the base class property.
+
+
+def temporal(
+    w: np.ndarray,
+    radius_frames: int = 2,
+    kind: str = "gaussian",
+    motion: str = "none",
+    sigma_frames: float = 0.0,
+    *,
+    ctx: FrameContext | None = None,
+) -> np.ndarray:
+    """Function form of :class:`Temporal` (needs ``ctx.neighbours`` to do anything)."""
+    return Temporal(radius_frames, kind, motion, sigma_frames)(w, ctx)
