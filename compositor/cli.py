@@ -6,18 +6,22 @@ tools beside it. Heavy modules are imported inside the commands, so ``--help`` s
 
 from __future__ import annotations
 
-import enum
 import json
 import os
 import signal
 import sys
 import threading
 from pathlib import Path
-from typing import Annotated, List, Optional
+from typing import Annotated, Optional
 
 import typer
 
 from . import __version__
+from .cli_options import (
+    APP_SETTINGS, BlendOpt, BlendSpace, ChainOpt, ClampOpt, CodecName, ExrCompression, ExrType, MaxPixelsOpt,
+    Missing, MissingOpt, OcioOpt, PresetOpt, T0Arg, T0Layer, T0Space, T1Arg, T1Layer, T1Space, WArg,
+    WFilterOpt, WLayer, WorkingOpt, WSpace, fail,
+)
 
 EXAMPLES = """\
 Examples:
@@ -34,49 +38,6 @@ Examples:
 
 Other commands: bary-comp inspect T0 T1 W | preview | tune | filters  (each has --help)
 """
-
-
-class Missing(str, enum.Enum):
-    error = "error"
-    hold = "hold"
-    black = "black"
-
-
-class BlendSpace(str, enum.Enum):
-    linear = "linear"
-    display = "display"
-
-
-class ExrType(str, enum.Enum):
-    half = "half"
-    float = "float"
-
-
-class ExrCompression(str, enum.Enum):
-    none = "none"
-    rle = "rle"
-    zips = "zips"
-    zip = "zip"
-    piz = "piz"
-    pxr24 = "pxr24"
-    b44 = "b44"
-    b44a = "b44a"
-    dwaa = "dwaa"
-    dwab = "dwab"
-
-
-class CodecName(str, enum.Enum):
-    h264 = "h264"
-    h265 = "h265"
-    prores = "prores"
-    prores4444 = "prores4444"
-    vp9 = "vp9"
-    ffv1 = "ffv1"
-
-
-def _fail(message: str, code: int) -> None:
-    typer.echo(f"bary-comp: error: {message}", err=True)
-    raise typer.Exit(code)
 
 
 def _version(value: bool) -> None:
@@ -165,28 +126,28 @@ def _install_signals(cancel: _Cancel):
 
 
 def render_command(
-    t0: Annotated[str, typer.Argument(help="T0, the shadow-type painting: a directory, a sequence pattern or a still image.", show_default=False)],
-    t1: Annotated[str, typer.Argument(help="T1, the lit painting (same forms as T0).", show_default=False)],
-    w: Annotated[str, typer.Argument(help="W, the weights render (same forms as T0).", show_default=False)],
+    t0: T0Arg,
+    t1: T1Arg,
+    w: WArg,
     output: Annotated[str, typer.Option("-o", "--output", help="Output: a pattern (out/c.####.exr, .png, .tif, .jpg, .dpx) or a video (.mp4, .mov, .webm, .mkv).", show_default=False)],
     frames: Annotated[Optional[str], typer.Option(help="Frames to render, a frame set: 1001-1048, 1-100x2, 1,5,9. Default: all.")] = None,
-    missing: Annotated[Missing, typer.Option(help="Gaps inside a sequence: error, hold the previous frame, or black.")] = Missing.error,
-    t0_layer: Annotated[Optional[str], typer.Option(help="EXR part or layer of T0 (default: RGB(A) of the first part).")] = None,
-    t1_layer: Annotated[Optional[str], typer.Option(help="EXR part or layer of T1.")] = None,
-    w_layer: Annotated[Optional[str], typer.Option(help="EXR part or layer of W, e.g. diffuse.")] = None,
-    t0_colorspace: Annotated[Optional[str], typer.Option(help="Colour space of T0 (an OCIO name); default from metadata or convention.")] = None,
-    t1_colorspace: Annotated[Optional[str], typer.Option(help="Colour space of T1.")] = None,
-    w_colorspace: Annotated[Optional[str], typer.Option(help="Colour space of W (Raw: take the values as they are).")] = None,
-    ocio: Annotated[Optional[Path], typer.Option(help="OCIO config file (default: $OCIO, else OIIO's built-in config).")] = None,
-    blend_space: Annotated[BlendSpace, typer.Option(help="Blend scene-linear values (as Nuke, Blender) or sRGB-encoded values (as a plain After Effects project).")] = BlendSpace.linear,
-    working_space: Annotated[Optional[str], typer.Option(help="OCIO colour space to blend in (default: the inputs' own primaries).")] = None,
-    clamp_w: Annotated[bool, typer.Option("--clamp-w/--no-clamp-w", help="Clamp W to [0, 1] per channel after the filters.")] = True,
+    missing: MissingOpt = Missing.error,
+    t0_layer: T0Layer = None,
+    t1_layer: T1Layer = None,
+    w_layer: WLayer = None,
+    t0_colorspace: T0Space = None,
+    t1_colorspace: T1Space = None,
+    w_colorspace: WSpace = None,
+    ocio: OcioOpt = None,
+    blend_space: BlendOpt = BlendSpace.linear,
+    working_space: WorkingOpt = None,
+    clamp_w: ClampOpt = True,
     display: Annotated[Optional[str], typer.Option(help="OCIO display for display-referred outputs (with --view).")] = None,
     view: Annotated[Optional[str], typer.Option(help="OCIO view for display-referred outputs (with --display).")] = None,
-    w_filter: Annotated[Optional[List[str]], typer.Option("-w", "--w-filter", help="W filter chain in FFmpeg syntax, e.g. hue=shift_deg=30,blur=sigma_px=2 (repeatable, applied in order).")] = None,
-    chain: Annotated[Optional[Path], typer.Option(help="Load a W chain from a TOML file (applied first).")] = None,
+    w_filter: WFilterOpt = None,
+    chain: ChainOpt = None,
     save_chain: Annotated[Optional[Path], typer.Option(help="Write the W chain of this run to a TOML file.")] = None,
-    preset: Annotated[Optional[List[str]], typer.Option(help="A W preset: greenish, vivid, soft, pointillist (repeatable).")] = None,
+    preset: PresetOpt = None,
     exr_type: Annotated[ExrType, typer.Option(help="EXR pixel type.")] = ExrType.half,
     exr_compression: Annotated[ExrCompression, typer.Option(help="EXR compression.")] = ExrCompression.zip,
     bit_depth: Annotated[Optional[int], typer.Option(help="Bits per channel: PNG 8|16, TIFF 8|16|32 (float, linear), DPX 8|10|12|16, FFV1 8|16.")] = None,
@@ -201,7 +162,7 @@ def render_command(
     use_dask: Annotated[bool, typer.Option("--dask", help="Render on Dask: $DASK_SCHEDULER_ADDRESS if set, else a local cluster of --jobs worker processes.")] = False,
     overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,
     skip_existing: Annotated[bool, typer.Option("--skip-existing", "--resume", help="Keep existing output frames and render the rest.")] = False,
-    max_pixels: Annotated[int, typer.Option(min=1, help="Refuse images larger than this many pixels.")] = 100_000_000,
+    max_pixels: MaxPixelsOpt = 100_000_000,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No progress bar and no summary line.")] = False,
     json_summary: Annotated[bool, typer.Option("--json", help="Print a JSON summary on stdout.")] = False,
     list_filters: Annotated[bool, typer.Option("--list-filters", callback=_list_filters, is_eager=True, help="List every W filter with its parameters and exit.")] = False,
@@ -227,14 +188,14 @@ def render_command(
     try:
         plan = make_plan(t0, t1, w, output, options)
     except BaryCompError as exc:
-        _fail(str(exc), exc.exit_code)
+        fail(str(exc), exc.exit_code)
     if save_chain is not None:
         import filters
 
         try:
             filters.save_chain(w_chain, save_chain)
         except OSError as exc:
-            _fail(f"--save-chain: cannot write {save_chain} ({exc.strerror})", 1)
+            fail(f"--save-chain: cannot write {save_chain} ({exc.strerror})", 1)
     cancel = _Cancel()
     previous = _install_signals(cancel)
     bar = _Progress(not quiet and sys.stderr.isatty(), len(plan.frames))
@@ -248,7 +209,7 @@ def render_command(
             summary = run_plan(plan, progress=bar, cancel=cancel)
     except BaryCompError as exc:
         bar.stop()
-        _fail(str(exc), exc.exit_code)
+        fail(str(exc), exc.exit_code)
     finally:
         bar.stop()
         for sig, handler in previous.items():
@@ -259,12 +220,6 @@ def render_command(
         typer.echo(summary.line(), err=True)
 
 
-APP_SETTINGS = dict(
-    add_completion=False,
-    rich_markup_mode=None,
-    pretty_exceptions_enable=False,
-    context_settings={"help_option_names": ["-h", "--help"]},
-)
 render_app = typer.Typer(**APP_SETTINGS)
 render_app.command(epilog=EXAMPLES)(render_command)
 

@@ -14,35 +14,14 @@ from typing import Annotated, List, Optional
 
 import typer
 
-from .cli import APP_SETTINGS, BlendSpace, Missing, build_chain
+from .cli import build_chain
+from .cli_options import (
+    APP_SETTINGS, BlendOpt, BlendSpace, ChainOpt, ClampOpt, MaxPixelsOpt, Missing, MissingOpt, OcioOpt,
+    PresetOpt, T0Arg, T0Layer, T0Space, T1Arg, T1Layer, T1Space, WArg, WFilterOpt, WLayer, WorkingOpt, WSpace,
+    fail,
+)
 
 tools_app = typer.Typer(no_args_is_help=True, **APP_SETTINGS)
-
-# Arguments and options shared by the tools (same names and help as the render command's).
-T0Arg = Annotated[str, typer.Argument(help="T0, the shadow-type painting: a directory, a sequence pattern or a still image.", show_default=False)]
-T1Arg = Annotated[str, typer.Argument(help="T1, the lit painting (same forms as T0).", show_default=False)]
-WArg = Annotated[str, typer.Argument(help="W, the weights render (same forms as T0).", show_default=False)]
-MissingOpt = Annotated[Missing, typer.Option(help="Gaps inside a sequence: error, hold the previous frame, or black.")]
-T0Layer = Annotated[Optional[str], typer.Option(help="EXR part or layer of T0 (default: RGB(A) of the first part).")]
-T1Layer = Annotated[Optional[str], typer.Option(help="EXR part or layer of T1.")]
-WLayer = Annotated[Optional[str], typer.Option(help="EXR part or layer of W, e.g. diffuse.")]
-T0Space = Annotated[Optional[str], typer.Option(help="Colour space of T0 (an OCIO name); default from metadata or convention.")]
-T1Space = Annotated[Optional[str], typer.Option(help="Colour space of T1.")]
-WSpace = Annotated[Optional[str], typer.Option(help="Colour space of W (Raw: take the values as they are).")]
-OcioOpt = Annotated[Optional[Path], typer.Option(help="OCIO config file (default: $OCIO, else OIIO's built-in config).")]
-BlendOpt = Annotated[BlendSpace, typer.Option(help="Blend scene-linear values or sRGB-encoded values.")]
-WorkingOpt = Annotated[Optional[str], typer.Option(help="OCIO colour space to blend in (default: the inputs' own primaries).")]
-ClampOpt = Annotated[bool, typer.Option("--clamp-w/--no-clamp-w", help="Clamp W to [0, 1] per channel after the filters.")]
-MaxPixelsOpt = Annotated[int, typer.Option(min=1, help="Refuse images larger than this many pixels.")]
-WFilterOpt = Annotated[Optional[List[str]], typer.Option("-w", "--w-filter", help="W filter chain in FFmpeg syntax, e.g. hue=shift_deg=30,blur=sigma_px=2 (repeatable, applied in order).")]
-ChainOpt = Annotated[Optional[Path], typer.Option(help="Load a W chain from a TOML file (applied first).")]
-PresetOpt = Annotated[Optional[List[str]], typer.Option(help="A W preset: greenish, vivid, soft, pointillist (repeatable).")]
-
-
-def _fail(message: str, code: int) -> None:
-    typer.echo(f"bary-comp: error: {message}", err=True)
-    raise typer.Exit(code)
-
 
 def _options(**kw):
     """RenderOptions from the shared input options (enums to their values, paths to str)."""
@@ -121,7 +100,7 @@ def inspect_command(
     try:
         report = inspect_inputs(t0, t1, w, opts, output)
     except BaryCompError as exc:
-        _fail(str(exc), exc.exit_code)
+        fail(str(exc), exc.exit_code)
     if as_json:
         typer.echo(json.dumps(report.to_dict(), indent=2))
     else:
@@ -168,7 +147,7 @@ def preview_command(
         try:
             second = filters.parse(compare)
         except filters.FilterError as exc:
-            _fail(f"--compare: {exc}", 2)
+            fail(f"--compare: {exc}", 2)
     opts = _options(missing=missing, t0_layer=t0_layer, t1_layer=t1_layer, w_layer=w_layer,
                     t0_colorspace=t0_colorspace, t1_colorspace=t1_colorspace, w_colorspace=w_colorspace,
                     ocio=ocio, blend_space=blend_space, working_space=working_space, clamp_w=clamp_w,
@@ -177,7 +156,7 @@ def preview_command(
         summary = make_preview(t0, t1, w, output, frame, opts, compare=second, tile_width=tile_width or None,
                                overwrite=overwrite)
     except BaryCompError as exc:
-        _fail(str(exc), exc.exit_code)
+        fail(str(exc), exc.exit_code)
     typer.echo(f"bary-comp: wrote {summary['output']} ({summary['width']}x{summary['height']}, "
                f"frame(s) {', '.join(map(str, summary['frames']))})", err=True)
 
@@ -226,5 +205,5 @@ def tune_command(
                               command_prefix=shlex.join(command))
         code = serve(session, host=host, port=port, open_browser=not no_browser)
     except BaryCompError as exc:
-        _fail(str(exc), exc.exit_code)
+        fail(str(exc), exc.exit_code)
     raise typer.Exit(code)

@@ -1,0 +1,81 @@
+"""Command-line options shared by ``bary-comp`` and its tools (same names, same help)."""
+
+from __future__ import annotations
+
+import enum
+from pathlib import Path
+from typing import Annotated, List, Optional
+
+import typer
+
+APP_SETTINGS = dict(
+    add_completion=False,
+    rich_markup_mode=None,
+    pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+
+class Missing(str, enum.Enum):
+    error = "error"
+    hold = "hold"
+    black = "black"
+
+
+class BlendSpace(str, enum.Enum):
+    linear = "linear"
+    display = "display"
+
+
+class ExrType(str, enum.Enum):
+    half = "half"
+    float = "float"
+
+
+class ExrCompression(str, enum.Enum):
+    none = "none"
+    rle = "rle"
+    zips = "zips"
+    zip = "zip"
+    piz = "piz"
+    pxr24 = "pxr24"
+    b44 = "b44"
+    b44a = "b44a"
+    dwaa = "dwaa"
+    dwab = "dwab"
+
+
+class CodecName(str, enum.Enum):
+    h264 = "h264"
+    h265 = "h265"
+    prores = "prores"
+    prores4444 = "prores4444"
+    vp9 = "vp9"
+    ffv1 = "ffv1"
+
+
+# Arguments and options shared by the render command and the tools.
+T0Arg = Annotated[str, typer.Argument(help="T0, the shadow-type painting: a directory, a sequence pattern or a still image.", show_default=False)]
+T1Arg = Annotated[str, typer.Argument(help="T1, the lit painting (same forms as T0).", show_default=False)]
+WArg = Annotated[str, typer.Argument(help="W, the weights render (same forms as T0).", show_default=False)]
+MissingOpt = Annotated[Missing, typer.Option(help="Gaps inside a sequence: error, hold the previous frame, or black.")]
+T0Layer = Annotated[Optional[str], typer.Option(help="EXR part or layer of T0 (default: RGB(A) of the first part).")]
+T1Layer = Annotated[Optional[str], typer.Option(help="EXR part or layer of T1.")]
+WLayer = Annotated[Optional[str], typer.Option(help="EXR part or layer of W, e.g. diffuse.")]
+T0Space = Annotated[Optional[str], typer.Option(help="Colour space of T0 (an OCIO name); default from metadata or convention.")]
+T1Space = Annotated[Optional[str], typer.Option(help="Colour space of T1.")]
+WSpace = Annotated[Optional[str], typer.Option(help="Colour space of W (Raw: take the values as they are).")]
+OcioOpt = Annotated[Optional[Path], typer.Option(help="OCIO config file (default: $OCIO, else OIIO's built-in config).")]
+BlendOpt = Annotated[BlendSpace, typer.Option(help="Blend scene-linear values (as Nuke, Blender) or sRGB-encoded values (as a plain After Effects project).")]
+WorkingOpt = Annotated[Optional[str], typer.Option(help="OCIO colour space to blend in (default: the inputs' own primaries).")]
+ClampOpt = Annotated[bool, typer.Option("--clamp-w/--no-clamp-w", help="Clamp W to [0, 1] per channel after the filters.")]
+MaxPixelsOpt = Annotated[int, typer.Option(min=1, help="Refuse images larger than this many pixels.")]
+WFilterOpt = Annotated[Optional[List[str]], typer.Option("-w", "--w-filter", help="W filter chain in FFmpeg syntax, e.g. hue=shift_deg=30,blur=sigma_px=2 (repeatable, applied in order).")]
+ChainOpt = Annotated[Optional[Path], typer.Option(help="Load a W chain from a TOML file (applied first).")]
+PresetOpt = Annotated[Optional[List[str]], typer.Option(help="A W preset: greenish, vivid, soft, pointillist (repeatable).")]
+
+
+def fail(message: str, code: int) -> None:
+    """One line on stderr, then the exit code."""
+    typer.echo(f"bary-comp: error: {message}", err=True)
+    raise typer.Exit(code)
