@@ -11,6 +11,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from compositor.colour.transfer import linear_to_srgb, srgb_to_linear
+
 from .base import FrameContext
 from .errors import FilterError
 
@@ -34,32 +36,9 @@ _LMS_TO_LAB = np.array(
 LUMA_709 = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
 
 
-def srgb_encode(x: np.ndarray) -> np.ndarray:
-    """Scene-linear -> sRGB-encoded (IEC 61966-2-1), odd-symmetric below 0, float32."""
-    shape = np.shape(x)
-    x = np.atleast_1d(np.asarray(x, dtype=np.float32))
-    a = np.abs(x)
-    out = np.power(a, np.float32(1 / 2.4))
-    out *= np.float32(1.055)
-    out -= np.float32(0.055)
-    low = a <= np.float32(0.0031308)
-    a *= np.float32(12.92)
-    np.copyto(out, a, where=low)
-    return np.copysign(out, x, out=out).reshape(shape)
-
-
-def srgb_decode(x: np.ndarray) -> np.ndarray:
-    """sRGB-encoded -> scene-linear, odd-symmetric below 0, float32."""
-    shape = np.shape(x)
-    x = np.atleast_1d(np.asarray(x, dtype=np.float32))
-    a = np.abs(x)
-    low = a <= np.float32(0.04045)
-    out = a + np.float32(0.055)
-    out *= np.float32(1 / 1.055)
-    np.power(out, np.float32(2.4), out=out)
-    a *= np.float32(1 / 12.92)
-    np.copyto(out, a, where=low)
-    return np.copysign(out, x, out=out).reshape(shape)
+# One sRGB implementation for the whole project: the pipeline's.
+srgb_encode = linear_to_srgb
+srgb_decode = srgb_to_linear
 
 
 def is_display(ctx: FrameContext) -> bool:

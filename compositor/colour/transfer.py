@@ -17,23 +17,33 @@ _ENC_CUT = np.float32(0.04045)
 
 
 def srgb_to_linear(encoded: np.ndarray) -> np.ndarray:
-    """Decode sRGB-encoded values to linear light."""
-    x = np.asarray(encoded, dtype=np.float32)
-    mag = np.abs(x)
+    """Decode sRGB-encoded values to linear light (a new float32 array of the same shape)."""
+    shape = np.shape(encoded)
+    x = np.atleast_1d(np.asarray(encoded, dtype=np.float32))
     with np.errstate(invalid="ignore"):
-        curve = np.power((mag + _A) / (1 + _A), _GAMMA, dtype=np.float32)
-        out = np.where(mag <= _ENC_CUT, mag / np.float32(12.92), curve)
-    return np.copysign(out, x).astype(np.float32, copy=False)
+        a = np.abs(x)
+        low = a <= _ENC_CUT
+        out = a + _A
+        out *= np.float32(1 / 1.055)
+        np.power(out, _GAMMA, out=out)
+        a *= np.float32(1 / 12.92)
+        np.copyto(out, a, where=low)
+        return np.copysign(out, x, out=out).reshape(shape)
 
 
 def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
-    """Encode linear-light values with the sRGB curve."""
-    x = np.asarray(linear, dtype=np.float32)
-    mag = np.abs(x)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        curve = (1 + _A) * np.power(mag, np.float32(1 / 2.4), dtype=np.float32) - _A
-        out = np.where(mag <= _LIN_CUT, mag * np.float32(12.92), curve)
-    return np.copysign(out, x).astype(np.float32, copy=False)
+    """Encode linear-light values with the sRGB curve (a new float32 array of the same shape)."""
+    shape = np.shape(linear)
+    x = np.atleast_1d(np.asarray(linear, dtype=np.float32))
+    with np.errstate(invalid="ignore"):
+        a = np.abs(x)
+        out = np.power(a, np.float32(1 / 2.4))
+        out *= np.float32(1.055)
+        out -= _A
+        low = a <= _LIN_CUT
+        a *= np.float32(12.92)
+        np.copyto(out, a, where=low)
+        return np.copysign(out, x, out=out).reshape(shape)
 
 
 @lru_cache(maxsize=4)
