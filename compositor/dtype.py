@@ -33,21 +33,32 @@ def to_float32(array: np.ndarray) -> np.ndarray:
 def to_uint(array: np.ndarray, bits: int) -> np.ndarray:
     """Quantise a float array in [0, 1] to ``bits`` (8 or 16) unsigned integer codes.
 
-    Rounds to nearest and clips to the code range; NaN becomes 0.
+    Rounds to nearest (ties to even) and clips to the code range; NaN becomes 0.
     """
+    import cv2
+
     if bits not in (8, 16):
         raise ValueError(f"bits must be 8 or 16, got {bits}")
-    scale = np.float32(255.0 if bits == 8 else 65535.0)
-    tmp = np.multiply(array, scale, dtype=np.float32)
-    np.clip(tmp, 0.0, scale, out=tmp)
-    np.nan_to_num(tmp, copy=False, nan=0.0)
-    np.rint(tmp, out=tmp)
-    return tmp.astype(np.uint8 if bits == 8 else np.uint16)
+    # fmax maps NaN to 0; OpenCV's saturating multiply then rounds and clips in one pass.
+    clean = np.fmax(array, np.float32(0.0), dtype=np.float32)
+    flat = clean.reshape(clean.shape[0], -1)
+    out = cv2.multiply(flat, 255.0 if bits == 8 else 65535.0, dtype=cv2.CV_8U if bits == 8 else cv2.CV_16U)
+    return out.reshape(array.shape)
 
 
 def codes_to_float32(codes: np.ndarray, lut: np.ndarray) -> np.ndarray:
     """Map 8- or 16-bit integer codes through a float32 lookup table (decoding and
     normalising in one step)."""
-    if codes.dtype not in _INT_MAX:
-        raise TypeError(f"lookup needs uint8 or uint16 codes, got {codes.dtype}")
-    return lut[codes]
+    if codes.dtype == np.uint8:
+        import cv2
+
+        flat = np.ascontiguousarray(codes).reshape(codes.shape[0], -1)
+        return cv2.LUT(flat, lut.reshape(1, 256)).reshape(codes.shape)
+    if codes.dtype == np.uint16:
+        return np.take(lut, codes)
+    raise TypeError(f"lookup needs uint8 or uint16 codes, got {codes.dtype}")
+
+
+def lookup(indices: np.ndarray, table: np.ndarray) -> np.ndarray:
+    """``table[indices]`` for uint16 indices (a table of any dtype)."""
+    return np.take(table, indices)

@@ -17,6 +17,7 @@ from . import __version__
 from .colour.config import SRGB, ColourConfig
 from .colour.convert import Conversion, conversion, display_view_kernel
 from .colour.spaces import SpaceChoice, linear_counterpart
+from .colour.transfer import linear_to_srgb
 from .errors import UsageError
 from .images.write import FileFormat
 from .options import EXR_COMPRESSIONS, RenderOptions
@@ -160,7 +161,7 @@ def plan_output(
     else:
         space = SRGB
         from_working = conversion(cfg, working.name, SRGB)
-        fast = depth == 8 and from_working.kernel is not None and from_working.kernel.__name__ == "linear_to_srgb"
+        fast = depth == 8 and from_working.kernel is linear_to_srgb
     codec = None
     if video:
         codec = choose_codec(spec, opts.codec)

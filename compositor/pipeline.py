@@ -169,6 +169,18 @@ class FrameRenderer:
 
         return conversion(self.plan.config, self.plan.working.name, SRGB)(array)
 
+    def video_planes(self, colour: np.ndarray, alpha: np.ndarray | None) -> list[np.ndarray]:
+        """The planes of one video frame in the writer's pixel format."""
+        from .video import CODE_FORMATS, planes_from_codes, to_planes
+
+        out = self.plan.output
+        if colour.shape[2] == 1:
+            colour = np.repeat(colour, 3, axis=2)
+        if self.pix_fmt in CODE_FORMATS:
+            codes = linear_to_srgb_uint8(colour) if out.fast_srgb8 else to_uint(out.from_working(colour), 8)
+            return planes_from_codes(codes, None if alpha is None else to_uint(alpha, 8), self.pix_fmt)
+        return to_planes(out.from_working(colour), alpha, self.pix_fmt)
+
     def encode(self, colour: np.ndarray, alpha: np.ndarray | None) -> np.ndarray:
         """Pixels as the output file stores them."""
         out = self.plan.output
@@ -188,12 +200,7 @@ class FrameRenderer:
         colour, alpha, counts = stages["composite"], stages["alpha"], stages["nonfinite"]
         out = self.plan.output
         if out.is_video:
-            from .video import to_planes
-
-            display = out.from_working(colour)
-            if display.shape[2] == 1:
-                display = np.repeat(display, 3, axis=2)
-            return _Result(frame, to_planes(display, alpha, self.pix_fmt), counts)
+            return _Result(frame, self.video_planes(colour, alpha), counts)
         t1 = self.plan.inputs["T1"]
         t1_props = t1.props[t1.source_frame(frame)] if t1.source_frame(frame) is not None else None
         metadata = (carried_metadata(t1_props) if t1_props else ()) + self._metadata

@@ -140,6 +140,37 @@ def to_planes(rgb: np.ndarray, alpha: np.ndarray | None, pix_fmt: str) -> list[n
     return [np.rint(p).astype(dtype) for p in planes]
 
 
+#: Pixel formats for which 8-bit sRGB codes go straight to planes (OpenCV, no float pass).
+CODE_FORMATS = frozenset({"yuv420p", "bgr0", "bgra"})
+_Y_ROW = np.array([[_KR, _KG, _KB, 0.0]]) * (219.0 / 255.0) + np.array([[0, 0, 0, 16.0]])
+_CBCR_ROWS = np.array([
+    [-_KR / (2 * (1 - _KB)), -_KG / (2 * (1 - _KB)), 0.5, 0.0],
+    [0.5, -_KG / (2 * (1 - _KR)), -_KB / (2 * (1 - _KR)), 0.0],
+]) * (224.0 / 255.0) + np.array([[0, 0, 0, 128.0], [0, 0, 0, 128.0]])
+
+
+def planes_from_codes(codes: np.ndarray, alpha: np.ndarray | None, pix_fmt: str) -> list[np.ndarray]:
+    """8-bit sRGB codes (``H x W x 3`` uint8) to the planes of an 8-bit ``pix_fmt``.
+
+    The same BT.709 limited-range conversion as :func:`to_planes`, from codes, as FFmpeg's own
+    conversion starts from 8-bit RGB.
+    """
+    import cv2
+
+    if pix_fmt in ("bgr0", "bgra"):
+        packed = cv2.cvtColor(codes, cv2.COLOR_RGB2BGRA)
+        if alpha is not None and pix_fmt == "bgra":
+            packed[:, :, 3] = alpha[:, :, 0]
+        return [packed.reshape(codes.shape[0], -1)]
+    if pix_fmt != "yuv420p":
+        raise ValueError(f"no code path for {pix_fmt}")
+    codes = _pad_even(codes, True, True)
+    h, w = codes.shape[:2]
+    y = cv2.transform(codes, _Y_ROW)
+    chroma = cv2.transform(cv2.resize(codes, (w // 2, h // 2), interpolation=cv2.INTER_AREA), _CBCR_ROWS)
+    return [y, chroma[:, :, 0], chroma[:, :, 1]]
+
+
 class VideoWriter:
     """Streams frames into a video file, written under a temporary name and renamed on close.
 

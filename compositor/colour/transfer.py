@@ -70,8 +70,6 @@ def _encode_lut_8bit() -> np.ndarray:
 
 def linear_to_srgb_uint8(linear: np.ndarray) -> np.ndarray:
     """Linear values to 8-bit sRGB codes in one table lookup (clips to [0, 1]; NaN gives 0)."""
-    idx = np.multiply(linear, np.float32(_ENCODE_STEPS), dtype=np.float32)
-    np.clip(idx, 0, _ENCODE_STEPS, out=idx)
-    np.nan_to_num(idx, copy=False, nan=0.0)
-    idx += np.float32(0.5)
-    return _encode_lut_8bit()[idx.astype(np.uint16)]
+    from ..dtype import lookup, to_uint
+
+    return lookup(to_uint(linear, 16), _encode_lut_8bit())

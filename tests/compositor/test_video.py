@@ -146,3 +146,18 @@ def test_planes_handle_nan_and_inf():
     rgb = np.array([[[np.nan, np.inf, -np.inf], [0.5, 0.5, 0.5]]], np.float32).repeat(2, axis=0)
     for plane in to_planes(rgb, None, "yuv420p"):
         assert plane.dtype == np.uint8
+
+
+def test_code_path_matches_float_path():
+    from compositor.video import planes_from_codes
+
+    rng = np.random.default_rng(4)
+    rgb = rng.random((8, 10, 3)).astype(np.float32)
+    codes = np.rint(rgb * 255).astype(np.uint8)
+    fast = planes_from_codes(codes, None, "yuv420p")
+    slow = to_planes(codes.astype(np.float32) / 255, None, "yuv420p")
+    for a, b in zip(fast, slow):
+        assert a.shape == b.shape
+        assert np.abs(a.astype(int) - b.astype(int)).max() <= 1
+    packed = planes_from_codes(codes, None, "bgr0")[0].reshape(8, 10, 4)
+    np.testing.assert_array_equal(packed[..., 2], codes[..., 0])
