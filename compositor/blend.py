@@ -36,18 +36,49 @@ def composite(
     elif out.shape != t0.shape or out.dtype != np.float32:
         raise ValueError(f"out must be float32 of shape {t0.shape}")
     with np.errstate(over="ignore", invalid="ignore"):
-        return _blend(t0, t1, w, out)
-
-
-def _blend(t0: np.ndarray, t1: np.ndarray, w: np.ndarray, out: np.ndarray) -> np.ndarray:
-    # Three in-place passes and no temporary: out = t1 - t0; out *= w; out += t0.
-    # Where out is t0 or w, those are still needed after the first pass: keep the difference apart.
-    if out is t0 or out is w:
-        diff = np.subtract(t1, t0)
-        np.multiply(diff, w, out=diff)
-        np.add(t0, diff, out=out)
-        return out
-    np.subtract(t1, t0, out=out)
-    np.multiply(out, w, out=out)
-    np.add(out, t0, out=out)
+        for rows in _strips(t0):
+            _blend_rows(t0[rows], t1[rows], w[rows], out[rows])
     return out
+
+
+# Frames are blended in strips of rows small enough to stay in the CPU cache, so the three
+# passes of the blend cost about one pass over memory.
+_STRIP_BYTES = 1 << 19
+
+
+def _strips(image: np.ndarray):
+    h, width, c = image.shape
+    step = max(1, _STRIP_BYTES // max(1, width * c * 4))
+    for y in range(0, h, step):
+        yield slice(y, min(h, y + step))
+
+
+def _blend_rows(t0: np.ndarray, t1: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
+    # The difference goes to its own buffer: out may be t0, t1 or w themselves.
+    diff = np.subtract(t1, t0)
+    np.multiply(diff, w, out=diff)
+    np.add(t0, diff, out=out)
+
+
+def blend_weights(w: np.ndarray, *, clamp: bool, alpha_weight: bool) -> np.ndarray:
+    """The weights the pipeline blends with: W clamped to [0, 1] (NaN as 0, +/-Inf to the
+    bounds) unless ``clamp`` is False, plus, with ``alpha_weight``, a last channel holding the
+    mean of W's channels (the weight of alpha)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        if clamp:
+            weights = np.fmax(w, np.float32(0.0))
+            np.fmin(weights, np.float32(1.0), out=weights)
+        else:
+            weights = np.nan_to_num(w, nan=0.0, posinf=1.0, neginf=0.0)
+    channels = w.shape[2]
+    if not (alpha_weight and channels > 1):
+        return weights
+    import cv2
+
+    if channels != 3:
+        return np.concatenate([weights, weights.mean(axis=2, keepdims=True, dtype=np.float32)], axis=2)
+    # OpenCV's channel operations are several times faster than numpy's strided ones here.
+    spread = cv2.cvtColor(weights, cv2.COLOR_RGB2RGBA)
+    mean = cv2.transform(weights, np.full((1, 3), 1.0 / 3.0, np.float32))
+    cv2.mixChannels([mean], [spread], [0, 3])
+    return spread

@@ -46,17 +46,26 @@ def to_uint(array: np.ndarray, bits: int) -> np.ndarray:
     return out.reshape(array.shape)
 
 
-def codes_to_float32(codes: np.ndarray, lut: np.ndarray) -> np.ndarray:
-    """Map 8- or 16-bit integer codes through a float32 lookup table (decoding and
-    normalising in one step)."""
+def codes_to_float32(codes: np.ndarray, tables) -> np.ndarray:
+    """Map 8- or 16-bit integer codes through float32 lookup tables, one per channel (or one for
+    all), decoding and normalising in one step."""
+    channels = codes.shape[2]
+    tables = list(tables) if isinstance(tables, (list, tuple)) else [tables] * channels
     if codes.dtype == np.uint8:
         import cv2
 
-        flat = np.ascontiguousarray(codes).reshape(codes.shape[0], -1)
-        return cv2.LUT(flat, lut.reshape(1, 256)).reshape(codes.shape)
-    if codes.dtype == np.uint16:
-        return np.take(lut, codes)
-    raise TypeError(f"lookup needs uint8 or uint16 codes, got {codes.dtype}")
+        # One OpenCV lookup with a table per channel (OpenCV takes up to 4 channels at once).
+        if channels <= 4:
+            lut = np.stack(tables, axis=-1).reshape(1, 256, channels) if channels > 1 else tables[0].reshape(1, 256)
+            return cv2.LUT(np.ascontiguousarray(codes), lut).reshape(codes.shape)
+    elif codes.dtype != np.uint16:
+        raise TypeError(f"lookup needs uint8 or uint16 codes, got {codes.dtype}")
+    if all(t is tables[0] for t in tables):
+        return np.take(tables[0], codes)
+    out = np.empty(codes.shape, np.float32)
+    for c, table in enumerate(tables):
+        out[:, :, c] = np.take(table, codes[:, :, c])
+    return out
 
 
 def lookup(indices: np.ndarray, table: np.ndarray) -> np.ndarray:

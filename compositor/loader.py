@@ -7,10 +7,12 @@ and T1, non-finite values are written as 0 and counted per frame for the run's s
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass
+from collections import Counter
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .colour.transfer import decode_lut
 from .dtype import codes_to_float32, to_float32
 from .errors import BaryCompError
 from .images.read import read_pixels
@@ -19,11 +21,21 @@ from .plan import InputPlan
 
 @dataclass(frozen=True)
 class Layer:
-    """One input's frame: colour (``H x W x 1|3``), optional alpha, non-finite values replaced."""
+    """One input's frame: ``pixels`` is ``H x W x (C [+ 1])`` float32 (colour, then alpha),
+    non-finite values replaced; ``colour`` and ``alpha`` are views into it."""
 
-    colour: np.ndarray
-    alpha: np.ndarray | None
+    pixels: np.ndarray
+    channels: int
     nonfinite: int
+    shared: bool = False  # kept for other frames (stills, held frames): never to be modified
+
+    @property
+    def colour(self) -> np.ndarray:
+        return self.pixels[:, :, : self.channels]
+
+    @property
+    def alpha(self) -> np.ndarray | None:
+        return self.pixels[:, :, self.channels :] if self.pixels.shape[2] > self.channels else None
 
 
 def _sanitise(colour: np.ndarray, *, weights: bool) -> int:
@@ -46,54 +58,63 @@ def _sanitise(colour: np.ndarray, *, weights: bool) -> int:
 class InputLoader:
     """Loads frames of one input; stills and held frames are decoded once and shared.
 
-    Arrays handed out are shared and must not be modified by callers.
+    A layer marked ``shared`` must not be modified; others belong to the caller. W is loaded
+    without its alpha (the weights are its colour channels).
     """
 
     def __init__(self, plan: InputPlan, width: int, height: int):
         self.plan = plan
         self.width, self.height = width, height
         self._weights = plan.label == "W"
+        self._alpha = plan.has_alpha and not self._weights
         self._lock = threading.Lock()
-        self._cache: tuple[int | None, Layer] | None = None
+        self._cache: dict[int | None, Layer] = {}
+        # Only frames used more than once (stills, held frames) are worth keeping.
+        uses = Counter(plan.frame_map.values()) if not plan.source.is_still else Counter({0: 2})
+        self._reused = {sf for sf, n in uses.items() if n > 1}
 
     def load(self, frame: int) -> Layer:
         source_frame = self.plan.source_frame(frame)
-        cached = self._cache
-        if cached is not None and cached[0] == source_frame:
-            return cached[1]
+        layer = self._cache.get(source_frame)
+        if layer is not None:
+            return layer
         layer = self._decode(source_frame, frame)
-        with self._lock:
-            self._cache = (source_frame, layer)
+        if source_frame in self._reused:
+            layer = replace(layer, shared=True)
+            with self._lock:
+                self._cache = {source_frame: layer}
         return layer
 
     def _decode(self, source_frame: int | None, frame: int) -> Layer:
         channels = self.plan.colour_channels
         if source_frame is None:
-            colour = np.zeros((self.height, self.width, channels), np.float32)
-            alpha = np.zeros((self.height, self.width, 1), np.float32) if self.plan.has_alpha else None
-            return Layer(colour, alpha, 0)
+            pixels = np.zeros((self.height, self.width, channels + self._alpha), np.float32)
+            return Layer(pixels, channels, 0)
         props = self.plan.props[source_frame]
         selection = self.plan.selection[source_frame]
-        part = props.parts[selection.part]
+        if self._weights and selection.alpha is not None:
+            selection = replace(selection, alpha=None)
         try:
-            pixels = read_pixels(props.path, selection, part)
+            raw = read_pixels(props.path, selection, props.parts[selection.part])
         except BaryCompError as exc:
             exc.frame = frame
             raise
-        colour_raw = pixels[:, :, :channels]
-        alpha = None
-        if selection.alpha is not None:
-            alpha = to_float32(np.ascontiguousarray(pixels[:, :, channels:]))
+        pixels = self._to_working(raw, channels)
+        return Layer(pixels, channels, _sanitise(pixels, weights=self._weights))
+
+    def _to_working(self, raw: np.ndarray, channels: int) -> np.ndarray:
         conversion = self.plan.to_working
-        if pixels.dtype in (np.uint8, np.uint16):
-            lut = conversion.decode_lut(8 if pixels.dtype == np.uint8 else 16)
-            if lut is not None:
-                colour = codes_to_float32(colour_raw, lut)
-            else:
-                colour = conversion(to_float32(colour_raw))
-        else:
-            colour = conversion(np.ascontiguousarray(colour_raw))
-        nonfinite = _sanitise(colour, weights=self._weights)
-        if alpha is not None:
-            nonfinite += _sanitise(alpha, weights=self._weights)
-        return Layer(colour, alpha, nonfinite)
+        has_alpha = raw.shape[2] > channels
+        if raw.dtype in (np.uint8, np.uint16):
+            bits = 8 if raw.dtype == np.uint8 else 16
+            lut = conversion.decode_lut(bits)
+            if lut is None:
+                pixels = to_float32(raw)
+                pixels[:, :, :channels] = conversion(np.ascontiguousarray(pixels[:, :, :channels]))
+                return pixels
+            # Colour through the decoding table, alpha through the plain normalisation.
+            tables = [lut] * channels + [decode_lut(bits, srgb=False)] * has_alpha
+            return codes_to_float32(raw, tables)
+        if conversion.kernel is not None:
+            raw[:, :, :channels] = conversion(np.ascontiguousarray(raw[:, :, :channels]))
+        return raw

@@ -18,7 +18,8 @@ from typing import Callable
 import numpy as np
 
 from . import tempfiles
-from .blend import composite
+from .blend import blend_weights, composite
+from .colour.convert import Conversion
 from .colour.primaries import rgb_to_xyz
 from .colour.transfer import linear_to_srgb_uint8
 from .dtype import to_uint
@@ -89,10 +90,6 @@ class _Result:
     nonfinite: dict
 
 
-def _broadcast(colour: np.ndarray, channels: int) -> np.ndarray:
-    return colour if colour.shape[2] == channels else np.repeat(colour, channels, axis=2)
-
-
 class FrameRenderer:
     """Everything needed to render one frame of a plan; shared by the worker threads.
 
@@ -134,33 +131,45 @@ class FrameRenderer:
             kwargs["rgb_to_xyz"] = self._rgb_to_xyz
         return FrameContext(**kwargs)
 
-    def stages(self, frame: int) -> dict[str, np.ndarray | dict | None]:
+    def stages(self, frame: int, *, keep_inputs: bool = True) -> dict[str, np.ndarray | dict | None]:
         """Every stage of one frame in the working space: ``t0``, ``t1``, ``w`` (as read),
         ``w_filtered`` (after the chain and the clamp), ``composite``, ``alpha`` (or None) and
-        ``nonfinite`` (NaN/Inf counts per input)."""
+        ``nonfinite`` (NaN/Inf counts per input). ``composite`` and ``alpha`` are views of one
+        array, ``result``, that holds both. With ``keep_inputs=False`` the composite may be
+        written over T0's buffer (the render does not need T0 afterwards; a preview does)."""
         t0 = self.loaders["T0"].load(frame)
         t1 = self.loaders["T1"].load(frame)
         w_layer = self.loaders["W"].load(frame)
-        guides = LazyImages({"t0": lambda: t0.colour, "t1": lambda: t1.colour, "w": lambda: w_layer.colour})
-        w = self.wstage(frame, guides)
+        guides = LazyImages({
+            "t0": lambda: np.ascontiguousarray(t0.colour),
+            "t1": lambda: np.ascontiguousarray(t1.colour),
+            "w": lambda: w_layer.pixels,
+        })
+        w = self.wstage(frame, guides) if self.plan.chain else w_layer.pixels
         if w.dtype != np.float32:
             raise RenderError(f"the W chain returned {w.dtype}, not float32", frame=frame)
-        if self.plan.options.clamp_w:
-            w = np.clip(w, 0.0, 1.0)
-        else:
-            w = np.nan_to_num(w, nan=0.0, posinf=1.0, neginf=0.0)
         channels = max(self.channels, w.shape[2])
-        c0, c1 = _broadcast(t0.colour, channels), _broadcast(t1.colour, channels)
-        colour = composite(c0, c1, w)
-        alpha = None
-        if self.plan.has_alpha:
-            a0 = t0.alpha if t0.alpha is not None else np.ones_like(colour[:, :, :1])
-            a1 = t1.alpha if t1.alpha is not None else np.ones_like(colour[:, :, :1])
-            weight = w if w.shape[2] == 1 else w.mean(axis=2, keepdims=True, dtype=np.float32)
-            alpha = composite(a0, a1, weight)
+        has_alpha = self.plan.has_alpha
+        weights = blend_weights(w, clamp=self.plan.options.clamp_w, alpha_weight=has_alpha)
+        base = self._operand(t0, channels, has_alpha)
+        reusable = not keep_inputs and (base is not t0.pixels or not t0.shared)
+        result = composite(base, self._operand(t1, channels, has_alpha), weights, out=base if reusable else None)
         counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", w_layer.nonfinite)) if v}
-        return {"t0": t0.colour, "t1": t1.colour, "w": w_layer.colour, "w_filtered": w,
-                "composite": colour, "alpha": alpha, "nonfinite": counts}
+        return {"t0": t0.colour, "t1": t1.colour, "w": w_layer.pixels, "w_filtered": weights[:, :, : w.shape[2]],
+                "composite": result[:, :, :channels], "alpha": result[:, :, channels:] if has_alpha else None,
+                "result": result, "nonfinite": counts}
+
+    @staticmethod
+    def _operand(layer, channels: int, has_alpha: bool) -> np.ndarray:
+        """T0 or T1 as ``channels`` colour channels (+ alpha, 1 where the input has none)."""
+        pixels = layer.pixels
+        if pixels.shape[2] == channels + has_alpha and layer.channels == channels:
+            return pixels
+        out = np.empty(pixels.shape[:2] + (channels + has_alpha,), np.float32)
+        out[:, :, :channels] = layer.colour
+        if has_alpha:
+            out[:, :, channels:] = 1.0 if layer.alpha is None else layer.alpha
+        return out
 
     def to_display(self, array: np.ndarray) -> np.ndarray:
         """A working-space image as the display outputs show it (float32, [0, 1] not enforced)."""
@@ -174,37 +183,42 @@ class FrameRenderer:
         from .video import CODE_FORMATS, planes_from_codes, to_planes
 
         out = self.plan.output
-        if colour.shape[2] == 1:
-            colour = np.repeat(colour, 3, axis=2)
+        colour = np.repeat(colour, 3, axis=2) if colour.shape[2] == 1 else np.ascontiguousarray(colour)
         if self.pix_fmt in CODE_FORMATS:
             codes = linear_to_srgb_uint8(colour) if out.fast_srgb8 else to_uint(out.from_working(colour), 8)
             return planes_from_codes(codes, None if alpha is None else to_uint(alpha, 8), self.pix_fmt)
         return to_planes(out.from_working(colour), alpha, self.pix_fmt)
 
-    def encode(self, colour: np.ndarray, alpha: np.ndarray | None) -> np.ndarray:
+    def encode(self, stages: dict) -> np.ndarray:
         """Pixels as the output file stores them."""
         out = self.plan.output
+        colour, alpha, result = stages["composite"], stages["alpha"], stages["result"]
         if out.linear:
-            pixels = out.from_working(colour)
+            if isinstance(out.from_working, Conversion) and out.from_working.kernel is None:
+                return result
+            pixels = out.from_working(np.ascontiguousarray(colour))
             return pixels if alpha is None else np.concatenate([pixels, alpha], axis=2)
+        bits = 8 if out.bit_depth == 8 else 16
         if out.fast_srgb8:
             pixels = linear_to_srgb_uint8(colour)
         else:
-            pixels = to_uint(out.from_working(colour), 8 if out.bit_depth == 8 else 16)
+            pixels = to_uint(out.from_working(np.ascontiguousarray(colour)), bits)
         if alpha is None:
             return pixels
-        return np.concatenate([pixels, to_uint(alpha, 8 if out.bit_depth == 8 else 16)], axis=2)
+        return np.concatenate([pixels, to_uint(alpha, bits)], axis=2)
 
     def __call__(self, frame: int) -> _Result:
-        stages = self.stages(frame)
-        colour, alpha, counts = stages["composite"], stages["alpha"], stages["nonfinite"]
+        stages = self.stages(frame, keep_inputs=False)
+        counts = stages["nonfinite"]
         out = self.plan.output
         if out.is_video:
-            return _Result(frame, self.video_planes(colour, alpha), counts)
+            return _Result(frame, self.video_planes(stages["composite"], stages["alpha"]), counts)
+        pixels = self.encode(stages)
+        del stages  # the inputs' buffers go before the (slow) write, not after it
         t1 = self.plan.inputs["T1"]
         t1_props = t1.props[t1.source_frame(frame)] if t1.source_frame(frame) is not None else None
         metadata = (carried_metadata(t1_props) if t1_props else ()) + self._metadata
-        write_image(out.path(frame), self.encode(colour, alpha), out.file_format, self._names, metadata)
+        write_image(out.path(frame), pixels, out.file_format, self._names, metadata)
         return _Result(frame, None, counts)
 
 
@@ -267,6 +281,7 @@ def run_plan(plan: Plan, *, progress: Progress | None = None, cancel: threading.
     """Render a plan on this machine."""
     out = plan.output
     summary, frames = new_summary(plan)
+    keep_freed_memory()
     renderer = FrameRenderer(plan)
     start = time.perf_counter()
     writer = None
@@ -301,7 +316,9 @@ def _run_frames(renderer: FrameRenderer, frames: list[int], workers: int, writer
             pending.append((frame, pool.submit(renderer, frame)))
 
     try:
-        for _ in range(workers + 1):
+        # Image files are written by the workers: as many frames in flight as workers. A video
+        # is encoded here, so one more frame is decoded while the last is being encoded.
+        for _ in range(workers + (writer is not None)):
             submit_next()
         while pending:
             frame, future = pending.popleft()
@@ -333,3 +350,25 @@ def _run_frames(renderer: FrameRenderer, frames: list[int], workers: int, writer
         for _, future in pending:
             future.cancel()
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def keep_freed_memory() -> None:
+    """Ask glibc to keep freed frame buffers for reuse instead of returning them to the system.
+
+    Each frame allocates a few buffers of 25-35 MB; by default glibc maps and unmaps each of them,
+    and the page faults of fresh mappings cost more than the blend itself. Peak memory is
+    unchanged (the same buffers are reused). No effect off glibc.
+    """
+    import ctypes
+    import ctypes.util
+
+    name = ctypes.util.find_library("c")
+    if not name:
+        return
+    try:
+        libc = ctypes.CDLL(name)
+        m_trim_threshold, m_mmap_threshold = -1, -3
+        libc.mallopt(m_mmap_threshold, 1 << 30)
+        libc.mallopt(m_trim_threshold, 1 << 31)
+    except (OSError, AttributeError):
+        pass
