@@ -7,6 +7,8 @@ Policy (as in scikit-image): the middle of bary-comp works on float32 ``H x W x 
 - 32-bit unsigned integer channels (ID passes) keep their integer values, never normalised.
 - Going back to integers is the one step that clips: to [0, 2**bits - 1] after rounding.
 Nothing else rescales or clips values; HDR values above 1 pass through float paths untouched.
+The one fused exception is ``colour.transfer.linear_to_srgb_uint8``, which encodes and quantises
+8-bit sRGB outputs in one step under the same rounding and clipping rule.
 """
 
 from __future__ import annotations
@@ -66,8 +68,3 @@ def codes_to_float32(codes: np.ndarray, tables) -> np.ndarray:
     for c, table in enumerate(tables):
         out[:, :, c] = np.take(table, codes[:, :, c])
     return out
-
-
-def lookup(indices: np.ndarray, table: np.ndarray) -> np.ndarray:
-    """``table[indices]`` for uint16 indices (a table of any dtype)."""
-    return np.take(table, indices)

@@ -55,21 +55,18 @@ def decode_lut(bits: int, srgb: bool) -> np.ndarray:
     return values
 
 
-_ENCODE_STEPS = 65535
-
-
-@lru_cache(maxsize=1)
-def _encode_lut_8bit() -> np.ndarray:
-    # Linear [0, 1] in 65535 steps to 8-bit sRGB codes; one step moves the output by at most
-    # 0.05 of a code (the curve's steepest slope is 12.92), so rounding stays exact to a code.
-    linear = np.arange(_ENCODE_STEPS + 1, dtype=np.float32) / np.float32(_ENCODE_STEPS)
-    codes = np.rint(np.clip(linear_to_srgb(linear), 0, 1) * 255).astype(np.uint8)
-    codes.setflags(write=False)
-    return codes
-
-
 def linear_to_srgb_uint8(linear: np.ndarray) -> np.ndarray:
-    """Linear values to 8-bit sRGB codes in one table lookup (clips to [0, 1]; NaN gives 0)."""
-    from ..dtype import lookup, to_uint
+    """Linear values to 8-bit sRGB codes (clips to [0, 1]; NaN gives 0), rounded to nearest.
 
-    return lookup(to_uint(linear, 16), _encode_lut_8bit())
+    OpenCV's vectorised power and saturating casts do in four passes what a table lookup on
+    16-bit indices does in twice the time.
+    """
+    import cv2
+
+    x = np.fmax(linear, np.float32(0.0), dtype=np.float32)
+    flat = x.reshape(x.shape[0], -1)
+    curve = cv2.pow(flat, 1 / 2.4)
+    codes = cv2.addWeighted(curve, 1.055 * 255, curve, 0.0, -0.055 * 255, dtype=cv2.CV_8U)
+    toe = flat <= _LIN_CUT
+    np.copyto(codes, cv2.multiply(flat, 12.92 * 255, dtype=cv2.CV_8U), where=toe)
+    return codes.reshape(linear.shape)

@@ -29,6 +29,9 @@ def write_image(path: str, pixels: np.ndarray, fmt: FileFormat, channels: tuple[
 
     if pixels.dtype not in _TYPES:
         raise TypeError(f"cannot write pixels of dtype {pixels.dtype}")
+    if path.lower().endswith(".png"):
+        _write_png(path, pixels, fmt, metadata)
+        return
     h, w, c = pixels.shape
     spec = oiio.ImageSpec(w, h, c, oiio.TypeDesc(fmt.pixel_type))
     spec.channelnames = channels
@@ -69,3 +72,21 @@ def _set_attribute(spec, name: str, value) -> None:
 
         spec.attribute(name, oiio.TypeDesc(f"float[{len(value)}]"), value)
     # Other attribute types (matrices, rationals, byte blobs) are format-specific; skipped.
+
+
+def _write_png(path: str, pixels: np.ndarray, fmt: FileFormat, metadata) -> None:
+    from .png import encode_png
+
+    settings = dict(fmt.attributes)
+    text = tuple((name, str(value)) for name, value in metadata if isinstance(value, (str, int, float)))
+    data = encode_png(pixels, level=int(settings.get("png:compressionLevel", 1)),
+                      srgb=bool(settings.get("png:sRGB", 0)), text=text)
+    tmp = temp_path_for(path)
+    try:
+        with open(tmp, "wb") as handle:
+            handle.write(data)
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise RenderError(f"writing failed ({exc.strerror or exc})", path=path) from None
+    finally:
+        done(tmp)
