@@ -118,8 +118,8 @@ class FrameRenderer:
 
     def _guides(self, frame: int) -> LazyImages:
         return LazyImages({
-            "t0": lambda: self.loaders["T0"].load(frame).colour,
-            "t1": lambda: self.loaders["T1"].load(frame).colour,
+            "t0": lambda: np.ascontiguousarray(self.loaders["T0"].load(frame).colour),
+            "t1": lambda: np.ascontiguousarray(self.loaders["T1"].load(frame).colour),
             "w": lambda: self._load_w(frame),
         })
 
@@ -145,7 +145,7 @@ class FrameRenderer:
             "t1": lambda: np.ascontiguousarray(t1.colour),
             "w": lambda: w_layer.pixels,
         })
-        w = self.wstage(frame, guides) if self.plan.chain else w_layer.pixels
+        w = self.wstage(frame, guides, w=w_layer.pixels) if self.plan.chain else w_layer.pixels
         if w.dtype != np.float32:
             raise RenderError(f"the W chain returned {w.dtype}, not float32", frame=frame)
         channels = max(self.channels, w.shape[2])

@@ -65,8 +65,10 @@ class WStage:
         self._memo: dict[tuple[int, int], Future] = {}
         self._lock = threading.Lock()
 
-    def __call__(self, frame: int, guides: Mapping[str, np.ndarray] | None = None) -> np.ndarray:
-        return self._value(len(self._segments) - 1, frame, guides)
+    def __call__(self, frame: int, guides: Mapping[str, np.ndarray] | None = None,
+                 w: np.ndarray | None = None) -> np.ndarray:
+        """W of ``frame`` after the chain; ``w`` is the frame's raw W when the caller has it."""
+        return self._value(len(self._segments) - 1, frame, guides, w)
 
     def release_before(self, frame: int) -> None:
         """Forget intermediate frames that no frame from ``frame`` on can need."""
@@ -77,10 +79,10 @@ class WStage:
             for key in [k for k in self._memo if self._index[k[1]] < cutoff]:
                 del self._memo[key]
 
-    def _value(self, segment: int, frame: int, guides) -> np.ndarray:
+    def _value(self, segment: int, frame: int, guides, w=None) -> np.ndarray:
         if segment == len(self._segments) - 1:
             # The final output is not shared: only the inputs of temporal filters are memoised.
-            return self._compute(segment, frame, guides)
+            return self._compute(segment, frame, guides, w)
         key = (segment, frame)
         with self._lock:
             future = self._memo.get(key)
@@ -90,7 +92,7 @@ class WStage:
                 self._memo[key] = future
         if owner:
             try:
-                future.set_result(self._compute(segment, frame, guides))
+                future.set_result(self._compute(segment, frame, guides, w))
             except BaseException as exc:
                 future.set_exception(exc)
                 with self._lock:
@@ -98,18 +100,19 @@ class WStage:
                 raise
         return future.result()
 
-    def _compute(self, segment: int, frame: int, guides) -> np.ndarray:
+    def _compute(self, segment: int, frame: int, guides, w=None) -> np.ndarray:
         temporal, spatial = self._segments[segment]
         frame_guides = guides if guides is not None else self._guides_for(frame)
         if temporal is None:
-            w = self._load_w(frame)
+            w = self._load_w(frame) if w is None else w
         else:
             i = self._index[frame]
             r = temporal.radius_frames
             window = self._timeline[max(0, i - r) : i + r + 1]
             neighbours = {}
             for g in window:
-                neighbours[self._index[g] - i] = self._value(segment - 1, g, guides if g == frame else None)
+                own = g == frame
+                neighbours[self._index[g] - i] = self._value(segment - 1, g, guides if own else None, w if own else None)
             w = neighbours[0]
             ctx = self._make_context(frame, frame_guides, MappingProxyType(neighbours))
             w = temporal(w, ctx)

@@ -219,3 +219,21 @@ def test_list_filters_and_version():
 def test_help_shows_examples():
     r = run("--help")
     assert r.exit_code == 0 and "Examples" in r.output and "out.mp4" in r.output
+
+
+def test_hostile_but_valid_names_work(tmp_path):
+    rng = np.random.default_rng(9)
+    root = tmp_path / "shot $(rm -rf x); ü 'q' & \"d\""
+    for label in ("T0", "T1", "W"):
+        write_sequence(root / f"{label} in*put", "lily pond;", {f: rng.integers(0, 256, (4, 4, 3)).astype(np.uint8) for f in (1, 2)})
+    out = root / "out dir" / "c ü.####.png"
+    r = run(*(root / f"{label} in*put" for label in ("T0", "T1", "W")), "-o", out)
+    assert r.exit_code == 0, r.output
+    assert sorted(os.listdir(out.parent)) == ["c ü.0001.png", "c ü.0002.png"]
+
+
+def test_output_inside_an_input_directory_is_refused(seqs):
+    root, _ = seqs
+    r = run(root / "T0", root / "T1", root / "W", "-o", root / "W" / "comp.####.png")
+    assert r.exit_code == 2 and "inside the input directory" in r.output
+    assert sorted(os.listdir(root / "W")) == [f"x.{f}.png" for f in range(1001, 1005)]
