@@ -236,17 +236,9 @@ def write_atomic(path: str, data: bytes) -> None:
     folder = os.path.dirname(os.path.abspath(path))
     try:
         os.makedirs(folder, exist_ok=True)
-        tmp = tempfiles.temp_path_for(path)
     except OSError as exc:
         raise RenderError(f"cannot create the output folder ({exc.strerror})", path=folder) from None
-    try:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise RenderError(f"cannot write the contact sheet ({exc.strerror})", path=path) from None
-    finally:
-        tempfiles.done(tmp)
+    tempfiles.write_atomic(path, data)
 
 
 def make_preview(t0: str, t1: str, w: str, output: str, frames: Sequence[int], options, *,

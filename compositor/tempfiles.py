@@ -71,3 +71,20 @@ def remove_stale(folder: str) -> list[str]:
             shutil.rmtree(os.path.join(folder, name), ignore_errors=True)
             removed.append(name)
     return removed
+
+
+def write_atomic(path: str, data: bytes) -> None:
+    """Write ``data`` to ``path`` under a temporary name, then rename it into place."""
+    from .errors import RenderError
+
+    tmp = None
+    try:
+        tmp = temp_path_for(path)
+        with open(tmp, "wb") as handle:
+            handle.write(data)
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise RenderError(f"writing failed ({exc.strerror or exc})", path=path) from None
+    finally:
+        if tmp is not None:
+            done(tmp)

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import RenderError
-from ..tempfiles import done, temp_path_for
+from ..tempfiles import done, temp_path_for, write_atomic
 from .oiio_errors import error_text
 
 _TYPES = {np.dtype(np.uint8): "uint8", np.dtype(np.uint16): "uint16", np.dtype(np.float32): "float"}
@@ -81,12 +81,4 @@ def _write_png(path: str, pixels: np.ndarray, fmt: FileFormat, metadata) -> None
     text = tuple((name, str(value)) for name, value in metadata if isinstance(value, (str, int, float)))
     data = encode_png(pixels, level=int(settings.get("png:compressionLevel", 1)),
                       srgb=bool(settings.get("png:sRGB", 0)), text=text)
-    tmp = temp_path_for(path)
-    try:
-        with open(tmp, "wb") as handle:
-            handle.write(data)
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise RenderError(f"writing failed ({exc.strerror or exc})", path=path) from None
-    finally:
-        done(tmp)
+    write_atomic(path, data)
