@@ -15,7 +15,7 @@ import numpy as np
 from .colour.transfer import decode_lut
 from .dtype import codes_to_float32, to_float32
 from .errors import BaryCompError
-from .images.read import read_pixels
+from .images.read import RowReader, read_pixels
 from .plan import InputPlan
 
 
@@ -118,3 +118,49 @@ class InputLoader:
         if conversion.kernel is not None:
             raw[:, :, :channels] = conversion(np.ascontiguousarray(raw[:, :, :channels]))
         return raw
+
+
+class Bands:
+    """Rows of one input's frame in the working space, read band by band from the file (or cut
+    from a whole-frame layer for stills, held and black frames)."""
+
+    def __init__(self, loader: InputLoader, frame: int):
+        self._loader, self._frame = loader, frame
+        self.nonfinite = 0
+        self._reader = None
+        self._layer = None
+        plan = loader.plan
+        source_frame = plan.source_frame(frame)
+        part = None
+        if source_frame is not None and source_frame not in loader._reused:
+            props = plan.props[source_frame]
+            selection = plan.selection[source_frame]
+            part = props.parts[selection.part]
+        if part is None or part.data_window != part.display_window:
+            self._layer = loader.load(frame)
+            self.nonfinite = self._layer.nonfinite
+            return
+        if loader._weights and selection.alpha is not None:
+            selection = replace(selection, alpha=None)
+        try:
+            self._reader = RowReader(props.path, selection, part)
+        except BaryCompError as exc:
+            exc.frame = frame
+            raise
+
+    def rows(self, y0: int, y1: int) -> Layer:
+        channels = self._loader.plan.colour_channels
+        if self._layer is not None:
+            return Layer(self._layer.pixels[y0:y1], channels, 0, shared=True)
+        try:
+            raw = self._reader.rows(y0, y1)
+        except BaryCompError as exc:
+            exc.frame = self._frame
+            raise
+        pixels = self._loader._to_working(raw, channels)
+        self.nonfinite += _sanitise(pixels, weights=self._loader._weights)
+        return Layer(pixels, channels, 0)
+
+    def close(self) -> None:
+        if self._reader is not None:
+            self._reader.close()

@@ -32,6 +32,7 @@ from .plan import Plan, make_plan
 from .wstage import LazyImages, WStage
 
 Progress = Callable[[int, int, int], None]  # (frames done, frames total, frame number)
+BAND_ROWS = 256  # rows per band when frames stream through in bands
 
 
 @dataclass
@@ -146,18 +147,23 @@ class FrameRenderer:
             "w": lambda: w_layer.pixels,
         })
         w = self.wstage(frame, guides, w=w_layer.pixels) if self.plan.chain else w_layer.pixels
+        stages = self._blend(t0, t1, w, keep_inputs=keep_inputs)
+        counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", w_layer.nonfinite)) if v}
+        stages.update(t0=t0.colour, t1=t1.colour, w=w_layer.pixels, nonfinite=counts)
+        return stages
+
+    def _blend(self, t0, t1, w: np.ndarray, *, keep_inputs: bool) -> dict:
+        """The blend of T0 and T1 layers (whole frames or bands) with the W after the chain."""
         if w.dtype != np.float32:
-            raise RenderError(f"the W chain returned {w.dtype}, not float32", frame=frame)
+            raise RenderError(f"the W chain returned {w.dtype}, not float32")
         channels = max(self.channels, w.shape[2])
         has_alpha = self.plan.has_alpha
         weights = blend_weights(w, clamp=self.plan.options.clamp_w, alpha_weight=has_alpha)
         base = self._operand(t0, channels, has_alpha)
         reusable = not keep_inputs and (base is not t0.pixels or not t0.shared)
         result = composite(base, self._operand(t1, channels, has_alpha), weights, out=base if reusable else None)
-        counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", w_layer.nonfinite)) if v}
-        return {"t0": t0.colour, "t1": t1.colour, "w": w_layer.pixels, "w_filtered": weights[:, :, : w.shape[2]],
-                "composite": result[:, :, :channels], "alpha": result[:, :, channels:] if has_alpha else None,
-                "result": result, "nonfinite": counts}
+        return {"w_filtered": weights[:, :, : w.shape[2]], "composite": result[:, :, :channels],
+                "alpha": result[:, :, channels:] if has_alpha else None, "result": result}
 
     @staticmethod
     def _operand(layer, channels: int, has_alpha: bool) -> np.ndarray:
@@ -207,7 +213,77 @@ class FrameRenderer:
             return pixels
         return np.concatenate([pixels, to_uint(alpha, bits)], axis=2)
 
+    def _banded(self) -> bool:
+        """Frames go through in bands of rows, never whole, when nothing needs a whole frame:
+        no W filters, and a video only when its planes come from 8-bit codes."""
+        if self.plan.chain:
+            return False
+        if self.plan.output.is_video:
+            from .video import CODE_FORMATS
+
+            return self.pix_fmt in CODE_FORMATS
+        return True
+
+    def _band_rows(self) -> int:
+        # Whole compression chunks per band (EXR PIZ/DWA chunks are 32 or 256 rows).
+        chunk = 1
+        for plan in self.plan.inputs.values():
+            for props in list(plan.props.values())[:1]:
+                chunk = max(chunk, int(dict(props.attributes).get("oiio:RowsPerChunk", 1) or 1))
+        return -(-BAND_ROWS // chunk) * chunk
+
+    def _render_banded(self, frame: int) -> _Result:
+        """Render one frame band by band: memory per frame is a few bands, not a few frames."""
+        from .images.write import ImageWriter
+        from .loader import Bands
+
+        out, height, width = self.plan.output, self.plan.height, self.plan.width
+        sources: dict[str, Bands] = {}
+        writer = None
+        codes = None
+        try:
+            for label in ("T0", "T1", "W"):
+                sources[label] = Bands(self.loaders[label], frame)
+            if out.is_video:
+                codes = np.empty((height, width, 3), np.uint8)
+            else:
+                dtype = np.float32 if out.linear else (np.uint8 if out.bit_depth == 8 else np.uint16)
+                writer = ImageWriter(out.path(frame), width, height, self._names, out.file_format,
+                                     self._frame_metadata(frame), dtype=dtype)
+            step = self._band_rows()
+            for y0 in range(0, height, step):
+                y1 = min(height, y0 + step)
+                band = self._blend(sources["T0"].rows(y0, y1), sources["T1"].rows(y0, y1),
+                                   sources["W"].rows(y0, y1).pixels, keep_inputs=False)
+                if codes is not None:
+                    colour = band["composite"]
+                    colour = np.repeat(colour, 3, axis=2) if colour.shape[2] == 1 else np.ascontiguousarray(colour)
+                    codes[y0:y1] = linear_to_srgb_uint8(colour) if out.fast_srgb8 else to_uint(out.from_working(colour), 8)
+                else:
+                    writer.write_rows(y0, self.encode(band))
+            if writer is not None:
+                writer.close()
+                writer = None
+        finally:
+            if writer is not None:
+                writer.abort()
+            for source in sources.values():
+                source.close()
+        counts = {k: v.nonfinite for k, v in sources.items() if v.nonfinite}
+        if codes is None:
+            return _Result(frame, None, counts)
+        from .video import planes_from_codes
+
+        return _Result(frame, planes_from_codes(codes, None, self.pix_fmt), counts)
+
+    def _frame_metadata(self, frame: int) -> tuple:
+        t1 = self.plan.inputs["T1"]
+        t1_props = t1.props[t1.source_frame(frame)] if t1.source_frame(frame) is not None else None
+        return (carried_metadata(t1_props) if t1_props else ()) + self._metadata
+
     def __call__(self, frame: int) -> _Result:
+        if self._banded():
+            return self._render_banded(frame)
         stages = self.stages(frame, keep_inputs=False)
         counts = stages["nonfinite"]
         out = self.plan.output
@@ -215,10 +291,7 @@ class FrameRenderer:
             return _Result(frame, self.video_planes(stages["composite"], stages["alpha"]), counts)
         pixels = self.encode(stages)
         del stages  # the inputs' buffers go before the (slow) write, not after it
-        t1 = self.plan.inputs["T1"]
-        t1_props = t1.props[t1.source_frame(frame)] if t1.source_frame(frame) is not None else None
-        metadata = (carried_metadata(t1_props) if t1_props else ()) + self._metadata
-        write_image(out.path(frame), pixels, out.file_format, self._names, metadata)
+        write_image(out.path(frame), pixels, out.file_format, self._names, self._frame_metadata(frame))
         return _Result(frame, None, counts)
 
 

@@ -12,13 +12,7 @@ from .probe import Part
 _NATIVE_INT = {"uint8": 8, "uint16": 16}
 
 
-def read_pixels(path: str, selection: Selection, part: Part) -> np.ndarray:
-    """Read the selected channels of ``path`` over its display window.
-
-    Returns uint8 or uint16 codes for 8- and 16-bit files (so decoding can be one table lookup),
-    float32 otherwise. Pixels of the display window outside the data window are 0. Colour values
-    are the stored ones: associated alpha is not applied on read.
-    """
+def _open(path: str, part: Part):
     import OpenImageIO as oiio
 
     config = oiio.ImageSpec()
@@ -26,28 +20,28 @@ def read_pixels(path: str, selection: Selection, part: Part) -> np.ndarray:
     inp = oiio.ImageInput.open(path, config)
     if inp is None:
         raise ImageReadError(f"cannot open ({error_text()})", path=path)
-    try:
-        if not inp.seek_subimage(part.index, 0):
-            raise ImageReadError(f"part {part.index} is missing ({error_text(inp)})", path=path)
-        spec = inp.spec()
-        if (spec.x, spec.y, spec.width, spec.height) != part.data_window:
-            raise ImageReadError("the file changed since it was checked (data window differs)", path=path)
-        types = {part.channel_types[i] if i < len(part.channel_types) else part.channel_types[0] for i in selection.indices}
-        bits = _NATIVE_INT.get(types.pop()) if len(types) == 1 else None
-        if selection.integer_ids:
-            fmt = oiio.UINT32
-        elif bits == 8:
-            fmt = oiio.UINT8
-        elif bits == 16:
-            fmt = oiio.UINT16
-        else:
-            fmt = oiio.FLOAT
-        first, last = min(selection.indices), max(selection.indices) + 1
-        pixels = inp.read_image(part.index, 0, first, last, fmt)
-        if pixels is None or inp.has_error:
-            raise ImageReadError(f"cannot read pixels ({error_text(inp)})", path=path)
-    finally:
+    if not inp.seek_subimage(part.index, 0):
         inp.close()
+        raise ImageReadError(f"part {part.index} is missing ({error_text(inp)})", path=path)
+    spec = inp.spec()
+    if (spec.x, spec.y, spec.width, spec.height) != part.data_window:
+        inp.close()
+        raise ImageReadError("the file changed since it was checked (data window differs)", path=path)
+    return inp
+
+
+def _pixel_format(selection: Selection, part: Part):
+    """The type to read in: 8/16-bit codes as they are, 32-bit IDs as integers, else float."""
+    import OpenImageIO as oiio
+
+    types = {part.channel_types[i] if i < len(part.channel_types) else part.channel_types[0] for i in selection.indices}
+    bits = _NATIVE_INT.get(types.pop()) if len(types) == 1 else None
+    if selection.integer_ids:
+        return oiio.UINT32
+    return {8: oiio.UINT8, 16: oiio.UINT16}.get(bits, oiio.FLOAT)
+
+
+def _select(pixels, selection: Selection, first: int) -> np.ndarray:
     pixels = np.asarray(pixels)
     if pixels.ndim == 2:
         pixels = pixels[:, :, None]
@@ -56,7 +50,48 @@ def read_pixels(path: str, selection: Selection, part: Part) -> np.ndarray:
         pixels = pixels[:, :, list(local)]
     if selection.integer_ids:
         pixels = pixels.astype(np.float32)
-    return _place_in_display_window(pixels, part)
+    return pixels
+
+
+def read_pixels(path: str, selection: Selection, part: Part) -> np.ndarray:
+    """Read the selected channels of ``path`` over its display window.
+
+    Returns uint8 or uint16 codes for 8- and 16-bit files (so decoding can be one table lookup),
+    float32 otherwise. Pixels of the display window outside the data window are 0. Colour values
+    are the stored ones: associated alpha is not applied on read.
+    """
+    inp = _open(path, part)
+    try:
+        first, last = min(selection.indices), max(selection.indices) + 1
+        pixels = inp.read_image(part.index, 0, first, last, _pixel_format(selection, part))
+        if pixels is None or inp.has_error:
+            raise ImageReadError(f"cannot read pixels ({error_text(inp)})", path=path)
+    finally:
+        inp.close()
+    return _place_in_display_window(_select(pixels, selection, first), part)
+
+
+class RowReader:
+    """Reads bands of rows of one file, in order (the data window must be the display window)."""
+
+    def __init__(self, path: str, selection: Selection, part: Part):
+        if part.data_window != part.display_window:
+            raise ValueError("row bands need the data window to be the display window")
+        self.path, self._selection, self._part = path, selection, part
+        self._first = min(selection.indices)
+        self._last = max(selection.indices) + 1
+        self._format = _pixel_format(selection, part)
+        self._inp = _open(path, part)
+
+    def rows(self, y0: int, y1: int) -> np.ndarray:
+        top = self._part.data_window[1]
+        pixels = self._inp.read_scanlines(self._part.index, 0, top + y0, top + y1, 0, self._first, self._last, self._format)
+        if pixels is None or self._inp.has_error:
+            raise ImageReadError(f"cannot read pixels ({error_text(self._inp)})", path=self.path)
+        return _select(pixels, self._selection, self._first)
+
+    def close(self) -> None:
+        self._inp.close()
 
 
 def _place_in_display_window(pixels: np.ndarray, part: Part) -> np.ndarray:

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import RenderError
-from ..tempfiles import done, temp_path_for, write_atomic
+from ..tempfiles import done, temp_path_for
 from .oiio_errors import error_text
 
 _TYPES = {np.dtype(np.uint8): "uint8", np.dtype(np.uint16): "uint16", np.dtype(np.float32): "float"}
@@ -22,40 +22,106 @@ class FileFormat:
     attributes: tuple[tuple[str, object], ...] = field(default=())
 
 
+class ImageWriter:
+    """Writes one image file row band by row band, under a temporary name renamed on
+    :meth:`close`; :meth:`abort` (or leaving a ``with`` block through an exception) removes it."""
+
+    def __init__(self, path: str, width: int, height: int, channels: tuple[str, ...], fmt: FileFormat,
+                 metadata: tuple[tuple[str, object], ...] = (), *, dtype=np.uint8):
+        self.path = path
+        self._tmp = temp_path_for(path)
+        self._png = path.lower().endswith(".png")
+        try:
+            if self._png:
+                from .png import PngStream
+
+                settings = dict(fmt.attributes)
+                text = tuple((n, str(v)) for n, v in metadata if isinstance(v, (str, int, float)))
+                self._file = open(self._tmp, "wb")
+                self._out = PngStream(self._file, width, height, len(channels), 16 if dtype == np.uint16 else 8,
+                                      level=int(settings.get("png:compressionLevel", 1)),
+                                      srgb=bool(settings.get("png:sRGB", 0)), text=text)
+            else:
+                self._out = self._open_oiio(width, height, channels, fmt, metadata)
+        except BaseException as exc:
+            if getattr(self, "_file", None) is not None:
+                self._file.close()
+            done(self._tmp)
+            if isinstance(exc, OSError):
+                raise RenderError(f"cannot create the file ({exc.strerror or exc})", path=path) from None
+            raise
+
+    def _open_oiio(self, width, height, channels, fmt, metadata):
+        import OpenImageIO as oiio
+
+        spec = oiio.ImageSpec(width, height, len(channels), oiio.TypeDesc(fmt.pixel_type))
+        spec.channelnames = channels
+        if len(channels) == 4:
+            spec.alpha_channel = 3
+        for name, value in metadata:
+            _set_attribute(spec, name, value)
+        for name, value in fmt.attributes:
+            _set_attribute(spec, name, value)
+        out = oiio.ImageOutput.create(self._tmp)
+        if out is None:
+            raise RenderError(f"no writer for this file type ({error_text()})", path=self.path)
+        if not out.open(self._tmp, spec):
+            raise RenderError(f"cannot create the file ({error_text(out)})", path=self.path)
+        return out
+
+    def write_rows(self, y: int, pixels: np.ndarray) -> None:
+        """Write rows ``y .. y + len(pixels)`` (bands must come in order)."""
+        if pixels.dtype not in _TYPES:
+            raise TypeError(f"cannot write pixels of dtype {pixels.dtype}")
+        try:
+            if self._png:
+                self._out.write_rows(pixels)
+            elif not self._out.write_scanlines(y, y + pixels.shape[0], 0, np.ascontiguousarray(pixels)):
+                raise RenderError(f"writing failed ({error_text(self._out)})", path=self.path)
+        except OSError as exc:
+            raise RenderError(f"writing failed ({exc.strerror or exc})", path=self.path) from None
+
+    def close(self) -> None:
+        try:
+            if self._png:
+                self._out.finish()
+                self._file.close()
+            else:
+                closed = self._out.close()
+                # Some writers report success and leave a short write (disk full) only in has_error.
+                if not closed or self._out.has_error:
+                    raise RenderError(f"writing failed ({error_text(self._out)})", path=self.path)
+            os.replace(self._tmp, self.path)
+        except OSError as exc:
+            raise RenderError(f"writing failed ({exc.strerror or exc})", path=self.path) from None
+        finally:
+            done(self._tmp)
+
+    def abort(self) -> None:
+        try:
+            (self._file if self._png else self._out).close()
+        except Exception:  # noqa: BLE001 - the file is removed whatever state its writer is in
+            pass
+        done(self._tmp)
+
+    def __enter__(self) -> "ImageWriter":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+
+
 def write_image(path: str, pixels: np.ndarray, fmt: FileFormat, channels: tuple[str, ...],
                 metadata: tuple[tuple[str, object], ...] = ()) -> None:
     """Write ``pixels`` (``H x W x C``) to ``path`` under a temporary name, then rename."""
-    import OpenImageIO as oiio
-
     if pixels.dtype not in _TYPES:
         raise TypeError(f"cannot write pixels of dtype {pixels.dtype}")
-    if path.lower().endswith(".png"):
-        _write_png(path, pixels, fmt, metadata)
-        return
-    h, w, c = pixels.shape
-    spec = oiio.ImageSpec(w, h, c, oiio.TypeDesc(fmt.pixel_type))
-    spec.channelnames = channels
-    if len(channels) == 4:
-        spec.alpha_channel = 3
-    for name, value in metadata:
-        _set_attribute(spec, name, value)
-    for name, value in fmt.attributes:
-        _set_attribute(spec, name, value)
-    tmp = temp_path_for(path)
-    out = oiio.ImageOutput.create(tmp)
-    try:
-        if out is None:
-            raise RenderError(f"no writer for this file type ({error_text()})", path=path)
-        if not out.open(tmp, spec):
-            raise RenderError(f"cannot create the file ({error_text(out)})", path=path)
-        ok = out.write_image(np.ascontiguousarray(pixels))
-        closed = out.close()
-        # Some writers report success and leave a short write (disk full) only in has_error.
-        if not ok or not closed or out.has_error:
-            raise RenderError(f"writing failed ({error_text(out)})", path=path)
-        os.replace(tmp, path)
-    finally:
-        done(tmp)
+    h, w, _ = pixels.shape
+    with ImageWriter(path, w, h, channels, fmt, metadata, dtype=pixels.dtype) as writer:
+        writer.write_rows(0, pixels)
 
 
 def _set_attribute(spec, name: str, value) -> None:
@@ -73,12 +139,3 @@ def _set_attribute(spec, name: str, value) -> None:
         spec.attribute(name, oiio.TypeDesc(f"float[{len(value)}]"), value)
     # Other attribute types (matrices, rationals, byte blobs) are format-specific; skipped.
 
-
-def _write_png(path: str, pixels: np.ndarray, fmt: FileFormat, metadata) -> None:
-    from .png import encode_png
-
-    settings = dict(fmt.attributes)
-    text = tuple((name, str(value)) for name, value in metadata if isinstance(value, (str, int, float)))
-    data = encode_png(pixels, level=int(settings.get("png:compressionLevel", 1)),
-                      srgb=bool(settings.get("png:sRGB", 0)), text=text)
-    write_atomic(path, data)

@@ -1,0 +1,57 @@
+"""The two ways a frame goes through: whole, or in bands of rows (no W filters). Same bytes."""
+
+import os
+
+import numpy as np
+import pytest
+
+from compositor.options import RenderOptions
+from compositor.pipeline import FrameRenderer, run_plan
+from compositor.plan import make_plan
+from tests.imagefiles import write_file, write_sequence
+
+
+def inputs(root, ext, *, alpha):
+    rng = np.random.default_rng(3)
+    c = 4 if alpha else 3
+    for label in ("T0", "T1", "W"):
+        frames = {f: rng.random((150, 40, c), dtype=np.float32) * 2 for f in (1, 2, 4)}
+        if ext == "png":
+            frames = {f: np.rint(np.clip(v, 0, 1) * 255).astype(np.uint8) for f, v in frames.items()}
+        write_sequence(root / label, label.lower(), frames, ext=ext, attrs=[("oiio:UnassociatedAlpha", 1)])
+    write_file(root / "still.exr", rng.random((150, 40, 3), dtype=np.float32))
+    return [str(root / "still.exr"), str(root / "T1"), str(root / "W")]
+
+
+@pytest.mark.parametrize("ext, out, alpha", [("exr", "c.####.exr", True), ("png", "c.####.png", True),
+                                             ("exr", "c.####.png", False), ("png", "c.mkv", False)])
+def test_banded_frames_equal_whole_frames(tmp_path, monkeypatch, ext, out, alpha):
+    ins = inputs(tmp_path, ext, alpha=alpha)
+    opts = RenderOptions(missing="hold")
+    run_plan(make_plan(*ins, str(tmp_path / "banded" / out), opts))
+    monkeypatch.setattr(FrameRenderer, "_banded", lambda self: False)
+    run_plan(make_plan(*ins, str(tmp_path / "whole" / out), opts))
+    names = sorted(os.listdir(tmp_path / "whole"))
+    assert names == sorted(os.listdir(tmp_path / "banded")) and names
+    for name in names:
+        if name.endswith(".mkv"):
+            import av
+
+            def frames(path):
+                with av.open(str(path)) as c:
+                    return [f.to_ndarray(format="rgb24") for f in c.decode(video=0)]
+
+            for a, b in zip(frames(tmp_path / "banded" / name), frames(tmp_path / "whole" / name)):
+                np.testing.assert_array_equal(a, b)
+        else:
+            assert (tmp_path / "banded" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
+
+
+def test_band_rows_follow_compression_chunks(tmp_path):
+    ins = inputs(tmp_path, "exr", alpha=False)
+    for label in ("T1", "W"):
+        for f in (1, 2, 4):
+            path = tmp_path / label / f"{label.lower()}.{f:04d}.exr"
+            write_file(path, np.zeros((150, 40, 3), np.float32), attrs=[("compression", "dwab")])
+    renderer = FrameRenderer(make_plan(*ins, str(tmp_path / "o" / "c.####.exr"), RenderOptions(missing="hold")))
+    assert renderer._band_rows() % 256 == 0
