@@ -16,10 +16,10 @@ from collections import deque
 
 from .errors import BaryCompError, Interrupted, RenderError, UsageError
 from .options import RenderOptions
-from .pipeline import FrameRenderer, Progress, RenderSummary, new_summary, open_video
+from .pipeline import FrameRenderer, Progress, RenderSummary, keep_freed_memory, new_summary, open_video
 from .plan import Plan, make_plan
 
-FRAMES_PER_TASK = 2
+TASKS_PER_WORKER = 4  # enough to balance the load, few enough that each task's pre-flight is cheap
 
 
 def render_chunk(t0: str, t1: str, w: str, output: str, options: RenderOptions, frames: tuple[int, ...],
@@ -27,6 +27,7 @@ def render_chunk(t0: str, t1: str, w: str, output: str, options: RenderOptions, 
     """Render ``frames`` on a worker; returns (frame, planes or None, NaN/Inf counts) per frame."""
     # The client checked the outputs already; other workers' finished frames are expected.
     opts = dataclasses.replace(options, frames=frames, overwrite=True, skip_existing=False)
+    keep_freed_memory()
     renderer = FrameRenderer(make_plan(t0, t1, w, output, opts))
     if pix_fmt:
         renderer.pix_fmt = pix_fmt
@@ -35,6 +36,14 @@ def render_chunk(t0: str, t1: str, w: str, output: str, options: RenderOptions, 
         result = renderer(frame)
         results.append((result.frame, result.planes, result.nonfinite))
     return results
+
+
+def _warm_up() -> None:
+    """Import the heavy modules on every worker at once, not inside each worker's first task."""
+    import cv2  # noqa: F401
+    import OpenImageIO  # noqa: F401
+
+    from . import pipeline  # noqa: F401
 
 
 def _client(scheduler: str | None, workers: int):
@@ -62,7 +71,9 @@ def run_distributed(plan: Plan, inputs: tuple[str, str, str], *, scheduler: str 
     writer = None
     try:
         n_workers = max(1, len(client.scheduler_info().get("workers", {})) or plan.options.workers)
-        chunks = [tuple(frames[i : i + FRAMES_PER_TASK]) for i in range(0, len(frames), FRAMES_PER_TASK)]
+        per_task = max(1, -(-len(frames) // (n_workers * TASKS_PER_WORKER)))
+        chunks = [tuple(frames[i : i + per_task]) for i in range(0, len(frames), per_task)]
+        client.run(_warm_up)
         if out.is_video:
             writer = open_video(plan)
         pix_fmt = writer.pix_fmt if writer is not None else None
