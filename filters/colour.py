@@ -110,12 +110,26 @@ def oklab_ab_transform(rgb: np.ndarray, rgb_to_xyz: np.ndarray, ab: np.ndarray) 
     A rotation by theta is an OkLCh hue shift at constant lightness and chroma; a scale is a
     chroma (saturation) change. Done as one linear map between the cube-root LMS stages.
     """
+    import cv2
+
     to_lms, from_lms = _rgb_lms(_matrix_key(rgb_to_xyz))
     op = np.eye(3)
     op[1:, 1:] = ab
     mid = np.linalg.inv(_LMS_TO_LAB) @ op @ _LMS_TO_LAB
-    lms = np.cbrt(np.asarray(rgb, np.float64) @ to_lms.T) @ mid.T
-    return ((lms * lms * lms) @ from_lms.T).astype(np.float32)
+    # float32 through OpenCV's vectorised 3x3 transforms: several times faster than float64
+    # matrix products, and far inside the precision a weight needs.
+    shape = np.shape(rgb)
+    pixels = np.ascontiguousarray(rgb, dtype=np.float32).reshape(-1, 1, 3)
+    lms = np.cbrt(cv2.transform(pixels, to_lms.astype(np.float32)))
+    lms = cv2.transform(lms, mid.astype(np.float32))
+    cube = np.multiply(lms, lms)
+    cube *= lms
+    out = cv2.transform(cube, from_lms.astype(np.float32))
+    # Greys lie on the achromatic axis, which the transform keeps; float32 rounding would move
+    # them by a few 1e-7, so exact greys are copied through as they are.
+    grey = pixels.max(axis=2) == pixels.min(axis=2)
+    np.copyto(out, pixels, where=grey[:, :, None])
+    return out.reshape(shape)
 
 
 def hsv_hue_shift(d: np.ndarray, shift_deg: float) -> np.ndarray:

@@ -16,34 +16,45 @@ _LIN_CUT = np.float32(0.0031308)
 _ENC_CUT = np.float32(0.04045)
 
 
+_STRIP = 1 << 16  # values per strip: the passes of a strip stay in the CPU cache
+
+
+def _by_strips(kernel, values: np.ndarray) -> np.ndarray:
+    x = np.ascontiguousarray(values, dtype=np.float32)
+    flat = x.reshape(-1)
+    out = np.empty_like(flat)
+    with np.errstate(invalid="ignore"):
+        for start in range(0, flat.size, _STRIP):
+            kernel(flat[start : start + _STRIP], out[start : start + _STRIP])
+    return out.reshape(np.shape(values))
+
+
+def _decode(x: np.ndarray, out: np.ndarray) -> None:
+    a = np.abs(x)
+    np.add(a, _A, out=out)
+    out *= np.float32(1 / 1.055)
+    np.power(out, _GAMMA, out=out)
+    np.copyto(out, a * np.float32(1 / 12.92), where=a <= _ENC_CUT)
+    np.copysign(out, x, out=out)
+
+
+def _encode(x: np.ndarray, out: np.ndarray) -> None:
+    a = np.abs(x)
+    np.power(a, np.float32(1 / 2.4), out=out)
+    out *= np.float32(1.055)
+    out -= _A
+    np.copyto(out, a * np.float32(12.92), where=a <= _LIN_CUT)
+    np.copysign(out, x, out=out)
+
+
 def srgb_to_linear(encoded: np.ndarray) -> np.ndarray:
     """Decode sRGB-encoded values to linear light (a new float32 array of the same shape)."""
-    shape = np.shape(encoded)
-    x = np.atleast_1d(np.asarray(encoded, dtype=np.float32))
-    with np.errstate(invalid="ignore"):
-        a = np.abs(x)
-        low = a <= _ENC_CUT
-        out = a + _A
-        out *= np.float32(1 / 1.055)
-        np.power(out, _GAMMA, out=out)
-        a *= np.float32(1 / 12.92)
-        np.copyto(out, a, where=low)
-        return np.copysign(out, x, out=out).reshape(shape)
+    return _by_strips(_decode, encoded)
 
 
 def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
     """Encode linear-light values with the sRGB curve (a new float32 array of the same shape)."""
-    shape = np.shape(linear)
-    x = np.atleast_1d(np.asarray(linear, dtype=np.float32))
-    with np.errstate(invalid="ignore"):
-        a = np.abs(x)
-        out = np.power(a, np.float32(1 / 2.4))
-        out *= np.float32(1.055)
-        out -= _A
-        low = a <= _LIN_CUT
-        a *= np.float32(12.92)
-        np.copyto(out, a, where=low)
-        return np.copysign(out, x, out=out).reshape(shape)
+    return _by_strips(_encode, linear)
 
 
 @lru_cache(maxsize=4)
