@@ -151,7 +151,7 @@ def render_command(
     exr_type: Annotated[ExrType, typer.Option(help="EXR pixel type.")] = ExrType.half,
     exr_compression: Annotated[ExrCompression, typer.Option(help="EXR compression.")] = ExrCompression.zip,
     bit_depth: Annotated[Optional[int], typer.Option(help="Bits per channel: PNG 8|16, TIFF 8|16|32 (float, linear), DPX 8|10|12|16, FFV1 8|16.")] = None,
-    png_compression: Annotated[int, typer.Option(min=0, max=9, help="PNG zlib level (with SUB prediction).")] = 1,
+    png_compression: Annotated[int, typer.Option(min=0, max=9, help="PNG deflate level with SUB prediction: 0-3 ISA-L (fast), 4-9 zlib (smaller files).")] = 1,
     jpeg_quality: Annotated[int, typer.Option(min=1, max=100, help="JPEG quality.")] = 95,
     fps: Annotated[Optional[float], typer.Option(help="Video frame rate (default: input metadata, else 24).")] = None,
     crf: Annotated[int, typer.Option(min=0, max=63, help="Constant quality for H.264/H.265/VP9.")] = 18,

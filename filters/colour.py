@@ -127,8 +127,9 @@ def oklab_ab_transform(rgb: np.ndarray, rgb_to_xyz: np.ndarray, ab: np.ndarray) 
     out = cv2.transform(cube, from_lms.astype(np.float32))
     # Greys lie on the achromatic axis, which the transform keeps; float32 rounding would move
     # them by a few 1e-7, so exact greys are copied through as they are.
-    grey = pixels.max(axis=2) == pixels.min(axis=2)
-    np.copyto(out, pixels, where=grey[:, :, None])
+    r, g, b = cv2.split(pixels)
+    grey = (r == g) & (g == b)
+    np.copyto(out, pixels, where=grey.reshape(-1, 1, 1))
     return out.reshape(shape)
 
 
