@@ -1,0 +1,1 @@
+"""Benchmark harness for bary-comp (see benchmarks/README.md)."""
