@@ -65,7 +65,7 @@ class OutputPlan:
         return self.pattern.path(frame)
 
 
-def _bit_depth(ext: str, opts: RenderOptions, is_video: bool) -> int:
+def _bit_depth(ext: str, opts: RenderOptions) -> int:
     depth = opts.bit_depth
     if ext in _LINEAR_FORMATS:
         if depth is not None:
@@ -140,7 +140,7 @@ def plan_output(
             f"{', '.join(sorted(_IMAGE_FORMATS))}; video: .mp4, .mov, .webm, .mkv"
         )
     pattern = None if video else output_pattern(spec, frames)
-    depth = _bit_depth(ext, opts, video)
+    depth = _bit_depth(ext, opts)
     if (opts.display is None) != (opts.view is None):
         raise UsageError("--display and --view go together")
     tiff_float = ext in (".tif", ".tiff") and depth == 32

@@ -7,6 +7,7 @@ reported at once, so a bad frame 900 fails in the first second, not after 899 fr
 
 from __future__ import annotations
 
+import bisect
 import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -134,9 +135,6 @@ def _map_frames(src: Source, needed: tuple[int, ...], missing: str, problems: Pr
     first, last = have[0], have[-1]
     mapping: dict[int, int | None] = {}
     outside, gaps = [], []
-    previous = None
-    import bisect
-
     for frame in needed:
         if frame in have_set:
             mapping[frame] = frame
@@ -147,8 +145,7 @@ def _map_frames(src: Source, needed: tuple[int, ...], missing: str, problems: Pr
         if missing == "error":
             gaps.append(frame)
         elif missing == "hold":
-            previous = have[bisect.bisect_left(have, frame) - 1]
-            mapping[frame] = previous
+            mapping[frame] = have[bisect.bisect_left(have, frame) - 1]
         else:
             mapping[frame] = None
     if outside:
