@@ -1,7 +1,8 @@
 """Which channels of a file are an input's colour and alpha.
 
 Without ``--*-layer``: the first part's R, G, B (and A); else its Y (grey, and A); else a lone
-channel. With a layer name: the EXR part of that name, or the channels ``NAME.R``/``NAME.G``/
+channel; else, in a multi-layer file without plain channels, its beauty layer (``Combined``,
+``beauty``, ``rgba``) or its first layer with colour. With a layer name: the EXR part of that name, or the channels ``NAME.R``/``NAME.G``/
 ``NAME.B`` (``NAME.A``, ``NAME.Y``) of a multi-layer part. Deep images are refused.
 """
 
@@ -11,6 +12,9 @@ from dataclasses import dataclass
 
 from ..errors import InputError
 from .probe import ImageProps, Part
+
+
+_BEAUTY = {"combined", "beauty", "rgba", "rgb", "color", "colour"}
 
 
 @dataclass(frozen=True)
@@ -75,7 +79,12 @@ def select_channels(props: ImageProps, layer: str | None, *, label: str) -> Sele
             available = ", ".join(layers_of(props)) or "none (one layer only)"
             raise InputError(f"{label}: no layer or part named {layer!r}; layers: {available}", path=props.path)
     else:
-        choices = [(props.parts[0], "")]
+        # The first part's plain R, G, B; else (a multi-layer file with no plain channels, such
+        # as Blender's "ViewLayer.Combined.R") its beauty layer, else its first layer with colour.
+        part = props.parts[0]
+        prefixes = list(dict.fromkeys(c.rsplit(".", 1)[0] + "." for c in part.channels if "." in c))
+        beauty = [p for p in prefixes if p.rstrip(".").rsplit(".", 1)[-1].lower() in _BEAUTY]
+        choices = [(part, "")] + [(part, p) for p in beauty + [p for p in prefixes if p not in beauty]]
     for part, prefix in choices:
         picked = _pick(part, prefix)
         if picked is None:

@@ -225,3 +225,15 @@ def test_extension_that_lies_is_refused(tmp_path):
 def test_one_pixel_image_is_fine(tmp_path):
     px, _ = load(write_file(tmp_path / "one.exr", np.ones((1, 1, 3), np.float32)))
     assert px.shape == (1, 1, 3)
+
+
+def test_blender_multilayer_defaults_to_the_combined_layer(tmp_path):
+    names = ["ViewLayer.Combined.A", "ViewLayer.Combined.B", "ViewLayer.Combined.G", "ViewLayer.Combined.R",
+             "ViewLayer.Depth.Z", "ViewLayer.AO.B", "ViewLayer.AO.G", "ViewLayer.AO.R"]
+    data = np.zeros((2, 2, 8), np.float32)
+    data[..., 3] = 0.75  # Combined.R
+    data[..., 0] = 1.0  # Combined.A
+    px, sel = load(write_file(tmp_path / "blender.exr", data, channels=names))
+    assert sel.names[:3] == ("ViewLayer.Combined.R", "ViewLayer.Combined.G", "ViewLayer.Combined.B")
+    assert sel.alpha is not None
+    np.testing.assert_allclose(px[0, 0, 0], 0.75)
