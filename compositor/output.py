@@ -170,7 +170,7 @@ def plan_output(
             raise UsageError("--bit-depth for ffv1 is 8 or 16")
         if codec.name == "ffv1" and depth == 16:
             codec = Codec("ffv1", "ffv1", "gbrp16le", "gbrap16le", codec.options, None)
-    fps = opts.fps or _input_fps(inputs) or 24.0
+    fps = opts.fps if opts.fps is not None else (_input_fps(inputs) or 24.0)
     if not (0 < fps <= 1000):
         raise UsageError(f"--fps must be in (0, 1000], got {fps}")
     metadata = (

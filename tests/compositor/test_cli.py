@@ -237,3 +237,11 @@ def test_output_inside_an_input_directory_is_refused(seqs):
     r = run(root / "T0", root / "T1", root / "W", "-o", root / "W" / "comp.####.png")
     assert r.exit_code == 2 and "inside the input directory" in r.output
     assert sorted(os.listdir(root / "W")) == [f"x.{f}.png" for f in range(1001, 1005)]
+
+
+@pytest.mark.parametrize("fps", ["0", "-5", "5000"])
+def test_bad_fps_is_a_usage_error(seqs, fps):
+    root, _ = seqs
+    r = run(root / "T0", root / "T1", root / "W", "-o", root / "v.mp4", "--fps", fps)
+    assert r.exit_code == 2 and "--fps" in r.output
+    assert not (root / "v.mp4").exists()
