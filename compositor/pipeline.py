@@ -113,6 +113,7 @@ class FrameRenderer:
             self._names += ("A",)
         self._metadata = out.metadata + (("bary-comp:w_chain", str(plan.chain)),)
         self.pix_fmt = "yuv420p"  # set by the video writer
+        self._band_step = self._band_rows()
 
     def _load_w(self, frame: int) -> np.ndarray:
         return self.loaders["W"].load(frame).colour
@@ -188,12 +189,17 @@ class FrameRenderer:
         """The planes of one video frame in the writer's pixel format."""
         from .video import CODE_FORMATS, planes_from_codes, to_planes
 
+        if self.pix_fmt in CODE_FORMATS:
+            return planes_from_codes(self._display_codes(colour), None if alpha is None else to_uint(alpha, 8),
+                                     self.pix_fmt)
+        colour = np.repeat(colour, 3, axis=2) if colour.shape[2] == 1 else np.ascontiguousarray(colour)
+        return to_planes(self.plan.output.from_working(colour), alpha, self.pix_fmt)
+
+    def _display_codes(self, colour: np.ndarray) -> np.ndarray:
+        """8-bit sRGB (or display/view) RGB codes of working-space colour, for video."""
         out = self.plan.output
         colour = np.repeat(colour, 3, axis=2) if colour.shape[2] == 1 else np.ascontiguousarray(colour)
-        if self.pix_fmt in CODE_FORMATS:
-            codes = linear_to_srgb_uint8(colour) if out.fast_srgb8 else to_uint(out.from_working(colour), 8)
-            return planes_from_codes(codes, None if alpha is None else to_uint(alpha, 8), self.pix_fmt)
-        return to_planes(out.from_working(colour), alpha, self.pix_fmt)
+        return linear_to_srgb_uint8(colour) if out.fast_srgb8 else to_uint(out.from_working(colour), 8)
 
     def encode(self, stages: dict) -> np.ndarray:
         """Pixels as the output file stores them."""
@@ -225,7 +231,7 @@ class FrameRenderer:
         return True
 
     def _band_rows(self) -> int:
-        # Whole compression chunks per band (EXR PIZ/DWA chunks are 32 or 256 rows).
+        """Rows per band: whole compression chunks (EXR PIZ/DWA chunks are 32 or 256 rows)."""
         chunk = 1
         for plan in self.plan.inputs.values():
             for props in list(plan.props.values())[:1]:
@@ -240,25 +246,26 @@ class FrameRenderer:
         out, height, width = self.plan.output, self.plan.height, self.plan.width
         sources: dict[str, Bands] = {}
         writer = None
-        codes = None
+        codes = alpha = None
         try:
             for label in ("T0", "T1", "W"):
                 sources[label] = Bands(self.loaders[label], frame)
             if out.is_video:
                 codes = np.empty((height, width, 3), np.uint8)
+                if self.plan.has_alpha:
+                    alpha = np.empty((height, width, 1), np.uint8)
             else:
                 dtype = np.float32 if out.linear else (np.uint8 if out.bit_depth == 8 else np.uint16)
                 writer = ImageWriter(out.path(frame), width, height, self._names, out.file_format,
                                      self._frame_metadata(frame), dtype=dtype)
-            step = self._band_rows()
-            for y0 in range(0, height, step):
-                y1 = min(height, y0 + step)
+            for y0 in range(0, height, self._band_step):
+                y1 = min(height, y0 + self._band_step)
                 band = self._blend(sources["T0"].rows(y0, y1), sources["T1"].rows(y0, y1),
                                    sources["W"].rows(y0, y1).pixels, keep_inputs=False)
                 if codes is not None:
-                    colour = band["composite"]
-                    colour = np.repeat(colour, 3, axis=2) if colour.shape[2] == 1 else np.ascontiguousarray(colour)
-                    codes[y0:y1] = linear_to_srgb_uint8(colour) if out.fast_srgb8 else to_uint(out.from_working(colour), 8)
+                    codes[y0:y1] = self._display_codes(band["composite"])
+                    if alpha is not None:
+                        alpha[y0:y1] = to_uint(band["alpha"], 8)
                 else:
                     writer.write_rows(y0, self.encode(band))
             if writer is not None:
@@ -274,7 +281,7 @@ class FrameRenderer:
             return _Result(frame, None, counts)
         from .video import planes_from_codes
 
-        return _Result(frame, planes_from_codes(codes, None, self.pix_fmt), counts)
+        return _Result(frame, planes_from_codes(codes, alpha, self.pix_fmt), counts)
 
     def _frame_metadata(self, frame: int) -> tuple:
         t1 = self.plan.inputs["T1"]

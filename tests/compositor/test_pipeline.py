@@ -24,7 +24,8 @@ def inputs(root, ext, *, alpha):
 
 
 @pytest.mark.parametrize("ext, out, alpha", [("exr", "c.####.exr", True), ("png", "c.####.png", True),
-                                             ("exr", "c.####.png", False), ("png", "c.mkv", False)])
+                                             ("exr", "c.####.png", False), ("png", "c.mkv", False),
+                                             ("exr", "c.mkv", True)])
 def test_banded_frames_equal_whole_frames(tmp_path, monkeypatch, ext, out, alpha):
     ins = inputs(tmp_path, ext, alpha=alpha)
     opts = RenderOptions(missing="hold")
@@ -39,10 +40,14 @@ def test_banded_frames_equal_whole_frames(tmp_path, monkeypatch, ext, out, alpha
 
             def frames(path):
                 with av.open(str(path)) as c:
-                    return [f.to_ndarray(format="rgb24") for f in c.decode(video=0)]
+                    return [f.to_ndarray(format="rgba" if alpha else "rgb24") for f in c.decode(video=0)]
 
-            for a, b in zip(frames(tmp_path / "banded" / name), frames(tmp_path / "whole" / name)):
+            banded, whole = frames(tmp_path / "banded" / name), frames(tmp_path / "whole" / name)
+            assert len(banded) == len(whole) == 3  # frames 1, 2 and 4
+            for a, b in zip(banded, whole):
                 np.testing.assert_array_equal(a, b)
+            if alpha:  # the alpha of the composite, not an opaque fill
+                assert banded[0][..., 3].min() < 255
         else:
             assert (tmp_path / "banded" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
 
