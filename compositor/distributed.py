@@ -69,6 +69,7 @@ def run_distributed(plan: Plan, inputs: tuple[str, str, str], *, scheduler: str 
     client, cluster = _client(scheduler, plan.options.workers)
     start = time.perf_counter()
     writer = None
+    pending: deque = deque()
     try:
         n_workers = max(1, len(client.scheduler_info().get("workers", {})) or plan.options.workers)
         per_task = max(1, -(-len(frames) // (n_workers * TASKS_PER_WORKER)))
@@ -77,7 +78,6 @@ def run_distributed(plan: Plan, inputs: tuple[str, str, str], *, scheduler: str 
         if out.is_video:
             writer = open_video(plan)
         pix_fmt = writer.pix_fmt if writer is not None else None
-        pending: deque = deque()
         todo = iter(chunks)
 
         def submit_next() -> None:
@@ -112,7 +112,7 @@ def run_distributed(plan: Plan, inputs: tuple[str, str, str], *, scheduler: str 
             writer.close()
             writer = None
     finally:
-        for _, future in locals().get("pending", ()):
+        for _, future in pending:
             future.cancel()
         if writer is not None:
             writer._discard()
