@@ -28,6 +28,7 @@ class Layer:
     channels: int
     nonfinite: int
     shared: bool = False  # kept for other frames (stills, held frames): never to be modified
+    bounded: bool = False  # decoded from integer codes to values in [0, 1]: clamping is a no-op
 
     @property
     def colour(self) -> np.ndarray:
@@ -99,25 +100,42 @@ class InputLoader:
         except BaryCompError as exc:
             exc.frame = frame
             raise
-        pixels = self._to_working(raw, channels)
-        return Layer(pixels, channels, _sanitise(pixels, weights=self._weights))
+        pixels, bounded = self._to_working(raw, channels)
+        # Integer codes decode to finite values: only float files need the NaN/Inf pass.
+        nonfinite = 0 if raw.dtype in _CODES else _sanitise(pixels, weights=self._weights)
+        return Layer(pixels, channels, nonfinite, bounded=bounded)
 
-    def _to_working(self, raw: np.ndarray, channels: int) -> np.ndarray:
+    def _to_working(self, raw: np.ndarray, channels: int) -> tuple[np.ndarray, bool]:
+        """Pixels in the working space, and whether they are known to lie in [0, 1]."""
         conversion = self.plan.to_working
         has_alpha = raw.shape[2] > channels
-        if raw.dtype in (np.uint8, np.uint16):
+        if raw.dtype in _CODES:
             bits = 8 if raw.dtype == np.uint8 else 16
             lut = conversion.decode_lut(bits)
             if lut is None:
                 pixels = to_float32(raw)
                 pixels[:, :, :channels] = conversion(np.ascontiguousarray(pixels[:, :, :channels]))
-                return pixels
+                return pixels, False
             # Colour through the decoding table, alpha through the plain normalisation.
             tables = [lut] * channels + [decode_lut(bits, srgb=False)] * has_alpha
-            return codes_to_float32(raw, tables)
+            return codes_to_float32(raw, tables), all(_in_unit_range(t) for t in tables)
         if conversion.kernel is not None:
             raw[:, :, :channels] = conversion(np.ascontiguousarray(raw[:, :, :channels]))
-        return raw
+        return raw, False
+
+
+_CODES = (np.uint8, np.uint16)
+
+
+_UNIT_RANGE: dict[int, tuple[np.ndarray, bool]] = {}
+
+
+def _in_unit_range(table: np.ndarray) -> bool:
+    """Whether a decoding table's values all lie in [0, 1] (tables are cached, so is this)."""
+    known = _UNIT_RANGE.get(id(table))
+    if known is None or known[0] is not table:
+        known = _UNIT_RANGE[id(table)] = (table, bool(table.min() >= 0.0 and table.max() <= 1.0))
+    return known[1]
 
 
 class Bands:
@@ -151,15 +169,16 @@ class Bands:
     def rows(self, y0: int, y1: int) -> Layer:
         channels = self._loader.plan.colour_channels
         if self._layer is not None:
-            return Layer(self._layer.pixels[y0:y1], channels, 0, shared=True)
+            return Layer(self._layer.pixels[y0:y1], channels, 0, shared=True, bounded=self._layer.bounded)
         try:
             raw = self._reader.rows(y0, y1)
         except BaryCompError as exc:
             exc.frame = self._frame
             raise
-        pixels = self._loader._to_working(raw, channels)
-        self.nonfinite += _sanitise(pixels, weights=self._loader._weights)
-        return Layer(pixels, channels, 0)
+        pixels, bounded = self._loader._to_working(raw, channels)
+        if raw.dtype not in _CODES:
+            self.nonfinite += _sanitise(pixels, weights=self._loader._weights)
+        return Layer(pixels, channels, 0, bounded=bounded)
 
     def close(self) -> None:
         if self._reader is not None:

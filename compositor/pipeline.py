@@ -147,19 +147,22 @@ class FrameRenderer:
             "t1": lambda: np.ascontiguousarray(t1.colour),
             "w": lambda: w_layer.pixels,
         })
-        w = self.wstage(frame, guides, w=w_layer.pixels) if self.plan.chain else w_layer.pixels
-        stages = self._blend(t0, t1, w, keep_inputs=keep_inputs)
+        if self.plan.chain:
+            stages = self._blend(t0, t1, self.wstage(frame, guides, w=w_layer.pixels), keep_inputs=keep_inputs)
+        else:
+            stages = self._blend(t0, t1, w_layer.pixels, keep_inputs=keep_inputs, w_bounded=w_layer.bounded)
         counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", w_layer.nonfinite)) if v}
         stages.update(t0=t0.colour, t1=t1.colour, w=w_layer.pixels, nonfinite=counts)
         return stages
 
-    def _blend(self, t0, t1, w: np.ndarray, *, keep_inputs: bool) -> dict:
-        """The blend of T0 and T1 layers (whole frames or bands) with the W after the chain."""
+    def _blend(self, t0, t1, w: np.ndarray, *, keep_inputs: bool, w_bounded: bool = False) -> dict:
+        """The blend of T0 and T1 layers (whole frames or bands) with the W after the chain;
+        ``w_bounded`` says W is known to lie in [0, 1] already (decoded from integer codes)."""
         if w.dtype != np.float32:
             raise RenderError(f"the W chain returned {w.dtype}, not float32")
         channels = max(self.channels, w.shape[2])
         has_alpha = self.plan.has_alpha
-        weights = blend_weights(w, clamp=self.plan.options.clamp_w, alpha_weight=has_alpha)
+        weights = blend_weights(w, clamp=self.plan.options.clamp_w, alpha_weight=has_alpha, bounded=w_bounded)
         base = self._operand(t0, channels, has_alpha)
         reusable = not keep_inputs and (base is not t0.pixels or not t0.shared)
         result = composite(base, self._operand(t1, channels, has_alpha), weights, out=base if reusable else None)
@@ -260,8 +263,9 @@ class FrameRenderer:
                                      self._frame_metadata(frame), dtype=dtype)
             for y0 in range(0, height, self._band_step):
                 y1 = min(height, y0 + self._band_step)
-                band = self._blend(sources["T0"].rows(y0, y1), sources["T1"].rows(y0, y1),
-                                   sources["W"].rows(y0, y1).pixels, keep_inputs=False)
+                w = sources["W"].rows(y0, y1)
+                band = self._blend(sources["T0"].rows(y0, y1), sources["T1"].rows(y0, y1), w.pixels,
+                                   keep_inputs=False, w_bounded=w.bounded)
                 if codes is not None:
                     codes[y0:y1] = self._display_codes(band["composite"])
                     if alpha is not None:

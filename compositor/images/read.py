@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ImageReadError
+from . import png_read
 from .channels import Selection
 from .oiio_errors import error_text
 from .probe import Part
@@ -53,6 +54,26 @@ def _select(pixels, selection: Selection, first: int) -> np.ndarray:
     return pixels
 
 
+def _read_png(path: str, selection: Selection, part: Part) -> np.ndarray | None:
+    """The selected channels of a plain PNG through the fast decoder; None for other files."""
+    if not path.lower().endswith(".png"):
+        return None
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read()
+    except OSError as exc:
+        raise ImageReadError(f"cannot open ({exc.strerror or exc})", path=path) from None
+    try:
+        pixels = png_read.decode(data)
+    except png_read.PngError as exc:
+        raise ImageReadError(str(exc), path=path) from None
+    if pixels is None:
+        return None
+    if pixels.shape[1::-1] != part.data_window[2:] or pixels.shape[2] != len(part.channels):
+        raise ImageReadError("the file changed since it was checked (its size or channels differ)", path=path)
+    return _select(pixels, selection, 0)
+
+
 def read_pixels(path: str, selection: Selection, part: Part) -> np.ndarray:
     """Read the selected channels of ``path`` over its display window.
 
@@ -60,6 +81,9 @@ def read_pixels(path: str, selection: Selection, part: Part) -> np.ndarray:
     float32 otherwise. Pixels of the display window outside the data window are 0. Colour values
     are the stored ones: associated alpha is not applied on read.
     """
+    pixels = _read_png(path, selection, part)
+    if pixels is not None:
+        return _place_in_display_window(pixels, part)
     inp = _open(path, part)
     try:
         first, last = min(selection.indices), max(selection.indices) + 1
@@ -72,7 +96,10 @@ def read_pixels(path: str, selection: Selection, part: Part) -> np.ndarray:
 
 
 class RowReader:
-    """Reads bands of rows of one file, in order (the data window must be the display window)."""
+    """Reads bands of rows of one file, in order (the data window must be the display window).
+
+    A plain PNG is decoded whole when opened (its codes are a fraction of the float frame);
+    other files are read band by band."""
 
     def __init__(self, path: str, selection: Selection, part: Part):
         if part.data_window != part.display_window:
@@ -81,9 +108,12 @@ class RowReader:
         self._first = min(selection.indices)
         self._last = max(selection.indices) + 1
         self._format = _pixel_format(selection, part)
-        self._inp = _open(path, part)
+        self._decoded = _read_png(path, selection, part)
+        self._inp = _open(path, part) if self._decoded is None else None
 
     def rows(self, y0: int, y1: int) -> np.ndarray:
+        if self._decoded is not None:
+            return self._decoded[y0:y1]
         top = self._part.data_window[1]
         pixels = self._inp.read_scanlines(self._part.index, 0, top + y0, top + y1, 0, self._first, self._last, self._format)
         if pixels is None or self._inp.has_error:
@@ -91,7 +121,9 @@ class RowReader:
         return _select(pixels, self._selection, self._first)
 
     def close(self) -> None:
-        self._inp.close()
+        self._decoded = None
+        if self._inp is not None:
+            self._inp.close()
 
 
 def _place_in_display_window(pixels: np.ndarray, part: Part) -> np.ndarray:
