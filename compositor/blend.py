@@ -60,14 +60,18 @@ def _blend_rows(t0: np.ndarray, t1: np.ndarray, w: np.ndarray, out: np.ndarray) 
     np.add(t0, diff, out=out)
 
 
-def blend_weights(w: np.ndarray, *, clamp: bool, alpha_weight: bool, bounded: bool = False) -> np.ndarray:
+def blend_weights(w: np.ndarray, *, clamp: bool, alpha_weight: bool, finite: bool = False,
+                  bounded: bool = False) -> np.ndarray:
     """The weights the pipeline blends with: W clamped to [0, 1] (NaN as 0, +/-Inf to the
     bounds) unless ``clamp`` is False, plus, with ``alpha_weight``, a last channel holding the
-    mean of W's channels (the weight of alpha). ``bounded`` promises that W is finite and in
-    [0, 1] already (as decoded from integer codes): W is then used as it is, without a copy."""
+    mean of W's channels (the weight of alpha). ``finite`` promises that W holds no NaN/Inf
+    (as the loader leaves it), ``bounded`` that it is finite and in [0, 1] already (as decoded
+    from integer codes): W is then clamped in one pass, or used as it is, without a copy."""
     with np.errstate(over="ignore", invalid="ignore"):
-        if bounded:
+        if bounded or (finite and not clamp):
             weights = w
+        elif finite:
+            weights = np.clip(w, np.float32(0.0), np.float32(1.0))
         elif clamp:
             weights = np.fmax(w, np.float32(0.0))
             np.fmin(weights, np.float32(1.0), out=weights)

@@ -150,19 +150,23 @@ class FrameRenderer:
         if self.plan.chain:
             stages = self._blend(t0, t1, self.wstage(frame, guides, w=w_layer.pixels), keep_inputs=keep_inputs)
         else:
-            stages = self._blend(t0, t1, w_layer.pixels, keep_inputs=keep_inputs, w_bounded=w_layer.bounded)
+            stages = self._blend(t0, t1, w_layer.pixels, keep_inputs=keep_inputs, w_from_loader=True,
+                                 w_bounded=w_layer.bounded)
         counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", w_layer.nonfinite)) if v}
         stages.update(t0=t0.colour, t1=t1.colour, w=w_layer.pixels, nonfinite=counts)
         return stages
 
-    def _blend(self, t0, t1, w: np.ndarray, *, keep_inputs: bool, w_bounded: bool = False) -> dict:
-        """The blend of T0 and T1 layers (whole frames or bands) with the W after the chain;
-        ``w_bounded`` says W is known to lie in [0, 1] already (decoded from integer codes)."""
+    def _blend(self, t0, t1, w: np.ndarray, *, keep_inputs: bool, w_from_loader: bool = False,
+               w_bounded: bool = False) -> dict:
+        """The blend of T0 and T1 layers (whole frames or bands) with the W after the chain.
+        ``w_from_loader``: W is as loaded, so free of NaN/Inf; ``w_bounded``: W is known to lie
+        in [0, 1] already (decoded from integer codes)."""
         if w.dtype != np.float32:
             raise RenderError(f"the W chain returned {w.dtype}, not float32")
         channels = max(self.channels, w.shape[2])
         has_alpha = self.plan.has_alpha
-        weights = blend_weights(w, clamp=self.plan.options.clamp_w, alpha_weight=has_alpha, bounded=w_bounded)
+        weights = blend_weights(w, clamp=self.plan.options.clamp_w, alpha_weight=has_alpha, finite=w_from_loader,
+                                bounded=w_bounded)
         base = self._operand(t0, channels, has_alpha)
         reusable = not keep_inputs and (base is not t0.pixels or not t0.shared)
         result = composite(base, self._operand(t1, channels, has_alpha), weights, out=base if reusable else None)
@@ -265,7 +269,7 @@ class FrameRenderer:
                 y1 = min(height, y0 + self._band_step)
                 w = sources["W"].rows(y0, y1)
                 band = self._blend(sources["T0"].rows(y0, y1), sources["T1"].rows(y0, y1), w.pixels,
-                                   keep_inputs=False, w_bounded=w.bounded)
+                                   keep_inputs=False, w_from_loader=True, w_bounded=w.bounded)
                 if codes is not None:
                     codes[y0:y1] = self._display_codes(band["composite"])
                     if alpha is not None:
@@ -400,9 +404,11 @@ def _run_frames(renderer: FrameRenderer, frames: list[int], workers: int, writer
             pending.append((frame, pool.submit(renderer, frame)))
 
     try:
-        # Image files are written by the workers: as many frames in flight as workers. A video
-        # is encoded here, so one more frame is decoded while the last is being encoded.
-        for _ in range(workers + (writer is not None)):
+        # Frames are queued ahead of the one awaited, so that a worker whose frame finished
+        # early starts the next one instead of waiting for its neighbour. Image files are written
+        # by the workers, so a queued or finished frame holds no pixels; a video is encoded
+        # here, and a finished frame holds its planes until its turn.
+        for _ in range(2 * workers if writer is None else workers + 2):
             submit_next()
         while pending:
             frame, future = pending.popleft()

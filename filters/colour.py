@@ -127,9 +127,10 @@ def oklab_ab_transform(rgb: np.ndarray, rgb_to_xyz: np.ndarray, ab: np.ndarray) 
     out = cv2.transform(cube, from_lms.astype(np.float32))
     # Greys lie on the achromatic axis, which the transform keeps; float32 rounding would move
     # them by a few 1e-7, so exact greys are copied through as they are.
-    r, g, b = cv2.split(pixels)
-    grey = (r == g) & (g == b)
-    np.copyto(out, pixels, where=grey.reshape(-1, 1, 1))
+    flat = pixels.reshape(-1, 3)
+    grey = flat[:, 0] == flat[:, 1]
+    grey &= flat[:, 1] == flat[:, 2]
+    out = cv2.copyTo(pixels, grey.view(np.uint8).reshape(-1, 1), out)
     return out.reshape(shape)
 
 

@@ -39,30 +39,41 @@ def _grid(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
     return gx, gy
 
 
-def _small_luma(d: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+def _flow_size(h: int, w: int) -> tuple[int, int]:
+    scale = min(1.0, FLOW_MAX_SIDE / max(h, w))
+    return max(8, int(round(w * scale))), max(8, int(round(h * scale)))
+
+
+def flow_luma(x: np.ndarray, ctx: FrameContext) -> np.ndarray:
+    """The small display-encoded luma that the optical flow of ``x`` is computed on.
+
+    Downscaled first (area averages), so that only a few hundred thousand pixels go through
+    the display encoding."""
     import cv2
 
-    if size != (d.shape[1], d.shape[0]):
-        d = cv2.resize(np.ascontiguousarray(d), size, interpolation=cv2.INTER_AREA)
-        d = d[:, :, None] if d.ndim == 2 else d
-    y = colour.luma(d)
+    size = _flow_size(*x.shape[:2])
+    if size != (x.shape[1], x.shape[0]):
+        x = cv2.resize(np.ascontiguousarray(x), size, interpolation=cv2.INTER_AREA)
+        x = x[:, :, None] if x.ndim == 2 else x
+    y = colour.luma(colour.to_display(x, ctx))
     return np.nan_to_num(y, nan=0.0, posinf=1.0, neginf=0.0).astype(np.float32, copy=False)
 
 
-def warp_to(current: np.ndarray, other: np.ndarray, ctx: FrameContext) -> np.ndarray:
+def warp_to(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
+            current_luma: np.ndarray | None = None) -> np.ndarray:
     """``other`` warped onto ``current`` with DIS optical flow (computed on small 8-bit luma).
 
     The flow goes from the current frame to the other one, so that ``current(x)`` matches
     ``other(x + flow(x))``; ``cv2.remap`` then samples ``other`` there (bilinear, replicated
     borders). Luma of both frames is stretched by their joint range before going to 8 bits.
+    ``current_luma`` is ``flow_luma(current, ctx)`` when the caller has it already.
     """
     import cv2
 
     h, w = current.shape[:2]
-    scale = min(1.0, FLOW_MAX_SIDE / max(h, w))
-    size = (max(8, int(round(w * scale))), max(8, int(round(h * scale))))
-    a = _small_luma(colour.to_display(current, ctx), size)
-    b = _small_luma(colour.to_display(other, ctx), size)
+    size = _flow_size(h, w)
+    a = flow_luma(current, ctx) if current_luma is None else current_luma
+    b = flow_luma(other, ctx)
     lo = min(float(a.min()), float(b.min()))
     hi = max(float(a.max()), float(b.max()))
     if not hi - lo > 1e-6:
@@ -116,6 +127,7 @@ class Temporal(ParamFilter):
         if r == 0:
             return w.copy()
         samples: list[tuple[int, np.ndarray]] = [(0, w)]
+        current_luma = flow_luma(w, ctx) if self.motion == "flow" else None
         for off in range(-r, r + 1):
             if off == 0 or off not in ctx.neighbours:
                 continue
@@ -127,7 +139,7 @@ class Temporal(ParamFilter):
                 )
             nb = nb.astype(np.float32, copy=False)
             if self.motion == "flow":
-                nb = warp_to(w, nb, ctx)
+                nb = warp_to(w, nb, ctx, current_luma=current_luma)
             samples.append((off, nb))
         if len(samples) == 1:
             return w.copy()

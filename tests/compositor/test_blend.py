@@ -93,3 +93,20 @@ def test_rejects_wrong_dtypes_and_shapes():
         composite(a, np.zeros((2, 3, 3), np.float32), a)
     with pytest.raises(ValueError):
         composite(a, a, np.zeros((2, 2, 2), np.float32))
+
+
+@pytest.mark.parametrize("clamp", [True, False])
+@pytest.mark.parametrize("alpha_weight", [True, False])
+def test_weights_shortcuts_agree_with_the_general_path(clamp, alpha_weight):
+    from compositor.blend import blend_weights
+
+    rng = np.random.default_rng(7)
+    finite = (rng.random((6, 5, 3), dtype=np.float32) * 3 - 1).astype(np.float32)
+    want = blend_weights(finite, clamp=clamp, alpha_weight=alpha_weight)
+    np.testing.assert_array_equal(blend_weights(finite, clamp=clamp, alpha_weight=alpha_weight, finite=True), want)
+    unit = rng.random((6, 5, 3), dtype=np.float32)
+    want = blend_weights(unit, clamp=clamp, alpha_weight=alpha_weight)
+    got = blend_weights(unit, clamp=clamp, alpha_weight=alpha_weight, finite=True, bounded=True)
+    np.testing.assert_array_equal(got, want)
+    if not alpha_weight:
+        assert got is unit  # nothing to do: no copy

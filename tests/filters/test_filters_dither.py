@@ -133,3 +133,28 @@ def test_blue_noise_mask_properties():
     r = np.hypot(*np.meshgrid(np.fft.fftfreq(64), np.fft.fftfreq(64)))
     low, high = f[(r > 0) & (r < 0.1)].mean(), f[r > 0.3].mean()
     assert low < 0.05 * high  # blue: little low-frequency energy (white noise: ratio ~1)
+
+
+@pytest.mark.parametrize("d", [2, 3, 4, 7, 49])
+@pytest.mark.parametrize("shape", [(30, 45, 3), (49, 98, 1), (5, 200, 3), (100, 3, 3)])
+def test_cell_mean_is_the_box_mean_of_each_cell(d, shape):
+    from filters.dither import cell_mean
+
+    v = np.random.default_rng(d).random(shape, dtype=np.float32)
+    h, w, c = shape
+    got = cell_mean(v, d)
+    assert got.shape == (-(-h // d), -(-w // d), c) and got.dtype == np.float32
+    for gy in range(got.shape[0]):
+        for gx in range(got.shape[1]):
+            cell = v[gy * d : (gy + 1) * d, gx * d : (gx + 1) * d].astype(np.float64)
+            np.testing.assert_allclose(got[gy, gx], cell.mean(axis=(0, 1)), rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("d", list(range(1, 65)))
+def test_cell_repeat_replicates_each_cell_exactly(d):
+    from filters.dither import cell_repeat
+
+    g = np.random.default_rng(d).random((3, 5, 3), dtype=np.float32)
+    h, w = 3 * d - (d > 1), 5 * d - (d > 2)  # cropped: partial cells at the edges
+    want = np.repeat(np.repeat(g, d, axis=0), d, axis=1)[:h, :w]
+    np.testing.assert_array_equal(cell_repeat(g, d, h, w), want)
