@@ -3,7 +3,7 @@
 Each filter is a frozen dataclass (``Hue(shift_deg=30)``) with a function twin
 (``hue(w, shift_deg=30, ctx=None)``); chains are :class:`Chain`, written in FFmpeg filtergraph
 syntax (:func:`parse`, ``str(chain)``) or TOML files (:func:`load_chain`, :func:`save_chain`).
-Heavy modules (OpenCV, scipy) load on first use only.
+Heavy modules (OpenCV) load on first use only.
 
 Rules shared by every filter: W is ``H x W x C`` with C in (1, 3); any floating-point dtype is
 accepted (float16/32/64) and the result is always a new float32 array of the same shape (the

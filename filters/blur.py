@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable, ClassVar
 
 import numpy as np
@@ -25,16 +26,38 @@ def box_width(sigma_px: float) -> int:
     return 2 * int(round((math.sqrt(12.0 * sigma_px * sigma_px + 1.0) - 1.0) / 2.0)) + 1
 
 
-def _gaussian_dct(x: np.ndarray, sigma: float) -> np.ndarray:
-    from scipy import fft  # scipy comes with scikit-image
+#: DCT coefficients whose Gaussian gain is below this are left out (far under float32 precision).
+_DCT_GAIN_FLOOR = 1e-8
 
-    h, w = x.shape[:2]
-    c = fft.dctn(x, type=2, axes=(0, 1), norm="ortho")
-    gy = np.exp(-0.5 * (sigma * np.pi * np.arange(h) / h) ** 2).astype(np.float32)
-    gx = np.exp(-0.5 * (sigma * np.pi * np.arange(w) / w) ** 2).astype(np.float32)
-    c *= gy[:, None, None]
-    c *= gx[None, :, None]
-    return fft.idctn(c, type=2, axes=(0, 1), norm="ortho").astype(np.float32, copy=False)
+
+@lru_cache(maxsize=8)
+def _dct_gaussian_basis(n: int, sigma: float) -> tuple[np.ndarray, np.ndarray]:
+    """The orthonormal DCT-II rows of length ``n`` that a Gaussian of ``sigma`` keeps, and
+    their gains. A large Gaussian keeps few frequencies (about ``2n / sigma``), so two small
+    matrix products per axis do the work of two full transforms."""
+    k = np.arange(n)
+    gain = np.exp(-0.5 * (sigma * np.pi * k / n) ** 2)
+    kept = max(1, int(np.count_nonzero(gain > _DCT_GAIN_FLOOR)))
+    basis = np.sqrt(2.0 / n) * np.cos(np.pi * (k[None, :] + 0.5) * k[:kept, None] / n)
+    basis[0] /= np.sqrt(2.0)
+    return basis.astype(np.float32), gain[:kept, None].astype(np.float32)
+
+
+def _gaussian_dct(x: np.ndarray, sigma: float) -> np.ndarray:
+    """Gaussian blur with reflected borders, exactly, in the DCT-II domain (the DCT's even
+    extension is the reflected border); only the frequencies the Gaussian keeps are computed."""
+    h, w, c = x.shape
+    rows, row_gain = _dct_gaussian_basis(h, float(sigma))
+    cols, col_gain = _dct_gaussian_basis(w, float(sigma))
+    ky, kx = len(rows), len(cols)
+    a = rows @ x.reshape(h, w * c)  # ky x (w c): DCT down the columns
+    a *= row_gain
+    a = np.ascontiguousarray(a.reshape(ky, w, c).transpose(1, 0, 2)).reshape(w, ky * c)
+    b = cols @ a  # kx x (ky c): DCT along the rows
+    b *= col_gain
+    a = cols.T @ b  # back along the rows
+    a = np.ascontiguousarray(a.reshape(w, ky, c).transpose(1, 0, 2)).reshape(ky, w * c)
+    return (rows.T @ a).reshape(h, w, c)
 
 
 def _linear_filter(kind: str, sigma: float) -> Callable[[np.ndarray], np.ndarray] | None:
