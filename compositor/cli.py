@@ -229,6 +229,10 @@ SUBCOMMANDS = ("inspect", "preview", "tune", "filters")
 def main(argv: list[str] | None = None) -> None:
     """Entry point: dispatch ``bary-comp SUBCOMMAND ...`` to the tools, anything else to render."""
     args = sys.argv[1:] if argv is None else list(argv)
+    # Frames are the unit of parallelism (--jobs). BLAS threads inside one frame's matrix
+    # products (large blurs) would spin on the cores the other frames use; this must be set
+    # before numpy loads, and an explicit setting in the environment wins.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     try:
         if args and args[0] in SUBCOMMANDS:
             from .tools import tools_app

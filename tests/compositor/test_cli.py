@@ -245,3 +245,16 @@ def test_bad_fps_is_a_usage_error(seqs, fps):
     r = run(root / "T0", root / "T1", root / "W", "-o", root / "v.mp4", "--fps", fps)
     assert r.exit_code == 2 and "--fps" in r.output
     assert not (root / "v.mp4").exists()
+
+
+@pytest.mark.parametrize("preset,want", [(None, "1"), ("3", "3")])
+def test_blas_threads_default_to_one_per_frame_worker(monkeypatch, preset, want):
+    from compositor.cli import main
+
+    if preset is None:
+        monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    else:
+        monkeypatch.setenv("OPENBLAS_NUM_THREADS", preset)
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    assert os.environ["OPENBLAS_NUM_THREADS"] == want
