@@ -60,14 +60,15 @@ class InputLoader:
     """Loads frames of one input; stills and held frames are decoded once and shared.
 
     A layer marked ``shared`` must not be modified; others belong to the caller. W is loaded
-    without its alpha (the weights are its colour channels).
+    without its alpha (the weights are its colour channels), and so is every input with
+    ``alpha=False`` (for outputs that do not store alpha).
     """
 
-    def __init__(self, plan: InputPlan, width: int, height: int):
+    def __init__(self, plan: InputPlan, width: int, height: int, *, alpha: bool = True):
         self.plan = plan
         self.width, self.height = width, height
         self._weights = plan.label == "W"
-        self._alpha = plan.has_alpha and not self._weights
+        self._alpha = alpha and plan.has_alpha and not self._weights
         self._lock = threading.Lock()
         self._cache: dict[int | None, Layer] = {}
         # Only frames used more than once (stills, held frames) are worth keeping.
@@ -93,7 +94,7 @@ class InputLoader:
             return Layer(pixels, channels, 0)
         props = self.plan.props[source_frame]
         selection = self.plan.selection[source_frame]
-        if self._weights and selection.alpha is not None:
+        if not self._alpha and selection.alpha is not None:
             selection = replace(selection, alpha=None)
         try:
             raw = read_pixels(props.path, selection, props.parts[selection.part])
@@ -158,7 +159,7 @@ class Bands:
             self._layer = loader.load(frame)
             self.nonfinite = self._layer.nonfinite
             return
-        if loader._weights and selection.alpha is not None:
+        if not loader._alpha and selection.alpha is not None:
             selection = replace(selection, alpha=None)
         try:
             self._reader = RowReader(props.path, selection, part)

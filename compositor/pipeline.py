@@ -100,14 +100,17 @@ class FrameRenderer:
 
     def __init__(self, plan: Plan, loaders: dict[str, InputLoader] | None = None):
         self.plan = plan
+        out = plan.output
+        # Alpha is read and blended only when the output stores it (not for 4:2:0 video).
+        self.has_alpha = plan.has_alpha and (not out.is_video or out.codec.alpha_pix_fmt is not None)
         # Loaders may be shared by renderers of one plan with different chains (the tuner).
-        self.loaders = loaders or {label: InputLoader(p, plan.width, plan.height) for label, p in plan.inputs.items()}
+        self.loaders = loaders or {label: InputLoader(p, plan.width, plan.height, alpha=self.has_alpha)
+                                   for label, p in plan.inputs.items()}
         chroma = plan.config.chromaticities(plan.working.name)
         self._rgb_to_xyz = rgb_to_xyz(chroma) if chroma else None
         self._blend_space = plan.options.blend_space
         self.wstage = WStage(plan.chain, plan.timeline, self._load_w, self._context, self._guides)
         self.channels = plan.channels
-        out = plan.output
         self._names = ("R", "G", "B")[: 3 if self.channels == 3 else 0] or ("Y",)
         if plan.has_alpha and not out.is_video:
             self._names += ("A",)
@@ -164,7 +167,7 @@ class FrameRenderer:
         if w.dtype != np.float32:
             raise RenderError(f"the W chain returned {w.dtype}, not float32")
         channels = max(self.channels, w.shape[2])
-        has_alpha = self.plan.has_alpha
+        has_alpha = self.has_alpha
         weights = blend_weights(w, clamp=self.plan.options.clamp_w, alpha_weight=has_alpha, finite=w_from_loader,
                                 bounded=w_bounded)
         base = self._operand(t0, channels, has_alpha)
@@ -259,7 +262,7 @@ class FrameRenderer:
                 sources[label] = Bands(self.loaders[label], frame)
             if out.is_video:
                 codes = np.empty((height, width, 3), np.uint8)
-                if self.plan.has_alpha:
+                if self.has_alpha:
                     alpha = np.empty((height, width, 1), np.uint8)
             else:
                 dtype = np.float32 if out.linear else (np.uint8 if out.bit_depth == 8 else np.uint16)

@@ -60,3 +60,19 @@ def test_band_rows_follow_compression_chunks(tmp_path):
             write_file(path, np.zeros((150, 40, 3), np.float32), attrs=[("compression", "dwab")])
     renderer = FrameRenderer(make_plan(*ins, str(tmp_path / "o" / "c.####.exr"), RenderOptions(missing="hold")))
     assert renderer._band_rows() % 256 == 0
+
+
+@pytest.mark.parametrize("ext", ["exr", "png"])
+def test_video_without_alpha_reads_no_alpha_and_gives_the_same_planes(tmp_path, ext):
+    from compositor.loader import InputLoader
+
+    ins = inputs(tmp_path, ext, alpha=True)
+    plan = make_plan(*ins, str(tmp_path / "o" / "c.mp4"), RenderOptions(missing="hold"))
+    lean = FrameRenderer(plan)
+    assert plan.has_alpha and not lean.has_alpha
+    assert lean.loaders["T1"].load(2).pixels.shape[2] == 3
+    full = FrameRenderer(plan, {k: InputLoader(p, plan.width, plan.height) for k, p in plan.inputs.items()})
+    assert full.loaders["T1"].load(2).pixels.shape[2] == 4
+    for frame in (1, 2, 4):
+        for a, b in zip(lean(frame).planes, full(frame).planes):
+            np.testing.assert_array_equal(a, b)
