@@ -10,7 +10,8 @@ stream's Adler-32 are checked here.
 
 Only the plain layouts take this path: 8- and 16-bit grey, RGB and RGBA, not interlaced, without
 a transparency key. ``decode`` returns None for the others (palette, 1/2/4-bit, grey + alpha,
-Adam7, tRNS), which the caller reads another way.
+Adam7, tRNS) and for streams with data past the image or without their end, which the caller
+reads another way (OpenImageIO, with libpng's own tolerance).
 """
 
 from __future__ import annotations
@@ -94,8 +95,10 @@ def decode(data: bytes) -> np.ndarray | None:
         raw = inflater.decompress(b"".join(idat))
     except isal_zlib.error as exc:
         raise PngError(f"the image data is damaged ({exc})") from None
-    if not inflater.eof or len(raw) != expected:
+    if len(raw) < expected:
         raise PngError(f"the image data holds {len(raw)} bytes, not the {expected} its header says (truncated file)")
+    if len(raw) > expected or not inflater.eof:
+        return None  # extra data or an unfinished stream: libpng's own tolerance decides
     pieces = _stored_stream(raw)
     del raw
     length = sum(len(p) for p in pieces)

@@ -115,6 +115,16 @@ def test_short_image_data_is_an_error():
         png_read.decode(_png((4, 4, 8, 2, 0), b"\0" * 13))
 
 
+def test_streams_libpng_may_tolerate_are_left_to_it():
+    rows = b"\0" + b"\1\2\3" * 4
+    extra = _png((4, 1, 8, 2, 0), rows + b"\0" * 20)  # data past the last row
+    assert png_read.decode(extra) is None
+    stream = zlib.compress(rows)[:-4]  # no Adler-32: the stream never ends
+    header = struct.pack(">IIBBBBB", 4, 1, 8, 2, 0, 0, 0)
+    unfinished = png_read.SIGNATURE + _chunk(b"IHDR", header) + _chunk(b"IDAT", stream) + _chunk(b"IEND", b"")
+    assert png_read.decode(unfinished) is None
+
+
 def test_bad_deflate_stream_is_an_error():
     header = struct.pack(">IIBBBBB", 4, 1, 8, 0, 0, 0, 0)
     data = png_read.SIGNATURE + _chunk(b"IHDR", header) + _chunk(b"IDAT", b"\x78\x9c\xff\xff\xff") + _chunk(b"IEND", b"")
