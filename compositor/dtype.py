@@ -2,6 +2,8 @@
 
 Policy (as in scikit-image): the middle of bary-comp works on float32 ``H x W x C`` arrays.
 - float32 stays float32; float16 (EXR half) and float64 are converted to float32 by value.
+  Files stored as half are read and written as half, converted here (IEEE round to nearest
+  even, overflow to infinity: exactly numpy's casts, through OpenCV's vector instructions).
 - Unsigned integers that encode a [0, 1] signal (8- and 16-bit PNG/TIFF/JPEG/DPX) map their
   full code range onto [0, 1]: ``value / (2**bits - 1)``.
 - 32-bit unsigned integer channels (ID passes) keep their integer values, never normalised.
@@ -27,9 +29,29 @@ def to_float32(array: np.ndarray) -> np.ndarray:
         out = array.astype(np.float32)
         out *= np.float32(1.0 / _INT_MAX[dtype])
         return out
+    if dtype == np.float16:
+        return _half_cast(array, np.float32)
     if dtype.kind == "f" or dtype == np.uint32:
         return array.astype(np.float32)
     raise TypeError(f"unsupported pixel dtype {dtype}")
+
+
+def to_half(array: np.ndarray) -> np.ndarray:
+    """float32 values as float16 (EXR half), rounded to nearest even; beyond 65504 is infinite."""
+    if array.dtype != np.float32:
+        raise TypeError(f"to_half takes float32, got {array.dtype}")
+    return _half_cast(array, np.float16)
+
+
+def _half_cast(array: np.ndarray, dtype) -> np.ndarray:
+    import cv2
+
+    if array.size == 0:
+        return array.astype(dtype)
+    # OpenCV converts a 2-D view of any channel count; multiplying by one is exact.
+    flat = np.ascontiguousarray(array).reshape(array.shape[0], -1) if array.ndim > 1 else array.reshape(1, -1)
+    out = cv2.multiply(flat, 1.0, dtype=cv2.CV_32F if dtype == np.float32 else cv2.CV_16F)
+    return out.reshape(array.shape)
 
 
 def to_uint(array: np.ndarray, bits: int) -> np.ndarray:

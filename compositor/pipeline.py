@@ -22,7 +22,7 @@ from .blend import blend_weights, composite
 from .colour.convert import Conversion
 from .colour.primaries import rgb_to_xyz
 from .colour.transfer import linear_to_srgb_uint8
-from .dtype import to_uint
+from .dtype import to_half, to_uint
 from .errors import BaryCompError, Interrupted, RenderError
 from .images.write import write_image
 from .loader import InputLoader
@@ -217,9 +217,12 @@ class FrameRenderer:
         colour, alpha, result = stages["composite"], stages["alpha"], stages["result"]
         if out.linear:
             if isinstance(out.from_working, Conversion) and out.from_working.kernel is None:
-                return result
-            pixels = out.from_working(np.ascontiguousarray(colour))
-            return pixels if alpha is None else np.concatenate([pixels, alpha], axis=2)
+                pixels = result
+            else:
+                pixels = out.from_working(np.ascontiguousarray(colour))
+                pixels = pixels if alpha is None else np.concatenate([pixels, alpha], axis=2)
+            # Half files get half pixels: the writer then stores them as they are.
+            return to_half(pixels) if out.file_format.pixel_type == "half" else pixels
         bits = 8 if out.bit_depth == 8 else 16
         if out.fast_srgb8:
             pixels = linear_to_srgb_uint8(colour)
@@ -266,6 +269,8 @@ class FrameRenderer:
                     alpha = np.empty((height, width, 1), np.uint8)
             else:
                 dtype = np.float32 if out.linear else (np.uint8 if out.bit_depth == 8 else np.uint16)
+                if out.linear and out.file_format.pixel_type == "half":
+                    dtype = np.float16
                 writer = ImageWriter(out.path(frame), width, height, self._names, out.file_format,
                                      self._frame_metadata(frame), dtype=dtype)
             for y0 in range(0, height, self._band_step):

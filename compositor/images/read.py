@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..dtype import to_float32
 from ..errors import ImageReadError
 from . import png_read
 from .channels import Selection
@@ -32,14 +33,17 @@ def _open(path: str, part: Part):
 
 
 def _pixel_format(selection: Selection, part: Part):
-    """The type to read in: 8/16-bit codes as they are, 32-bit IDs as integers, else float."""
+    """The type to read in: 8/16-bit codes as they are, 32-bit IDs as integers, half as half
+    (converted to float32 in ``dtype``, faster than in the reader), else float."""
     import OpenImageIO as oiio
 
     types = {part.channel_types[i] if i < len(part.channel_types) else part.channel_types[0] for i in selection.indices}
-    bits = _NATIVE_INT.get(types.pop()) if len(types) == 1 else None
+    only = types.pop() if len(types) == 1 else None
     if selection.integer_ids:
         return oiio.UINT32
-    return {8: oiio.UINT8, 16: oiio.UINT16}.get(bits, oiio.FLOAT)
+    if only == "half":
+        return oiio.HALF
+    return {8: oiio.UINT8, 16: oiio.UINT16}.get(_NATIVE_INT.get(only), oiio.FLOAT)
 
 
 def _select(pixels, selection: Selection, first: int) -> np.ndarray:
@@ -49,8 +53,8 @@ def _select(pixels, selection: Selection, first: int) -> np.ndarray:
     local = tuple(i - first for i in selection.indices)
     if local != tuple(range(pixels.shape[2])):
         pixels = pixels[:, :, list(local)]
-    if selection.integer_ids:
-        pixels = pixels.astype(np.float32)
+    if selection.integer_ids or pixels.dtype == np.float16:
+        pixels = to_float32(pixels)
     return pixels
 
 

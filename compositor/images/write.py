@@ -11,7 +11,8 @@ from ..errors import RenderError
 from ..tempfiles import done, temp_path_for
 from .oiio_errors import error_text
 
-_TYPES = {np.dtype(np.uint8): "uint8", np.dtype(np.uint16): "uint16", np.dtype(np.float32): "float"}
+_TYPES = {np.dtype(np.uint8): "uint8", np.dtype(np.uint16): "uint16", np.dtype(np.float16): "half",
+          np.dtype(np.float32): "float"}
 
 
 @dataclass(frozen=True)
