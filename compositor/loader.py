@@ -18,6 +18,17 @@ from .errors import BaryCompError
 from .images.read import RowReader, read_pixels
 from .plan import InputPlan
 
+_CODES = (np.uint8, np.uint16)  # integer code types: decoded through tables, always finite
+_UNIT_RANGE: dict[int, tuple[np.ndarray, bool]] = {}
+
+
+def _in_unit_range(table: np.ndarray) -> bool:
+    """Whether a decoding table's values all lie in [0, 1] (tables are cached, so is this)."""
+    known = _UNIT_RANGE.get(id(table))
+    if known is None or known[0] is not table:
+        known = _UNIT_RANGE[id(table)] = (table, bool(table.min() >= 0.0 and table.max() <= 1.0))
+    return known[1]
+
 
 @dataclass(frozen=True)
 class Layer:
@@ -123,20 +134,6 @@ class InputLoader:
         if conversion.kernel is not None:
             raw[:, :, :channels] = conversion(np.ascontiguousarray(raw[:, :, :channels]))
         return raw, False
-
-
-_CODES = (np.uint8, np.uint16)
-
-
-_UNIT_RANGE: dict[int, tuple[np.ndarray, bool]] = {}
-
-
-def _in_unit_range(table: np.ndarray) -> bool:
-    """Whether a decoding table's values all lie in [0, 1] (tables are cached, so is this)."""
-    known = _UNIT_RANGE.get(id(table))
-    if known is None or known[0] is not table:
-        known = _UNIT_RANGE[id(table)] = (table, bool(table.min() >= 0.0 and table.max() <= 1.0))
-    return known[1]
 
 
 class Bands:

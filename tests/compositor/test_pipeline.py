@@ -76,3 +76,18 @@ def test_video_without_alpha_reads_no_alpha_and_gives_the_same_planes(tmp_path, 
     for frame in (1, 2, 4):
         for a, b in zip(lean(frame).planes, full(frame).planes):
             np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("out, chain, jobs, extra", [
+    ("c.####.exr", None, 0, 1),  # banded image files: one worker more than cores
+    ("c.####.exr", "blur=sigma_px=2", 0, 0),  # whole frames: one per core
+    ("c.mkv", None, 0, 0),  # video: the encoder has its own threads
+    ("c.####.exr", None, 5, None),  # --jobs wins
+])
+def test_default_workers(tmp_path, monkeypatch, out, chain, jobs, extra):
+    from compositor.pipeline import _workers
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 4)
+    ins = inputs(tmp_path, "exr", alpha=False)
+    plan = make_plan(*ins, str(tmp_path / "o" / out), RenderOptions(missing="hold", chain=chain, jobs=jobs))
+    assert _workers(plan, FrameRenderer(plan)) == (jobs if extra is None else 4 + extra)
