@@ -89,7 +89,8 @@ class PngStream:
         # Rows go to deflate in fixed groups and IDAT chunks have a fixed size, so the bytes of a
         # file do not depend on how its rows were handed over (whole or in bands).
         for y in range(0, pixels.shape[0], _ROWS_PER_FEED):
-            self._pending += self._deflate.compress(sub_filtered(pixels[y : y + _ROWS_PER_FEED]).tobytes())
+            # The filtered rows go to deflate as a buffer, without a bytes copy.
+            self._pending += self._deflate.compress(sub_filtered(pixels[y : y + _ROWS_PER_FEED]))
             self._emit(final=False)
 
     def finish(self) -> None:
@@ -100,7 +101,13 @@ class PngStream:
 
     def _emit(self, *, final: bool) -> None:
         while len(self._pending) >= _IDAT_BYTES or (final and self._pending):
-            self._handle.write(_chunk(b"IDAT", bytes(self._pending[:_IDAT_BYTES])))
+            with memoryview(self._pending) as view:
+                data = view[:_IDAT_BYTES]
+                crc = zlib.crc32(data, zlib.crc32(b"IDAT"))
+                self._handle.write(struct.pack(">I", len(data)) + b"IDAT")
+                self._handle.write(data)
+                self._handle.write(struct.pack(">I", crc))
+                data.release()
             del self._pending[:_IDAT_BYTES]
 
 
