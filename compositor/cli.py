@@ -157,7 +157,7 @@ def render_command(
     crf: Annotated[int, typer.Option(min=0, max=63, help="Constant quality for H.264/H.265/VP9.")] = 18,
     codec: Annotated[Optional[CodecName], typer.Option(help="Video codec (default by container: mp4 h264, mov prores, webm vp9, mkv ffv1).")] = None,
     encoder_preset: Annotated[str, typer.Option(help="x264/x265 preset.")] = "medium",
-    jobs: Annotated[int, typer.Option("-j", "--jobs", min=0, help="Frames in parallel (0: one per core, one more for image files without W filters).")] = 0,
+    jobs: Annotated[int, typer.Option("-j", "--jobs", min=0, help="Frames in parallel (0: one per core, one more for image files streamed in bands).")] = 0,
     scheduler: Annotated[Optional[str], typer.Option(help="Render on a Dask cluster: its scheduler address, e.g. tcp://HOST:8786.")] = None,
     use_dask: Annotated[bool, typer.Option("--dask", help="Render on Dask: $DASK_SCHEDULER_ADDRESS if set, else a local cluster of --jobs worker processes.")] = False,
     overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,

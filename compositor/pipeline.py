@@ -32,6 +32,7 @@ from .plan import Plan, make_plan
 from .wstage import LazyImages, WStage
 
 Progress = Callable[[int, int, int], None]  # (frames done, frames total, frame number)
+_NO_GUIDES = LazyImages({})  # pointwise filters use no guide images
 BAND_ROWS = 256  # rows per band when frames stream through in bands
 
 
@@ -234,8 +235,9 @@ class FrameRenderer:
 
     def _banded(self) -> bool:
         """Frames go through in bands of rows, never whole, when nothing needs a whole frame:
-        no W filters, and a video only when its planes come from 8-bit codes."""
-        if self.plan.chain:
+        no W filters or only pointwise ones, and a video only when its planes come from 8-bit
+        codes."""
+        if self.plan.chain and not self.plan.chain.pointwise:
             return False
         if self.plan.output.is_video:
             from .video import CODE_FORMATS
@@ -275,9 +277,11 @@ class FrameRenderer:
                                      self._frame_metadata(frame), dtype=dtype)
             for y0 in range(0, height, self._band_step):
                 y1 = min(height, y0 + self._band_step)
-                w = sources["W"].rows(y0, y1)
-                band = self._blend(sources["T0"].rows(y0, y1), sources["T1"].rows(y0, y1), w.pixels,
-                                   keep_inputs=False, w_from_loader=True, w_bounded=w.bounded)
+                t0, t1, w = (sources[label].rows(y0, y1) for label in ("T0", "T1", "W"))
+                if self.plan.chain:  # pointwise filters: a band of W filters like the whole frame
+                    band = self._blend(t0, t1, self.wstage(frame, _NO_GUIDES, w=w.pixels), keep_inputs=False)
+                else:
+                    band = self._blend(t0, t1, w.pixels, keep_inputs=False, w_from_loader=True, w_bounded=w.bounded)
                 if codes is not None:
                     codes[y0:y1] = self._display_codes(band["composite"])
                     if alpha is not None:

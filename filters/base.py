@@ -68,10 +68,13 @@ class Filter:
     """Base of every W filter (subclasses are ``@dataclass(frozen=True)``).
 
     Subclasses set ``name`` (the filtergraph name), implement ``apply`` and, when temporal,
-    override ``radius_frames``.
+    override ``radius_frames``. ``pointwise`` filters compute each pixel from W at that pixel
+    alone (no neighbours, positions, guides or frame number), so the pipeline may run them on
+    bands of rows instead of whole frames.
     """
 
     name: ClassVar[str] = ""
+    pointwise: ClassVar[bool] = False
 
     @property
     def radius_frames(self) -> int:

@@ -72,6 +72,11 @@ class Chain:
     def radius_frames(self) -> int:
         return sum(f.radius_frames for f in self.filters)
 
+    @property
+    def pointwise(self) -> bool:
+        """Whether every filter is pointwise (the chain can run on bands of rows)."""
+        return all(f.pointwise for f in self.filters)
+
     def __str__(self) -> str:
         return ",".join(str(f) for f in self.filters)
 

@@ -30,6 +30,7 @@ class Hue(ParamFilter):
     """
 
     name: ClassVar[str] = "hue"
+    pointwise: ClassVar[bool] = True
     colour_space: ClassVar[str] = "OkLCh from linear light (oklch) or HSV on display-encoded values (hsv)"
     identity: ClassVar[str] = "shift_deg=0 (or any multiple of 360); 1-channel W"
 

@@ -28,6 +28,7 @@ class Saturation(ParamFilter):
     """
 
     name: ClassVar[str] = "saturation"
+    pointwise: ClassVar[bool] = True
     colour_space: ClassVar[str] = "Oklab chroma from linear light (oklch) or HSV on display-encoded values (hsv)"
     identity: ClassVar[str] = "factor=1; 1-channel W"
 

@@ -38,6 +38,7 @@ class Levels(ParamFilter):
     """
 
     name: ClassVar[str] = "levels"
+    pointwise: ClassVar[bool] = True
     colour_space: ClassVar[str] = _DISPLAY
     identity: ClassVar[str] = "in_black=0:in_white=1:gamma=1:out_black=0:out_white=1 (the defaults)"
 
@@ -70,6 +71,7 @@ class Gamma(ParamFilter):
     """
 
     name: ClassVar[str] = "gamma"
+    pointwise: ClassVar[bool] = True
     colour_space: ClassVar[str] = _DISPLAY
     identity: ClassVar[str] = "gamma=1"
 
@@ -90,6 +92,7 @@ class Contrast(ParamFilter):
     """
 
     name: ClassVar[str] = "contrast"
+    pointwise: ClassVar[bool] = True
     colour_space: ClassVar[str] = _DISPLAY
     identity: ClassVar[str] = "factor=1"
 
@@ -116,6 +119,7 @@ class Posterize(ParamFilter):
     """
 
     name: ClassVar[str] = "posterize"
+    pointwise: ClassVar[bool] = True
     colour_space: ClassVar[str] = _DISPLAY
     identity: ClassVar[str] = "softness=1"
 
@@ -149,6 +153,7 @@ class Ramp(ParamFilter):
     """
 
     name: ClassVar[str] = "ramp"
+    pointwise: ClassVar[bool] = True
     colour_space: ClassVar[str] = _DISPLAY
     identity: ClassVar[str] = "stops=0.0/1.0:values=0.0/1.0 (the default), for W in [0, 1]"
 
@@ -177,6 +182,7 @@ class Invert(ParamFilter):
     """
 
     name: ClassVar[str] = "invert"
+    pointwise: ClassVar[bool] = True
     colour_space: ClassVar[str] = _BLEND
     identity: ClassVar[str] = "invert,invert"
 
@@ -194,6 +200,7 @@ class Clamp(ParamFilter):
     """
 
     name: ClassVar[str] = "clamp"
+    pointwise: ClassVar[bool] = True
     colour_space: ClassVar[str] = _BLEND
     identity: ClassVar[str] = "lo <= min(W) and hi >= max(W), e.g. lo=-10:hi=10"
 

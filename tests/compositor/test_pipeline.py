@@ -5,6 +5,7 @@ import os
 import numpy as np
 import pytest
 
+from compositor import pipeline
 from compositor.options import RenderOptions
 from compositor.pipeline import FrameRenderer, run_plan
 from compositor.plan import make_plan
@@ -27,6 +28,7 @@ def inputs(root, ext, *, alpha):
                                              ("exr", "c.####.png", False), ("png", "c.mkv", False),
                                              ("exr", "c.mkv", True)])
 def test_banded_frames_equal_whole_frames(tmp_path, monkeypatch, ext, out, alpha):
+    monkeypatch.setattr(pipeline, "BAND_ROWS", 16)  # several bands per 150-row frame
     ins = inputs(tmp_path, ext, alpha=alpha)
     opts = RenderOptions(missing="hold")
     run_plan(make_plan(*ins, str(tmp_path / "banded" / out), opts))
@@ -91,3 +93,26 @@ def test_default_workers(tmp_path, monkeypatch, out, chain, jobs, extra):
     ins = inputs(tmp_path, "exr", alpha=False)
     plan = make_plan(*ins, str(tmp_path / "o" / out), RenderOptions(missing="hold", chain=chain, jobs=jobs))
     assert _workers(plan, FrameRenderer(plan)) == (jobs if extra is None else 4 + extra)
+
+
+@pytest.mark.parametrize("chain, banded", [
+    ("hue=shift_deg=40,saturation=factor=1.6,levels=in_black=0.1,gamma=gamma=1.4,invert", True),
+    ("vivid", True),
+    ("greenish,blur=sigma_px=2", False),
+    ("temporal=radius_frames=1", False),
+])
+@pytest.mark.parametrize("out", ["c.####.exr", "c.####.png"])
+def test_pointwise_chains_stream_in_bands_with_the_same_result(tmp_path, monkeypatch, chain, banded, out):
+    monkeypatch.setattr(pipeline, "BAND_ROWS", 16)  # several bands per 150-row frame
+    ins = inputs(tmp_path, "exr", alpha=True)
+    opts = RenderOptions(missing="hold", chain=chain)
+    plan = make_plan(*ins, str(tmp_path / "banded" / out), opts)
+    renderer = FrameRenderer(plan)
+    assert renderer._banded() is banded and renderer._band_step < 150
+    run_plan(plan)
+    monkeypatch.setattr(FrameRenderer, "_banded", lambda self: False)
+    run_plan(make_plan(*ins, str(tmp_path / "whole" / out), opts))
+    names = sorted(os.listdir(tmp_path / "whole"))
+    assert names == sorted(os.listdir(tmp_path / "banded")) and len(names) == 3
+    for name in names:
+        assert (tmp_path / "banded" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
