@@ -109,9 +109,9 @@ def decode(data: bytes) -> np.ndarray | None:
     stored = b"".join([header, struct.pack(">I", length), b"IDAT", *pieces, struct.pack(">I", crc), _IEND])
     del pieces
     pixels = _unfilter(stored, channels)
-    if pixels is None or pixels.shape[:2] != (height, width):
-        raise PngError("the image data could not be decoded")
-    return pixels
+    if pixels is not None and pixels.shape[:2] != (height, width):
+        raise PngError(f"the image data decodes to {pixels.shape[1]}x{pixels.shape[0]} pixels, not {width}x{height}")
+    return pixels  # None when the unfiltering library declines: the general reader decides
 
 
 def _unfilter(stored: bytes, channels: int) -> np.ndarray | None:
