@@ -101,13 +101,11 @@ class PngStream:
 
     def _emit(self, *, final: bool) -> None:
         while len(self._pending) >= _IDAT_BYTES or (final and self._pending):
-            with memoryview(self._pending) as view:
-                data = view[:_IDAT_BYTES]
-                crc = zlib.crc32(data, zlib.crc32(b"IDAT"))
+            # Written from a view of the pending bytes, with no copy into a chunk first.
+            with memoryview(self._pending)[:_IDAT_BYTES] as data:
                 self._handle.write(struct.pack(">I", len(data)) + b"IDAT")
                 self._handle.write(data)
-                self._handle.write(struct.pack(">I", crc))
-                data.release()
+                self._handle.write(struct.pack(">I", zlib.crc32(data, zlib.crc32(b"IDAT"))))
             del self._pending[:_IDAT_BYTES]
 
 
