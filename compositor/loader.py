@@ -19,15 +19,6 @@ from .images.read import RowReader, read_pixels
 from .plan import InputPlan
 
 _CODES = (np.uint8, np.uint16)  # integer code types: decoded through tables, always finite
-_UNIT_RANGE: dict[int, tuple[np.ndarray, bool]] = {}
-
-
-def _in_unit_range(table: np.ndarray) -> bool:
-    """Whether a decoding table's values all lie in [0, 1] (tables are cached, so is this)."""
-    known = _UNIT_RANGE.get(id(table))
-    if known is None or known[0] is not table:
-        known = _UNIT_RANGE[id(table)] = (table, bool(table.min() >= 0.0 and table.max() <= 1.0))
-    return known[1]
 
 
 @dataclass(frozen=True)
@@ -85,6 +76,7 @@ class InputLoader:
         # Only frames used more than once (stills, held frames) are worth keeping.
         uses = Counter(plan.frame_map.values()) if not plan.source.is_still else Counter({0: 2})
         self._reused = {sf for sf, n in uses.items() if n > 1}
+        self._tables: dict[tuple[int, int], tuple[list | None, bool]] = {}  # by (bits, channel count)
 
     def load(self, frame: int) -> Layer:
         source_frame = self.plan.source_frame(frame)
@@ -104,36 +96,54 @@ class InputLoader:
             pixels = np.zeros((self.height, self.width, channels + self._alpha), np.float32)
             return Layer(pixels, channels, 0)
         props = self.plan.props[source_frame]
-        selection = self.plan.selection[source_frame]
-        if not self._alpha and selection.alpha is not None:
-            selection = replace(selection, alpha=None)
+        selection = self.selection(source_frame)
         try:
             raw = read_pixels(props.path, selection, props.parts[selection.part])
         except BaryCompError as exc:
             exc.frame = frame
             raise
-        pixels, bounded = self._to_working(raw, channels)
-        # Integer codes decode to finite values: only float files need the NaN/Inf pass.
-        nonfinite = 0 if raw.dtype in _CODES else _sanitise(pixels, weights=self._weights)
-        return Layer(pixels, channels, nonfinite, bounded=bounded)
+        return self.to_layer(raw)
 
-    def _to_working(self, raw: np.ndarray, channels: int) -> tuple[np.ndarray, bool]:
-        """Pixels in the working space, and whether they are known to lie in [0, 1]."""
+    def selection(self, source_frame: int):
+        """The channels to read of a source frame: its selection, without alpha unless kept."""
+        selection = self.plan.selection[source_frame]
+        if not self._alpha and selection.alpha is not None:
+            selection = replace(selection, alpha=None)
+        return selection
+
+    def to_layer(self, raw: np.ndarray) -> Layer:
+        """Pixels as read (a whole frame or a band) in the working space, NaN/Inf replaced.
+
+        Integer codes decode to finite values, so only float files need the NaN/Inf pass."""
+        channels = self.plan.colour_channels
         conversion = self.plan.to_working
-        has_alpha = raw.shape[2] > channels
         if raw.dtype in _CODES:
-            bits = 8 if raw.dtype == np.uint8 else 16
-            lut = conversion.decode_lut(bits)
-            if lut is None:
-                pixels = to_float32(raw)
-                pixels[:, :, :channels] = conversion(np.ascontiguousarray(pixels[:, :, :channels]))
-                return pixels, False
-            # Colour through the decoding table, alpha through the plain normalisation.
-            tables = [lut] * channels + [decode_lut(bits, srgb=False)] * has_alpha
-            return codes_to_float32(raw, tables), all(_in_unit_range(t) for t in tables)
+            tables, bounded = self._decode_tables(raw.dtype, raw.shape[2])
+            if tables is not None:
+                return Layer(codes_to_float32(raw, tables), channels, 0, bounded=bounded)
+            pixels = to_float32(raw)
+            pixels[:, :, :channels] = conversion(np.ascontiguousarray(pixels[:, :, :channels]))
+            return Layer(pixels, channels, 0)
         if conversion.kernel is not None:
             raw[:, :, :channels] = conversion(np.ascontiguousarray(raw[:, :, :channels]))
-        return raw, False
+        return Layer(raw, channels, _sanitise(raw, weights=self._weights))
+
+    def _decode_tables(self, dtype, count: int) -> tuple[list | None, bool]:
+        """Per-channel lookup tables from codes to the working space (colour through the
+        conversion's table, alpha through the plain normalisation), or None when the conversion
+        is no table; and whether every value they give lies in [0, 1]."""
+        bits = 8 if dtype == np.uint8 else 16
+        known = self._tables.get((bits, count))
+        if known is None:
+            channels = self.plan.colour_channels
+            lut = self.plan.to_working.decode_lut(bits)
+            if lut is None:
+                known = (None, False)
+            else:
+                tables = [lut] * channels + [decode_lut(bits, srgb=False)] * (count - channels)
+                known = (tables, all(bool(t.min() >= 0.0 and t.max() <= 1.0) for t in tables))
+            self._tables[(bits, count)] = known
+        return known
 
 
 class Bands:
@@ -156,8 +166,7 @@ class Bands:
             self._layer = loader.load(frame)
             self.nonfinite = self._layer.nonfinite
             return
-        if not loader._alpha and selection.alpha is not None:
-            selection = replace(selection, alpha=None)
+        selection = loader.selection(source_frame)
         try:
             self._reader = RowReader(props.path, selection, part)
         except BaryCompError as exc:
@@ -173,10 +182,9 @@ class Bands:
         except BaryCompError as exc:
             exc.frame = self._frame
             raise
-        pixels, bounded = self._loader._to_working(raw, channels)
-        if raw.dtype not in _CODES:
-            self.nonfinite += _sanitise(pixels, weights=self._loader._weights)
-        return Layer(pixels, channels, 0, bounded=bounded)
+        layer = self._loader.to_layer(raw)
+        self.nonfinite += layer.nonfinite
+        return layer
 
     def close(self) -> None:
         if self._reader is not None:
