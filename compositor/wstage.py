@@ -15,6 +15,8 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
+from .once import compute_once
+
 Loader = Callable[[int], np.ndarray]
 ContextFactory = Callable[..., object]
 
@@ -83,22 +85,9 @@ class WStage:
         if segment == len(self._segments) - 1:
             # The final output is not shared: only the inputs of temporal filters are memoised.
             return self._compute(segment, frame, guides, w)
-        key = (segment, frame)
-        with self._lock:
-            future = self._memo.get(key)
-            owner = future is None
-            if owner:
-                future = Future()
-                self._memo[key] = future
-        if owner:
-            try:
-                future.set_result(self._compute(segment, frame, guides, w))
-            except BaseException as exc:
-                future.set_exception(exc)
-                with self._lock:
-                    self._memo.pop(key, None)
-                raise
-        return future.result()
+        value, _ = compute_once(self._memo, self._lock, (segment, frame),
+                                lambda: self._compute(segment, frame, guides, w))
+        return value
 
     def _compute(self, segment: int, frame: int, guides, w=None) -> np.ndarray:
         temporal, spatial = self._segments[segment]

@@ -15,12 +15,12 @@ import dataclasses
 import shlex
 import threading
 from collections import OrderedDict
-from concurrent.futures import Future
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import BaryCompError
+from ..once import compute_once
 
 VIEWS = ("composite", "w", "w_filtered", "t0", "t1")
 FORMATS = {"png": "image/png", "jpeg": "image/jpeg"}
@@ -123,31 +123,19 @@ class TuneSession:
     def views(self, frame: int, chain) -> dict[str, np.ndarray]:
         """Full-resolution 8-bit sRGB views of ``frame`` through ``chain`` (cached)."""
         key = (frame, str(chain))
+        result, computed = compute_once(self._views, self._lock, key, lambda: self._compute(frame, chain))
         with self._lock:
-            future = self._views.get(key)
-            owner = future is None
-            if owner:
-                future = Future()
-                self._views[key] = future
-            else:
-                self._views.move_to_end(key)
-        if owner:
-            try:
-                result = self._compute(frame, chain)
-            except BaseException as exc:
-                future.set_exception(exc)
-                with self._lock:
-                    self._views.pop(key, None)
-                raise
-            future.set_result(result)
+            if not computed:
+                if key in self._views:
+                    self._views.move_to_end(key)
+                return result
             size = sum(a.nbytes for a in result.values())
-            with self._lock:
-                self._sizes[key] = size
-                self._bytes += size
-                while self._bytes > self._budget and len(self._views) > 1:
-                    old, _ = self._views.popitem(last=False)
-                    self._bytes -= self._sizes.pop(old, 0)
-        return future.result()
+            self._sizes[key] = size
+            self._bytes += size
+            while self._bytes > self._budget and len(self._views) > 1:
+                old, _ = self._views.popitem(last=False)
+                self._bytes -= self._sizes.pop(old, 0)
+        return result
 
     def render(self, frame: int, chain, view: str = "composite", full: bool = False, fmt: str = "png") -> bytes:
         """Encoded image bytes of one view (downscaled to the preview width unless ``full``)."""
