@@ -151,26 +151,25 @@ class FrameRenderer:
             "t1": lambda: np.ascontiguousarray(t1.colour),
             "w": lambda: w_layer.pixels,
         })
-        if self.plan.chain:
-            stages = self._blend(t0, t1, self.wstage(frame, guides, w=w_layer.pixels), keep_inputs=keep_inputs)
-        else:
-            stages = self._blend(t0, t1, w_layer.pixels, keep_inputs=keep_inputs, w_from_loader=True,
-                                 w_bounded=w_layer.bounded)
+        stages = self._blend(frame, t0, t1, w_layer, guides, keep_inputs=keep_inputs)
         counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", w_layer.nonfinite)) if v}
         stages.update(t0=t0.colour, t1=t1.colour, w=w_layer.pixels, nonfinite=counts)
         return stages
 
-    def _blend(self, t0, t1, w: np.ndarray, *, keep_inputs: bool, w_from_loader: bool = False,
-               w_bounded: bool = False) -> dict:
-        """The blend of T0 and T1 layers (whole frames or bands) with the W after the chain.
-        ``w_from_loader``: W is as loaded, so free of NaN/Inf; ``w_bounded``: W is known to lie
-        in [0, 1] already (decoded from integer codes)."""
-        if w.dtype != np.float32:
-            raise RenderError(f"the W chain returned {w.dtype}, not float32")
-        channels = max(self.channels, w.shape[2])
+    def _blend(self, frame: int, t0, t1, w_layer, guides, *, keep_inputs: bool) -> dict:
+        """The blend of T0 and T1 layers (whole frames or bands) with W after the chain."""
         has_alpha = self.has_alpha
-        weights = blend_weights(w, clamp=self.plan.options.clamp_w, alpha_weight=has_alpha, finite=w_from_loader,
-                                bounded=w_bounded)
+        clamp = self.plan.options.clamp_w
+        if self.plan.chain:
+            w = self.wstage(frame, guides, w=w_layer.pixels)
+            if w.dtype != np.float32:
+                raise RenderError(f"the W chain returned {w.dtype}, not float32")
+            weights = blend_weights(w, clamp=clamp, alpha_weight=has_alpha)
+        else:
+            # W as loaded holds no NaN/Inf, and W decoded from integer codes lies in [0, 1].
+            w = w_layer.pixels
+            weights = blend_weights(w, clamp=clamp, alpha_weight=has_alpha, finite=True, bounded=w_layer.bounded)
+        channels = max(self.channels, w.shape[2])
         base = self._operand(t0, channels, has_alpha)
         reusable = not keep_inputs and (base is not t0.pixels or not t0.shared)
         result = composite(base, self._operand(t1, channels, has_alpha), weights, out=base if reusable else None)
@@ -278,10 +277,8 @@ class FrameRenderer:
             for y0 in range(0, height, self._band_step):
                 y1 = min(height, y0 + self._band_step)
                 t0, t1, w = (sources[label].rows(y0, y1) for label in ("T0", "T1", "W"))
-                if self.plan.chain:  # pointwise filters: a band of W filters like the whole frame
-                    band = self._blend(t0, t1, self.wstage(frame, _NO_GUIDES, w=w.pixels), keep_inputs=False)
-                else:
-                    band = self._blend(t0, t1, w.pixels, keep_inputs=False, w_from_loader=True, w_bounded=w.bounded)
+                # A chain here is pointwise: a band of W filters like the whole frame.
+                band = self._blend(frame, t0, t1, w, _NO_GUIDES, keep_inputs=False)
                 if codes is not None:
                     codes[y0:y1] = self._display_codes(band["composite"])
                     if alpha is not None:
