@@ -228,14 +228,19 @@ def serve(session: TuneSession, host: str = "127.0.0.1", port: int = 0, open_bro
     def stop(signum, frame):
         raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGTERM, stop) if threading.current_thread() is threading.main_thread() else None
+    # Both signals get a handler of their own: Python installs its Ctrl-C handler only when
+    # SIGINT was not ignored at start-up, and a process started from a background job, as CI
+    # runners and batch shells do, inherits SIGINT ignored.
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         server.serve_forever(poll_interval=0.2)
     except KeyboardInterrupt:
         pass
     finally:
         server.server_close()
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     print("bary-comp: tuner stopped", file=sys.stderr, flush=True)
     return 0

@@ -181,12 +181,15 @@ def test_temporal_chain_renders_from_the_whole_sequence(tuner, tmp_path):
     np.testing.assert_array_equal(decode_png(body), direct_composite(tuner.root, chain, 1001, tmp_path))
 
 
-def test_cli_prints_url_and_stops_on_ctrl_c(seqs, tmp_path):
+@pytest.mark.parametrize("inherited", [signal.SIG_DFL, signal.SIG_IGN], ids=["sigint-default", "sigint-ignored"])
+def test_cli_prints_url_and_stops_on_ctrl_c(seqs, tmp_path, inherited):
+    # A process started from a background job inherits SIGINT ignored; Ctrl-C must stop it all the same.
     root, _ = seqs
     proc = subprocess.Popen(
         [sys.executable, "-m", "compositor", "tune", str(root / "T0"), str(root / "T1"), str(root / "W"),
          "--no-browser", "-w", "hue=45", "--save", str(tmp_path / "l.toml")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, inherited),
     )
     try:
         url = proc.stdout.readline().strip()
