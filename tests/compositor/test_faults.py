@@ -36,13 +36,18 @@ def leftovers(folder):
     return [n for n in os.listdir(folder) if n.startswith(".bctmp-")]
 
 
-def wait_for_files(folder, count, timeout=60):
+def wait_for(condition, what, timeout=60):
     deadline = time.time() + timeout
     while time.time() < deadline:
-        if os.path.isdir(folder) and len([n for n in os.listdir(folder) if not n.startswith(".")]) >= count:
+        if condition():
             return
-        time.sleep(0.02)
-    raise AssertionError(f"{folder} never got {count} files")
+        time.sleep(0.01)
+    raise AssertionError(f"never saw {what}")
+
+
+def wait_for_files(folder, count):
+    wait_for(lambda: os.path.isdir(folder) and len([n for n in os.listdir(folder) if not n.startswith(".")]) >= count,
+             f"{count} files in {folder}")
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
@@ -66,7 +71,9 @@ def test_signal_stops_quickly_and_leaves_valid_frames(tmp_path, signum):
 def test_signal_during_video_removes_it(tmp_path):
     inputs = make_inputs(tmp_path, frames=range(1, 121), size=(160, 240))
     proc = cli(*inputs, "-o", tmp_path / "v.mp4", "-w", SLOW_CHAIN, "-j", "2")
-    time.sleep(1.5)
+    # The video is encoded into a hidden temporary file from the first frame on: signal once
+    # that exists, so that a fast machine cannot finish all 120 frames before the signal.
+    wait_for(lambda: leftovers(tmp_path), "the temporary video")
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=10)
     assert proc.returncode == 130, err
