@@ -103,7 +103,7 @@ class FrameRenderer:
         self.plan = plan
         out = plan.output
         # Alpha is read and blended only when the output stores it (not for 4:2:0 video).
-        self.has_alpha = plan.has_alpha and (not out.is_video or out.codec.alpha_pix_fmt is not None)
+        self.has_alpha = out.codec.keeps_alpha(plan.has_alpha) if out.is_video else plan.has_alpha
         # Loaders may be shared by renderers of one plan with different chains (the tuner).
         self.loaders = loaders or {label: InputLoader(p, plan.width, plan.height, alpha=self.has_alpha)
                                    for label, p in plan.inputs.items()}

@@ -27,6 +27,13 @@ class Codec:
     options: tuple[tuple[str, str], ...] = ()
     quality_option: str | None = "crf"
 
+    def pixel_format(self, has_alpha: bool) -> str:
+        """The format frames are encoded in: with alpha only where the codec stores it."""
+        return self.alpha_pix_fmt if (has_alpha and self.alpha_pix_fmt) else self.pix_fmt
+
+    def keeps_alpha(self, has_alpha: bool) -> bool:
+        return self.pixel_format(has_alpha) != self.pix_fmt
+
 
 CODECS = {
     "h264": Codec("h264", "libx264", "yuv420p"),
@@ -196,7 +203,7 @@ class VideoWriter:
 
         self.path = path
         self.codec = codec
-        self.pix_fmt = codec.alpha_pix_fmt if (has_alpha and codec.alpha_pix_fmt) else codec.pix_fmt
+        self.pix_fmt = codec.pixel_format(has_alpha)
         self.width, self.height = encoded_size(width, height, codec)
         self._tmp = temp_path_for(path)
         self.frames_written = 0

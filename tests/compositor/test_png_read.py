@@ -125,6 +125,15 @@ def test_streams_libpng_may_tolerate_are_left_to_it():
     assert png_read.decode(unfinished) is None
 
 
+def test_bad_adler32_is_an_error():
+    rows = b"\0" + b"\1\2\3" * 4
+    stream = zlib.compress(rows)
+    header = struct.pack(">IIBBBBB", 4, 1, 8, 2, 0, 0, 0)
+    data = png_read.SIGNATURE + _chunk(b"IHDR", header) + _chunk(b"IDAT", stream[:-1] + bytes([stream[-1] ^ 1])) + _chunk(b"IEND", b"")
+    with pytest.raises(png_read.PngError, match="damaged"):
+        png_read.decode(data)
+
+
 def test_bad_deflate_stream_is_an_error():
     header = struct.pack(">IIBBBBB", 4, 1, 8, 0, 0, 0, 0)
     data = png_read.SIGNATURE + _chunk(b"IHDR", header) + _chunk(b"IDAT", b"\x78\x9c\xff\xff\xff") + _chunk(b"IEND", b"")

@@ -161,3 +161,10 @@ def test_code_path_matches_float_path():
         assert np.abs(a.astype(int) - b.astype(int)).max() <= 1
     packed = planes_from_codes(codes, None, "bgr0")[0].reshape(8, 10, 4)
     np.testing.assert_array_equal(packed[..., 2], codes[..., 0])
+
+
+def test_alpha_goes_to_video_only_where_the_codec_stores_it():
+    assert CODECS["h264"].pixel_format(True) == "yuv420p" and not CODECS["h264"].keeps_alpha(True)
+    assert CODECS["prores4444"].pixel_format(True) == "yuva444p10le" and CODECS["prores4444"].keeps_alpha(True)
+    assert CODECS["prores4444"].pixel_format(False) == "yuv444p10le" and not CODECS["prores4444"].keeps_alpha(False)
+    assert CODECS["ffv1"].pixel_format(True) == "bgra"
