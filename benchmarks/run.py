@@ -6,6 +6,7 @@
     python -m benchmarks.run --memory              # peak RSS on 50 vs 1000 frames (hard links)
     python -m benchmarks.run --kernels             # + blend kernel / W filter micro-benchmarks
     python -m benchmarks.run --json results.json
+    python -m benchmarks.run --same-picture        # + bary-comp making ffmpeg's picture (PNG in)
 
 See benchmarks/README.md for what each column means.
 """
@@ -32,6 +33,9 @@ from benchmarks import data, peers  # noqa: E402
 from benchmarks.measure import dir_bytes, machine_busy_s, median, run, warm  # noqa: E402
 
 
+SAME_PICTURE = "bary-comp:ffpic"
+
+
 @dataclass
 class Variant:
     """A column of the comparison: a tool with its settings."""
@@ -54,6 +58,10 @@ def variants(args) -> list[Variant]:
     if args.png_alt_level is not None:  # another zlib level for every tool (only *-png jobs)
         z = args.png_alt_level
         out += [Variant(f"{v.tool}:z{z}", v.tool, replace(v.settings, png_level=z)) for v in list(out)]
+    if args.same_picture:
+        # maskedmerge's picture: PNG values blended as stored, W's codes as plain numbers. The
+        # encoder's work depends on the picture, so this column compares the tools on one job.
+        out.append(Variant(SAME_PICTURE, "bary-comp", base, ["--blend-space", "display", "--w-colorspace", "Raw"]))
     for j in [int(x) for x in args.bary_jobs.split(",") if x]:
         out.append(Variant(f"bary-comp:j{j}", "bary-comp", replace(base, jobs=j)))
     if args.scheduler:
@@ -106,6 +114,8 @@ def run_jobs(args, sets, vs, work: Path, log) -> dict:
             for v in vs[k:] + vs[:k]:
                 if ":z" in v.label and o != "png":
                     continue  # the zlib-level variants only differ for PNG output
+                if v.label == SAME_PICTURE and not i.startswith("png"):
+                    continue  # from EXR, ffmpeg's blend is already bary-comp's (linear, W as stored)
                 outdir = work / f"out-{v.label.replace(':', '_')}-{job}"
                 shutil.rmtree(outdir, ignore_errors=True)
                 outdir.mkdir(parents=True)
@@ -130,7 +140,7 @@ def run_jobs(args, sets, vs, work: Path, log) -> dict:
                     log("    " + res.stderr_tail.strip().replace("\n", "\n    ")[-600:])
     for job, by_tool in results.items():
         for label in [k for k, sl in by_tool.items() if not sl["runs"] and "na" not in sl]:
-            del by_tool[label]  # e.g. a :zN column of a non-PNG job
+            del by_tool[label]  # e.g. a :zN column of a non-PNG job, :ffpic of an EXR job
         for slot in by_tool.values():
             summarise(slot, sets[peers.split_job(job)[0]].frames)
         for label, slot in by_tool.items():
@@ -271,6 +281,9 @@ def parse(argv):
     ap.add_argument("--png-alt-level", type=int, help="add a column per tool with this zlib level (:zN), *-png jobs")
     ap.add_argument("--jobs", type=int, help="bary-comp --jobs N (default: the tool's)")
     ap.add_argument("--bary-jobs", default="", help="extra bary-comp columns with --jobs N, e.g. 1,2")
+    ap.add_argument("--same-picture", action="store_true",
+                    help=f"add a {SAME_PICTURE} column for PNG inputs: bary-comp making ffmpeg's picture "
+                         "(--blend-space display --w-colorspace Raw)")
     ap.add_argument("--bary-args", default="", help="extra arguments for bary-comp, e.g. '--blend-space display'")
     ap.add_argument("--floor-threads", type=int, default=2)
     ap.add_argument("--tree-rss", action="store_true", help="also sample the summed RSS of the process tree (psutil)")
