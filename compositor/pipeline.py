@@ -33,7 +33,10 @@ from .wstage import LazyImages, WStage
 
 Progress = Callable[[int, int, int], None]  # (frames done, frames total, frame number)
 _NO_GUIDES = LazyImages({})  # pointwise filters use no guide images
-BAND_ROWS = 256  # rows per band when frames stream through in bands
+# Rows per band when frames stream through in bands. A band's float32 planes stay near the cache
+# (1080p RGB: 2.9 MB a plane); 256-row bands measured up to 10% more CPU per frame and more
+# system time, 64 or fewer no better.
+BAND_ROWS = 128
 
 
 @dataclass
