@@ -4,6 +4,7 @@
     python -m benchmarks.run --quick               # smoke run: 640x360, 8 frames, 1 repeat
     python -m benchmarks.run --only exr-exr,png-png --tools bary-comp,floor --repeats 5
     python -m benchmarks.run --memory              # peak RSS on 50 vs 1000 frames (hard links)
+    python -m benchmarks.run --no-jobs --filters   # each preset's cost on EXR -> EXR, whole process
     python -m benchmarks.run --kernels             # + blend kernel / W filter micro-benchmarks
     python -m benchmarks.run --json results.json
     python -m benchmarks.run --same-picture        # + bary-comp making ffmpeg's picture (PNG in)
@@ -198,6 +199,48 @@ def print_tables(results, sets, args, log) -> None:
 
 
 # --------------------------------------------------------------------------------------------
+# W filter cost
+
+
+def filter_chains() -> list[tuple[str, list[str]]]:
+    from filters import PRESETS
+
+    chains = [("baseline", [])] + [(f"--preset {name}", ["--preset", name]) for name in PRESETS]
+    return chains + [("-w temporal=motion=flow", ["-w", "temporal=motion=flow"])]
+
+
+def filter_costs(args, sets, work: Path, log) -> dict:
+    """Whole-process time of each preset (and optical-flow temporal smoothing) against the same
+    job without filters, in interleaved rounds whose order rotates."""
+    i, o = peers.split_job(args.filters_job)
+    chains = filter_chains()
+    walls: dict = {label: [] for label, _ in chains}
+    for r in range(args.repeats):
+        k = r % len(chains)
+        for label, extra in chains[k:] + chains[:k]:
+            outdir = work / "filters"
+            shutil.rmtree(outdir, ignore_errors=True)
+            outdir.mkdir(parents=True)
+            cmd = peers.build("bary-comp", sets[i], o, outdir, peers.Settings(jobs=args.jobs))
+            res = run(cmd.argv + extra, timeout_s=args.timeout)
+            shutil.rmtree(outdir, ignore_errors=True)
+            if not res.ok:
+                log(f"  [{r + 1}/{args.repeats}] {label:<26} FAILED rc={res.rc}: {res.stderr_tail.strip()[-200:]}")
+                continue
+            walls[label].append(res.wall_s)
+            log(f"  [{r + 1}/{args.repeats}] {label:<26} {res.wall_s:7.2f} s")
+    base = median(walls["baseline"]) if walls["baseline"] else None
+    out = {"job": args.filters_job, "chains": {}}
+    log(f"\nW filters ({args.filters_job}, {args.width}x{args.height}, median of {args.repeats}):")
+    for label, runs in walls.items():
+        m = median(runs) if runs else None
+        added = m / base - 1 if m and base else None
+        out["chains"][label] = {"runs": runs, "median_s": m, "added": added}
+        log(f"  {label:<26} {fmt(m, '7.2f')} s" + ("" if added is None or label == "baseline" else f"  {added:+.0%}"))
+    return out
+
+
+# --------------------------------------------------------------------------------------------
 # startup, memory flatness
 
 
@@ -299,12 +342,15 @@ def parse(argv):
     ap.add_argument("--memory-short", type=int, default=50)
     ap.add_argument("--memory-job", default="exr-exr")
     ap.add_argument("--memory-tools", default="bary-comp,floor")
+    ap.add_argument("--filters", action="store_true",
+                    help="W filter cost: each preset and -w temporal=motion=flow against no filters, whole process")
+    ap.add_argument("--filters-job", default="exr-exr")
     ap.add_argument("--scheduler", help="Dask hook: add a bary-comp column run with --scheduler ADDR")
     a = ap.parse_args(argv)
     if a.quick:
         a.width, a.height, a.frames, a.repeats = 640, 360, 8, 1
         a.memory_frames, a.memory_short = min(a.memory_frames, 100), min(a.memory_short, 10)
-    for j in a.only.split(","):
+    for j in a.only.split(",") + [a.memory_job, a.filters_job]:
         peers.split_job(j)
     return a
 
@@ -325,7 +371,9 @@ def main(argv=None) -> int:
         }
     }
     jobs = args.only.split(",")
-    needed = sorted({peers.split_job(j)[0] for j in jobs} | ({peers.split_job(args.memory_job)[0]} if args.memory else set()))
+    extra_inputs = ({peers.split_job(args.memory_job)[0]} if args.memory else set()) | (
+        {peers.split_job(args.filters_job)[0]} if args.filters else set())
+    needed = sorted({peers.split_job(j)[0] for j in jobs} | extra_inputs)
     sets = data.ensure(needed, width=args.width, height=args.height, frames=args.frames, seed=args.seed, root=args.data, log=log)
     work = Path(tempfile.mkdtemp(prefix="run-", dir=args.data))
     rc = 0
@@ -347,6 +395,9 @@ def main(argv=None) -> int:
         if args.memory:
             log(f"\nmemory flatness ({args.memory_job}, {args.width}x{args.height}):")
             report["memory"] = memory_check(args, sets, work, log)
+        if args.filters:
+            log(f"\nW filter cost ({args.filters_job}):")
+            report["filters"] = filter_costs(args, sets, work, log)
         if args.kernels:
             from benchmarks import kernels
 
