@@ -22,6 +22,7 @@ from .cli_options import (
     Missing, MissingOpt, OcioOpt, PresetOpt, T0Arg, T0Layer, T0Space, T1Arg, T1Layer, T1Space, WArg,
     WFilterOpt, WLayer, WorkingOpt, WSpace, fail,
 )
+from .malloc import keep_freed_memory
 
 EXAMPLES = """\
 Examples:
@@ -233,6 +234,8 @@ def main(argv: list[str] | None = None) -> None:
     # products (large blurs) would spin on the cores the other frames use; this must be set
     # before numpy loads, and an explicit setting in the environment wins.
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    # Before any library starts a thread: threads created later share one malloc arena.
+    keep_freed_memory()
     try:
         if args and args[0] in SUBCOMMANDS:
             from .tools import tools_app

@@ -16,7 +16,8 @@ from collections import deque
 
 from .errors import BaryCompError, Interrupted, RenderError, UsageError
 from .options import RenderOptions
-from .pipeline import FrameRenderer, Progress, RenderSummary, keep_freed_memory, new_summary, open_video
+from .malloc import keep_freed_memory
+from .pipeline import FrameRenderer, Progress, RenderSummary, new_summary, open_video
 from .plan import Plan, make_plan
 
 TASKS_PER_WORKER = 4  # enough to balance the load, few enough that each task's pre-flight is cheap

@@ -26,6 +26,7 @@ from .dtype import to_half, to_uint
 from .errors import BaryCompError, Interrupted, RenderError
 from .images.write import write_image
 from .loader import InputLoader
+from .malloc import keep_freed_memory
 from .options import RenderOptions
 from .output import carried_metadata
 from .plan import Plan, make_plan
@@ -463,25 +464,3 @@ def _run_frames(renderer: FrameRenderer, frames: list[int], workers: int, writer
         for _, future in pending:
             future.cancel()
         pool.shutdown(wait=True, cancel_futures=True)
-
-
-def keep_freed_memory() -> None:
-    """Ask glibc to keep freed frame buffers for reuse instead of returning them to the system.
-
-    Each frame allocates a few buffers of 25-35 MB; by default glibc maps and unmaps each of them,
-    and the page faults of fresh mappings cost more than the blend itself. Peak memory is
-    unchanged (the same buffers are reused). No effect off glibc.
-    """
-    import ctypes
-    import ctypes.util
-
-    name = ctypes.util.find_library("c")
-    if not name:
-        return
-    try:
-        libc = ctypes.CDLL(name)
-        m_trim_threshold, m_mmap_threshold = -1, -3
-        libc.mallopt(m_mmap_threshold, 1 << 30)
-        libc.mallopt(m_trim_threshold, 1 << 31)
-    except (OSError, AttributeError):
-        pass
