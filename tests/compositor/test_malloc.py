@@ -12,7 +12,6 @@ import numpy as np
 from compositor.malloc import keep_freed_memory
 if sys.argv[1] == "on":
     keep_freed_memory()
-faults = []
 def frames(n):
     for _ in range(n):
         buf = np.empty(40 << 20, np.uint8)
