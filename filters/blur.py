@@ -49,7 +49,7 @@ def _gaussian_dct(x: np.ndarray, sigma: float) -> np.ndarray:
     h, w, c = x.shape
     rows, row_gain = _dct_gaussian_basis(h, float(sigma))
     cols, col_gain = _dct_gaussian_basis(w, float(sigma))
-    ky, kx = len(rows), len(cols)
+    ky = len(rows)
     a = rows @ x.reshape(h, w * c)  # ky x (w c): DCT down the columns
     a *= row_gain
     a = np.ascontiguousarray(a.reshape(ky, w, c).transpose(1, 0, 2)).reshape(w, ky * c)
