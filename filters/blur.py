@@ -88,12 +88,17 @@ class Blur(ParamFilter):
     display-encoded values (perceptual edges); ``sigma_value`` (bilateral) and ``eps`` (guided)
     are in display-encoded units.
 
-    Kinds: ``gaussian`` (sigma ``sigma_px``; done in the DCT domain above 10 px),
-    ``box`` (odd width with the variance of that Gaussian), ``median`` (window
+    Borders are reflected with the edge pixel repeated (``cba|abc``, OpenCV's BORDER_REFLECT)
+    except for the median, which replicates the edge pixel.
+
+    Kinds: ``gaussian`` (sigma ``sigma_px``, the sampled kernel truncated at radius
+    ``ceil(4 sigma_px)`` and normalised; above 10 px done exactly, untruncated, in the DCT
+    domain), ``box`` (odd width with the variance of that Gaussian), ``median`` (window
     ``2*round(sigma_px)+1``; windows above 5 px run on 8-bit values, so they are quantised to
-    1/255 and clipped to [0, 1]), ``bilateral`` (``cv2.bilateralFilter``, spatial sigma
-    ``sigma_px`` with the window radius capped at 15 px, value sigma ``sigma_value``),
-    ``guided`` (``cv2.ximgproc.guidedFilter``, radius ``round(sigma_px)``, regulariser ``eps``,
+    1/255 and clipped to [0, 1]), ``bilateral`` (``cv2.bilateralFilter``: a disc of radius
+    ``round(1.5 sigma_px)`` capped at 15 px, spatial sigma ``sigma_px``, value sigma
+    ``sigma_value`` on the sum of the channels' absolute differences),
+    ``guided`` (``cv2.ximgproc.guidedFilter``, box windows of radius ``round(sigma_px)``, regulariser ``eps``,
     guided by display-encoded ``ctx.guides[guide]``, channel by channel when the channel counts
     match, else by its luma; ``guide=w`` without a ``"w"`` guide guides W by itself).
 

@@ -129,7 +129,10 @@ class Dither(ParamFilter):
     Methods: ``bayer`` (8x8 ordered), ``blue-noise`` (64x64 void-and-cluster mask, shifted per
     frame and channel), ``random`` (white-noise thresholds), ``floyd-steinberg`` and ``atkinson``
     (error diffusion; Atkinson spreads 6/8 of the error, so it loses some mean in
-    near-black/near-white areas by design). ``random`` and ``blue-noise`` draw from
+    near-black/near-white areas by design). The ordered methods output
+    ``floor(v * (levels - 1) + t) / (levels - 1)`` for a threshold ``t`` in [0, 1): Bayer
+    ``(index + 0.5) / 64``, random ``rng.random((cells_y, cells_x, C), float32)``, blue noise
+    the mask value. ``random`` and ``blue-noise`` draw from
     ``np.random.default_rng([seed, ctx.frame])`` only; the others do not depend on seed/frame
     (a static pattern).
 

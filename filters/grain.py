@@ -16,9 +16,11 @@ from .params import ParamFilter, param
 def grain_texture(h: int, w: int, scale_px: float, seed: int, frame: int) -> np.ndarray:
     """Zero-mean, unit-variance ``h x w`` paper-grain texture (float32), deterministic per frame.
 
-    Two octaves of white noise from ``np.random.default_rng([seed, frame])``, Gaussian-blurred
-    with sigma ``scale_px`` and ``3 * scale_px`` (reflected borders) and mixed 1 : 0.5, so the
-    fine tooth of the paper sits on a softer, cloudier variation; normalised to unit std.
+    Two octaves of white noise from ``np.random.default_rng([seed, frame])`` (``standard_normal``
+    float32 ``h x w``, the fine one drawn first), Gaussian-blurred with sigma ``scale_px`` and
+    ``3 * scale_px`` (OpenCV's default kernel of ``round(8 sigma + 1)`` taps made odd,
+    reflected borders), each normalised to unit std and mixed 1 : 0.5, so the fine tooth of
+    the paper sits on a softer, cloudier variation; then zero-mean and unit std.
     """
     import cv2
 
