@@ -33,6 +33,8 @@ DISPLAY = [
     # Windows above 5 px run on 8-bit values (documented).
     ("blur=sigma_px=4:kind=median", lambda d: ref.median_blur(np.rint(np.clip(d, 0, 1) * 255) / 255, 4)),
     ("blur=sigma_px=2:kind=bilateral:sigma_value=0.1", lambda d: ref.bilateral(d, 3, 0.1, 2.0)),
+    # Radius round(1.5 sigma) (Python rounds 1.5 to 2), capped at 15 px.
+    ("blur=sigma_px=1:kind=bilateral:sigma_value=0.2", lambda d: ref.bilateral(d, 2, 0.2, 1.0)),
     ("blur=sigma_px=20:kind=bilateral:sigma_value=0.3", lambda d: ref.bilateral(d, 15, 0.3, 20.0)),
 ]
 
