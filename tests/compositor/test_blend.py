@@ -61,16 +61,19 @@ def test_out_may_alias_any_input(target):
 
 
 def test_hdr_values_pass_through():
+    # W = 0.2, not 0.5: swapping T0 and T1 must change the result.
     t0 = np.full((2, 2, 3), 10.0, np.float32)
     t1 = np.full((2, 2, 3), 1000.0, np.float32)
-    w = np.full((2, 2, 1), 0.5, np.float32)
-    np.testing.assert_allclose(composite(t0, t1, w), 505.0)
+    w = np.full((2, 2, 1), 0.2, np.float32)
+    np.testing.assert_allclose(composite(t0, t1, w), 10.0 + 0.2 * 990.0, rtol=1e-6)
 
 
 def test_extrapolation_is_not_clamped_here():
-    t0 = np.zeros((1, 1, 3), np.float32)
-    t1 = np.ones((1, 1, 3), np.float32)
-    assert composite(t0, t1, np.full((1, 1, 1), 2.0, np.float32))[0, 0, 0] == 2.0
+    t0 = np.full((1, 1, 3), 0.25, np.float32)
+    t1 = np.array([[[4.0, 2.0, 0.5]]], np.float32)
+    w = np.array([[[2.0, -0.5, 1.5]]], np.float32)
+    want = t1.astype(np.float64) * w + t0 * (1.0 - w)  # (7.75, -0.625, 0.625)
+    np.testing.assert_allclose(composite(t0, t1, w), want, rtol=1e-6)
 
 
 @pytest.mark.parametrize("special", [np.nan, np.inf, -np.inf])

@@ -197,16 +197,19 @@ def test_usage_errors_exit_2(seqs, args, message):
 
 
 def test_no_clamp_w_extrapolates(tmp_path):
-    t0 = np.zeros((2, 2, 3), np.float32)
-    t1 = np.ones((2, 2, 3), np.float32)
-    w = np.full((2, 2, 3), 1.5, np.float32)
+    # HDR T0 and T1 that differ per channel, and weights below 0, inside and above 1 that
+    # tell T0 from T1 (W = 0.5 could not).
+    t0 = np.tile(np.array([0.25, 3.0, 0.5], np.float32), (2, 2, 1))
+    t1 = np.tile(np.array([6.0, 0.5, 2.0], np.float32), (2, 2, 1))
+    w = np.array([[[-0.5, 0.25, 1.5], [2.0, 0.75, -0.25]], [[0.1, 1.25, 0.9], [1.0, 0.0, 3.0]]], np.float32)
     for name, px in (("t0", t0), ("t1", t1), ("w", w)):
         write_file(tmp_path / f"{name}.exr", px)
-    for flag, expected in (([], 1.0), (["--no-clamp-w"], 1.5)):
+    for flag, weights in (([], np.clip(w, 0, 1)), (["--no-clamp-w"], w)):
         out = tmp_path / f"o{len(flag)}.exr"
-        r = run(tmp_path / "t0.exr", tmp_path / "t1.exr", tmp_path / "w.exr", "-o", out, *flag)
+        r = run(tmp_path / "t0.exr", tmp_path / "t1.exr", tmp_path / "w.exr", "-o", out, "--exr-type", "float", *flag)
         assert r.exit_code == 0, r.output
-        np.testing.assert_allclose(read_file(out), expected)
+        want = t1.astype(np.float64) * weights + t0 * (1.0 - weights)
+        np.testing.assert_allclose(read_file(out), want, rtol=1e-6, atol=1e-6)
 
 
 def test_list_filters_and_version():

@@ -197,7 +197,7 @@ def test_deterministic_across_jobs_and_chunks(tmp_path, jobs):
 def test_nan_and_inf_policy(tmp_path):
     t0 = np.full((4, 4, 3), 0.25, np.float32)
     t1 = np.full((4, 4, 3), 0.75, np.float32)
-    w = np.full((4, 4, 3), 0.5, np.float32)
+    w = np.full((4, 4, 3), 0.25, np.float32)  # not 0.5: T0 and T1 must be told apart
     t0[0, 0, 0] = np.nan
     t1[1, 1, 1] = np.inf
     w[2, 2, 2] = np.nan
@@ -209,7 +209,7 @@ def test_nan_and_inf_policy(tmp_path):
     summary = run_plan(plan)
     got = read_file(tmp_path / "o.exr")
     assert np.isfinite(got).all()
-    assert got[0, 0, 0] == pytest.approx(0.5 * 0.75)  # T0 NaN written as 0
+    assert got[0, 0, 0] == pytest.approx(0.25 * 0.75)  # T0 NaN written as 0
     assert got[2, 2, 2] == pytest.approx(0.25)  # W NaN is 0: T0
     assert got[3, 3, 0] == pytest.approx(0.75)  # W +Inf clamps to 1: T1
     assert summary.nonfinite == {1: {"T0": 1, "T1": 1, "W": 2}}
