@@ -6,8 +6,16 @@ import os
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from tests.imagefiles import write_file, write_sequence
+
+# Property tests are reproducible: the examples come from a fixed derivation of each test's
+# name (derandomize), not from a fresh random seed per run, and no example database carries
+# state between runs. Each test's @settings sets its own fixed max_examples; a failure prints
+# the falsifying example and the blob that replays it.
+settings.register_profile("bary-comp", derandomize=True, database=None, print_blob=True)
+settings.load_profile("bary-comp")
 
 
 @pytest.fixture

@@ -1,8 +1,9 @@
-"""A short randomised fuzz of the image readers with mutated real files, bounded in time
-(BARY_COMP_FUZZ_SECONDS, default 3; set it higher for a longer run)."""
+"""A reproducible fuzz of the image readers with mutated real files: a fixed number of cases
+per file kind (BARY_COMP_FUZZ_CASES, default 8; set it higher for a longer run), each mutated
+by its own seed ``(kind index, case)``, so a failing case replays from its test id alone
+(``pytest tests/compositor/test_fuzz.py -k "png16-5"``)."""
 
 import os
-import time
 
 import numpy as np
 import pytest
@@ -12,7 +13,13 @@ from compositor.cli import render_app
 from tests.imagefiles import write_file
 
 runner = CliRunner()
-SECONDS = float(os.environ.get("BARY_COMP_FUZZ_SECONDS", "3"))
+CASES = int(os.environ.get("BARY_COMP_FUZZ_CASES", "8"))
+KINDS = ["exr", "exr_tiled", "png", "png16"]
+
+
+@pytest.fixture(scope="module")
+def good(tmp_path_factory):
+    return seeds(tmp_path_factory.mktemp("fuzz_seeds"))
 
 
 def seeds(tmp_path):
@@ -44,29 +51,26 @@ def mutate(data: bytes, rng) -> bytes:
     return bytes(data)
 
 
-@pytest.mark.parametrize("kind", ["exr", "exr_tiled", "png", "png16"])
-def test_mutated_files_end_in_a_clear_error_or_a_valid_frame(tmp_path, kind):
-    good = seeds(tmp_path)
+@pytest.mark.parametrize("case", range(CASES))
+@pytest.mark.parametrize("kind", KINDS)
+def test_mutated_files_end_in_a_clear_error_or_a_valid_frame(tmp_path, good, kind, case):
     ext = ".png" if kind.startswith("png") else ".exr"
     t0 = tmp_path / f"t0{ext}"
     t1 = tmp_path / f"t1{ext}"
     t0.write_bytes(good[kind])
     t1.write_bytes(good[kind])
-    rng = np.random.default_rng(abs(hash(kind)) % 2**32)
-    deadline = time.time() + SECONDS / 4
-    tried = 0
-    while time.time() < deadline or tried < 5:
-        w = tmp_path / f"w{tried}{ext}"
-        w.write_bytes(mutate(good[kind], rng))
-        out = tmp_path / "out" / f"c{tried}.exr"
-        result = runner.invoke(render_app, [str(t0), str(t1), str(w), "-o", str(out)])
-        text = result.output
-        assert result.exit_code in (0, 1, 2), text
-        assert "Traceback" not in text and "internal error" not in text, text
-        if result.exit_code == 0:
-            assert out.exists()
-        else:
-            assert not out.exists()
-            assert w.name in text, text
-        assert not [n for n in os.listdir(out.parent) if n.startswith(".bctmp")] if out.parent.exists() else True
-        tried += 1
+    seed = [KINDS.index(kind), case]
+    w = tmp_path / f"w{ext}"
+    w.write_bytes(mutate(good[kind], np.random.default_rng(seed)))
+    out = tmp_path / "out" / "c.exr"
+    result = runner.invoke(render_app, [str(t0), str(t1), str(w), "-o", str(out)])
+    text = f"{kind} case {case} (mutation seed {seed}):\n{result.output}"
+    assert result.exit_code in (0, 1, 2), text
+    assert "Traceback" not in text and "internal error" not in text, text
+    if result.exit_code == 0:
+        assert out.exists(), text
+    else:
+        assert not out.exists(), text
+        assert w.name in text, text
+    if out.parent.exists():
+        assert not [n for n in os.listdir(out.parent) if n.startswith(".bctmp")], text
