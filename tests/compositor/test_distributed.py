@@ -2,12 +2,11 @@
 
 import os
 
+import dask.distributed  # noqa: F401 - a test dependency (".[test]"): missing, the tests must fail, not skip
 import pytest
 
 from compositor.pipeline import render
 from tests.compositor.test_faults import make_inputs
-
-pytest.importorskip("dask.distributed")
 
 
 @pytest.fixture(scope="module")

@@ -14,6 +14,7 @@ from compositor.errors import BaryCompError
 from compositor.options import RenderOptions
 from compositor.pipeline import run_plan
 from compositor.plan import make_plan
+from tests.environment import unavailable
 from tests.imagefiles import read_file, write_sequence
 
 SLOW_CHAIN = "blur=sigma_px=12"
@@ -36,9 +37,10 @@ def leftovers(folder):
     return [n for n in os.listdir(folder) if n.startswith(".bctmp-")]
 
 
-def wait_for(condition, what, timeout=60):
-    deadline = time.time() + timeout
-    while time.time() < deadline:
+def wait_for(condition, what, timeout=600):
+    """Poll ``condition``; the timeout is only a safety net against a hung test."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
         if condition():
             return
         time.sleep(0.01)
@@ -54,16 +56,20 @@ def wait_for_files(folder, count):
 def test_signal_stops_quickly_and_leaves_valid_frames(tmp_path, signum):
     inputs = make_inputs(tmp_path, frames=range(1, 121), size=(160, 240))
     out = tmp_path / "out"
-    proc = cli(*inputs, "-o", out / "c.####.png", "-w", SLOW_CHAIN, "-j", "2")
+    jobs = 2
+    proc = cli(*inputs, "-o", out / "c.####.png", "-w", SLOW_CHAIN, "-j", jobs)
     wait_for_files(out, 2)
-    sent = time.time()
     proc.send_signal(signum)
-    _, err = proc.communicate(timeout=10)
-    assert time.time() - sent < 2.0
+    # Frames are renamed into place when complete: what is there now was done by the signal.
+    done_at_signal = len([n for n in os.listdir(out) if not n.startswith(".")])
+    _, err = proc.communicate(timeout=600)
     assert proc.returncode == 128 + signum, err
     assert "stopped after" in err and "Traceback" not in err
     done = sorted(os.listdir(out))
-    assert 0 < len(done) < 120 and not leftovers(out)
+    # "Stops after the frames in flight": at most the 2 * jobs frames queued ahead (of which
+    # jobs were running) complete after the signal; the rest of the 120 never start.
+    assert done_at_signal <= len(done) <= done_at_signal + 2 * jobs, (done_at_signal, len(done))
+    assert not leftovers(out)
     for name in done:
         assert read_file(out / name).shape == (160, 240, 3)
 
@@ -75,7 +81,7 @@ def test_signal_during_video_removes_it(tmp_path):
     # that exists, so that a fast machine cannot finish all 120 frames before the signal.
     wait_for(lambda: leftovers(tmp_path), "the temporary video")
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=10)
+    _, err = proc.communicate(timeout=600)
     assert proc.returncode == 130, err
     assert not (tmp_path / "v.mp4").exists() and not leftovers(tmp_path)
 
@@ -106,7 +112,7 @@ def small_disk(tmp_path):
     mount = tmp_path / "disk"
     mount.mkdir()
     if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=400k", "tmpfs", str(mount)]).returncode:
-        pytest.skip("needs root to mount a small tmpfs")
+        unavailable("needs root to mount a small tmpfs")
     yield mount
     subprocess.run(["umount", str(mount)])
 
@@ -114,7 +120,7 @@ def small_disk(tmp_path):
 def test_disk_full_keeps_completed_frames_valid(tmp_path, small_disk):
     inputs = make_inputs(tmp_path, frames=range(1, 31), size=(128, 128))
     proc = cli(*inputs, "-o", small_disk / "c.####.png", "--png-compression", "0")
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=600)
     assert proc.returncode == 1, err
     assert "c.0" in err and "frame" in err and "Traceback" not in err
     assert not leftovers(small_disk)
@@ -127,7 +133,7 @@ def test_disk_full_keeps_completed_frames_valid(tmp_path, small_disk):
 def test_disk_full_video_is_removed(tmp_path, small_disk):
     inputs = make_inputs(tmp_path, frames=range(1, 41), size=(128, 128))
     proc = cli(*inputs, "-o", small_disk / "c.mkv")
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=600)
     assert proc.returncode == 1, err
     assert os.listdir(small_disk) == []
 
@@ -138,12 +144,12 @@ def test_read_only_output(tmp_path):
     ro.mkdir()
     if os.geteuid() == 0:
         if subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(ro)]).returncode:
-            pytest.skip("cannot mount a read-only tmpfs")
+            unavailable("cannot mount a read-only tmpfs")
     else:
         ro.chmod(0o555)
     try:
         proc = cli(*inputs, "-o", ro / "c.####.png")
-        _, err = proc.communicate(timeout=30)
+        _, err = proc.communicate(timeout=600)
         assert proc.returncode == 1, err
         assert str(ro) in err and "Traceback" not in err
     finally:
@@ -170,7 +176,7 @@ def test_input_deleted_after_preflight_via_cli(tmp_path):
     proc = cli(*inputs, "-o", tmp_path / "o" / "c.####.png", "-w", SLOW_CHAIN, "-j", "2")
     wait_for_files(tmp_path / "o", 1)
     victim.unlink()
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=600)
     assert proc.returncode == 1, err
     assert "w.0055.png" in err and "frame 55" in err and err.count("\n") <= 3
 

@@ -31,6 +31,7 @@ from compositor.pipeline import FrameRenderer
 from compositor.plan import make_plan
 from compositor.tune import TuneSession, make_server
 from compositor.tune.server import url_of
+from tests.environment import unavailable
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMEDRIVER = "/usr/bin/chromedriver"
@@ -221,29 +222,23 @@ def _have_browser() -> bool:
     return os.path.exists(CHROMIUM) and os.path.exists(CHROMEDRIVER)
 
 
-def _unavailable(reason: str):
-    if os.environ.get("CI"):
-        pytest.fail(f"CI must run the browser test: {reason}")
-    pytest.skip(reason)
-
-
 @pytest.fixture(scope="session")
 def chromium():
     """Paths of Debian's Chromium and its driver, installed with apt when missing (as root)."""
     try:
         import selenium  # noqa: F401
     except ImportError:
-        _unavailable("the selenium package is not installed (pip install -e '.[test]')")
+        unavailable("the selenium package is not installed (pip install -e '.[test]')")
     if not _have_browser():
         if not hasattr(os, "geteuid") or os.geteuid() != 0 or not shutil.which("apt-get"):
-            _unavailable(f"{CHROMIUM} or {CHROMEDRIVER} is missing; apt-get install {' '.join(BROWSER_PACKAGES)} as root")
+            unavailable(f"{CHROMIUM} or {CHROMEDRIVER} is missing; apt-get install {' '.join(BROWSER_PACKAGES)} as root")
         env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
         install = ["apt-get", "install", "-y", "-q", "--no-install-recommends", *BROWSER_PACKAGES]
         if subprocess.run(install, env=env, capture_output=True, timeout=900).returncode != 0:
             subprocess.run(["apt-get", "update", "-q"], env=env, capture_output=True, timeout=600)
             subprocess.run(install, env=env, capture_output=True, timeout=900)
         if not _have_browser():
-            _unavailable(f"apt-get install {' '.join(BROWSER_PACKAGES)} did not provide {CHROMIUM} and {CHROMEDRIVER}")
+            unavailable(f"apt-get install {' '.join(BROWSER_PACKAGES)} did not provide {CHROMIUM} and {CHROMEDRIVER}")
     return CHROMIUM, CHROMEDRIVER
 
 

@@ -4,9 +4,8 @@ import importlib.util
 from pathlib import Path
 
 import numpy as np
+import OpenImageIO as oiio
 import pytest
-
-oiio = pytest.importorskip("OpenImageIO")
 
 GENERATOR = Path(__file__).resolve().parents[2] / "sample_sequences" / "generate.py"
 W_, H_, N, START = 64, 36, 3, 1001
