@@ -3,6 +3,7 @@
 import os
 
 import dask.distributed  # noqa: F401 - a test dependency (".[test]"): missing, the tests must fail, not skip
+import numpy as np
 import pytest
 
 from compositor.pipeline import render
@@ -27,6 +28,18 @@ def test_dask_output_is_byte_identical_to_local(tmp_path, cluster):
     assert sorted(os.listdir(tmp_path / "dask")) == names
     for name in names:
         assert (tmp_path / "local" / name).read_bytes() == (tmp_path / "dask" / name).read_bytes()
+    # The anchor: the Dask frames also equal numpy's temporal mean (radius 1, sigma 0.5),
+    # Atkinson dither to 3 levels and blend of the stored values, to half-float precision.
+    from tests.filters import references as ref
+    from tests.imagefiles import read_file
+
+    stored = {k: {f: ref.png_values(tmp_path / k / f"{k.lower()}.{f}.png") for f in range(1001, 1011)}
+              for k in ("T0", "T1", "W")}
+    for f in range(1001, 1011):
+        v = np.clip(ref.srgb_encode(ref.temporal(stored["W"], f, 1)), 0, 1)
+        w = ref.srgb_decode(ref.error_diffusion(v, 3, ref.ATKINSON))
+        want = ref.blend(stored["T0"][f], stored["T1"][f], w)
+        np.testing.assert_allclose(read_file(tmp_path / "dask" / f"c.{f}.exr"), want, rtol=1e-3, atol=1e-4)
 
 
 def test_dask_video_equals_local_video(tmp_path, cluster):
@@ -34,7 +47,6 @@ def test_dask_video_equals_local_video(tmp_path, cluster):
     render(*inputs, str(tmp_path / "local.mkv"))
     render(*inputs, str(tmp_path / "dask.mkv"), scheduler=cluster.scheduler_address)
     import av
-    import numpy as np
 
     def frames(path):
         with av.open(str(path)) as c:

@@ -15,6 +15,7 @@ from compositor.options import RenderOptions
 from compositor.pipeline import run_plan
 from compositor.plan import make_plan
 from tests.environment import unavailable
+from tests.filters import references
 from tests.imagefiles import read_file, write_sequence
 
 SLOW_CHAIN = "blur=sigma_px=12"
@@ -105,6 +106,36 @@ def test_kill_9_then_resume_equals_an_uninterrupted_run(tmp_path):
     assert sorted(os.listdir(out)) == names and partial < len(names) + 1
     for name in names:
         assert (ref / name).read_bytes() == (out / name).read_bytes(), name
+    # The anchor: resumed frames on both sides of the kill also equal numpy's chain and blend.
+    for f in (1, min(partial + 1, 60), 60):
+        want = reference_frame(tmp_path, f, [lambda w: references.gaussian_blur(w, 12.0, 120),
+                                             bayer(3), grain(0.3, 1.5, 4, f)])
+        got = read_file(out / f"c.{f:04d}.png").astype(np.float64)
+        assert np.abs(got - np.clip(references.srgb_encode(want), 0, 1) * 255).max() <= 0.5 + 1e-3, f
+
+
+def reference_frame(root, frame, chain):
+    """numpy's composite of ``frame`` of make_inputs' PNG sequences with ``chain`` (functions
+    of linear W) applied in order, W clamped to [0, 1]; linear light."""
+    stored = {k: references.png_values(root / k / f"{k.lower()}.{frame:04d}.png") for k in ("T0", "T1", "W")}
+    w = stored["W"]
+    for step in chain:
+        w = step(w)
+    return references.blend(stored["T0"], stored["T1"], w)
+
+
+def bayer(levels):
+    def run(w):
+        v = np.clip(references.srgb_encode(w), 0, 1)
+        return references.srgb_decode(references.ordered_dither(v, levels, references.bayer_thresholds(*v.shape[:2])))
+    return run
+
+
+def grain(strength, scale_px, seed, frame):
+    def run(w):
+        g = references.grain_texture(*w.shape[:2], scale_px, seed, frame)
+        return references.srgb_decode(references.srgb_encode(w) * (1 + strength * g))
+    return run
 
 
 @pytest.fixture
@@ -193,6 +224,19 @@ def test_deterministic_across_jobs_and_chunks(tmp_path, jobs):
         outs[folder] = tmp_path / folder
     for f in range(1001, 1011):
         assert (outs[f"full{jobs}"] / f"c.{f}.exr").read_bytes() == (outs["chunks"] / f"c.{f}.exr").read_bytes()
+    if jobs == 1:
+        # The anchor: the chunked frames also equal numpy's chain (the temporal window taken
+        # from the whole sequence) and blend, to half-float precision.
+        w_all = {f: references.png_values(tmp_path / "W" / f"w.{f}.png") for f in range(1001, 1011)}
+
+        def diffuse(w):
+            v = np.clip(references.srgb_encode(w), 0, 1)
+            return references.srgb_decode(references.error_diffusion(v, 4, references.FLOYD_STEINBERG))
+
+        for f in range(1001, 1011):
+            window_mean = references.temporal(w_all, f, 2)
+            want = reference_frame(tmp_path, f, [lambda _: window_mean, diffuse, grain(0.2, 1.5, 9, f)])
+            np.testing.assert_allclose(read_file(outs["chunks"] / f"c.{f}.exr"), want, rtol=1e-3, atol=1e-4)
     if jobs > 1:
         plan = make_plan(*inputs, str(tmp_path / "one" / "c.####.exr"), RenderOptions(chain=chain, jobs=1))
         run_plan(plan)

@@ -9,7 +9,7 @@ from compositor import pipeline
 from compositor.options import RenderOptions
 from compositor.pipeline import FrameRenderer, run_plan
 from compositor.plan import make_plan
-from tests.imagefiles import write_file, write_sequence
+from tests.imagefiles import read_file, write_file, write_sequence
 
 
 def inputs(root, ext, *, alpha):
@@ -116,3 +116,29 @@ def test_pointwise_chains_stream_in_bands_with_the_same_result(tmp_path, monkeyp
     assert names == sorted(os.listdir(tmp_path / "banded")) and len(names) == 3
     for name in names:
         assert (tmp_path / "banded" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
+
+
+def test_a_banded_render_matches_numpy(tmp_path, monkeypatch):
+    # The anchor beside the equivalence tests above: bands of 16 rows, checked against an
+    # independent computation of the pointwise chain and the blend, not only against the
+    # whole-frame path.
+    from tests.filters import references as ref
+
+    monkeypatch.setattr(pipeline, "BAND_ROWS", 16)
+    rng = np.random.default_rng(31)
+    values = {"T0": rng.random((150, 40, 3), dtype=np.float32) * 2,
+              "T1": rng.random((150, 40, 3), dtype=np.float32) * 2,
+              "W": rng.random((150, 40, 3), dtype=np.float32) * 1.2 - 0.1}
+    for label, v in values.items():
+        write_sequence(tmp_path / label, label.lower(), {1: v}, ext="exr", pixel_type="float")
+    chain = "hue=shift_deg=40,saturation=factor=1.6,levels=in_black=0.1,gamma=gamma=1.4,invert"
+    plan = make_plan(*(str(tmp_path / k) for k in ("T0", "T1", "W")), str(tmp_path / "o" / "c.####.exr"),
+                     RenderOptions(chain=chain, exr_type="float"))
+    renderer = FrameRenderer(plan)
+    assert renderer._banded() and renderer._band_step < 150
+    run_plan(plan)
+    w = ref.saturation_oklch(ref.hue_oklch(values["W"].astype(np.float64), 40.0), 1.6)
+    w = ref.srgb_decode(ref.gamma(ref.levels(ref.srgb_encode(w), in_black=0.1), 1.4))
+    want = ref.blend(values["T0"], values["T1"], 1.0 - w)
+    got = read_file(tmp_path / "o" / "c.0001.exr")
+    np.testing.assert_allclose(got, want, rtol=0, atol=2e-5)

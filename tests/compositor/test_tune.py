@@ -32,6 +32,7 @@ from compositor.plan import make_plan
 from compositor.tune import TuneSession, make_server
 from compositor.tune.server import url_of
 from tests.environment import unavailable
+from tests.filters import references as ref
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMEDRIVER = "/usr/bin/chromedriver"
@@ -109,6 +110,12 @@ def test_render_matches_a_direct_computation(tuner, tmp_path):
     assert headers["X-Bary-Chain"] == "hue=shift_deg=90.0,blur"  # canonical: default options left out
     expected = direct_composite(tuner.root, "hue=shift_deg=90,blur=sigma_px=2", 1002, tmp_path)
     np.testing.assert_array_equal(decode_png(body), expected)
+    # The anchor: both equal numpy's hue rotation, Gaussian (truncated at 4 sigma) and blend
+    # of the stored 8-bit values, to one code of rounding.
+    stored = {k: ref.png_values(tuner.root / k / "x.1002.png") for k in ("T0", "T1", "W")}
+    w = ref.gaussian_blur(ref.hue_oklch(stored["W"], 90.0), 2.0, 8)
+    want = np.clip(ref.srgb_encode(ref.blend(stored["T0"], stored["T1"], w)), 0, 1) * 255
+    assert np.abs(expected - want).max() <= 0.5 + 1e-3
     status, _, w = tuner.get(render_path(1002, "invert", view="w"))
     assert status == 200 and decode_png(w).shape == (12, 16, 3)
     status, headers, jpeg = tuner.get(render_path(1002, "", view="w_filtered") + "&format=jpeg")

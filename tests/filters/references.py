@@ -345,3 +345,10 @@ def temporal(frames, frame, radius, kind="gaussian", sigma_frames=0.0):
     sigma = sigma_frames or radius / 2
     wts = np.array([np.exp(-o * o / (2 * sigma * sigma)) if kind == "gaussian" else 1.0 for o in offs])
     return np.tensordot(wts / wts.sum(), stack, axes=1)
+
+
+def png_values(path):
+    """An 8-bit sRGB PNG's stored values in linear light (float64), read with OpenImageIO."""
+    from tests.imagefiles import read_file
+
+    return srgb_decode(read_file(path).astype(np.float64) / 255.0)
