@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from . import references as ref
-from .anchors import assert_composite, random_inputs, render, write_inputs
+from .anchors import assert_composite, random_inputs, render, smooth_weights, write_inputs
 
 FRAMES = (1, 2, 3, 4, 5)
 
@@ -54,3 +54,22 @@ def test_motion_compensated_mean_of_flat_frames(tmp_path):
     got = render(tmp_path, "-w", "temporal=radius_frames=2:motion=flow")
     for frame in FRAMES:
         assert_composite(got, stored, frame, ref.temporal(stored["W"], frame, 2))
+
+
+def test_motion_compensation_follows_a_moving_pattern(tmp_path):
+    # W translates by 2 px a frame. Perfect compensation gives back the current frame; the
+    # plain mean (numpy's reference of motion=none) ghosts. DIS flow is not reproduced here:
+    # the law is that it lands far nearer the first than the second, away from the borders.
+    rng = np.random.default_rng(1655)
+    h, w = 48, 64
+    pattern = smooth_weights(rng, h, w + 2 * len(FRAMES), lo=0.1, hi=0.9)
+    t0 = {f: np.zeros((h, w, 3), np.float32) for f in FRAMES}
+    t1 = {f: np.ones((h, w, 3), np.float32) for f in FRAMES}
+    moving = {f: np.ascontiguousarray(pattern[:, 2 * f : 2 * f + w]) for f in FRAMES}
+    stored = write_inputs(tmp_path, t0, t1, moving)
+    got = render(tmp_path, "-w", "temporal=radius_frames=2:motion=flow")
+    inner = (slice(8, -8), slice(8, -8))
+    frame = 3
+    compensated = np.abs(got[frame] - stored["W"][frame])[inner].mean()  # T0 = 0, T1 = 1: C = W
+    ghosted = np.abs(ref.temporal(stored["W"], frame, 2) - stored["W"][frame])[inner].mean()
+    assert compensated < 0.05 * ghosted, (compensated, ghosted)
