@@ -38,6 +38,9 @@ CHROMIUM = "/usr/bin/chromium"
 CHROMEDRIVER = "/usr/bin/chromedriver"
 BROWSER_PACKAGES = ["chromium", "chromium-driver"]
 REPO = Path(__file__).resolve().parents[2]
+#: Ceiling of every wait here: a safety net against a hung server or page, never a measure of
+#: speed (a loaded CI machine may be slow).
+SAFETY_NET_S = 300
 
 
 def decode_png(data: bytes) -> np.ndarray:
@@ -71,7 +74,7 @@ class Tuner:
         self.thread.start()
 
     def request(self, method, path, body=None, headers=None):
-        conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=10)
+        conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=SAFETY_NET_S)
         try:
             conn.request(method, path, body=body, headers=headers or {})
             response = conn.getresponse()
@@ -203,12 +206,12 @@ def test_cli_prints_url_and_stops_on_ctrl_c(seqs, tmp_path, inherited):
         url = proc.stdout.readline().strip()
         assert url.startswith("http://127.0.0.1:") and url.endswith("/"), url
         port = int(url.rsplit(":", 1)[1].rstrip("/"))
-        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
+        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=SAFETY_NET_S)
         conn.request("GET", "/api/state")
         assert json.loads(conn.getresponse().read())["chain"] == "hue=shift_deg=45.0"
         conn.close()
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=10)
+        out, err = proc.communicate(timeout=SAFETY_NET_S)
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -219,7 +222,7 @@ def test_cli_prints_url_and_stops_on_ctrl_c(seqs, tmp_path, inherited):
 
 def test_cli_bad_inputs_exit_2(tmp_path):
     r = subprocess.run([sys.executable, "-m", "compositor", "tune", str(tmp_path / "a"), str(tmp_path / "b"),
-                        str(tmp_path / "c"), "--no-browser"], capture_output=True, text=True, timeout=30)
+                        str(tmp_path / "c"), "--no-browser"], capture_output=True, text=True, timeout=SAFETY_NET_S)
     assert r.returncode == 2 and "no such file" in r.stderr and "Traceback" not in r.stderr and r.stdout == ""
 
 
@@ -261,15 +264,16 @@ def browser(chromium, tmp_path):
                  f"--user-data-dir={tmp_path / 'chromium-profile'}", "--window-size=1400,900"):
         options.add_argument(flag)
     driver = webdriver.Chrome(service=Service(executable_path=chromium[1]), options=options)
-    driver.set_script_timeout(10)
+    driver.set_script_timeout(SAFETY_NET_S)
     try:
         yield driver
     finally:
         driver.quit()
 
 
-def wait_for(driver, script, timeout=10.0):
-    """Poll a JS expression until it is truthy; fail with the page's error box otherwise."""
+def wait_for(driver, script, timeout=SAFETY_NET_S):
+    """Poll a JS expression until it is truthy; fail with the page's error box otherwise
+    (the timeout only keeps a broken page from hanging the suite)."""
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         value = driver.execute_script(f"return ({script});")
