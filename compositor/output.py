@@ -96,7 +96,9 @@ def _file_format(ext: str, depth: int, opts: RenderOptions, srgb: bool) -> FileF
                           (("png:compressionLevel", opts.png_compression), ("png:sRGB", int(srgb))))
     if ext in (".tif", ".tiff"):
         pixel = {8: "uint8", 16: "uint16", 32: "float"}[depth]
-        return FileFormat(pixel, (("compression", "zip"), _STRAIGHT))
+        # OIIO writes an Exif directory, which libtiff fails to write empty: only sRGB outputs
+        # have an Exif tag (ColorSpace); float and display/view TIFFs are written without one.
+        return FileFormat(pixel, (("compression", "zip"), _STRAIGHT, ("tiff:write_exif", int(srgb))))
     if ext in (".jpg", ".jpeg"):
         if not 1 <= opts.jpeg_quality <= 100:
             raise UsageError(f"--jpeg-quality must be 1-100, got {opts.jpeg_quality}")
