@@ -7,7 +7,8 @@ Policy (as in scikit-image): the middle of bary-comp works on float32 ``H x W x 
 - Unsigned integers that encode a [0, 1] signal (8- and 16-bit PNG/TIFF/JPEG/DPX) map their
   full code range onto [0, 1]: ``value / (2**bits - 1)``.
 - 32-bit unsigned integer channels (ID passes) keep their integer values, never normalised.
-- Going back to integers is the one step that clips: to [0, 2**bits - 1] after rounding.
+- Going back to integers is the one step that clips: to [0, 2**bits - 1] after rounding
+  (10 and 12 bits held in uint16, see ``to_uint``).
 Nothing else rescales or clips values; HDR values above 1 pass through float paths untouched.
 The one fused exception is ``colour.transfer.linear_to_srgb_uint8``, which encodes and quantises
 8-bit sRGB outputs in one step under the same rounding and clipping rule.
@@ -55,18 +56,25 @@ def _half_cast(array: np.ndarray, dtype) -> np.ndarray:
 
 
 def to_uint(array: np.ndarray, bits: int) -> np.ndarray:
-    """Quantise a float array in [0, 1] to ``bits`` (8 or 16) unsigned integer codes.
+    """Quantise a float array in [0, 1] to ``bits`` (8, 10, 12 or 16) unsigned integer codes.
 
-    Rounds to nearest (ties to even) and clips to the code range; NaN becomes 0.
+    Rounds to nearest (ties to even) and clips to the code range; NaN becomes 0. 8-bit codes
+    are uint8, the others uint16. 10- and 12-bit codes (DPX) are held as writers take them, in
+    the top bits of 16 with their own top bits repeated below: OpenImageIO's DPX writer keeps
+    the top bits (it truncates), so it stores the nearest code, and the 16-bit value is that
+    code's nearest 16-bit value.
     """
     import cv2
 
-    if bits not in (8, 16):
-        raise ValueError(f"bits must be 8 or 16, got {bits}")
+    if bits not in (8, 10, 12, 16):
+        raise ValueError(f"bits must be 8, 10, 12 or 16, got {bits}")
     # fmax maps NaN to 0; OpenCV's saturating multiply then rounds and clips in one pass.
     clean = np.fmax(array, np.float32(0.0), dtype=np.float32)
     flat = clean.reshape(clean.shape[0], -1)
-    out = cv2.multiply(flat, 255.0 if bits == 8 else 65535.0, dtype=cv2.CV_8U if bits == 8 else cv2.CV_16U)
+    out = cv2.multiply(flat, float(2**bits - 1), dtype=cv2.CV_8U if bits == 8 else cv2.CV_16U)
+    if bits in (10, 12):
+        out = np.minimum(out, np.uint16(2**bits - 1))
+        out = (out << np.uint16(16 - bits)) | (out >> np.uint16(2 * bits - 16))
     return out.reshape(array.shape)
 
 

@@ -227,7 +227,7 @@ class FrameRenderer:
                 pixels = pixels if alpha is None else np.concatenate([pixels, alpha], axis=2)
             # Half files get half pixels: the writer then stores them as they are.
             return to_half(pixels) if out.file_format.pixel_type == "half" else pixels
-        bits = 8 if out.bit_depth == 8 else 16
+        bits = out.bit_depth  # 8, 10, 12 (DPX) or 16
         if out.fast_srgb8:
             pixels = linear_to_srgb_uint8(colour)
         else:
