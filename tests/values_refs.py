@@ -148,12 +148,12 @@ def ocio_display(values: np.ndarray, src: str, display: str, view: str) -> np.nd
     return np.asarray(buf.get_pixels(oiio.FLOAT), np.float64)
 
 
-def smooth(shape, seed: int, *, low: float = 0.05, high: float = 0.95) -> np.ndarray:
+def smooth(shape, seed: int, *, low: float = 0.05, high: float = 0.95, noise: float = 0.02) -> np.ndarray:
     """A float64 picture of smooth ramps plus a little noise in [low, high], ``H x W x C``:
     every channel different, so a swapped or repeated channel shows."""
     h, w, c = shape
     y, x = np.mgrid[0:h, 0:w] / max(h, w)
     rng = np.random.default_rng(seed)
     planes = [0.5 + 0.4 * np.sin(3.0 * x * (k + 1) + 2.0 * y + seed + k) for k in range(c)]
-    pic = np.stack(planes, axis=2) + rng.normal(0, 0.02, (h, w, c))
+    pic = np.stack(planes, axis=2) + rng.normal(0, noise, (h, w, c))
     return low + (high - low) * np.clip(pic, 0, 1)
