@@ -17,19 +17,16 @@ def load(path, layer=None):
     return read_pixels(str(path), sel, props.parts[sel.part]), sel
 
 
-@pytest.mark.parametrize("compression", ["none", "zip", "piz", "rle", "pxr24", "b44", "dwaa"])
+# Lossy compressions, read and written, are checked with a bound each in test_values_exr.py.
+@pytest.mark.parametrize("compression", ["none", "zip", "piz", "rle"])
 @pytest.mark.parametrize("pixel_type", ["half", "float"])
 def test_exr_compressions_and_types(tmp_path, compression, pixel_type):
     data = np.random.default_rng(0).random((16, 20, 3), dtype=np.float32) * 4
     path = write_file(tmp_path / "a.exr", data, pixel_type=pixel_type, attrs=[("compression", compression)])
     px, _ = load(path)
     assert px.dtype == np.float32 and px.shape == (16, 20, 3)
-    lossless = compression in ("none", "zip", "piz", "rle")
     ref = data if pixel_type == "float" else data.astype(np.float16).astype(np.float32)
-    if lossless:
-        assert np.abs(px - ref).max() == 0
-    else:  # lossy codecs on noise: close on average
-        assert np.abs(px - ref).mean() < 0.1
+    assert np.abs(px - ref).max() == 0
 
 
 def test_tiled_exr(tmp_path):
