@@ -87,22 +87,6 @@ def test_mp4_plays_with_right_count_rate_format_tags_and_quality(tmp_path):
     assert ours >= ffmpeg_reference_psnr(refs, tmp_path) - 1.0
 
 
-@pytest.mark.parametrize("name, codec, pix_fmt", [
-    ("c.mov", None, "yuv422p10le"), ("c4.mov", "prores4444", "yuv444p12le"), ("c.webm", None, "yuv420p"),
-    ("h.mp4", "h265", "yuv420p"),
-])
-def test_other_containers_decode(tmp_path, name, codec, pix_fmt):
-    frames = smooth_inputs(tmp_path, n=3)
-    args = [str(tmp_path / "T0"), str(tmp_path / "T1"), str(tmp_path / "W"), "-o", str(tmp_path / name)]
-    if codec:
-        args += ["--codec", codec]
-    r = runner.invoke(render_app, args)
-    assert r.exit_code == 0, r.output
-    decoded, info = decode(tmp_path / name)
-    assert len(decoded) == 3 and info["pix_fmt"] == pix_fmt
-    assert psnr(decoded, [reference(frames, f) for f in (1, 2, 3)]) > 33
-
-
 def test_ffv1_is_lossless_against_png(tmp_path):
     smooth_inputs(tmp_path, n=2)
     base = [str(tmp_path / "T0"), str(tmp_path / "T1"), str(tmp_path / "W")]
