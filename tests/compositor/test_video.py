@@ -1,7 +1,6 @@
 """Video outputs, checked by decoding them."""
 
 import numpy as np
-import pytest
 from typer.testing import CliRunner
 
 from compositor.cli import render_app
