@@ -19,8 +19,8 @@ import typer
 from . import __version__
 from .cli_options import (
     APP_SETTINGS, BlendOpt, BlendSpace, ChainOpt, ClampOpt, CodecName, ExrCompression, ExrType, MaxPixelsOpt,
-    Missing, MissingOpt, OcioOpt, PresetOpt, T0Arg, T0Layer, T0Space, T1Arg, T1Layer, T1Space, WArg,
-    WFilterOpt, WLayer, WorkingOpt, WSpace, fail,
+    Missing, MissingOpt, OcioOpt, PresetOpt, T0Arg, T0Layer, T0Space, T1Arg, T1Layer, T1Space, VideoFpsOpt,
+    VideoStartOpt, WArg, WFilterOpt, WLayer, WorkingOpt, WSpace, fail,
 )
 from .malloc import keep_freed_memory
 
@@ -133,6 +133,8 @@ def render_command(
     output: Annotated[str, typer.Option("-o", "--output", help="Output: a pattern (out/c.####.exr, .png, .tif, .jpg, .dpx) or a video (.mp4, .mov, .webm, .mkv).", show_default=False)],
     frames: Annotated[Optional[str], typer.Option(help="Frames to render, a frame set: 1001-1048, 1-100x2, 1,5,9. Default: all.")] = None,
     missing: MissingOpt = Missing.error,
+    video_start: VideoStartOpt = None,
+    video_fps: VideoFpsOpt = None,
     t0_layer: T0Layer = None,
     t1_layer: T1Layer = None,
     w_layer: WLayer = None,
@@ -184,7 +186,7 @@ def render_command(
         exr_compression=exr_compression.value, bit_depth=bit_depth, png_compression=png_compression,
         jpeg_quality=jpeg_quality, fps=fps, crf=crf, codec=codec.value if codec else None,
         encoder_preset=encoder_preset, jobs=jobs, overwrite=overwrite, skip_existing=skip_existing,
-        max_pixels=max_pixels,
+        max_pixels=max_pixels, video_start=video_start, video_fps=video_fps,
     )
     try:
         plan = make_plan(t0, t1, w, output, options)

@@ -72,6 +72,8 @@ ClampOpt = Annotated[bool, typer.Option("--clamp-w/--no-clamp-w", help="Clamp W 
 MaxPixelsOpt = Annotated[int, typer.Option(min=1, help="Refuse images larger than this many pixels.")]
 WFilterOpt = Annotated[Optional[List[str]], typer.Option("-w", "--w-filter", help="W filter chain in FFmpeg syntax, e.g. hue=shift_deg=30,blur=sigma_px=2 (repeatable, applied in order).")]
 ChainOpt = Annotated[Optional[Path], typer.Option(help="Load a W chain from a TOML file (applied first).")]
+VideoStartOpt = Annotated[Optional[int], typer.Option(help="Frame number of a video input's first frame (default: the first frame of the image-sequence inputs, else 1).")]
+VideoFpsOpt = Annotated[Optional[float], typer.Option(help="A fixed frame rate for video inputs: numbers a variable-rate video's frames in order (default: the video's own constant rate).")]
 PresetOpt = Annotated[Optional[List[str]], typer.Option(help="A W preset: greenish, vivid, soft, pointillist (repeatable).")]
 
 

@@ -19,6 +19,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 from .errors import BaryCompError
+from .images.video_probe import VideoProps
 from .options import RenderOptions
 from .sequence import Source, format_frames
 
@@ -53,7 +54,7 @@ class InputReport:
 
     label: str
     spec: str
-    kind: str = "unresolved"  # "sequence", "still" or "unresolved"
+    kind: str = "unresolved"  # "sequence", "still", "video" or "unresolved"
     pattern: str | None = None
     frames: tuple[int, ...] = ()
     gaps: tuple[int, ...] = ()
@@ -100,6 +101,11 @@ class InputReport:
                 ],
                 "layers": list(self.layers),
             }
+            if isinstance(props, VideoProps):
+                out["file"]["video"] = {"codec": props.codec, "pixel_format": props.pixel_format,
+                                        "frame_count": props.frame_count, "key_frames": len(props.key_frames),
+                                        "rate": props.rate_note, "matrix": props.matrix, "full_range": props.full_range,
+                                        "colour_tags": list(props.colour_notes), "colour_problem": props.colour_problem}
         if self.selection is not None:
             sel = self.selection
             out["selection"] = {"part": sel.part, "channels": list(sel.names), "colour_channels": len(sel.colour),
@@ -154,8 +160,9 @@ def _read_all(paths: dict[int, str], max_pixels: int):
         return list(pool.map(one, sorted(paths.items())))
 
 
-def describe_input(label: str, spec: str, options: RenderOptions, cfg) -> InputReport:
-    """Resolve one input and read its headers (those of the requested frames, else all)."""
+def describe_input(label: str, spec: str, options: RenderOptions, cfg, video_start: int = 1) -> InputReport:
+    """Resolve one input and read its headers (those of the requested frames, else all); a
+    video's frames are numbered from ``video_start``."""
     from .images.channels import layers_of, select_channels
     from .colour.spaces import detect_input_space
     from .sequence import parse_frames, resolve_source
@@ -169,6 +176,8 @@ def describe_input(label: str, spec: str, options: RenderOptions, cfg) -> InputR
     if src.is_still:
         report.kind, report.pattern = "still", src.still_path
         paths = {0: src.path(0)}
+    elif src.is_video:
+        return _describe_video(report, src, options, cfg, video_start)
     else:
         report.kind, report.pattern = "sequence", str(src.pattern)
         report.frames = tuple(src.frames)
@@ -205,6 +214,30 @@ def describe_input(label: str, spec: str, options: RenderOptions, cfg) -> InputR
     if cfg is not None:
         try:
             report.space = detect_input_space(props, cfg, override, f"--{label.lower()}-colorspace")
+        except BaryCompError as exc:
+            report.errors.append(str(exc))
+    return report
+
+
+def _describe_video(report: InputReport, src: Source, options: RenderOptions, cfg, start: int) -> InputReport:
+    from .colour.spaces import detect_input_space
+    from .images.channels import select_channels
+    from .images.video_probe import read_video_props
+
+    report.kind, report.pattern = "video", src.video_path
+    try:
+        props = read_video_props(src.video_path, max_pixels=options.max_pixels, video_fps=options.video_fps)
+    except BaryCompError as exc:
+        report.errors.append(f"{report.label}: {exc}")
+        return report
+    report.header, report.headers_read = props, 1
+    report.frames = tuple(range(start, start + props.frame_count))
+    report.resolutions = [((props.width, props.height), (0,))]
+    report.selection = select_channels(props, None, label=report.label)
+    override = {"T0": options.t0_colorspace, "T1": options.t1_colorspace, "W": options.w_colorspace}[report.label]
+    if cfg is not None:
+        try:
+            report.space = detect_input_space(props, cfg, override, f"--{report.label.lower()}-colorspace")
         except BaryCompError as exc:
             report.errors.append(str(exc))
     return report
@@ -256,7 +289,8 @@ def inspect_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOpti
         cfg = load_config(options.ocio)
     except BaryCompError:
         pass  # the pre-flight reports it
-    inputs = {label: describe_input(label, spec, options, cfg) for label, spec in zip(LABELS, (t0, t1, w))}
+    start = _video_start((t0, t1, w), options)
+    inputs = {label: describe_input(label, spec, options, cfg, start) for label, spec in zip(LABELS, (t0, t1, w))}
     render = None
     try:
         plan = view_plan(t0, t1, w, options, output)
@@ -269,6 +303,20 @@ def inspect_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOpti
     unresolved = any(r.kind == "unresolved" for r in inputs.values())
     stopped_early = bool(problems) and (bool(extra) or unresolved)
     return Report(inputs, render, problems + extra, stopped_early)
+
+
+def _video_start(specs, options: RenderOptions) -> int:
+    """The videos' first frame number as the pre-flight sets it (from the inputs that resolve)."""
+    from .plan_video import video_start
+    from .sequence import resolve_source
+
+    sources = {}
+    for label, spec in zip(LABELS, specs):
+        try:
+            sources[label] = resolve_source(label, spec)
+        except BaryCompError:
+            pass
+    return video_start(sources, options)
 
 
 def _fmt_window(win) -> str:
@@ -287,6 +335,11 @@ def format_report(report: Report) -> str:
             continue
         if r.kind == "still":
             lines.append(f"  still image {r.pattern} (held for every frame)")
+        elif r.kind == "video":
+            lines.append(f"  video    {r.pattern}")
+            if r.frames:
+                lines.append(f"  frames   {format_frames(r.frames)} ({len(r.frames)} in the video, its first frame is "
+                             f"frame {r.frames[0]})")
         else:
             lines.append(f"  sequence {r.pattern}")
             count = len(r.frames)
@@ -317,6 +370,13 @@ def format_report(report: Report) -> str:
             if r.selection is not None:
                 alpha = " + alpha" if r.selection.alpha is not None else ""
                 lines.append(f"  uses     {','.join(r.selection.names)} ({len(r.selection.colour)} colour channel(s){alpha})")
+            if isinstance(props, VideoProps):
+                lines.append(f"  stream   {props.codec}, {props.pixel_format}, {len(props.key_frames)} key frame(s), "
+                             f"{props.rate_note}")
+                lines.append(f"  decode   {'RGB' if props.matrix == 'rgb' else props.matrix + ' matrix'}, "
+                             f"{'full' if props.full_range else 'limited'} range")
+                for note in props.colour_notes:
+                    lines.append(f"  tag      {note}")
             if r.space is not None:
                 lines.append(f"  colour   {r.space.name} ({r.space.reason})")
             lines.append(f"  fps      {props.fps:g}" if props.fps else "  fps      not in the file")

@@ -6,6 +6,7 @@ and T1, non-finite values are written as 0 and counted per frame for the run's s
 
 from __future__ import annotations
 
+import os
 import threading
 from collections import Counter
 from dataclasses import dataclass, replace
@@ -77,6 +78,7 @@ class InputLoader:
         uses = Counter(plan.frame_map.values()) if not plan.source.is_still else Counter({0: 2})
         self._reused = {sf for sf, n in uses.items() if n > 1}
         self._tables: dict[tuple[int, int], tuple[list | None, bool]] = {}  # by (bits, channel count)
+        self._video = _video_decoder(plan) if plan.source.is_video else None
 
     def load(self, frame: int) -> Layer:
         source_frame = self.plan.source_frame(frame)
@@ -98,6 +100,8 @@ class InputLoader:
         props = self.plan.props[source_frame]
         selection = self.selection(source_frame)
         try:
+            if self._video is not None:
+                return self.to_layer(self._video.read(source_frame, len(selection.indices)))
             raw = read_pixels(props.path, selection, props.parts[selection.part])
         except BaryCompError as exc:
             exc.frame = frame
@@ -146,6 +150,18 @@ class InputLoader:
         return known
 
 
+def _video_decoder(plan: InputPlan):
+    """One decoder for a video input. Its cache holds the frames in flight on the worker threads
+    (up to two per core) and a few more: a frame decoded on the way to another, or read again
+    as a temporal filter's neighbour, is then not decoded twice."""
+    from .images.video_read import VideoDecoder
+
+    props = next(iter(plan.props.values()), None)
+    if props is None:
+        return None  # every frame black
+    return VideoDecoder(props, cache_frames=2 * (os.cpu_count() or 1) + 4)
+
+
 class Bands:
     """Rows of one input's frame in the working space, read band by band from the file (or cut
     from a whole-frame layer for stills, held and black frames)."""
@@ -158,7 +174,7 @@ class Bands:
         plan = loader.plan
         source_frame = plan.source_frame(frame)
         part = None
-        if source_frame is not None and source_frame not in loader._reused:
+        if source_frame is not None and source_frame not in loader._reused and not plan.source.is_video:
             props = plan.props[source_frame]
             selection = plan.selection[source_frame]
             part = props.parts[selection.part]

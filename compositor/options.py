@@ -46,6 +46,8 @@ class RenderOptions:
     overwrite: bool = False
     skip_existing: bool = False
     max_pixels: int = DEFAULT_MAX_PIXELS
+    video_start: int | None = None  # frame number of a video input's first frame
+    video_fps: float | None = None  # a fixed rate for video inputs (numbers a variable-rate video in order)
 
     @property
     def workers(self) -> int:

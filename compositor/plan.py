@@ -21,6 +21,7 @@ from .images.channels import Selection, select_channels
 from .images.probe import ImageProps, read_props
 from .options import RenderOptions
 from .output import OutputPlan, plan_output
+from .plan_video import map_video_frames, number_videos
 from .sequence import Source, format_frames, parse_frames, resolve_source
 
 LABELS = ("T0", "T1", "W")
@@ -110,10 +111,10 @@ def _parse_chain(chain):
 
 
 def _timeline(sources: dict[str, Source], requested: tuple[int, ...] | None) -> tuple[int, ...]:
+    """The frames of the image sequences (of the videos when there are none), and ``requested``."""
     frames: set[int] = set()
-    for src in sources.values():
-        if src.is_still:
-            continue
+    sequences = [s for s in sources.values() if not s.is_still and not s.is_video]
+    for src in sequences or [s for s in sources.values() if s.is_video]:
         frames.update(src.frames)
         if src.pattern is not None and src.pattern.declared:
             frames.update(src.pattern.declared)
@@ -206,6 +207,8 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
         except BaryCompError as exc:
             problems.add(exc)
     problems.raise_if_any()
+    video_props = number_videos(sources, opts, problems)
+    problems.raise_if_any()
 
     timeline = _timeline(sources, None)
     frames = requested or timeline
@@ -229,15 +232,20 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
         if src.is_still:
             frame_map: dict[int, int | None] = {}
             paths = {0: src.path(0)}
+        elif src.is_video:
+            frame_map = map_video_frames(src, needed, opts.missing, problems)
+            paths = {}
         else:
             frame_map = _map_frames(src, needed, opts.missing, problems)
             paths = {sf: src.path(sf) for sf in set(frame_map.values()) if sf is not None}
         props = _read_headers(paths, opts.max_pixels, problems)
+        if src.is_video:
+            props = {sf: video_props[label] for sf in set(frame_map.values()) if sf is not None}
         plans[label] = {"source": src, "frame_map": frame_map, "props": props}
     problems.raise_if_any()
 
     # Sizes, channels and colour.
-    sizes: dict[tuple[int, int], list[str]] = {}
+    sizes: dict[tuple[int, int], dict[str, None]] = {}  # window -> inputs' files (in order, once each)
     inputs: dict[str, InputPlan] = {}
     spaces: dict[str, SpaceChoice] = {}
     layer_of = {"T0": opts.t0_layer, "T1": opts.t1_layer, "W": opts.w_layer}
@@ -257,7 +265,7 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
             layouts.setdefault((len(sel.colour), sel.alpha is not None), sf)
             tags.setdefault((props.colorspace, props.chromaticities), sf)
             window = props.parts[sel.part].display_window
-            sizes.setdefault(window, []).append(f"{label} {props.path}")
+            sizes.setdefault(window, {})[f"{label} {props.path}"] = None
         if len(layouts) > 1:
             described = ", ".join(f"{c} colour channel(s){' + alpha' if a else ''} from frame {f}" for (c, a), f in layouts.items())
             problems.add(InputError(f"{label}: frames differ in channel layout: {described}", path=info["source"].spec))
@@ -278,7 +286,8 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
         info.update(selections=selections, channels=channels, alpha=alpha)
     if len(sizes) > 1:
         described = "; ".join(
-            f"{_window_text(window)}: {', '.join(names[:2])}{' ...' if len(names) > 2 else ''}" for window, names in sizes.items()
+            f"{_window_text(window)}: {', '.join(list(names)[:2])}{' ...' if len(names) > 2 else ''}"
+            for window, names in sizes.items()
         )
         problems.add(InputError(f"inputs differ in resolution (display window): {described}"))
     problems.raise_if_any()

@@ -150,25 +150,35 @@ def parse_pattern(text: str) -> FramePattern | None:
 
 @dataclass(frozen=True)
 class Source:
-    """Where an input's frames come from: a sequence or one still image held for every frame."""
+    """Where an input's frames come from: a sequence, one still image held for every frame, or a
+    video file (its frames numbered from ``frames[0]``, see ``plan.number_videos``)."""
 
     label: str  # "T0", "T1" or "W"
     spec: str  # what the user gave
-    pattern: FramePattern | None  # None for a still
+    pattern: FramePattern | None  # None for a still or a video
     still_path: str | None = None
-    frames: tuple[int, ...] = ()  # frames on disk (sequences only)
+    frames: tuple[int, ...] = ()  # frames on disk (sequences), frame numbers (videos, once numbered)
+    video_path: str | None = None
 
     @property
     def is_still(self) -> bool:
-        return self.pattern is None
+        return self.pattern is None and self.video_path is None
+
+    @property
+    def is_video(self) -> bool:
+        return self.video_path is not None
 
     def path(self, frame: int) -> str:
+        if self.video_path is not None:
+            return self.video_path
         if self.pattern is None:
             assert self.still_path is not None
             return self.still_path
         return self.pattern.path(frame)
 
     def describe(self) -> str:
+        if self.video_path is not None:
+            return f"{self.video_path} (video, frames {format_frames(self.frames)})"
         if self.pattern is None:
             return f"{self.still_path} (still)"
         return f"{self.pattern} ({format_frames(self.frames)})"
@@ -224,6 +234,10 @@ def resolve_source(label: str, spec: str) -> Source:
             return Source(label, spec, None, still_path=item)
         return Source(label, spec, item, frames=item.scan())
     if os.path.isfile(spec):
+        from .images.video_probe import is_video_name
+
+        if is_video_name(spec):
+            return Source(label, spec, None, video_path=spec)
         return Source(label, spec, None, still_path=spec)
     pattern = parse_pattern(spec)
     if pattern is None:

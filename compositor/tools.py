@@ -17,8 +17,8 @@ import typer
 from .cli import build_chain
 from .cli_options import (
     APP_SETTINGS, BlendOpt, BlendSpace, ChainOpt, ClampOpt, MaxPixelsOpt, Missing, MissingOpt, OcioOpt,
-    PresetOpt, T0Arg, T0Layer, T0Space, T1Arg, T1Layer, T1Space, WArg, WFilterOpt, WLayer, WorkingOpt, WSpace,
-    fail,
+    PresetOpt, T0Arg, T0Layer, T0Space, T1Arg, T1Layer, T1Space, VideoFpsOpt, VideoStartOpt, WArg, WFilterOpt,
+    WLayer, WorkingOpt, WSpace, fail,
 )
 
 tools_app = typer.Typer(no_args_is_help=True, **APP_SETTINGS)
@@ -40,7 +40,7 @@ def _render_args(options) -> list[str]:
     default = RenderOptions()
     args: list[str] = []
     for name in ("missing", "t0_layer", "t1_layer", "w_layer", "t0_colorspace", "t1_colorspace", "w_colorspace",
-                 "ocio", "blend_space", "working_space"):
+                 "ocio", "blend_space", "working_space", "video_start", "video_fps"):
         value = getattr(options, name)
         if value is not None and value != getattr(default, name):
             args += [f"--{name.replace('_', '-')}", str(value)]
@@ -69,6 +69,8 @@ def inspect_command(
     w: WArg,
     frames: Annotated[Optional[str], typer.Option(help="Frames a render would do, a frame set: 1001-1048, 1,5,9. Default: all.")] = None,
     missing: MissingOpt = Missing.error,
+    video_start: VideoStartOpt = None,
+    video_fps: VideoFpsOpt = None,
     t0_layer: T0Layer = None,
     t1_layer: T1Layer = None,
     w_layer: WLayer = None,
@@ -96,7 +98,8 @@ def inspect_command(
     opts = _options(frames=frames, missing=missing, t0_layer=t0_layer, t1_layer=t1_layer, w_layer=w_layer,
                     t0_colorspace=t0_colorspace, t1_colorspace=t1_colorspace, w_colorspace=w_colorspace,
                     ocio=ocio, blend_space=blend_space, working_space=working_space, display=display, view=view,
-                    chain=w_chain, max_pixels=max_pixels)
+                    chain=w_chain, max_pixels=max_pixels,
+                    video_start=video_start, video_fps=video_fps)
     try:
         report = inspect_inputs(t0, t1, w, opts, output)
     except BaryCompError as exc:
@@ -117,6 +120,8 @@ def preview_command(
     frame: Annotated[List[int], typer.Option("--frame", help="Frame to show (repeatable: one row per frame).", show_default=False)],
     compare: Annotated[Optional[str], typer.Option(help="A second W chain (filtergraph) shown beside the first, for a before/after.")] = None,
     missing: MissingOpt = Missing.error,
+    video_start: VideoStartOpt = None,
+    video_fps: VideoFpsOpt = None,
     t0_layer: T0Layer = None,
     t1_layer: T1Layer = None,
     w_layer: WLayer = None,
@@ -151,7 +156,8 @@ def preview_command(
     opts = _options(missing=missing, t0_layer=t0_layer, t1_layer=t1_layer, w_layer=w_layer,
                     t0_colorspace=t0_colorspace, t1_colorspace=t1_colorspace, w_colorspace=w_colorspace,
                     ocio=ocio, blend_space=blend_space, working_space=working_space, clamp_w=clamp_w,
-                    chain=w_chain, max_pixels=max_pixels)
+                    chain=w_chain, max_pixels=max_pixels,
+                    video_start=video_start, video_fps=video_fps)
     try:
         summary = make_preview(t0, t1, w, output, frame, opts, compare=second, tile_width=tile_width or None,
                                overwrite=overwrite)
@@ -167,6 +173,8 @@ def tune_command(
     t1: T1Arg,
     w: WArg,
     missing: MissingOpt = Missing.error,
+    video_start: VideoStartOpt = None,
+    video_fps: VideoFpsOpt = None,
     t0_layer: T0Layer = None,
     t1_layer: T1Layer = None,
     w_layer: WLayer = None,
@@ -197,7 +205,8 @@ def tune_command(
     opts = _options(missing=missing, t0_layer=t0_layer, t1_layer=t1_layer, w_layer=w_layer,
                     t0_colorspace=t0_colorspace, t1_colorspace=t1_colorspace, w_colorspace=w_colorspace,
                     ocio=ocio, blend_space=blend_space, working_space=working_space, clamp_w=clamp_w,
-                    chain=w_chain, max_pixels=max_pixels)
+                    chain=w_chain, max_pixels=max_pixels,
+                    video_start=video_start, video_fps=video_fps)
     save_path = save or chain or Path("look.toml")
     command = ["bary-comp", t0, t1, w, "-o", "out.mp4", *_render_args(opts)]
     try:

@@ -6,6 +6,8 @@ Rules, in order, for an input:
    those primaries);
 3. convention: EXR, HDR and float TIFF are scene-linear Rec.709; PNG, JPEG, integer TIFF and the
    rest are sRGB.
+A video's space follows from its stream's transfer and primaries tags instead of 2 and 3 (see
+``images.video_probe``); a video whose tags name no supported space needs step 1.
 
 The working space of a linear blend is the linear space with the inputs' own primaries, so three
 inputs that agree are never converted. When they disagree, T1's primaries are used. It is never
@@ -17,7 +19,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal, Mapping
 
+from ..errors import InputError
 from ..images.probe import ImageProps
+from ..images.video_probe import VideoProps
 from .config import LINEAR_REC709, SRGB, ColourConfig
 
 BlendSpace = Literal["linear", "display"]
@@ -41,6 +45,10 @@ class SpaceChoice:
 def detect_input_space(props: ImageProps, cfg: ColourConfig, override: str | None, option: str) -> SpaceChoice:
     if override:
         return SpaceChoice(cfg.resolve(override, option=option), option)
+    if isinstance(props, VideoProps):
+        if props.colour_problem:
+            raise InputError(f"{props.colour_problem}; give its colour space with {option}", path=props.path)
+        return SpaceChoice(props.colorspace, "video " + props.colour_notes[-1])  # the transfer's note
     if props.colorspace:
         names = cfg.names()
         resolved = cfg.cfg.resolve(props.colorspace)
