@@ -76,14 +76,15 @@ def _open(path: str):
     try:
         container = av.open(path)
     except (av.FFmpegError, OSError) as exc:
-        raise InputError(f"not a readable video ({_why(exc)})", path=path) from None
+        raise InputError(f"not a readable video ({av_error_text(exc)})", path=path) from None
     if not container.streams.video:
         container.close()
         raise InputError("the file holds no video stream", path=path)
     return container
 
 
-def _why(exc: BaseException) -> str:
+def av_error_text(exc: BaseException) -> str:
+    """FFmpeg's words for an error, without PyAV's errno and function name."""
     return str(getattr(exc, "strerror", None) or exc).strip() or type(exc).__name__
 
 
@@ -103,7 +104,7 @@ def _packets(path: str, container, stream) -> tuple[list[int], set[int]]:
             if packet.is_keyframe:
                 keys.add(packet.pts)
     except av.FFmpegError as exc:
-        raise InputError(f"the video is damaged after {len(pts)} frames ({_why(exc)})", path=path) from None
+        raise InputError(f"the video is damaged after {len(pts)} frames ({av_error_text(exc)})", path=path) from None
     return pts, keys
 
 
@@ -115,7 +116,7 @@ def _first_frame(path: str, container, stream):
         for frame in container.decode(stream):
             return frame
     except av.FFmpegError as exc:
-        raise InputError(f"cannot decode the first frame of the video ({_why(exc)})", path=path) from None
+        raise InputError(f"cannot decode the first frame of the video ({av_error_text(exc)})", path=path) from None
     raise InputError("no frame of the video can be decoded", path=path)
 
 

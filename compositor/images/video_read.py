@@ -22,7 +22,7 @@ from collections import OrderedDict
 import numpy as np
 
 from ..errors import ImageReadError
-from .video_probe import VideoProps
+from .video_probe import VideoProps, av_error_text
 from .yuv import Planes, planes_of, planes_to_rgb
 
 
@@ -76,7 +76,7 @@ class VideoDecoder:
         try:
             self._container = av.open(path)
         except (av.FFmpegError, OSError) as exc:
-            raise ImageReadError(f"cannot open the video ({exc})", path=path) from None
+            raise ImageReadError(f"cannot open the video ({av_error_text(exc)})", path=path) from None
         self._stream = self._container.streams[self.props.stream_index]
         self._stream.thread_type = "AUTO"  # FFmpeg's frame threads: the decoder is the serial part
 
@@ -94,7 +94,7 @@ class VideoDecoder:
             try:
                 self._container.seek(self.props.frame_pts[key], stream=self._stream, backward=True, any_frame=False)
             except av.FFmpegError as exc:
-                raise ImageReadError(f"cannot seek in the video ({exc})", path=self.props.path) from None
+                raise ImageReadError(f"cannot seek in the video ({av_error_text(exc)})", path=self.props.path) from None
             self._frames = self._container.decode(self._stream)
             self._next = None
             planes = self._decode_to(index)
@@ -114,7 +114,7 @@ class VideoDecoder:
             try:
                 frame = next(self._frames, None)
             except av.FFmpegError as exc:
-                raise ImageReadError(f"cannot decode frame {self._position(index)} of the video ({exc})", path=path) from None
+                raise ImageReadError(f"cannot decode frame {self._position(index)} of the video ({av_error_text(exc)})", path=path) from None
             if frame is None:
                 raise ImageReadError(f"the video ends before its frame {index + 1} (it was read to the end)", path=path)
             found = self._index.get(frame.pts if frame.pts is not None else frame.best_effort_timestamp)

@@ -149,15 +149,67 @@ def test_chunks_are_byte_identical_to_one_run(tmp_path):
     w = write_video(tmp_path / "w.mp4", "libx264", "yuv420p", seed=5,
                     options={"x264-params": "keyint=4:min-keyint=4:bframes=2:scenecut=0"})
     args = [str(tmp_path / "T0"), str(t1), str(w), "-w", "temporal=radius_frames=2", "-q"]
-    whole = runner.invoke(render_app, [*args, "-o", str(tmp_path / "one" / "c.####.png")])
+    # Four workers ask the decoders for frames out of order; the chunks decode from seeks.
+    whole = runner.invoke(render_app, [*args, "-o", str(tmp_path / "one" / "c.####.png"), "-j", "4"])
     assert whole.exit_code == 0, whole.output
-    for chunk in ("1001-1005", "1006-1009", "1010-1012"):
-        result = runner.invoke(render_app, [*args, "-o", str(tmp_path / "farm" / "c.####.png"), "--frames", chunk])
+    for chunk in ("1006-1009", "1001-1005", "1010-1012"):
+        result = runner.invoke(render_app, [*args, "-o", str(tmp_path / "farm" / "c.####.png"), "--frames", chunk,
+                                            "-j", "1"])
         assert result.exit_code == 0, result.output
     names = sorted(os.listdir(tmp_path / "one"))
     assert len(names) == 12 and names == sorted(os.listdir(tmp_path / "farm"))
     for name in names:
         assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "farm" / name).read_bytes(), name
+
+
+def test_decoder_keeps_few_frames(tmp_path):
+    """Memory stays flat: a decoder keeps at most its cache of frames, however many it reads."""
+    path = write_video(tmp_path / "v.mp4", "libx264", "yuv420p", frames=30)
+    decoder = VideoDecoder(read_video_props(str(path), max_pixels=10**8), cache_frames=3)
+    for i in range(30):
+        decoder.read(i, 3)
+        assert len(decoder._cache) <= 3
+
+
+def test_black_and_hold_outside_the_video(tmp_path):
+    t1 = write_video(tmp_path / "t1.mkv", "ffv1", "bgr0", frames=2, matrix=None, full_range=None)
+    _pngs(tmp_path, "T0", 4, 1)
+    w = {f: np.full((48, 64, 3), 255, np.uint8) for f in range(1001, 1005)}
+    write_sequence(tmp_path / "W", "w", w)
+    args = [str(tmp_path / "T0"), str(t1), str(tmp_path / "W"), "-q"]
+    result = runner.invoke(render_app, [*args, "-o", str(tmp_path / "b" / "c.####.png"), "--missing", "black",
+                                        "--video-start", "1002"])
+    assert result.exit_code == 0, result.output
+    frames = [np.rint(reference_rgb(d, None, True) * 255) for d in decoded_planes(t1)]
+    got = {f: read_file(tmp_path / "b" / f"c.{f}.png") for f in range(1001, 1005)}
+    assert not got[1001].any() and not got[1004].any()
+    assert np.array_equal(got[1002], frames[0]) and np.array_equal(got[1003], frames[1])
+    result = runner.invoke(render_app, [*args, "-o", str(tmp_path / "h" / "c.####.png"), "--missing", "hold",
+                                        "--video-start", "1002"])
+    assert result.exit_code == 0, result.output
+    assert np.array_equal(read_file(tmp_path / "h" / "c.1001.png"), frames[0])
+    assert np.array_equal(read_file(tmp_path / "h" / "c.1004.png"), frames[1])
+
+
+def test_damaged_frame_stops_the_render(tmp_path):
+    """A frame whose data is damaged (found only when it is decoded): exit 1, the file and the
+    frame named, no video left behind."""
+    import av
+
+    _pngs(tmp_path, "T0", 12, 1)
+    _pngs(tmp_path, "W", 12, 2)
+    v = write_video(tmp_path / "t1.mov", "prores_ks", "yuv422p10le")
+    with av.open(str(v)) as c:
+        where = [p.pos for p in c.demux(video=0) if p.size][5]
+    data = bytearray(v.read_bytes())
+    data[where : where + 24] = b"\xff" * 24  # frame 6's header
+    v.write_bytes(bytes(data))
+    out = tmp_path / "out.mp4"
+    result = runner.invoke(render_app, [str(tmp_path / "T0"), str(v), str(tmp_path / "W"), "-o", str(out)])
+    assert result.exit_code == 1, result.output
+    assert f"{v}, frame 1006: cannot decode frame 6 of the video" in result.output
+    assert "Traceback" not in result.output and not out.exists()
+    assert sorted(os.listdir(tmp_path)) == ["T0", "W", "t1.mov"]
 
 
 def test_variable_rate_needs_a_fixed_rate(tmp_path):
