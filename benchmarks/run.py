@@ -8,6 +8,7 @@
     python -m benchmarks.run --kernels             # + blend kernel / W filter micro-benchmarks
     python -m benchmarks.run --json results.json
     python -m benchmarks.run --same-picture        # + bary-comp making ffmpeg's picture (PNG in)
+    python -m benchmarks.run --no-jobs --video-input   # ProRes T1 + PNG T0/W -> mp4 against ffmpeg
 
 See benchmarks/README.md for what each column means.
 """
@@ -345,6 +346,8 @@ def parse(argv):
     ap.add_argument("--filters", action="store_true",
                     help="W filter cost: each preset and -w temporal=motion=flow against no filters, whole process")
     ap.add_argument("--filters-job", default="exr-exr")
+    ap.add_argument("--video-input", action="store_true",
+                    help="a video input job: ProRes T1 + PNG T0 and W -> mp4, bary-comp against ffmpeg")
     ap.add_argument("--scheduler", help="Dask hook: add a bary-comp column run with --scheduler ADDR")
     a = ap.parse_args(argv)
     if a.quick:
@@ -398,6 +401,11 @@ def main(argv=None) -> int:
         if args.filters:
             log(f"\nW filter cost ({args.filters_job}):")
             report["filters"] = filter_costs(args, sets, work, log)
+        if args.video_input:
+            from benchmarks.video_input import run_video_input
+
+            log("\nvideo input (ProRes T1 + PNG T0 and W -> mp4):")
+            report["video_input"] = run_video_input(args, work, log)
         if args.kernels:
             from benchmarks import kernels
 

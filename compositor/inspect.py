@@ -373,7 +373,9 @@ def format_report(report: Report) -> str:
             if isinstance(props, VideoProps):
                 lines.append(f"  stream   {props.codec}, {props.pixel_format}, {len(props.key_frames)} key frame(s), "
                              f"{props.rate_note}")
-                lines.append(f"  decode   {'RGB' if props.matrix == 'rgb' else props.matrix + ' matrix'}, "
+                kind = ("RGB" if props.matrix == "rgb" else "grey" if props.parts[0].channels == ("Y",)
+                        else props.matrix + " matrix")
+                lines.append(f"  decode   {kind}, "
                              f"{'full' if props.full_range else 'limited'} range")
                 for note in props.colour_notes:
                     lines.append(f"  tag      {note}")

@@ -48,7 +48,8 @@ def write_video(path, encoder: str, pix_fmt: str, *, frames: int = 12, size=(64,
                 if not fmt.is_rgb and not comp.is_alpha and not full_range:
                     scale = 2 ** (bits - 8)
                     lo, hi = 16 * scale, (235 if comp.plane == 0 else 240) * scale
-                samples = plane.width * (1 if fmt.is_planar else 4)  # packed: bgr0's four bytes
+                packed = len(frame.planes) == 1 and len(fmt.components) > 1
+                samples = plane.width * (4 if packed else 1)  # packed: bgr0's four bytes
                 view[:, :samples] = rng.integers(lo, hi + 1, (plane.height, samples))
             for key, value in tags.items():
                 setattr(frame, key, value)
@@ -75,7 +76,8 @@ def decoded_planes(path) -> list[tuple[np.ndarray, ...]]:
             planes = []
             for plane in frame.planes:
                 rows = np.frombuffer(plane, dtype=dtype).reshape(plane.height, plane.line_size // dtype.itemsize)
-                samples = plane.width * (1 if frame.format.is_planar else len(frame.format.components) + 1)
+                packed = len(frame.planes) == 1 and len(frame.format.components) > 1
+                samples = plane.width * (4 if packed else 1)  # packed: bgr0's four bytes
                 planes.append(rows[:, :samples].astype(np.float64))
             out.append((tuple(planes), bits, frame.format.name, frame.width, frame.height))
     return out
@@ -85,6 +87,9 @@ def reference_rgb(decoded, matrix: str | None, full_range: bool) -> np.ndarray:
     """RGB(A) float64 in [0, 1] of one decoded frame: chroma repeated, the inverse matrix."""
     planes, bits, fmt, width, height = decoded
     top = 2**bits - 1
+    if fmt.startswith("gray"):  # Y' alone
+        y = planes[0]
+        return np.clip(y / top if full_range else (y / 2 ** (bits - 8) - 16) / 219, 0, 1)[:, :, None]
     if fmt == "bgr0":
         rgb = planes[0].reshape(height, width, 4)[:, :, [2, 1, 0]] / top
     elif fmt.startswith("gbr"):

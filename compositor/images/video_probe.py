@@ -155,7 +155,8 @@ def _tag(frame_value, stream_value) -> int:
     return 2
 
 
-def _colour(path: str, frame, ctx, rgb_format: bool, jpeg_format: bool) -> tuple[str, bool, str | None, tuple[str, ...], str | None]:
+def _colour(path: str, frame, ctx, rgb_format: bool, jpeg_format: bool,
+            grey: bool) -> tuple[str, bool, str | None, tuple[str, ...], str | None]:
     """(matrix, full range, OCIO space, notes, problem) from the decoded frame's tags."""
     from ..colour.config import LINEAR_REC709, SRGB
 
@@ -165,7 +166,10 @@ def _colour(path: str, frame, ctx, rgb_format: bool, jpeg_format: bool) -> tuple
         notes.append("RGB pixels (no matrix, full range)")
     else:
         tag = _tag(frame.colorspace, ctx.colorspace)
-        if tag in _MATRIX_KIND:
+        if grey:
+            matrix = "bt601"  # unused: grey is Y' alone
+            notes.append("grey pixels (Y' alone, no matrix)")
+        elif tag in _MATRIX_KIND:
             matrix = _MATRIX_KIND[tag]
             notes.append(f"matrix {_MATRIX_NAMES[tag]} (tagged)")
         elif tag == 2:
@@ -251,11 +255,12 @@ def read_video_props(path: str, *, max_pixels: int, video_fps: float | None = No
         fps, rate_note = _rate(path, order, time_base, stream, video_fps)
         if video_fps is None:
             _truncated(path, stream, container, order, fps)
+        grey = len(frame.format.components) == 1
         matrix, full, space, notes, problem = _colour(path, frame, ctx, fmt.startswith("gbr") or frame.format.is_rgb,
-                                                      fmt.startswith("yuvj"))
+                                                      fmt.startswith("yuvj"), grey)
         bits = max(c.bits for c in frame.format.components)
         alpha = any(c.is_alpha for c in frame.format.components)
-        channels = ("R", "G", "B", "A") if alpha else ("R", "G", "B")
+        channels = ("Y",) if grey else ("R", "G", "B", "A") if alpha else ("R", "G", "B")
         window = (0, 0, width, height)
         index = {p: i for i, p in enumerate(order)}
         return VideoProps(

@@ -32,7 +32,7 @@ class Planes:
     """One decoded frame: ``planes`` in the pixel format's order (Y, Cb, Cr[, A] or G, B, R[, A]),
     each ``h x w`` uint8 or uint16 at its own (possibly subsampled) size."""
 
-    planes: tuple[np.ndarray, ...]
+    planes: tuple[np.ndarray, ...]  # one plane: grey (Y' alone)
     bits: int
     rgb: bool
     width: int
@@ -41,7 +41,8 @@ class Planes:
 
 def supported(format_name: str) -> bool:
     """Planar formats whose components each have a plane of their own (what FFmpeg's software
-    decoders of the supported codecs output), little-endian, up to 16 bits; and packed 8-bit RGB."""
+    decoders of the supported codecs output: Y'CbCr[A], GBR[A] or grey), little-endian, up to 16
+    bits; and packed 8-bit RGB."""
     import av
 
     fmt = av.VideoFormat(format_name)
@@ -52,7 +53,7 @@ def supported(format_name: str) -> bool:
         not fmt.has_palette
         and not fmt.is_big_endian
         and not fmt.is_bayer
-        and len(comps) >= 3
+        and len(comps) in (1, 3, 4)
         and len({c.plane for c in comps}) == len(comps)
         and all(0 < c.bits <= 16 for c in comps)
         and (fmt.is_rgb == fmt.name.startswith("gbr"))
@@ -94,9 +95,14 @@ def _full_size(plane: np.ndarray, height: int, width: int) -> np.ndarray:
 
 
 def planes_to_rgb(frame: Planes, matrix: str, full_range: bool) -> np.ndarray:
-    """Float32 ``H x W x 3`` (RGB) or ``x 4`` (RGBA) in [0, 1] from one frame's planes."""
+    """Float32 ``H x W x 3`` (RGB), ``x 4`` (RGBA) or ``x 1`` (grey) in [0, 1] from one frame's
+    planes."""
     height, width = frame.height, frame.width
     top = float(2**frame.bits - 1)
+    if len(frame.planes) == 1:
+        offset, gain = (0.0, 1.0 / top) if full_range else (16.0 * 2 ** (frame.bits - 8), 1.0 / (219.0 * 2 ** (frame.bits - 8)))
+        grey = (frame.planes[0].astype(np.float32) - np.float32(offset)) * np.float32(gain)
+        return np.clip(grey, 0.0, 1.0, out=grey)[:, :, None]
     alpha = frame.planes[3] if len(frame.planes) > 3 else None
     out = np.empty((height, width, 3 + (alpha is not None)), np.float32)
     if frame.rgb:

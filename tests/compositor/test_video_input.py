@@ -28,6 +28,9 @@ CASES = [
     ("ffv1_untagged.mkv", "ffv1", "yuv444p", None, None, {}),
     ("ffv1_601_full.mkv", "ffv1", "yuv420p", "bt601", True, {}),
     ("ffv1_rgb.mkv", "ffv1", "bgr0", None, None, {}),
+    ("ffv1_rgb_10bit.mkv", "ffv1", "gbrp10le", None, None, {}),
+    ("ffv1_grey.mkv", "ffv1", "gray", None, None, {}),
+    ("h264_709_10bit.mkv", "libx264", "yuv420p10le", "bt709", False, {}),
 ]
 
 
@@ -42,7 +45,7 @@ def test_decode_matches_numpy(tmp_path, name, encoder, pix_fmt, matrix, full_ran
     props = read_video_props(str(path), max_pixels=10**8)
     assert (props.width, props.height, props.frame_count, props.fps) == (64, 48, 12, 24.0)
     want_matrix, want_full = _expected_decode(matrix, full_range)
-    if not pix_fmt.startswith("bgr"):
+    if not pix_fmt.startswith(("bgr", "gbr", "gray")):
         assert (props.matrix, props.full_range) == (want_matrix, want_full)
     decoded = decoded_planes(path)
     assert len(decoded) == 12
