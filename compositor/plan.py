@@ -238,9 +238,10 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
         else:
             frame_map = _map_frames(src, needed, opts.missing, problems)
             paths = {sf: src.path(sf) for sf in set(frame_map.values()) if sf is not None}
-        props = _read_headers(paths, opts.max_pixels, problems)
-        if src.is_video:
+        if src.is_video:  # one header (read by number_videos) for every frame
             props = {sf: video_props[label] for sf in set(frame_map.values()) if sf is not None}
+        else:
+            props = _read_headers(paths, opts.max_pixels, problems)
         plans[label] = {"source": src, "frame_map": frame_map, "props": props}
     problems.raise_if_any()
 

@@ -151,7 +151,7 @@ def parse_pattern(text: str) -> FramePattern | None:
 @dataclass(frozen=True)
 class Source:
     """Where an input's frames come from: a sequence, one still image held for every frame, or a
-    video file (its frames numbered from ``frames[0]``, see ``plan.number_videos``)."""
+    video file (its frames numbered from ``frames[0]``, see ``plan_video.number_videos``)."""
 
     label: str  # "T0", "T1" or "W"
     spec: str  # what the user gave

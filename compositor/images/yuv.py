@@ -85,13 +85,14 @@ def planes_of(frame) -> Planes:
 
 
 def _full_size(plane: np.ndarray, height: int, width: int) -> np.ndarray:
-    """A chroma plane at the luma size, each sample repeated over the pixels it covers."""
+    """A chroma plane at the luma size, each sample repeated over the pixels it covers (a plane
+    subsampled by 2^k holds ceil(size / 2^k) samples; the last may cover fewer pixels)."""
     h, w = plane.shape
-    if (h, w) == (height, width):
-        return plane
-    rows = (np.arange(height) * h) // height
-    cols = (np.arange(width) * w) // width
-    return plane[rows[:, None], cols[None, :]]
+    if h != height:
+        plane = np.repeat(plane, -(-height // h), axis=0)[:height]
+    if w != width:
+        plane = np.repeat(plane, -(-width // w), axis=1)[:, :width]
+    return plane
 
 
 def planes_to_rgb(frame: Planes, matrix: str, full_range: bool) -> np.ndarray:
@@ -117,15 +118,22 @@ def planes_to_rgb(frame: Planes, matrix: str, full_range: bool) -> np.ndarray:
             y_offset, y_gain, c_offset, c_gain = 0.0, 1.0 / top, 2.0 ** (frame.bits - 1), 1.0 / top
         else:
             y_offset, y_gain, c_offset, c_gain = 16.0 * scale, 1.0 / (219.0 * scale), 128.0 * scale, 1.0 / (224.0 * scale)
-        y = (frame.planes[0].astype(np.float32) - np.float32(y_offset)) * np.float32(y_gain)
-        cb = (_full_size(frame.planes[1], height, width).astype(np.float32) - np.float32(c_offset)) * np.float32(c_gain)
-        cr = (_full_size(frame.planes[2], height, width).astype(np.float32) - np.float32(c_offset)) * np.float32(c_gain)
-        r = out[:, :, 0]
-        b = out[:, :, 2]
-        np.add(y, np.float32(2.0 * (1.0 - kr)) * cr, out=r)
-        np.add(y, np.float32(2.0 * (1.0 - kb)) * cb, out=b)
-        # G from Y' = Kr R + Kg G + Kb B.
-        np.multiply(y - np.float32(kr) * r - np.float32(kb) * b, np.float32(1.0 / kg), out=out[:, :, 1])
+        y = frame.planes[0].astype(np.float32)
+        y -= np.float32(y_offset)
+        y *= np.float32(y_gain)
+        cb, cr = (p.astype(np.float32) for p in frame.planes[1:3])
+        for c in (cb, cr):
+            c -= np.float32(c_offset)
+            c *= np.float32(c_gain)
+        # The chroma terms of R, G and B at the chroma planes' own size (a quarter of the pixels
+        # for 4:2:0), then repeated over the pixels they cover and added to Y'.
+        # R = Y' + 2(1-Kr) Cr', B = Y' + 2(1-Kb) Cb', G from Y' = Kr R + Kg G + Kb B.
+        cr_r, cb_b = 2.0 * (1.0 - kr), 2.0 * (1.0 - kb)
+        terms = (cr * np.float32(cr_r),
+                 cr * np.float32(-kr * cr_r / kg) + cb * np.float32(-kb * cb_b / kg),
+                 cb * np.float32(cb_b))
+        for channel, term in enumerate(terms):
+            np.add(y, _full_size(term, height, width), out=out[:, :, channel])
     if alpha is not None:
         np.multiply(alpha, np.float32(1.0 / top), out=out[:, :, 3], casting="unsafe")
     np.clip(out, 0.0, 1.0, out=out)
