@@ -222,13 +222,13 @@ def describe_input(label: str, spec: str, options: RenderOptions, cfg, video_sta
 def _describe_video(report: InputReport, src: Source, options: RenderOptions, cfg, start: int) -> InputReport:
     from .colour.spaces import detect_input_space
     from .images.channels import select_channels
-    from .images.video_probe import read_video_props
+    from .plan_video import read_video_input
 
     report.kind, report.pattern = "video", src.video_path
     try:
-        props = read_video_props(src.video_path, max_pixels=options.max_pixels, video_fps=options.video_fps)
+        props = read_video_input(src, options)
     except BaryCompError as exc:
-        report.errors.append(f"{report.label}: {exc}")
+        report.errors.append(str(exc))
         return report
     report.header, report.headers_read = props, 1
     report.frames = tuple(range(start, start + props.frame_count))

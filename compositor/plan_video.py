@@ -23,9 +23,8 @@ def number_videos(sources: dict[str, Source], options, problems) -> dict[str, Vi
         if not src.is_video:
             continue
         try:
-            found[label] = read_video_props(src.video_path, max_pixels=options.max_pixels, video_fps=options.video_fps)
+            found[label] = read_video_input(src, options)
         except BaryCompError as exc:
-            exc.message = f"{label}: {exc.message}"
             problems.add(exc)
     start = video_start(sources, options)
     for label, props in found.items():
@@ -34,6 +33,15 @@ def number_videos(sources: dict[str, Source], options, problems) -> dict[str, Vi
             raise UsageError(f"--video-start: frame numbers must be within +/-{MAX_FRAME}")
         sources[label] = replace(sources[label], frames=tuple(range(start, last + 1)))
     return found
+
+
+def read_video_input(src: Source, options) -> VideoProps:
+    """A video input's header; its errors name the input (``T1: ...``)."""
+    try:
+        return read_video_props(src.video_path, max_pixels=options.max_pixels, video_fps=options.video_fps)
+    except BaryCompError as exc:
+        exc.message = f"{src.label}: {exc.message}"
+        raise
 
 
 def video_start(sources: dict[str, Source], options) -> int:

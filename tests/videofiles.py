@@ -18,7 +18,7 @@ TAGS = {"bt709": dict(colorspace=1, color_primaries=1, color_trc=1), "bt601": di
 
 def write_video(path, encoder: str, pix_fmt: str, *, frames: int = 12, size=(64, 48), matrix: str | None = "bt709",
                 full_range: bool | None = False, options: dict | None = None, rate: int = 24, pts=None, seed: int = 0,
-                trc: int | None = None):
+                trc: int | None = None, container_options: dict | None = None):
     """A video of ``frames`` random-code frames; ``matrix``/``full_range`` None leaves a tag out.
     ``pts`` gives each frame's timestamp in milliseconds (a variable rate)."""
     import av
@@ -30,7 +30,7 @@ def write_video(path, encoder: str, pix_fmt: str, *, frames: int = 12, size=(64,
         tags["color_range"] = 2 if full_range else 1
     if trc is not None:
         tags["color_trc"] = trc
-    with av.open(str(path), "w") as container:
+    with av.open(str(path), "w", options=container_options or {}) as container:
         stream = container.add_stream(encoder, rate=rate, options=options or {})
         stream.width, stream.height, stream.pix_fmt = width, height, pix_fmt
         if pts is not None:

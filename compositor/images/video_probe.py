@@ -241,7 +241,7 @@ def read_video_props(path: str, *, max_pixels: int, video_fps: float | None = No
         time_base = Fraction(stream.time_base.numerator, stream.time_base.denominator)
         pts, keys = _packets(path, container, stream)
         if not pts:
-            raise InputError("the video holds no frames", path=path)
+            raise InputError("the video holds no frame that can be read (a truncated or damaged file?)", path=path)
         frame = _first_frame(path, container, stream)
         fmt = frame.format.name
         if not supported(fmt):

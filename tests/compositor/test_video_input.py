@@ -59,6 +59,20 @@ def test_decode_matches_numpy(tmp_path, name, encoder, pix_fmt, matrix, full_ran
     decoder.close()
 
 
+@pytest.mark.parametrize("trc,space", [(1, "sRGB Encoded Rec.709 (sRGB)"), (13, "sRGB Encoded Rec.709 (sRGB)"),
+                                       (None, "sRGB Encoded Rec.709 (sRGB)"), (8, "Linear Rec.709 (sRGB)")])
+def test_transfer_decides_the_colour_space(tmp_path, trc, space):
+    """BT.709, sRGB and untagged transfers take the display-referred path; linear is scene-linear."""
+    path = write_video(tmp_path / "v.mkv", "ffv1", "yuv444p", matrix=None, full_range=None, frames=2, trc=trc)
+    result = runner.invoke(tools_app, ["inspect", str(path), str(path), str(path), "--json"])
+    import json
+
+    found = json.loads(result.output)["inputs"]["T1"]
+    assert found["colour_space"]["name"] == space
+    assert found["colour_space"]["reason"].startswith("video transfer ")
+    assert ("(untagged" in found["colour_space"]["reason"]) == (trc is None)
+
+
 def test_codes_decode_as_stored(tmp_path):
     """Lossless FFV1: the planes decoded are the planes written, so the RGB follows from codes."""
     path = write_video(tmp_path / "v.mkv", "ffv1", "yuv444p", matrix="bt709", full_range=False, frames=2, seed=3)
@@ -232,20 +246,23 @@ def test_variable_rate_needs_a_fixed_rate(tmp_path):
         assert c.streams.video[0].average_rate == 25 and c.streams.video[0].frames == 6
 
 
-@pytest.mark.parametrize("damage", ["truncated_mp4", "truncated_mkv", "garbage", "size", "no_video", "pq"])
+@pytest.mark.parametrize("damage", ["truncated_mp4", "truncated_mkv", "truncated_index", "garbage", "size", "no_video", "pq"])
 def test_bad_videos_fail_before_frame_one(tmp_path, damage):
     _pngs(tmp_path, "T0", 12, 1)
     _pngs(tmp_path, "W", 12, 2)
     if damage in ("truncated_mp4", "truncated_mkv"):
-        ext, enc = (".mov", "prores_ks") if damage == "truncated_mp4" else (".mkv", "ffv1")
-        v = write_video(tmp_path / f"t1{ext}", enc, "yuv422p10le" if enc == "prores_ks" else "yuv444p")
-        data = v.read_bytes()
         if damage == "truncated_mkv":
-            v.write_bytes(data[: len(data) * 6 // 10])
+            v = write_video(tmp_path / "t1.mkv", "ffv1", "yuv444p")
         else:
-            # The frame index (moov) is at the end of a MOV: keep it, cut the frames' data.
-            v.write_bytes(data[: len(data) // 3])
-        expect = str(v)
+            # The frame index (moov) first, as "faststart" writes it: the cut keeps it.
+            v = write_video(tmp_path / "t1.mov", "prores_ks", "yuv422p10le", container_options={"movflags": "faststart"})
+        data = v.read_bytes()
+        v.write_bytes(data[: len(data) * 6 // 10])
+        expect = "T1: the video is truncated or damaged: its header says "
+    elif damage == "truncated_index":
+        v = write_video(tmp_path / "t1.mp4", "libx264", "yuv420p")
+        v.write_bytes(v.read_bytes()[:-200])  # the frame index (moov) is at the end: cut
+        expect = "T1: the video holds no frame that can be read (a truncated or damaged file?)"
     elif damage == "garbage":
         v = tmp_path / "t1.mov"
         v.write_bytes(os.urandom(5000))
@@ -275,3 +292,5 @@ def test_bad_videos_fail_before_frame_one(tmp_path, damage):
     assert expect in result.output and str(v) in result.output
     assert "Traceback" not in result.output
     assert not [n for n in os.listdir(tmp_path) if "out" in n]  # no output, no temporary file
+    report = runner.invoke(tools_app, ["inspect", str(tmp_path / "T0"), str(v), str(tmp_path / "W")])
+    assert report.exit_code == 2 and report.output.count(expect) == 1, report.output
