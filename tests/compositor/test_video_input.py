@@ -87,13 +87,20 @@ def test_codes_decode_as_stored(tmp_path):
     np.testing.assert_allclose(got, np.clip(np.stack([r, g, b], axis=2), 0, 1), atol=2e-6)
 
 
-def test_any_order_gives_the_same_frames(tmp_path):
-    """Seeking is frame-exact: frames read in any order equal frames read in order (B-frames,
-    a key frame every 4 frames)."""
-    path = write_video(tmp_path / "gop.mp4", "libx264", "yuv420p",
-                       options={"x264-params": "keyint=4:min-keyint=4:bframes=2:scenecut=0"})
+GOPS = [
+    ("gop.mp4", "libx264", {"x264-params": "keyint=4:min-keyint=4:bframes=2:scenecut=0"}),
+    # x265's open GOPs: the pictures before a CRA in display order need the GOP before it.
+    ("gop_hevc.mp4", "libx265", {"x265-params": "log-level=error:keyint=4:min-keyint=4:bframes=3:open-gop=1:scenecut=0"}),
+    ("gop_vp9.webm", "libvpx-vp9", {"g": "4", "auto-alt-ref": "1", "lag-in-frames": "8"}),
+]
+
+
+@pytest.mark.parametrize("name,encoder,options", GOPS, ids=[g[0] for g in GOPS])
+def test_any_order_gives_the_same_frames(tmp_path, name, encoder, options):
+    """Seeking is frame-exact: frames read in any order equal frames read in order."""
+    path = write_video(tmp_path / name, encoder, "yuv420p", options=options)
     props = read_video_props(str(path), max_pixels=10**8)
-    assert props.key_frames == (0, 4, 8)
+    assert len(props.key_frames) >= 3
     in_order = [VideoDecoder(props).read(i, 3) for i in range(12)]
     decoder = VideoDecoder(props, cache_frames=2)
     for i in (9, 2, 11, 0, 7, 6, 3, 10, 1, 8, 5, 4):
@@ -294,3 +301,17 @@ def test_bad_videos_fail_before_frame_one(tmp_path, damage):
     assert not [n for n in os.listdir(tmp_path) if "out" in n]  # no output, no temporary file
     report = runner.invoke(tools_app, ["inspect", str(tmp_path / "T0"), str(v), str(tmp_path / "W")])
     assert report.exit_code == 2 and report.output.count(expect) == 1, report.output
+
+
+def test_preview_and_tune_take_the_video_options(tmp_path):
+    from compositor.options import RenderOptions
+    from compositor.tools import _render_args
+
+    t1 = write_video(tmp_path / "t1.mov", "prores_ks", "yuv422p10le", frames=4)
+    _pngs(tmp_path, "W", 4, 2, first=1)
+    args = [str(t1), str(t1), str(tmp_path / "W"), "-o", str(tmp_path / "sheet.png")]
+    assert runner.invoke(tools_app, ["preview", *args, "--frame", "4", "--video-start", "1"]).exit_code == 0
+    late = runner.invoke(tools_app, ["preview", *args, "--frame", "4", "--video-start", "5", "--overwrite"])
+    assert late.exit_code == 2 and "lacks frames 4" in late.output
+    # The tuner's command line carries them over to the render.
+    assert _render_args(RenderOptions(video_start=3, video_fps=25.0)) == ["--video-start", "3", "--video-fps", "25.0"]
