@@ -97,7 +97,7 @@ def reference_rgb(decoded, matrix: str | None, full_range: bool) -> np.ndarray:
         rgb = np.stack([r, g, b], axis=2) / top
     else:
         y, cb, cr = planes[:3]
-        sy, sx = height // cb.shape[0], width // cb.shape[1]
+        sy, sx = -(-height // cb.shape[0]), -(-width // cb.shape[1])  # 4:2:0 at 63x47: 32x24 chroma
         cb, cr = (np.repeat(np.repeat(c, sy, axis=0), sx, axis=1)[:height, :width] for c in (cb, cr))
         if full_range:
             ypbpr = np.stack([y / top, (cb - 2 ** (bits - 1)) / top, (cr - 2 ** (bits - 1)) / top], axis=2)

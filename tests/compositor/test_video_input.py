@@ -73,6 +73,15 @@ def test_transfer_decides_the_colour_space(tmp_path, trc, space):
     assert ("(untagged" in found["colour_space"]["reason"]) == (trc is None)
 
 
+@pytest.mark.parametrize("pix_fmt", ["yuv420p", "yuv422p10le"])
+def test_odd_sizes_repeat_the_last_chroma_sample(tmp_path, pix_fmt):
+    path = write_video(tmp_path / "odd.mkv", "ffv1", pix_fmt, size=(63, 47), frames=2)
+    props = read_video_props(str(path), max_pixels=10**8)
+    got = VideoDecoder(props).read(1, 3)
+    assert got.shape == (47, 63, 3)
+    np.testing.assert_allclose(got, reference_rgb(decoded_planes(path)[1], "bt709", False), atol=2e-6)
+
+
 def test_codes_decode_as_stored(tmp_path):
     """Lossless FFV1: the planes decoded are the planes written, so the RGB follows from codes."""
     path = write_video(tmp_path / "v.mkv", "ffv1", "yuv444p", matrix="bt709", full_range=False, frames=2, seed=3)
