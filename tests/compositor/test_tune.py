@@ -341,7 +341,8 @@ def test_tuner_in_a_browser(browser, tuner, tmp_path):
     box = browser.find_element(By.CSS_SELECTOR, '.filter[data-index="0"] input[type=text][name="sigma_px"]')
     box.clear()
     box.send_keys("-3", Keys.TAB)
-    wait_for(browser, "!document.getElementById('error').hidden")
+    # clear() alone sends an empty value, whose own message may show first: wait for this one.
+    wait_for(browser, "document.getElementById('error').textContent.includes('out of range')")
     assert "sigma_px" in browser.find_element(By.ID, "error").text and "out of range" in browser.find_element(By.ID, "error").text
     box.clear()
     count = renders(browser)
