@@ -95,7 +95,9 @@ class InputReport:
                 "chromaticities": list(props.chromaticities) if props.chromaticities else None,
                 "parts": [
                     {"index": p.index, "name": p.name, "channels": list(p.channels), "types": list(p.channel_types),
-                     "deep": p.deep, "data_window": list(p.data_window), "display_window": list(p.display_window)}
+                     "deep": p.deep, "data_window": list(p.data_window), "display_window": list(p.display_window),
+                     "tiles": list(p.tile_size) if p.tile_size else None,
+                     "levels": p.levels if p.tile_size else None, "line_order": p.line_order or None}
                     for p in props.parts
                 ],
                 "layers": list(self.layers),
@@ -276,6 +278,17 @@ def _fmt_window(win) -> str:
     return f"{w}x{h} at ({x},{y})"
 
 
+def _fmt_storage(part) -> str:
+    """Scanlines or tiles, levels and line order: ``tiles 64x64, mip-mapped (level 0 is read),
+    line order increasingY``."""
+    if part.tile_size:
+        text = f"tiles {part.tile_size[0]}x{part.tile_size[1]}, {part.levels}"
+        text += " (level 0 is read)" if part.levels != "one level" else ""
+    else:
+        text = "scanlines"
+    return text + (f", line order {part.line_order}" if part.line_order else "")
+
+
 def format_report(report: Report) -> str:
     """The human-readable report."""
     lines: list[str] = []
@@ -312,6 +325,7 @@ def format_report(report: Report) -> str:
                     f"display window {_fmt_window(part.display_window)}, data window {_fmt_window(part.data_window)}"
                     + (" (deep)" if part.deep else "")
                 )
+                lines.append(f"    storage {_fmt_storage(part)}")
             if r.layers:
                 lines.append(f"  layers   {', '.join(r.layers)}")
             if r.selection is not None:

@@ -147,8 +147,9 @@ class InputLoader:
 
 
 class Bands:
-    """Rows of one input's frame in the working space, read band by band from the file (or cut
-    from a whole-frame layer for stills, held and black frames)."""
+    """Rows of one input's frame in the working space, read band by band from the file, tiled
+    or not, whatever its data window (or cut from a whole-frame layer for stills, held and black
+    frames)."""
 
     def __init__(self, loader: InputLoader, frame: int):
         self._loader, self._frame = loader, frame
@@ -162,7 +163,7 @@ class Bands:
             props = plan.props[source_frame]
             selection = plan.selection[source_frame]
             part = props.parts[selection.part]
-        if part is None or part.data_window != part.display_window:
+        if part is None:
             self._layer = loader.load(frame)
             self.nonfinite = self._layer.nonfinite
             return

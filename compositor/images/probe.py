@@ -6,6 +6,7 @@ import os
 from dataclasses import dataclass
 
 from ..errors import ImageReadError, InputError
+from .exr_header import level_modes
 from .oiio_errors import error_text
 
 #: Files larger than this many pixels are refused before their pixels are allocated.
@@ -23,6 +24,9 @@ class Part:
     deep: bool
     data_window: tuple[int, int, int, int]  # x, y, width, height
     display_window: tuple[int, int, int, int]
+    tile_size: tuple[int, int] | None = None  # width, height of a tiled part; None: scanlines
+    levels: str = "one level"  # of a tiled part: "one level", "mip-mapped" or "rip-mapped"
+    line_order: str = ""  # EXR: "increasingY", "decreasingY" or "randomY"
 
 
 @dataclass(frozen=True)
@@ -59,6 +63,14 @@ def _fps(value) -> float | None:
         return None
 
 
+def _levels(inp, index: int, exr_levels: tuple[str | None, ...]) -> str:
+    """How a tiled part stores its levels: from the EXR header, else (TIFF) whether a second
+    MIP level exists. Pixels are always read from level 0, the image itself."""
+    if index < len(exr_levels) and exr_levels[index]:
+        return exr_levels[index]
+    return "mip-mapped" if inp.seek_subimage(index, 1) else "one level"
+
+
 def read_props(path: str, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> ImageProps:
     """Read the header of ``path``; raise InputError naming the file when it is no usable image."""
     import OpenImageIO as oiio
@@ -74,11 +86,13 @@ def read_props(path: str, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> ImageProps
         parts = []
         index = 0
         first = None
+        exr_levels = level_modes(path) if inp.format_name() == "openexr" else ()
         while inp.seek_subimage(index, 0):
             spec = inp.spec()
             if first is None:
                 first = spec
             channel_types = tuple(str(t) for t in spec.channelformats) or (str(spec.format),) * spec.nchannels
+            tiled = spec.tile_width > 0 and spec.tile_height > 0
             parts.append(
                 Part(
                     index=index,
@@ -88,6 +102,9 @@ def read_props(path: str, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> ImageProps
                     deep=bool(spec.deep),
                     data_window=(spec.x, spec.y, spec.width, spec.height),
                     display_window=(spec.full_x, spec.full_y, spec.full_width, spec.full_height),
+                    tile_size=(spec.tile_width, spec.tile_height) if tiled else None,
+                    levels=_levels(inp, index, exr_levels) if tiled else "one level",
+                    line_order=str(spec.getattribute("openexr:lineOrder") or ""),
                 )
             )
             index += 1

@@ -10,6 +10,7 @@ from . import png_read
 from .channels import Selection
 from .oiio_errors import error_text
 from .probe import Part
+from .tile_rows import TileRows
 
 _NATIVE_INT = {"uint8": 8, "uint16": 16}
 
@@ -100,34 +101,66 @@ def read_pixels(path: str, selection: Selection, part: Part) -> np.ndarray:
 
 
 class RowReader:
-    """Reads bands of rows of one file, in order (the data window must be the display window).
+    """Reads bands of rows of one file's display window, in order, with the whole-frame
+    reader's rule: pixels keep their absolute coordinates, and rows or columns of the display
+    window outside the data window are 0 (a data window beside the display window gives zeros).
 
-    A plain PNG is decoded whole when opened (its codes are a fraction of the float frame);
-    other files are read band by band."""
+    Scanline files are read a band of scanlines at a time, tiled files a row of tiles at a time
+    (:class:`~compositor.images.tile_rows.TileRows`); a plain PNG is decoded whole when opened
+    (its codes are a fraction of the float frame)."""
 
     def __init__(self, path: str, selection: Selection, part: Part):
-        if part.data_window != part.display_window:
-            raise ValueError("row bands need the data window to be the display window")
         self.path, self._selection, self._part = path, selection, part
         self._first = min(selection.indices)
         self._last = max(selection.indices) + 1
         self._format = _pixel_format(selection, part)
-        self._decoded = _read_png(path, selection, part)
+        self._tiles = None
+        png = _read_png(path, selection, part)
+        self._decoded = None if png is None else _place_in_display_window(png, part)
         self._inp = _open(path, part) if self._decoded is None else None
+        if self._inp is not None and part.tile_size is not None:
+            self._tiles = TileRows(self._inp, part, self._first, self._last, self._format)
 
     def rows(self, y0: int, y1: int) -> np.ndarray:
+        """Rows ``y0 .. y1`` of the display window (0 is its top row)."""
         if self._decoded is not None:
             return self._decoded[y0:y1]
-        top = self._part.data_window[1]
-        pixels = self._inp.read_scanlines(self._part.index, 0, top + y0, top + y1, 0, self._first, self._last, self._format)
+        x, y, w, h = self._part.data_window
+        fx, fy, fw, _ = self._part.display_window
+        top, bottom = fy + y0, fy + y1  # absolute rows
+        if (x, w) == (fx, fw) and y <= top and bottom <= y + h:
+            return self._data_rows(top, bottom)
+        out = np.zeros((y1 - y0, fw, len(self._selection.indices)), _result_dtype(self._format))
+        r0, r1 = max(top, y), min(bottom, y + h)
+        c0, c1 = max(fx, x), min(fx + fw, x + w)
+        if r0 < r1 and c0 < c1:
+            out[r0 - top : r1 - top, c0 - fx : c1 - fx] = self._data_rows(r0, r1)[:, c0 - x : c1 - x]
+        return out
+
+    def _data_rows(self, r0: int, r1: int) -> np.ndarray:
+        """Absolute rows ``r0 .. r1`` of the data window, its whole width, selected channels."""
+        if self._tiles is not None:
+            pixels = self._tiles.rows(r0, r1)
+        else:
+            pixels = self._inp.read_scanlines(self._part.index, 0, r0, r1, 0, self._first, self._last, self._format)
         if pixels is None or self._inp.has_error:
-            raise ImageReadError(f"cannot read pixels ({error_text(self._inp)})", path=self.path)
+            what = "tiles" if self._tiles is not None else "scanlines"
+            raise ImageReadError(f"cannot read the {what} of rows {r0}-{r1 - 1} ({error_text(self._inp)})", path=self.path)
         return _select(pixels, self._selection, self._first)
 
     def close(self) -> None:
-        self._decoded = None
+        self._decoded = self._tiles = None
         if self._inp is not None:
             self._inp.close()
+
+
+def _result_dtype(pixel_format) -> np.dtype:
+    """What :func:`_select` returns for pixels read in ``pixel_format``."""
+    import OpenImageIO as oiio
+
+    if pixel_format == oiio.UINT8:
+        return np.dtype(np.uint8)
+    return np.dtype(np.uint16) if pixel_format == oiio.UINT16 else np.dtype(np.float32)
 
 
 def _place_in_display_window(pixels: np.ndarray, part: Part) -> np.ndarray:

@@ -1,0 +1,31 @@
+"""Rendering through one of bary-comp's two paths on purpose, and making sure it was that one.
+
+``bands``: no W filter, so frames stream through in bands of rows (16 rows here, so that small
+test images span many bands and tile rows); ``whole``: a spatial W filter that is the identity
+(``blur=sigma_px=0``), so whole frames go through and the pixels are the same.
+"""
+
+from __future__ import annotations
+
+PATHS = ("bands", "whole")
+BAND_ROWS = 16
+
+
+def _forbidden(what):
+    def fail(*args, **kwargs):
+        raise AssertionError(f"{what} on this path")
+
+    return fail
+
+
+def render_by(path: str, monkeypatch, t0, t1, w, out, **options):
+    from compositor import loader, pipeline, render
+
+    monkeypatch.setattr(pipeline, "BAND_ROWS", BAND_ROWS)
+    if path == "bands":
+        monkeypatch.setattr(loader, "read_pixels", _forbidden("a whole-frame read"))
+    else:
+        monkeypatch.setattr(loader, "RowReader", _forbidden("a band read"))
+        options["chain"] = "blur=sigma_px=0"
+    options.setdefault("exr_type", "float")
+    return render(str(t0), str(t1), str(w), str(out), overwrite=True, **options)
