@@ -224,6 +224,7 @@ def _render_summary(plan, output_given: bool) -> dict:
         "frame_count": len(plan.frames),
         "timeline": format_frames(plan.timeline),
         "size": [plan.width, plan.height],
+        "origin": list(plan.origin),
         "channels": plan.channels,
         "alpha": plan.has_alpha,
         "blend_space": opts.blend_space,
@@ -339,7 +340,8 @@ def format_report(report: Report) -> str:
         rd = report.render
         lines.append("render")
         lines.append(f"  frames   {rd['frames']} ({rd['frame_count']})")
-        lines.append(f"  size     {rd['size'][0]}x{rd['size'][1]}, {rd['channels']} colour channel(s)"
+        origin = " at ({},{})".format(*rd["origin"]) if any(rd["origin"]) else ""
+        lines.append(f"  size     {rd['size'][0]}x{rd['size'][1]}{origin}, {rd['channels']} colour channel(s)"
                      + (" + alpha" if rd["alpha"] else ""))
         lines.append(f"  blend    {rd['blend_space']} in {rd['working_space']['name']} ({rd['working_space']['reason']})")
         chain = rd["w_chain"] or "(none)"

@@ -58,6 +58,9 @@ class OutputPlan:
     transfer: int
     metadata: tuple[tuple[str, object], ...]
     existing: tuple[str, ...]  # outputs that exist already (kept with --skip-existing)
+    # Where the top-left pixel lies: EXR keeps the inputs' display window (and writes its data
+    # window the same); other formats store no origin and hold the display window's pixels.
+    origin: tuple[int, int] = (0, 0)
 
     def path(self, frame: int) -> str:
         if self.pattern is None:
@@ -131,6 +134,8 @@ def plan_output(
     opts: RenderOptions,
     input_paths: list[str],
     directory_inputs: list[str],
+    *,
+    origin: tuple[int, int] = (0, 0),
 ) -> OutputPlan:
     ext = os.path.splitext(spec)[1].lower()
     video = is_video_path(spec)
@@ -203,6 +208,7 @@ def plan_output(
         transfer=transfer,
         metadata=metadata,
         existing=existing,
+        origin=origin if ext == ".exr" else (0, 0),
     )
 
 

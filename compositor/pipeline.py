@@ -116,7 +116,7 @@ class FrameRenderer:
         self._blend_space = plan.options.blend_space
         self.wstage = WStage(plan.chain, plan.timeline, self._load_w, self._context, self._guides)
         self.channels = plan.channels
-        self._names = ("R", "G", "B")[: 3 if self.channels == 3 else 0] or ("Y",)
+        self._names = plan.colour_names
         if plan.has_alpha and not out.is_video:
             self._names += ("A",)
         self._metadata = out.metadata + (("bary-comp:w_chain", str(plan.chain)),)
@@ -277,7 +277,7 @@ class FrameRenderer:
                 if out.linear and out.file_format.pixel_type == "half":
                     dtype = np.float16
                 writer = ImageWriter(out.path(frame), width, height, self._names, out.file_format,
-                                     self._frame_metadata(frame), dtype=dtype)
+                                     self._frame_metadata(frame), dtype=dtype, origin=out.origin)
             for y0 in range(0, height, self._band_step):
                 y1 = min(height, y0 + self._band_step)
                 t0, t1, w = (sources[label].rows(y0, y1) for label in ("T0", "T1", "W"))
@@ -319,7 +319,8 @@ class FrameRenderer:
             return _Result(frame, self.video_planes(stages["composite"], stages["alpha"]), counts)
         pixels = self.encode(stages)
         del stages  # the inputs' buffers go before the (slow) write, not after it
-        write_image(out.path(frame), pixels, out.file_format, self._names, self._frame_metadata(frame))
+        write_image(out.path(frame), pixels, out.file_format, self._names, self._frame_metadata(frame),
+                    origin=out.origin)
         return _Result(frame, None, counts)
 
 

@@ -17,7 +17,7 @@ from .colour.config import ColourConfig, load_config
 from .colour.convert import Conversion, conversion
 from .colour.spaces import SpaceChoice, choose_working_space, detect_input_space
 from .errors import BaryCompError, InputError, UsageError
-from .images.channels import Selection, select_channels
+from .images.channels import Selection, base_name, select_channels
 from .images.probe import ImageProps, read_props
 from .options import RenderOptions
 from .output import OutputPlan, plan_output
@@ -60,6 +60,8 @@ class Plan:
     chain: object  # filters.Chain
     options: RenderOptions
     notes: tuple[str, ...] = field(default=())
+    origin: tuple[int, int] = (0, 0)  # the display window's top-left pixel, shared by the inputs
+    colour_names: tuple[str, ...] = ("R", "G", "B")  # the output's colour channels (see output_colour_names)
 
     @property
     def channels(self) -> int:
@@ -296,13 +298,17 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
             colour_channels=info["channels"],
             has_alpha=info["alpha"],
         )
-    width, height = next(iter(sizes))[2:]
+    x, y, width, height = next(iter(sizes))
     notes = []
     if inputs["W"].has_alpha:
         notes.append("W's alpha is ignored: its colour channels are the weights")
+    colour_names, naming = output_colour_names(inputs)
+    if naming:
+        notes.append(naming)
     input_paths = _input_files(inputs)
     directory_inputs = [os.path.realpath(s) for s in (t0, t1, w) if os.path.isdir(s)]
-    out = plan_output(output, frames, width, height, inputs, working, cfg, opts, input_paths, directory_inputs)
+    out = plan_output(output, frames, width, height, inputs, working, cfg, opts, input_paths, directory_inputs,
+                      origin=(x, y))
     return Plan(
         frames=frames,
         timeline=timeline,
@@ -315,7 +321,30 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
         chain=chain,
         options=opts,
         notes=tuple(notes),
+        origin=(x, y),
+        colour_names=colour_names,
     )
+
+
+def output_colour_names(inputs: Mapping[str, InputPlan]) -> tuple[tuple[str, ...], str | None]:
+    """The output's colour channel names, and a note when the inputs' names do not give them.
+
+    Three colour channels are R, G, B. One colour channel keeps the name that T0's and T1's
+    channel share, without its layer (three one-channel ``G`` files give ``G``; ``depth.Z``
+    gives ``Z``); W's name does not count, it holds weights. When T0 and T1 disagree, the
+    channel is ``Y`` and the note says so.
+    """
+    if max(p.colour_channels for p in inputs.values()) == 3:
+        return ("R", "G", "B"), None
+    names = {label: _first_colour_name(inputs[label]) for label in ("T0", "T1")}
+    if names["T0"] == names["T1"]:
+        return (names["T0"],), None
+    return ("Y",), (f"T0's channel is {names['T0']!r} and T1's {names['T1']!r}: the output channel is named 'Y'")
+
+
+def _first_colour_name(plan: InputPlan) -> str:
+    selection = plan.selection[min(plan.selection)]
+    return base_name(selection.names[0])
 
 
 def _window_text(window: tuple[int, int, int, int]) -> str:

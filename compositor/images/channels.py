@@ -1,9 +1,14 @@
 """Which channels of a file are an input's colour and alpha.
 
-Without ``--*-layer``: the first part's R, G, B (and A); else its Y (grey, and A); else a lone
-channel; else, in a multi-layer file without plain channels, its beauty layer (``Combined``,
-``beauty``, ``rgba``) or its first layer with colour. With a layer name: the EXR part of that name, or the channels ``NAME.R``/``NAME.G``/
-``NAME.B`` (``NAME.A``, ``NAME.Y``) of a multi-layer part. Deep images are refused.
+Without ``--*-layer``: R, G, B (and A) of the first part (of a multi-part file: of its part
+named ``rgba``/``beauty``/``Combined``, else of its first part); else its Y (grey, and A); else a
+lone channel; else, in a multi-layer part without plain channels, its beauty layer
+(``Combined``, ``beauty``, ``rgba``) or its first layer with colour. With a layer name: the EXR
+part of that name, or the channels ``NAME.R``/``NAME.G``/``NAME.B`` (``NAME.A``, ``NAME.Y``)
+of a multi-layer part, or else the one channel of that full name (``Z``,
+``ViewLayer.Depth.Z``). A layer of ``X``, ``Y``, ``Z`` channels (normals, positions) gives three
+channels in that order, never its ``Y`` alone as grey. Other channels (Cryptomatte, AOVs) are
+not read. Deep images are refused.
 """
 
 from __future__ import annotations
@@ -32,6 +37,11 @@ class Selection:
         return self.colour + (() if self.alpha is None else (self.alpha,))
 
 
+def base_name(channel: str) -> str:
+    """A channel's name without its layer: ``ViewLayer.Combined.R`` -> ``R``."""
+    return channel.rsplit(".", 1)[-1]
+
+
 def layers_of(props: ImageProps) -> list[str]:
     """Names a user can pass as a layer: part names and channel prefixes."""
     names = [p.name for p in props.parts if p.name]
@@ -56,6 +66,8 @@ def _pick(part: Part, prefix: str) -> tuple[tuple[int, ...], int | None] | None:
     alpha = by_name.get("A", by_name.get("ALPHA"))
     if all(c in by_name for c in "RGB"):
         return (by_name["R"], by_name["G"], by_name["B"]), alpha
+    if all(c in by_name for c in "XYZ"):  # a vector pass: its Y is no luminance
+        return (by_name["X"], by_name["Y"], by_name["Z"]), alpha
     for grey in ("Y", "L", "LUMINANCE", "V"):
         if grey in by_name:
             return (by_name[grey],), alpha
@@ -76,12 +88,12 @@ def select_channels(props: ImageProps, layer: str | None, *, label: str) -> Sele
         choices = [(p, prefix) for p in named for prefix in (layer + ".", "")]
         choices += [(p, layer + ".") for p in props.parts if p not in named and any(c.startswith(layer + ".") for c in p.channels)]
         if not choices:
-            available = ", ".join(layers_of(props)) or "none (one layer only)"
-            raise InputError(f"{label}: no layer or part named {layer!r}; layers: {available}", path=props.path)
+            return _one_channel(props, layer, label)
     else:
-        # The first part's plain R, G, B; else (a multi-layer file with no plain channels, such
-        # as Blender's "ViewLayer.Combined.R") its beauty layer, else its first layer with colour.
-        part = props.parts[0]
+        # The beauty part's (else the first part's) plain R, G, B; else (a multi-layer part with
+        # no plain channels, such as Blender's "ViewLayer.Combined.R") its beauty layer, else its
+        # first layer with colour.
+        part = next((p for p in props.parts if p.name.lower() in _BEAUTY), props.parts[0])
         prefixes = list(dict.fromkeys(c.rsplit(".", 1)[0] + "." for c in part.channels if "." in c))
         beauty = [p for p in prefixes if p.rstrip(".").rsplit(".", 1)[-1].lower() in _BEAUTY]
         choices = [(part, "")] + [(part, p) for p in beauty + [p for p in prefixes if p not in beauty]]
@@ -90,17 +102,30 @@ def select_channels(props: ImageProps, layer: str | None, *, label: str) -> Sele
         if picked is None:
             continue
         colour, alpha = picked
-        indices = colour + (() if alpha is None else (alpha,))
-        types = {part.channel_types[i] if i < len(part.channel_types) else part.channel_types[0] for i in indices}
-        return Selection(
-            part=part.index,
-            colour=colour,
-            alpha=alpha,
-            names=tuple(part.channels[i] for i in indices),
-            integer_ids=types == {"uint"} or types == {"uint32"},
-        )
+        return _selection(part, colour, alpha)
     raise InputError(
         f"{label}: unsupported channel layout {', '.join(choices[0][0].channels)}; "
         "expected R,G,B[,A], Y[,A] or one channel (pick a layer with --t0-layer/--t1-layer/--w-layer)",
         path=props.path,
     )
+
+
+def _selection(part: Part, colour: tuple[int, ...], alpha: int | None) -> Selection:
+    indices = colour + (() if alpha is None else (alpha,))
+    types = {part.channel_types[i] if i < len(part.channel_types) else part.channel_types[0] for i in indices}
+    return Selection(
+        part=part.index,
+        colour=colour,
+        alpha=alpha,
+        names=tuple(part.channels[i] for i in indices),
+        integer_ids=types == {"uint"} or types == {"uint32"},
+    )
+
+
+def _one_channel(props: ImageProps, name: str, label: str) -> Selection:
+    """The channel called ``name`` (a depth ``Z``), for a layer name that names no layer."""
+    for part in props.parts:
+        if name in part.channels:
+            return _selection(part, (part.channels.index(name),), None)
+    available = ", ".join(layers_of(props)) or "none (one layer only)"
+    raise InputError(f"{label}: no layer, part or channel named {name!r}; layers: {available}", path=props.path)

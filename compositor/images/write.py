@@ -25,11 +25,16 @@ class FileFormat:
 
 class ImageWriter:
     """Writes one image file row band by row band, under a temporary name renamed on
-    :meth:`close`; :meth:`abort` (or leaving a ``with`` block through an exception) removes it."""
+    :meth:`close`; :meth:`abort` (or leaving a ``with`` block through an exception) removes it.
+
+    ``origin`` is the top-left pixel's absolute position, for formats that store one (EXR): the
+    data window and the display window are both ``width x height`` at ``origin``."""
 
     def __init__(self, path: str, width: int, height: int, channels: tuple[str, ...], fmt: FileFormat,
-                 metadata: tuple[tuple[str, object], ...] = (), *, dtype=np.uint8):
+                 metadata: tuple[tuple[str, object], ...] = (), *, dtype=np.uint8,
+                 origin: tuple[int, int] = (0, 0)):
         self.path = path
+        self._top = origin[1]
         self._tmp = temp_path_for(path)
         self._png = path.lower().endswith(".png")
         try:
@@ -43,7 +48,7 @@ class ImageWriter:
                                       level=int(settings.get("png:compressionLevel", 1)),
                                       srgb=bool(settings.get("png:sRGB", 0)), text=text)
             else:
-                self._out = self._open_oiio(width, height, channels, fmt, metadata)
+                self._out = self._open_oiio(width, height, channels, fmt, metadata, origin)
         except BaseException as exc:
             if getattr(self, "_file", None) is not None:
                 self._file.close()
@@ -52,10 +57,12 @@ class ImageWriter:
                 raise RenderError(f"cannot create the file ({exc.strerror or exc})", path=path) from None
             raise
 
-    def _open_oiio(self, width, height, channels, fmt, metadata):
+    def _open_oiio(self, width, height, channels, fmt, metadata, origin):
         import OpenImageIO as oiio
 
         spec = oiio.ImageSpec(width, height, len(channels), oiio.TypeDesc(fmt.pixel_type))
+        spec.x = spec.full_x = origin[0]
+        spec.y = spec.full_y = origin[1]
         spec.channelnames = channels
         if len(channels) == 4:
             spec.alpha_channel = 3
@@ -77,7 +84,8 @@ class ImageWriter:
         try:
             if self._png:
                 self._out.write_rows(pixels)
-            elif not self._out.write_scanlines(y, y + pixels.shape[0], 0, np.ascontiguousarray(pixels)):
+            elif not self._out.write_scanlines(self._top + y, self._top + y + pixels.shape[0], 0,
+                                               np.ascontiguousarray(pixels)):
                 raise RenderError(f"writing failed ({error_text(self._out)})", path=self.path)
         except OSError as exc:
             raise RenderError(f"writing failed ({exc.strerror or exc})", path=self.path) from None
@@ -116,12 +124,12 @@ class ImageWriter:
 
 
 def write_image(path: str, pixels: np.ndarray, fmt: FileFormat, channels: tuple[str, ...],
-                metadata: tuple[tuple[str, object], ...] = ()) -> None:
+                metadata: tuple[tuple[str, object], ...] = (), *, origin: tuple[int, int] = (0, 0)) -> None:
     """Write ``pixels`` (``H x W x C``) to ``path`` under a temporary name, then rename."""
     if pixels.dtype not in _TYPES:
         raise TypeError(f"cannot write pixels of dtype {pixels.dtype}")
     h, w, _ = pixels.shape
-    with ImageWriter(path, w, h, channels, fmt, metadata, dtype=pixels.dtype) as writer:
+    with ImageWriter(path, w, h, channels, fmt, metadata, dtype=pixels.dtype, origin=origin) as writer:
         writer.write_rows(0, pixels)
 
 

@@ -123,7 +123,7 @@ def test_exr_layers_fps_and_still(tmp_path):
     assert w["colour_space"]["name"] == "Linear Rec.709 (sRGB)" and "openexr" in w["colour_space"]["reason"]
     assert w["file"]["fps"] == 25.0
     bad = run(tmp_path / "T0.exr", tmp_path / "T1.exr", tmp_path / "W", "--w-layer", "nope")
-    assert bad.exit_code == 2 and "no layer or part named 'nope'" in bad.stdout
+    assert bad.exit_code == 2 and "no layer, part or channel named 'nope'" in bad.stdout
 
 
 def test_output_checked_when_given(seqs):
