@@ -31,10 +31,14 @@ if TYPE_CHECKING:
 _LINEAR_FORMATS = {".exr", ".hdr"}
 _IMAGE_FORMATS = {".exr", ".hdr", ".png", ".tif", ".tiff", ".jpg", ".jpeg", ".dpx"}
 # T1 metadata not carried over: it describes T1's file, not the composite.
-_DROP_PREFIXES = ("oiio:", "openexr:", "png:", "tiff:", "jpeg:", "dpx:", "exif:", "Exif:", "IPTC:", "ICCProfile")
+_DROP_PREFIXES = ("oiio:", "openexr:", "png:", "tiff:", "jpeg:", "dpx:", "exif:", "Exif:", "IPTC:", "ICCProfile",
+                  "cryptomatte/")  # Cryptomatte's manifests describe channels the composite does not have
 _DROP_NAMES = {"compression", "planarconfig", "Orientation", "chromaticities", "name", "FramesPerSecond",
                "XResolution", "YResolution", "ResolutionUnit", "DateTime", "Software", "ImageDescription",
-               "screenWindowCenter", "screenWindowWidth", "PixelAspectRatio", "worldToCamera", "worldToNDC"}
+               "screenWindowCenter", "screenWindowWidth", "PixelAspectRatio", "worldToCamera", "worldToNDC",
+               # A tiled texture's ("Plain Texture" makes OIIO write MIP levels); Blender's mark of a
+               # multilayer file, which the composite's one layer is not.
+               "textureformat", "wrapmodes", "BlenderMultiChannel"}
 
 
 # Colour is stored as computed: OIIO must not un-premultiply it on write.

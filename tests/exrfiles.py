@@ -12,11 +12,11 @@ DATA = Path(__file__).resolve().parent / "data"
 
 
 def write_exr(path, pixels: np.ndarray, *, channels=None, pixel_type="half", compression="zip", tile=None,
-              mip=False, line_order=None, origin=(0, 0), display=None, attrs=()) -> Path:
+              mip=False, line_order=None, origin=(0, 0), display=None, attrs=(), channel_types=None) -> Path:
     """One part: ``pixels`` is the data window (``H x W x C``) at ``origin``; ``display`` is the
     display window ``(x, y, w, h)`` (default: the data window); ``tile`` ``(w, h)`` writes tiles,
     ``mip`` every MIP level down to 1x1, each filled with 7.0 so that reading any level but 0
-    shows."""
+    shows; ``channel_types`` gives each channel its own type (``half``, ``float``)."""
     import OpenImageIO as oiio
 
     pixels = np.asarray(pixels)
@@ -25,6 +25,8 @@ def write_exr(path, pixels: np.ndarray, *, channels=None, pixel_type="half", com
     h, w, c = pixels.shape
     spec = oiio.ImageSpec(w, h, c, oiio.TypeDesc(pixel_type))
     spec.channelnames = tuple(channels) if channels else (("Y",) if c == 1 else ("R", "G", "B", "A")[:c])
+    if channel_types:
+        spec.channelformats = tuple(oiio.TypeDesc(t) for t in channel_types)
     spec.x, spec.y = origin
     spec.full_x, spec.full_y, spec.full_width, spec.full_height = display or (*origin, w, h)
     spec.attribute("compression", compression)
@@ -63,6 +65,7 @@ def write_parts(path, parts) -> Path:
         spec.attribute("name", name)
         spec.attribute("compression", "zip")
         specs.append(spec)
+    os.makedirs(os.path.dirname(str(path)) or ".", exist_ok=True)
     out = oiio.ImageOutput.create(str(path))
     assert out is not None and out.open(str(path), specs), oiio.geterror()
     for index, (spec, (_, pixels, _)) in enumerate(zip(specs, parts)):

@@ -69,7 +69,7 @@ def _pick(part: Part, prefix: str) -> tuple[tuple[int, ...], int | None] | None:
     if all(c in by_name for c in "XYZ"):  # a vector pass: its Y is no luminance
         return (by_name["X"], by_name["Y"], by_name["Z"]), alpha
     for grey in ("Y", "L", "LUMINANCE", "V"):
-        if grey in by_name:
+        if grey in by_name and not (grey == "V" and "U" in by_name):  # U, V: texture or motion vectors
             return (by_name[grey],), alpha
     others = [i for n, i in by_name.items() if n not in ("A", "ALPHA")]
     if len(others) == 1:
@@ -103,9 +103,12 @@ def select_channels(props: ImageProps, layer: str | None, *, label: str) -> Sele
             continue
         colour, alpha = picked
         return _selection(part, colour, alpha)
+    part, prefix = choices[0]
+    shown = [c for c in part.channels if c.startswith(prefix)] or list(part.channels)
+    where = f" in layer {layer!r}" if layer else ""
     raise InputError(
-        f"{label}: unsupported channel layout {', '.join(choices[0][0].channels)}; "
-        "expected R,G,B[,A], Y[,A] or one channel (pick a layer with --t0-layer/--t1-layer/--w-layer)",
+        f"{label}: unsupported channel layout{where}: {', '.join(shown)}; "
+        "expected R,G,B[,A], X,Y,Z, Y[,A] or one channel (pick a layer with --t0-layer/--t1-layer/--w-layer)",
         path=props.path,
     )
 
