@@ -1,11 +1,12 @@
 """Deterministic test sequences for the benchmarks.
 
 Three sequences (T0, T1, W) are drawn as display-referred (sRGB-encoded) RGB in [0, 1] and stored in
-three encodings:
+four encodings:
 
-    exr    OpenEXR, half, ZIP, RGBA (RGB decoded to scene-linear, alpha = 1)
-    png    PNG 8-bit RGB (the display values)
-    png16  PNG 16-bit RGB (the display values)
+    exr       OpenEXR, half, ZIP, RGBA (RGB decoded to scene-linear, alpha = 1), scanlines
+    exrtiled  the same pixels in 64x64 tiles (one level), as Arnold or RenderMan write them
+    png       PNG 8-bit RGB (the display values)
+    png16     PNG 16-bit RGB (the display values)
 
 Layout (frames numbered from 1001, 4 digits)::
 
@@ -31,8 +32,9 @@ from pathlib import Path
 import numpy as np
 
 FIRST_FRAME = 1001
-FORMATS = ("exr", "png", "png16")
-EXT = {"exr": "exr", "png": "png", "png16": "png"}
+FORMATS = ("exr", "png", "png16", "exrtiled")
+EXT = {"exr": "exr", "png": "png", "png16": "png", "exrtiled": "exr"}
+TILE = 64  # exrtiled's tile width and height
 SEQUENCES = ("T0", "T1", "W")
 DEFAULT_ROOT = Path(__file__).resolve().parent / ".data"
 
@@ -136,10 +138,12 @@ def write_frame(path: Path, display: np.ndarray, fmt: str) -> None:
     import OpenImageIO as oiio
 
     h, w, _ = display.shape
-    if fmt == "exr":
+    if fmt in ("exr", "exrtiled"):
         pixels = np.concatenate([srgb_to_linear(display), np.ones((h, w, 1), np.float32)], axis=2)
         spec = oiio.ImageSpec(w, h, 4, oiio.HALF)
         spec.attribute("compression", "zip")
+        if fmt == "exrtiled":
+            spec.tile_width = spec.tile_height = TILE
     elif fmt == "png":
         pixels = np.round(display * 255).astype(np.uint8)
         spec = oiio.ImageSpec(w, h, 3, oiio.UINT8)

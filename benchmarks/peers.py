@@ -1,7 +1,8 @@
 """Command lines for the tools compared, one job (input format -> output format) at a time.
 
-Jobs are named ``<in>-<out>``: ``in`` one of exr, png, png16 (see data.py), ``out`` one of
-exr (half ZIP), png (8-bit RGB), mp4 (H.264 crf 18, preset medium, yuv420p).
+Jobs are named ``<in>-<out>``: ``in`` one of exr, exrtiled, png, png16 (see data.py), ``out`` one
+of exr (half ZIP), png (8-bit RGB), mp4 (H.264 crf 18, preset medium, yuv420p). The default jobs
+are every pair of exr, png, png16 with an output, and exrtiled-exr.
 
     bary-comp  the tool, with its defaults
     floor      benchmarks/floor.py: the same reads and writes, no blend
@@ -25,9 +26,9 @@ from pathlib import Path
 from benchmarks.data import SeqSet
 
 HERE = Path(__file__).resolve().parent
-IN_FORMATS = ("exr", "png", "png16")
+IN_FORMATS = ("exr", "png", "png16", "exrtiled")
 OUT_FORMATS = ("exr", "png", "mp4")
-JOBS = tuple(f"{i}-{o}" for i in IN_FORMATS for o in OUT_FORMATS)
+JOBS = tuple(f"{i}-{o}" for i in IN_FORMATS[:3] for o in OUT_FORMATS) + ("exrtiled-exr",)
 TOOLS = ("bary-comp", "floor", "ffmpeg", "oiiotool")
 FPS = 24
 X264 = {"crf": "18", "preset": "medium", "pix_fmt": "yuv420p"}
@@ -54,6 +55,10 @@ class Settings:
     jobs: int | None = None  # bary-comp --jobs
     bary_args: list[str] = field(default_factory=list)
     threads: int = 2  # floor's frame threads
+
+
+def is_exr(fmt: str) -> bool:
+    return fmt in ("exr", "exrtiled")
 
 
 def split_job(job: str) -> tuple[str, str]:
@@ -105,9 +110,10 @@ def ffmpeg(s: SeqSet, out: str, outdir: Path, st: Settings) -> Cmd | None:
     for seq in ("T0", "T1", "W"):
         argv += ["-start_number", str(s.frame_range[0]), "-framerate", str(FPS), "-i", s.printf(seq)]
     # planar RGB so that the mask applies per channel; alpha kept for EXR -> EXR
-    work = {"exr": "gbrapf32le" if out == "exr" else "gbrpf32le", "png": "gbrp", "png16": "gbrp16le"}[s.fmt]
+    float_work = "gbrapf32le" if out == "exr" else "gbrpf32le"
+    work = {"exr": float_work, "exrtiled": float_work, "png": "gbrp", "png16": "gbrp16le"}[s.fmt]
     graph = f"[0]format={work}[a];[1]format={work}[b];[2]format={work}[m];[a][b][m]maskedmerge"
-    if s.fmt == "exr" and out != "exr":
+    if is_exr(s.fmt) and out != "exr":
         # scene-linear -> sRGB after the blend; zscale converts straight to 8 bits (swscale's
         # float -> 8-bit conversion is biased by about +0.4 code values)
         graph += ",zscale=tin=linear:t=iec61966-2-1:dither=none,format=gbrp"
@@ -141,7 +147,7 @@ def oiiotool(s: SeqSet, out: str, outdir: Path, st: Settings) -> Cmd | None:
     if out == "exr":
         argv += ["-d", "half", "--compression", "zip"]
     else:  # png 8-bit RGB
-        if s.fmt == "exr":
+        if is_exr(s.fmt):
             argv += ["--ch", "R,G,B", "--colorconvert", "linear", "sRGB"]
         argv += ["--attrib", "png:compressionLevel", str(st.png_level), "--attrib", "png:filter", str(st.png_filter)]
         argv += ["-d", "uint8"]

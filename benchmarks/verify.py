@@ -49,7 +49,7 @@ def reference(s: data.SeqSet, out: str, frame: int) -> np.ndarray:
     c = t0 + w * (t1 - t0)
     if out != "exr":
         c = c[..., :3]
-        if s.fmt == "exr":
+        if peers.is_exr(s.fmt):
             c = srgb_encode(c)
     return c
 
@@ -115,7 +115,7 @@ def check(s: data.SeqSet, out: str, cmd: peers.Cmd) -> dict:
         ok = codes <= 2.0 + 1e-3
         share = float(np.mean(np.round(diff * 255) >= 1))
         return {"ok": ok, "detail": f"max {codes:.2f} code values off, {share:.1%} of samples off by >= 1"}
-    tol = {"exr": 2e-3, "png": 2 / 255, "png16": 2 / 65535 + 1e-3}[s.fmt]  # + half rounding
+    tol = {"exr": 2e-3, "exrtiled": 2e-3, "png": 2 / 255, "png16": 2 / 65535 + 1e-3}[s.fmt]  # + half rounding
     err = float(diff.max())
     return {"ok": err <= tol, "detail": f"max abs error {err:.2e} (tolerance {tol:.1e})"}
 
