@@ -339,7 +339,7 @@ def output_colour_names(inputs: Mapping[str, InputPlan]) -> tuple[tuple[str, ...
     names = {label: _first_colour_name(inputs[label]) for label in ("T0", "T1")}
     if names["T0"] == names["T1"]:
         return (names["T0"],), None
-    return ("Y",), (f"T0's channel is {names['T0']!r} and T1's {names['T1']!r}: the output channel is named 'Y'")
+    return ("Y",), f"T0's channel is {names['T0']!r} and T1's {names['T1']!r}: the output channel is named 'Y'"
 
 
 def _first_colour_name(plan: InputPlan) -> str:

@@ -11,11 +11,11 @@ from typer.testing import CliRunner
 
 from compositor.cli import render_app
 from compositor.images.probe import read_props
-from compositor.images.read import _open
 from compositor.images.tile_rows import TileRows
 from compositor.inspect import format_report, inspect_inputs
 from compositor.options import EXR_COMPRESSIONS
-from tests.exrfiles import DATA, blend, stored, write_exr
+from tests.exrfiles import DATA, blend, header, stored, write_exr
+from tests.imagefiles import write_file
 from tests.paths import PATHS, render_by
 
 RIPMAP = DATA / "exr" / "ripmap.exr"  # 37x61 half RGB, tiles 16x24, by OpenEXR's exrmaketiled -r
@@ -137,23 +137,19 @@ class _Recorder:
 
 @pytest.mark.parametrize("origin_y", [0, -5, 13])
 def test_each_tile_row_is_decoded_once_per_frame(tmp_path, origin_y):
+    import OpenImageIO as oiio
+
     path = make(tmp_path / "t.exr", "tiles-16x24", 4, origin=(0, origin_y))
     part = read_props(str(path)).parts[0]
-    inp = _open(str(path), part)
+    inp = oiio.ImageInput.open(str(path))
     recorder = _Recorder(inp)
-    rows = TileRows(recorder, part, 0, 3, _float())
+    rows = TileRows(recorder, part, 0, 3, oiio.FLOAT)
     got = np.concatenate([rows.rows(y, min(y + 16, origin_y + HEIGHT)) for y in range(origin_y, origin_y + HEIGHT, 16)])
     inp.close()
     np.testing.assert_array_equal(got, stored(path)[:, :, :3])
     decoded = [y for begin, end in recorder.calls for y in range(begin, end)]
     assert sorted(decoded) == list(range(origin_y, origin_y + HEIGHT))  # every row, once
     assert all((begin - origin_y) % 24 == 0 for begin, _ in recorder.calls)  # whole tile rows
-
-
-def _float():
-    import OpenImageIO as oiio
-
-    return oiio.FLOAT
 
 
 def test_inspect_names_tiles_levels_and_line_order(tmp_path):
@@ -202,3 +198,19 @@ def test_unreadable_tile_is_a_clear_error_with_no_output(tmp_path, monkeypatch, 
     assert "t1.1002.exr" in result.output and "frame 1002" in result.output
     # Frame 1001 is complete; nothing of frame 1002, not even a temporary file, is left.
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["c.1001.exr"]
+
+
+def test_tiled_tiff_streams_like_tiled_exr(tmp_path, monkeypatch):
+    # Any tiled part goes through the tile-row reader; float TIFF is scene-linear like EXR.
+    files = inputs(tmp_path, {"T0": "scanline", "T1": "scanline", "W": "scanline"})
+    pixels = np.random.default_rng(12).random((HEIGHT, WIDTH, 3), dtype=np.float32)
+    tiff = tmp_path / "T1tif" / "t1.1001.tif"
+
+    def tiles(spec):
+        spec.tile_width = spec.tile_height = 16
+
+    write_file(tiff, pixels, pixel_type="float", spec_edit=tiles)
+    assert header(tiff).tile_width == 16
+    render_by("bands", monkeypatch, files["T0"].parent, tiff.parent, files["W"].parent, tmp_path / "out" / "c.####.exr")
+    ref = blend(stored(files["T0"]), stored(tiff), stored(files["W"]))
+    np.testing.assert_allclose(stored(tmp_path / "out" / "c.1001.exr"), ref, rtol=1e-6, atol=1e-6)
