@@ -31,10 +31,14 @@ if TYPE_CHECKING:
 _LINEAR_FORMATS = {".exr", ".hdr"}
 _IMAGE_FORMATS = {".exr", ".hdr", ".png", ".tif", ".tiff", ".jpg", ".jpeg", ".dpx"}
 # T1 metadata not carried over: it describes T1's file, not the composite.
-_DROP_PREFIXES = ("oiio:", "openexr:", "png:", "tiff:", "jpeg:", "dpx:", "exif:", "Exif:", "IPTC:", "ICCProfile")
+_DROP_PREFIXES = ("oiio:", "openexr:", "png:", "tiff:", "jpeg:", "dpx:", "exif:", "Exif:", "IPTC:", "ICCProfile",
+                  "cryptomatte/")  # Cryptomatte's manifests describe channels the composite does not have
 _DROP_NAMES = {"compression", "planarconfig", "Orientation", "chromaticities", "name", "FramesPerSecond",
                "XResolution", "YResolution", "ResolutionUnit", "DateTime", "Software", "ImageDescription",
-               "screenWindowCenter", "screenWindowWidth", "PixelAspectRatio", "worldToCamera", "worldToNDC"}
+               "screenWindowCenter", "screenWindowWidth", "PixelAspectRatio", "worldToCamera", "worldToNDC",
+               # A tiled texture's ("Plain Texture" makes OIIO write MIP levels); Blender's mark of a
+               # multilayer file, which the composite's one layer is not.
+               "textureformat", "wrapmodes", "BlenderMultiChannel"}
 
 
 # Colour is stored as computed: OIIO must not un-premultiply it on write.
@@ -58,6 +62,9 @@ class OutputPlan:
     transfer: int
     metadata: tuple[tuple[str, object], ...]
     existing: tuple[str, ...]  # outputs that exist already (kept with --skip-existing)
+    # Where the top-left pixel lies: EXR keeps the inputs' display window (and writes its data
+    # window the same); other formats store no origin and hold the display window's pixels.
+    origin: tuple[int, int] = (0, 0)
 
     def path(self, frame: int) -> str:
         if self.pattern is None:
@@ -133,6 +140,8 @@ def plan_output(
     opts: RenderOptions,
     input_paths: list[str],
     directory_inputs: list[str],
+    *,
+    origin: tuple[int, int] = (0, 0),
 ) -> OutputPlan:
     ext = os.path.splitext(spec)[1].lower()
     video = is_video_path(spec)
@@ -205,6 +214,7 @@ def plan_output(
         transfer=transfer,
         metadata=metadata,
         existing=existing,
+        origin=origin if ext == ".exr" else (0, 0),
     )
 
 
