@@ -4,7 +4,7 @@
 
 Times are the minimum of N calls (``time.perf_counter``), one frame each, in one process.
 
-blend: ``compositor.blend.composite(t0, t1, w, out=out)`` on float32 H x W x 3. It must at least
+blend: ``compositor.pipeline.blend.composite(t0, t1, w, out=out)`` on float32 H x W x 3. It must at least
 read three frames and write one; the floor is ``np.copyto`` of a two-frame buffer into another
 (two frames read, two written: the same four frames of memory traffic). ``x floor`` is the
 kernel's time over the floor's, ``GB/s`` counts the four frames of minimum traffic.
@@ -50,7 +50,7 @@ def frames(width: int, height: int):
 
 def blend(width: int, height: int, repeats: int, log=print) -> dict:
     try:
-        from compositor.blend import composite
+        from compositor import composite
     except Exception as e:  # noqa: BLE001
         log(f"  blend: skipped ({type(e).__name__}: {e})")
         return {"skipped": str(e)}

@@ -17,23 +17,23 @@ __all__ = ["composite", "render", "make_plan", "RenderOptions", "BaryCompError",
 
 def __getattr__(name):
     if name == "composite":
-        from .blend import composite
+        from compositor.pipeline.blend import composite
 
         return composite
     if name == "render":
-        from .pipeline import render
+        from compositor.pipeline.runner import render
 
         return render
     if name == "make_plan":
-        from .plan import make_plan
+        from compositor.pipeline.plan import make_plan
 
         return make_plan
     if name == "RenderOptions":
-        from .options import RenderOptions
+        from compositor.pipeline.options import RenderOptions
 
         return RenderOptions
     if name == "BaryCompError":
-        from .errors import BaryCompError
+        from compositor.errors import BaryCompError
 
         return BaryCompError
     raise AttributeError(f"module 'compositor' has no attribute {name!r}")

@@ -29,7 +29,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 import filters  # noqa: E402
-from compositor.blend import composite  # noqa: E402
+from compositor.pipeline.blend import composite  # noqa: E402
 from filters import FrameContext, colour  # noqa: E402
 
 #: One representative setting per filter (filtergraph text), in listing order.

@@ -19,7 +19,8 @@ def _forbidden(what):
 
 
 def render_by(path: str, monkeypatch, t0, t1, w, out, **options):
-    from compositor import loader, pipeline, render
+    from compositor import render
+    from compositor.pipeline import load as loader, runner as pipeline
 
     monkeypatch.setattr(pipeline, "BAND_ROWS", BAND_ROWS)
     if path == "bands":

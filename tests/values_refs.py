@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from typer.testing import CliRunner
 
-from compositor.cli import render_app
+from compositor.cli.app import render_app
 
 _runner = CliRunner()
 

@@ -11,7 +11,7 @@ Files the fast PNG decoder takes (8/16-bit RGBA, not interlaced) and files OpenI
 import numpy as np
 import pytest
 
-from compositor.images import png_read
+from compositor.io import png_read
 from tests.imagefiles import write_file
 from tests.values_refs import codes, read_back, read_codes, render, smooth, srgb_decode, srgb_encode, write_png
 

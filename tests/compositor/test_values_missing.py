@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from compositor.cli import render_app
+from compositor.cli.app import render_app
 from tests.values_refs import blend, codes, read_back, render, srgb_decode, srgb_encode, write_png
 
 SIZE = (6, 8)

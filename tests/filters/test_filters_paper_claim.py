@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from tests.filters.helpers import box_mean
 
-from compositor.blend import composite
+from compositor.pipeline.blend import composite
 from filters import Blur
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from tests.filters.helpers import smooth
 
-from compositor.blend import composite
+from compositor.pipeline.blend import composite
 from filters import (
     Clamp,
     Contrast,

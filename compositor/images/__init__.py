@@ -1,1 +1,0 @@
-"""Image files at the edges of the pipeline: headers, pixels in, pixels out."""

@@ -1,0 +1,1 @@
+"""Tools for look development that render no output: inspect, preview and tune."""

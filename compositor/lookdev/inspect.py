@@ -1,0 +1,432 @@
+"""``bary-comp inspect``: what the three inputs are and what a render of them would do.
+
+A render's pre-flight (:func:`compositor.pipeline.plan.make_plan`) stops at the first stage that has
+problems, which is right for a render but leaves a user guessing why. Inspect describes every
+input that resolves on its own (sequence, frames and gaps, headers, channels, colour space), then
+runs the same pre-flight and lists its problems, so one command shows both what was found and
+what is wrong. It reads headers only, never pixels.
+
+Exit status: 0 when a render of these inputs would start, 2 when the pre-flight reports
+problems (the report is printed in both cases).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import uuid
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+from compositor.errors import BaryCompError
+from compositor.io.video_probe import VideoProps
+from compositor.pipeline.options import RenderOptions
+from compositor.io.sequence import Source, format_frames
+
+LABELS = ("T0", "T1", "W")
+
+
+def scratch_output() -> str:
+    """An output pattern no file can be at, for plans that are never rendered.
+
+    ``make_plan`` needs an output to check; inspect, preview and tune write none. The folder
+    is never created, so the pre-flight's overwrite and inside-an-input checks always pass.
+    """
+    folder = os.path.join(tempfile.gettempdir(), f"bary-comp-view-{os.getpid()}-{uuid.uuid4().hex}")
+    return os.path.join(folder, "c.####.exr")
+
+
+def view_plan(t0: str, t1: str, w: str, options: RenderOptions, output: str | None = None):
+    """``make_plan`` for the tools that look at inputs without rendering them."""
+    from compositor.pipeline.plan import make_plan
+
+    return make_plan(t0, t1, w, output or scratch_output(), options)
+
+
+def problem_lines(exc: BaryCompError) -> list[str]:
+    """The single problems inside one pre-flight error (it joins several into one message)."""
+    return [str(e) for e in getattr(exc, "problems", None) or [exc]]
+
+
+@dataclass
+class InputReport:
+    """What was found for one input, JSON-able through :meth:`to_dict`."""
+
+    label: str
+    spec: str
+    kind: str = "unresolved"  # "sequence", "still", "video" or "unresolved"
+    pattern: str | None = None
+    frames: tuple[int, ...] = ()
+    gaps: tuple[int, ...] = ()
+    headers_read: int = 0
+    resolutions: list[tuple[tuple[int, int], tuple[int, ...]]] = field(default_factory=list)
+    header: object = None  # ImageProps of the first frame read
+    layers: list[str] = field(default_factory=list)
+    selection: object = None
+    space: object = None  # SpaceChoice
+    errors: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        props = self.header
+        out = {
+            "spec": self.spec,
+            "kind": self.kind,
+            "pattern": self.pattern,
+            "frames": format_frames(self.frames) if self.frames else "",
+            "frame_count": len(self.frames),
+            "first_frame": self.frames[0] if self.frames else None,
+            "last_frame": self.frames[-1] if self.frames else None,
+            "gaps": format_frames(self.gaps) if self.gaps else "",
+            "gap_count": len(self.gaps),
+            "headers_read": self.headers_read,
+            "resolutions": [{"width": s[0], "height": s[1], "frames": format_frames(f) if f != (0,) else ""}
+                            for s, f in self.resolutions],
+            "file": None,
+            "errors": list(self.errors),
+        }
+        if props is not None:
+            out["file"] = {
+                "path": props.path,
+                "format": props.format_name,
+                "width": props.width,
+                "height": props.height,
+                "bits_per_sample": props.bits_per_sample,
+                "fps": props.fps,
+                "metadata_colorspace": props.colorspace,
+                "chromaticities": list(props.chromaticities) if props.chromaticities else None,
+                "parts": [
+                    {"index": p.index, "name": p.name, "channels": list(p.channels), "types": list(p.channel_types),
+                     "deep": p.deep, "data_window": list(p.data_window), "display_window": list(p.display_window),
+                     "tiles": list(p.tile_size) if p.tile_size else None,
+                     "levels": p.levels if p.tile_size else None, "line_order": p.line_order or None}
+                    for p in props.parts
+                ],
+                "layers": list(self.layers),
+            }
+            if isinstance(props, VideoProps):
+                out["file"]["video"] = {"codec": props.codec, "pixel_format": props.pixel_format,
+                                        "frame_count": props.frame_count, "key_frames": len(props.key_frames),
+                                        "rate": props.rate_note, "matrix": props.matrix, "full_range": props.full_range,
+                                        "colour_tags": list(props.colour_notes), "colour_problem": props.colour_problem}
+        if self.selection is not None:
+            sel = self.selection
+            out["selection"] = {"part": sel.part, "channels": list(sel.names), "colour_channels": len(sel.colour),
+                                "alpha": sel.alpha is not None}
+        else:
+            out["selection"] = None
+        out["colour_space"] = None if self.space is None else {"name": self.space.name, "reason": self.space.reason}
+        return out
+
+
+@dataclass
+class Report:
+    inputs: dict[str, InputReport]
+    render: dict | None
+    problems: list[str]
+    stopped_early: bool = False  # the pre-flight stopped before its later checks
+
+    @property
+    def exit_code(self) -> int:
+        return 2 if self.problems else 0
+
+    def to_dict(self) -> dict:
+        return {
+            "ok": not self.problems,
+            "inputs": {k: v.to_dict() for k, v in self.inputs.items()},
+            "render": self.render,
+            "problems": list(self.problems),
+            "stopped_early": self.stopped_early,
+        }
+
+
+def _gaps(frames: tuple[int, ...]) -> tuple[int, ...]:
+    if len(frames) < 2:
+        return ()
+    have = set(frames)
+    return tuple(f for f in range(frames[0], frames[-1] + 1) if f not in have)
+
+
+def _read_all(paths: dict[int, str], max_pixels: int):
+    from compositor.io.probe import read_props
+
+    def one(item):
+        frame, path = item
+        try:
+            return frame, read_props(path, max_pixels=max_pixels), None
+        except BaryCompError as exc:
+            if frame:
+                exc.frame = frame
+            return frame, None, str(exc)
+
+    with ThreadPoolExecutor(max_workers=min(8, max(1, len(paths)))) as pool:
+        return list(pool.map(one, sorted(paths.items())))
+
+
+def describe_input(label: str, spec: str, options: RenderOptions, cfg, video_start: int = 1) -> InputReport:
+    """Resolve one input and read its headers (those of the requested frames, else all); a
+    video's frames are numbered from ``video_start``."""
+    from compositor.io.channels import layers_of, select_channels
+    from compositor.colour.spaces import detect_input_space
+    from compositor.io.sequence import parse_frames, resolve_source
+
+    report = InputReport(label, spec)
+    try:
+        src: Source = resolve_source(label, spec)
+    except BaryCompError as exc:
+        report.errors.append(str(exc))
+        return report
+    if src.is_still:
+        report.kind, report.pattern = "still", src.still_path
+        paths = {0: src.path(0)}
+    elif src.is_video:
+        return _describe_video(report, src, options, cfg, video_start)
+    else:
+        report.kind, report.pattern = "sequence", str(src.pattern)
+        report.frames = tuple(src.frames)
+        report.gaps = _gaps(report.frames)
+        wanted = report.frames
+        if options.frames is not None:
+            try:
+                requested = parse_frames(options.frames) if isinstance(options.frames, str) else tuple(options.frames)
+                wanted = tuple(f for f in report.frames if f in set(requested))
+            except BaryCompError:
+                pass  # reported by the pre-flight
+        paths = {f: src.path(f) for f in wanted}
+    results = _read_all(paths, options.max_pixels) if paths else []
+    sizes: dict[tuple[int, int], list[int]] = {}
+    for frame, props, error in results:
+        if error is not None:
+            report.errors.append(error)
+            continue
+        report.headers_read += 1
+        sizes.setdefault((props.width, props.height), []).append(frame)
+        if report.header is None:
+            report.header = props
+    report.resolutions = [(size, tuple(frames)) for size, frames in sizes.items()]
+    props = report.header
+    if props is None:
+        return report
+    report.layers = layers_of(props)
+    layer = {"T0": options.t0_layer, "T1": options.t1_layer, "W": options.w_layer}[label]
+    try:
+        report.selection = select_channels(props, layer, label=label)
+    except BaryCompError as exc:
+        report.errors.append(str(exc))
+    override = {"T0": options.t0_colorspace, "T1": options.t1_colorspace, "W": options.w_colorspace}[label]
+    if cfg is not None:
+        try:
+            report.space = detect_input_space(props, cfg, override, f"--{label.lower()}-colorspace")
+        except BaryCompError as exc:
+            report.errors.append(str(exc))
+    return report
+
+
+def _describe_video(report: InputReport, src: Source, options: RenderOptions, cfg, start: int) -> InputReport:
+    from compositor.colour.spaces import detect_input_space
+    from compositor.io.channels import select_channels
+    from compositor.pipeline.plan_video import read_video_input
+
+    report.kind, report.pattern = "video", src.video_path
+    try:
+        props = read_video_input(src, options)
+    except BaryCompError as exc:
+        report.errors.append(str(exc))
+        return report
+    report.header, report.headers_read = props, 1
+    report.frames = tuple(range(start, start + props.frame_count))
+    report.resolutions = [((props.width, props.height), (0,))]
+    report.selection = select_channels(props, None, label=report.label)
+    override = {"T0": options.t0_colorspace, "T1": options.t1_colorspace, "W": options.w_colorspace}[report.label]
+    if cfg is not None:
+        try:
+            report.space = detect_input_space(props, cfg, override, f"--{report.label.lower()}-colorspace")
+        except BaryCompError as exc:
+            report.errors.append(str(exc))
+    return report
+
+
+def _render_summary(plan, output_given: bool) -> dict:
+    from compositor.colour.config import SRGB
+    from compositor.colour.spaces import linear_counterpart
+
+    opts = plan.options
+    w_frames = sorted({sf for sf in plan.inputs["W"].frame_map.values() if sf is not None})
+    display = f"{opts.display} / {opts.view}" if opts.display else SRGB
+    out = {
+        "frames": format_frames(plan.frames),
+        "frame_count": len(plan.frames),
+        "timeline": format_frames(plan.timeline),
+        "size": [plan.width, plan.height],
+        "origin": list(plan.origin),
+        "channels": plan.channels,
+        "alpha": plan.has_alpha,
+        "blend_space": opts.blend_space,
+        "working_space": {"name": plan.working.name, "reason": plan.working.reason},
+        "input_spaces": {k: {"name": v.space.name, "reason": v.space.reason} for k, v in plan.inputs.items()},
+        "w_chain": str(plan.chain),
+        "w_chain_radius_frames": plan.chain.radius_frames,
+        "w_frames_read": format_frames(w_frames) if w_frames else "(still)",
+        "missing": opts.missing,
+        "fps": plan.output.fps,
+        "notes": list(plan.notes),
+    }
+    if output_given:
+        out["output"] = {"spec": plan.output.spec, "colour": plan.output.space, "linear": plan.output.linear,
+                         "existing": len(plan.output.existing)}
+    else:
+        out["output"] = {
+            "colour_linear_outputs": linear_counterpart(plan.working.name, plan.config),
+            "colour_display_outputs": display,
+        }
+    return out
+
+
+def inspect_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions(),
+                   output: str | None = None) -> Report:
+    """Describe the inputs, then run the render's pre-flight and collect its problems."""
+    from compositor.colour.config import load_config
+
+    problems: list[str] = []
+    cfg = None
+    try:
+        cfg = load_config(options.ocio)
+    except BaryCompError:
+        pass  # the pre-flight reports it
+    start = _video_start((t0, t1, w), options)
+    inputs = {label: describe_input(label, spec, options, cfg, start) for label, spec in zip(LABELS, (t0, t1, w))}
+    render = None
+    try:
+        plan = view_plan(t0, t1, w, options, output)
+        render = _render_summary(plan, output is not None)
+    except BaryCompError as exc:
+        problems = problem_lines(exc)
+    # Problems found here that the pre-flight never reached (it stops at its first failing stage).
+    reached = "\n".join(problems)
+    extra = [e for r in inputs.values() for e in r.errors if e not in reached]
+    unresolved = any(r.kind == "unresolved" for r in inputs.values())
+    stopped_early = bool(problems) and (bool(extra) or unresolved)
+    return Report(inputs, render, problems + extra, stopped_early)
+
+
+def _video_start(specs, options: RenderOptions) -> int:
+    """The videos' first frame number as the pre-flight sets it (from the inputs that resolve)."""
+    from compositor.pipeline.plan_video import video_start
+    from compositor.io.sequence import resolve_source
+
+    sources = {}
+    for label, spec in zip(LABELS, specs):
+        try:
+            sources[label] = resolve_source(label, spec)
+        except BaryCompError:
+            pass
+    return video_start(sources, options)
+
+
+def _fmt_window(win) -> str:
+    x, y, w, h = win
+    return f"{w}x{h} at ({x},{y})"
+
+
+def _fmt_storage(part) -> str:
+    """Scanlines or tiles, levels and line order: ``tiles 64x64, mip-mapped (level 0 is read),
+    line order increasingY``."""
+    if part.tile_size:
+        text = f"tiles {part.tile_size[0]}x{part.tile_size[1]}, {part.levels}"
+        text += " (level 0 is read)" if part.levels != "one level" else ""
+    else:
+        text = "scanlines"
+    return text + (f", line order {part.line_order}" if part.line_order else "")
+
+
+def format_report(report: Report) -> str:
+    """The human-readable report."""
+    lines: list[str] = []
+    for label, r in report.inputs.items():
+        lines.append(f"{label}: {r.spec}")
+        if r.kind == "unresolved":
+            lines.append("  not resolved (see problems)")
+            lines.append("")
+            continue
+        if r.kind == "still":
+            lines.append(f"  still image {r.pattern} (held for every frame)")
+        elif r.kind == "video":
+            lines.append(f"  video    {r.pattern}")
+            if r.frames:
+                lines.append(f"  frames   {format_frames(r.frames)} ({len(r.frames)} in the video, its first frame is "
+                             f"frame {r.frames[0]})")
+        else:
+            lines.append(f"  sequence {r.pattern}")
+            count = len(r.frames)
+            lines.append(f"  frames   {format_frames(r.frames) if r.frames else '(none on disk)'} ({count} on disk)")
+            if r.gaps:
+                lines.append(f"  gaps     {format_frames(r.gaps)} ({len(r.gaps)} missing inside the range)")
+            else:
+                lines.append("  gaps     none")
+        props = r.header
+        if props is not None:
+            if len(r.resolutions) == 1:
+                (w, h), _ = r.resolutions[0]
+                lines.append(f"  size     {w}x{h} ({r.headers_read} header(s) read)")
+            else:
+                described = "; ".join(f"{w}x{h} (frames {format_frames(f)})" for (w, h), f in r.resolutions)
+                lines.append(f"  size     differs: {described}")
+            lines.append(f"  file     {props.path} ({props.format_name}, {props.bits_per_sample} bits per sample)")
+            for part in props.parts:
+                name = f" {part.name!r}" if part.name else ""
+                types = sorted(set(part.channel_types))
+                lines.append(
+                    f"  part {part.index}{name}: channels {','.join(part.channels)} ({'/'.join(types)}); "
+                    f"display window {_fmt_window(part.display_window)}, data window {_fmt_window(part.data_window)}"
+                    + (" (deep)" if part.deep else "")
+                )
+                lines.append(f"    storage {_fmt_storage(part)}")
+            if r.layers:
+                lines.append(f"  layers   {', '.join(r.layers)}")
+            if r.selection is not None:
+                alpha = " + alpha" if r.selection.alpha is not None else ""
+                lines.append(f"  uses     {','.join(r.selection.names)} ({len(r.selection.colour)} colour channel(s){alpha})")
+            if isinstance(props, VideoProps):
+                lines.append(f"  stream   {props.codec}, {props.pixel_format}, {len(props.key_frames)} key frame(s), "
+                             f"{props.rate_note}")
+                kind = ("RGB" if props.matrix == "rgb" else "grey" if props.parts[0].channels == ("Y",)
+                        else props.matrix + " matrix")
+                lines.append(f"  decode   {kind}, "
+                             f"{'full' if props.full_range else 'limited'} range")
+                for note in props.colour_notes:
+                    lines.append(f"  tag      {note}")
+            if r.space is not None:
+                lines.append(f"  colour   {r.space.name} ({r.space.reason})")
+            lines.append(f"  fps      {props.fps:g}" if props.fps else "  fps      not in the file")
+        lines.append("")
+    if report.render is not None:
+        rd = report.render
+        lines.append("render")
+        lines.append(f"  frames   {rd['frames']} ({rd['frame_count']})")
+        origin = " at ({},{})".format(*rd["origin"]) if any(rd["origin"]) else ""
+        lines.append(f"  size     {rd['size'][0]}x{rd['size'][1]}{origin}, {rd['channels']} colour channel(s)"
+                     + (" + alpha" if rd["alpha"] else ""))
+        lines.append(f"  blend    {rd['blend_space']} in {rd['working_space']['name']} ({rd['working_space']['reason']})")
+        chain = rd["w_chain"] or "(none)"
+        lines.append(f"  W chain  {chain}" + (f" (reads W frames {rd['w_frames_read']})" if rd["w_chain_radius_frames"] else ""))
+        out = rd["output"]
+        if "spec" in out:
+            lines.append(f"  output   {out['spec']} in {out['colour']}"
+                         + (f" ({out['existing']} existing)" if out["existing"] else ""))
+        else:
+            lines.append(f"  output   EXR/HDR/float TIFF in {out['colour_linear_outputs']}; "
+                         f"PNG/JPEG/TIFF/DPX/video in {out['colour_display_outputs']}")
+        lines.append(f"  fps      {rd['fps']:g}")
+        for note in rd["notes"]:
+            lines.append(f"  note     {note}")
+        lines.append("")
+    if report.problems:
+        lines.append(f"problems ({len(report.problems)}): a render would stop before frame one")
+        lines.extend(f"  {p}" for p in report.problems)
+        if report.stopped_early:
+            lines.append("  (the pre-flight stops at its first failing stage; fix these and inspect again)")
+    else:
+        lines.append("no problems: a render would start")
+    return "\n".join(lines) + "\n"
+
+
+__all__ = ["inspect_inputs", "format_report", "view_plan", "scratch_output", "problem_lines", "Report", "InputReport"]

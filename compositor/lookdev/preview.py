@@ -1,0 +1,269 @@
+"""``bary-comp preview``: one PNG contact sheet of a frame's stages, to judge a W chain quickly.
+
+Each row is one frame: T0, T1, W, W after the chain and the composite, labelled, in display
+colour (sRGB-encoded, as a PNG or video output shows them). ``--compare`` adds W and the
+composite of a second chain to each row, for a before/after. Only the frames shown (and the W
+neighbours a temporal filter needs) are decoded: the plan is made for those frames alone.
+
+The stages come from :meth:`FrameRenderer.stages`, the code path of a real render, at full
+resolution; tiles are only downscaled afterwards, so a blur of 3 px looks as it will in the
+render. The sheet is written atomically and never over an input.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import threading
+from collections import OrderedDict
+from typing import Sequence
+
+import numpy as np
+
+from compositor.errors import RenderError, UsageError
+
+#: Background and label colours of the sheet (8-bit RGB).
+_BG = (30, 30, 30)
+_LABEL_BG = (48, 48, 48)
+_TEXT = (235, 235, 235)
+_LABEL_H = 22
+_GAP = 4
+_FONT_SCALE = 0.45
+LOADER_BUDGET = 256 * 2**20  # bytes of decoded frames kept per input
+
+
+class CachedLoader:
+    """An :class:`InputLoader` with an LRU of decoded frames (it keeps only the last one).
+
+    A frame's stages read W once for the blend and again for a temporal filter's window, and
+    the tuner re-filters the same frames over and over; each frame is decoded once.
+    """
+
+    def __init__(self, loader, budget: int = LOADER_BUDGET):
+        self._loader = loader
+        self.plan = loader.plan
+        self._budget = budget
+        self._items: OrderedDict = OrderedDict()
+        self._bytes = 0
+        self._lock = threading.Lock()
+
+    def load(self, frame: int):
+        key = self.plan.source_frame(frame)
+        with self._lock:
+            layer = self._items.get(key)
+            if layer is not None:
+                self._items.move_to_end(key)
+                return layer
+        layer = self._loader.load(frame)
+        size = layer.colour.nbytes + (layer.alpha.nbytes if layer.alpha is not None else 0)
+        with self._lock:
+            if key not in self._items:
+                self._items[key] = layer
+                self._bytes += size
+            while self._bytes > self._budget and len(self._items) > 2:
+                _, old = self._items.popitem(last=False)
+                self._bytes -= old.colour.nbytes + (old.alpha.nbytes if old.alpha is not None else 0)
+        return layer
+
+
+def cached_loaders(plan) -> dict:
+    """Frame-caching loaders for the three inputs of ``plan``, to share between renderers."""
+    from compositor.pipeline.load import InputLoader
+
+    return {label: CachedLoader(InputLoader(p, plan.width, plan.height)) for label, p in plan.inputs.items()}
+
+
+def display_uint8(renderer, array: np.ndarray) -> np.ndarray:
+    """A working-space stage as 8-bit sRGB RGB (grey stages repeated to three channels)."""
+    from compositor.io.dtype import to_uint
+
+    shown = renderer.to_display(np.ascontiguousarray(array, dtype=np.float32))
+    if shown.shape[2] == 1:
+        shown = np.repeat(shown, 3, axis=2)
+    return to_uint(shown, 8)
+
+
+def downscale(image: np.ndarray, max_width: int | None) -> np.ndarray:
+    """``image`` no wider than ``max_width`` (area averaging; never enlarged)."""
+    import cv2
+
+    h, w = image.shape[:2]
+    if not max_width or w <= max_width:
+        return image
+    new_w = max(1, int(max_width))
+    new_h = max(1, round(h * new_w / w))
+    return cv2.resize(image, (new_w, new_h), interpolation=cv2.INTER_AREA)
+
+
+def encode_png(rgb: np.ndarray, level: int = 1) -> bytes:
+    """PNG bytes of an 8-bit RGB image."""
+    import cv2
+
+    ok, data = cv2.imencode(".png", np.ascontiguousarray(rgb[:, :, ::-1]), [cv2.IMWRITE_PNG_COMPRESSION, level])
+    if not ok:  # pragma: no cover - OpenCV always encodes uint8 RGB
+        raise RenderError("cannot encode the PNG")
+    return data.tobytes()
+
+
+def _fit(text: str, width: int) -> str:
+    import cv2
+
+    def size(t: str) -> int:
+        return cv2.getTextSize(t, cv2.FONT_HERSHEY_SIMPLEX, _FONT_SCALE, 1)[0][0]
+
+    text = text.encode("ascii", "replace").decode("ascii")
+    if size(text) <= width:
+        return text
+    while text and size(text + "...") > width:
+        text = text[:-1]
+    return text + "..."
+
+
+def _put(canvas: np.ndarray, text: str, x: int, y: int, width: int) -> None:
+    import cv2
+
+    cv2.putText(canvas, _fit(text, width), (x, y), cv2.FONT_HERSHEY_SIMPLEX, _FONT_SCALE, _TEXT, 1, cv2.LINE_AA)
+
+
+def _wrap(text: str, width_px: int) -> list[str]:
+    """Break a long chain at commas so it fits the sheet's width."""
+    import cv2
+
+    def fits(t: str) -> bool:
+        return cv2.getTextSize(t, cv2.FONT_HERSHEY_SIMPLEX, _FONT_SCALE, 1)[0][0] <= width_px
+
+    lines, current = [], ""
+    for piece in text.split(","):
+        candidate = f"{current},{piece}" if current else piece
+        if current and not fits(candidate):
+            lines.append(current + ",")
+            current = piece
+        else:
+            current = candidate
+    lines.append(current)
+    return lines
+
+
+def compose_sheet(rows: Sequence[Sequence[tuple[str, np.ndarray]]], footer: Sequence[str] = ()) -> np.ndarray:
+    """Tiles (label, 8-bit RGB image) in rows, a label strip above each, footer lines below."""
+    tile_h = max(img.shape[0] for row in rows for _, img in row)
+    tile_w = max(img.shape[1] for row in rows for _, img in row)
+    cols = max(len(row) for row in rows)
+    width = _GAP + cols * (tile_w + _GAP)
+    wrapped = [line for text in footer for line in _wrap(text, width - 2 * _GAP)]
+    height = _GAP + len(rows) * (_LABEL_H + tile_h + _GAP) + len(wrapped) * 18 + (_GAP if wrapped else 0)
+    canvas = np.empty((height, width, 3), np.uint8)
+    canvas[:] = _BG
+    for r, row in enumerate(rows):
+        top = _GAP + r * (_LABEL_H + tile_h + _GAP)
+        for c, (label, img) in enumerate(row):
+            left = _GAP + c * (tile_w + _GAP)
+            canvas[top : top + _LABEL_H, left : left + tile_w] = _LABEL_BG
+            _put(canvas, label, left + 4, top + _LABEL_H - 7, tile_w - 8)
+            h, w = img.shape[:2]
+            canvas[top + _LABEL_H : top + _LABEL_H + h, left : left + w] = img
+    y = _GAP + len(rows) * (_LABEL_H + tile_h + _GAP) + 13
+    for line in wrapped:
+        _put(canvas, line, _GAP, y, width - 2 * _GAP)
+        y += 18
+    return canvas
+
+
+def _chain_label(chain) -> str:
+    return str(chain) or "(no filters)"
+
+
+def sheet_rows(plan, frames: Sequence[int], chains: Sequence, tile_width: int | None):
+    """Render the stages of each frame for each chain; rows of (label, tile)."""
+    from compositor.pipeline.runner import FrameRenderer
+
+    loaders = cached_loaders(plan)  # decoded inputs are shared between the chains
+    renderers = [FrameRenderer(dataclasses.replace(plan, chain=chain), loaders=loaders) for chain in chains]
+    names = ("A", "B") if len(chains) > 1 else ("",)
+    rows = []
+    for frame in frames:
+        row = []
+        for i, (renderer, name) in enumerate(zip(renderers, names)):
+            stages = renderer.stages(frame)
+            if i == 0:
+                for key, label in (("t0", "T0"), ("t1", "T1"), ("w", "W")):
+                    row.append((f"{label}  {frame}", downscale(display_uint8(renderer, stages[key]), tile_width)))
+            suffix = f" {name}" if name else ""
+            row.append((f"W after chain{suffix}", downscale(display_uint8(renderer, stages["w_filtered"]), tile_width)))
+            row.append((f"composite{suffix}", downscale(display_uint8(renderer, stages["composite"]), tile_width)))
+        rows.append(row)
+    return rows
+
+
+def _input_files(plan) -> set[str]:
+    """Every file of the three inputs, not only the frames shown (a sheet must not replace any)."""
+    files = set()
+    for ip in plan.inputs.values():
+        src = ip.source
+        paths = [src.still_path] if src.is_still else [src.path(f) for f in src.frames]
+        files.update(os.path.realpath(p) for p in paths)
+    return files
+
+
+def _identity(path: str):
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return (st.st_dev, st.st_ino)
+
+
+def check_sheet_path(path: str, plan, t_specs: Sequence[str], overwrite: bool) -> None:
+    """Refuse a sheet path that is not .png, is an input, sits in an input folder or exists."""
+    if os.path.splitext(path)[1].lower() != ".png":
+        raise UsageError(f"-o: the contact sheet is a PNG; give a name ending in .png, not {path}")
+    real = os.path.realpath(path)
+    if real in _input_files(plan) or _identity(path) in {_identity(p) for p in _input_files(plan)} - {None}:
+        raise UsageError(f"-o: {path} would overwrite an input file; choose another name")
+    folders = {os.path.realpath(s) for s in t_specs if os.path.isdir(s)}
+    if os.path.dirname(real) in folders:
+        raise UsageError(f"-o: {path} is inside the input directory {os.path.dirname(real)}; write it elsewhere")
+    if os.path.isdir(path):
+        raise UsageError(f"-o: {path} is a directory; give a file name such as {path.rstrip('/')}/sheet.png")
+    if os.path.lexists(path) and not overwrite:
+        raise UsageError(f"-o: {path} already exists; use --overwrite to replace it")
+
+
+def write_atomic(path: str, data: bytes) -> None:
+    """Write ``data`` under a temporary name beside ``path``, then rename it into place."""
+    from compositor.io import tempfiles
+
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except OSError as exc:
+        raise RenderError(f"cannot create the output folder ({exc.strerror})", path=folder) from None
+    tempfiles.write_atomic(path, data)
+
+
+def make_preview(t0: str, t1: str, w: str, output: str, frames: Sequence[int], options, *,
+                 compare=None, tile_width: int | None = 640, overwrite: bool = False) -> dict:
+    """Write the contact sheet; return a summary (path, frames, chains, size)."""
+    from compositor.lookdev.inspect import view_plan
+
+    frames = list(dict.fromkeys(int(f) for f in frames))
+    if not frames:
+        raise UsageError("--frame: give at least one frame")
+    import filters
+
+    chain = options.chain if isinstance(options.chain, filters.Chain) else filters.Chain([])
+    chains = [chain] if compare is None else [chain, compare]
+    # The plan reads the W neighbours of the widest temporal window of the chains shown.
+    widest = max(chains, key=lambda c: c.radius_frames)
+    plan = view_plan(t0, t1, w, dataclasses.replace(options, frames=frames, chain=widest))
+    check_sheet_path(output, plan, (t0, t1, w), overwrite)
+    rows = sheet_rows(plan, frames, chains, tile_width)
+    if compare is None:
+        footer = [f"W chain: {_chain_label(chain)}"]
+    else:
+        footer = [f"A: {_chain_label(chain)}", f"B: {_chain_label(compare)}"]
+    footer.append(f"blend {plan.options.blend_space} in {plan.working.name}; shown in sRGB")
+    sheet = compose_sheet(rows, footer)
+    write_atomic(output, encode_png(sheet, level=6))
+    return {"output": output, "frames": frames, "chains": [str(c) for c in chains],
+            "width": int(sheet.shape[1]), "height": int(sheet.shape[0])}

@@ -1,0 +1,1 @@
+"""The render stages: plan (pre-flight), load, W stage, blend, and the local and distributed runners."""

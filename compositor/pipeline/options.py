@@ -1,0 +1,54 @@
+"""Every setting of a render, shared by the command line and the Python API."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Literal, Sequence
+
+from compositor.io.probe import DEFAULT_MAX_PIXELS
+
+Missing = Literal["error", "hold", "black"]
+BlendSpace = Literal["linear", "display"]
+
+EXR_COMPRESSIONS = ("none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab")
+
+
+@dataclass(frozen=True)
+class RenderOptions:
+    """Settings of one render; the defaults are those of the command line."""
+
+    frames: str | Sequence[int] | None = None
+    missing: Missing = "error"
+    t0_layer: str | None = None
+    t1_layer: str | None = None
+    w_layer: str | None = None
+    t0_colorspace: str | None = None
+    t1_colorspace: str | None = None
+    w_colorspace: str | None = None
+    ocio: str | None = None
+    blend_space: BlendSpace = "linear"
+    working_space: str | None = None
+    clamp_w: bool = True
+    display: str | None = None
+    view: str | None = None
+    chain: object = None  # a filters.Chain, a filtergraph string, or None
+    exr_type: Literal["half", "float"] = "half"
+    exr_compression: str = "zip"
+    bit_depth: int | None = None  # 8 or 16 for PNG/TIFF/DPX/video; 32 for float TIFF
+    png_compression: int = 1
+    jpeg_quality: int = 95
+    fps: float | None = None
+    crf: int | None = 18
+    codec: str | None = None
+    encoder_preset: str = "medium"
+    jobs: int = 0  # 0: one per core
+    overwrite: bool = False
+    skip_existing: bool = False
+    max_pixels: int = DEFAULT_MAX_PIXELS
+    video_start: int | None = None  # frame number of a video input's first frame
+    video_fps: float | None = None  # a fixed rate for video inputs (numbers a variable-rate video in order)
+
+    @property
+    def workers(self) -> int:
+        return self.jobs if self.jobs > 0 else max(1, os.cpu_count() or 1)

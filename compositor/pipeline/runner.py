@@ -1,0 +1,467 @@
+"""The render: read three frames, filter W, blend, encode, write; many frames at once.
+
+Frames run on a thread pool (OpenImageIO, OpenCV and numpy release the GIL), with a bounded
+number in flight so memory does not grow with the sequence. Results are consumed in frame
+order: a video is encoded in order, image files are written by the workers themselves.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from compositor.io import tempfiles
+from compositor.pipeline.blend import blend_weights, composite
+from compositor.colour.convert import Conversion
+from compositor.colour.primaries import rgb_to_xyz
+from compositor.colour.transfer import linear_to_srgb_uint8
+from compositor.io.dtype import to_half, to_uint
+from compositor.errors import BaryCompError, Interrupted, RenderError
+from compositor.io.write import write_image
+from compositor.pipeline.load import InputLoader
+from compositor.pipeline.malloc import keep_freed_memory
+from compositor.pipeline.options import RenderOptions
+from compositor.pipeline.output import carried_metadata
+from compositor.pipeline.plan import Plan, make_plan
+from compositor.pipeline.wstage import LazyImages, WStage
+
+Progress = Callable[[int, int, int], None]  # (frames done, frames total, frame number)
+_NO_GUIDES = LazyImages({})  # pointwise filters use no guide images
+# Rows per band when frames stream through in bands. A band's float32 planes stay near the cache
+# (1080p RGB: 2.9 MB a plane); 256-row bands measured up to 10% more CPU per frame and more
+# system time, 64 or fewer no better.
+BAND_ROWS = 128
+
+
+@dataclass
+class RenderSummary:
+    """What a render did, for the summary line and ``--json``."""
+
+    output: str
+    frames_rendered: int = 0
+    frames_skipped: int = 0
+    frames_total: int = 0
+    seconds: float = 0.0
+    working_space: str = ""
+    input_spaces: dict = field(default_factory=dict)
+    output_space: str = ""
+    chain: str = ""
+    nonfinite: dict = field(default_factory=dict)  # frame -> {input: count}
+    notes: list = field(default_factory=list)
+
+    @property
+    def fps(self) -> float:
+        return self.frames_rendered / self.seconds if self.seconds > 0 else 0.0
+
+    def to_dict(self) -> dict:
+        return {
+            "output": self.output,
+            "frames_rendered": self.frames_rendered,
+            "frames_skipped": self.frames_skipped,
+            "frames_total": self.frames_total,
+            "seconds": round(self.seconds, 3),
+            "fps": round(self.fps, 2),
+            "working_space": self.working_space,
+            "input_spaces": self.input_spaces,
+            "output_space": self.output_space,
+            "w_chain": self.chain,
+            "nonfinite": {str(k): v for k, v in self.nonfinite.items()},
+            "notes": self.notes,
+        }
+
+    def line(self) -> str:
+        text = (
+            f"bary-comp: rendered {self.frames_rendered} frame(s) to {self.output} in {self.seconds:.1f} s "
+            f"({self.fps:.1f} frames/s); blend in {self.working_space}"
+        )
+        if self.frames_skipped:
+            text += f"; kept {self.frames_skipped} existing frame(s)"
+        if self.nonfinite:
+            frames = sorted(self.nonfinite)
+            text += f"; NaN/Inf replaced in {len(frames)} frame(s) (first: frame {frames[0]} {self.nonfinite[frames[0]]})"
+        return text
+
+
+@dataclass(frozen=True)
+class _Result:
+    frame: int
+    planes: list | None
+    nonfinite: dict
+
+
+class FrameRenderer:
+    """Everything needed to render one frame of a plan; shared by the worker threads.
+
+    ``renderer(frame)`` renders and writes a frame; ``renderer.stages(frame)`` returns the
+    intermediate images (for previews and the tuner).
+    """
+
+    def __init__(self, plan: Plan, loaders: dict[str, InputLoader] | None = None):
+        self.plan = plan
+        out = plan.output
+        # Alpha is read and blended only when the output stores it (not for 4:2:0 video).
+        self.has_alpha = out.codec.keeps_alpha(plan.has_alpha) if out.is_video else plan.has_alpha
+        # Loaders may be shared by renderers of one plan with different chains (the tuner).
+        self.loaders = loaders or {label: InputLoader(p, plan.width, plan.height, alpha=self.has_alpha)
+                                   for label, p in plan.inputs.items()}
+        chroma = plan.config.chromaticities(plan.working.name)
+        self._rgb_to_xyz = rgb_to_xyz(chroma) if chroma else None
+        self._blend_space = plan.options.blend_space
+        self.wstage = WStage(plan.chain, plan.timeline, self._load_w, self._context, self._guides)
+        self.channels = plan.channels
+        self._names = plan.colour_names
+        if plan.has_alpha and not out.is_video:
+            self._names += ("A",)
+        self._metadata = out.metadata + (("bary-comp:w_chain", str(plan.chain)),)
+        self.pix_fmt = "yuv420p"  # set by the video writer
+        self._band_step = self._band_rows()
+
+    def _load_w(self, frame: int) -> np.ndarray:
+        return self.loaders["W"].load(frame).colour
+
+    def _guides(self, frame: int) -> LazyImages:
+        return LazyImages({
+            "t0": lambda: np.ascontiguousarray(self.loaders["T0"].load(frame).colour),
+            "t1": lambda: np.ascontiguousarray(self.loaders["T1"].load(frame).colour),
+            "w": lambda: self._load_w(frame),
+        })
+
+    def _context(self, frame, guides, neighbours):
+        from filters.base import FrameContext
+
+        kwargs = dict(frame=frame, blend_space=self._blend_space, guides=guides, neighbours=neighbours)
+        if self._rgb_to_xyz is not None:
+            kwargs["rgb_to_xyz"] = self._rgb_to_xyz
+        return FrameContext(**kwargs)
+
+    def stages(self, frame: int, *, keep_inputs: bool = True) -> dict[str, np.ndarray | dict | None]:
+        """Every stage of one frame in the working space: ``t0``, ``t1``, ``w`` (as read),
+        ``w_filtered`` (after the chain and the clamp), ``composite``, ``alpha`` (or None) and
+        ``nonfinite`` (NaN/Inf counts per input). ``composite`` and ``alpha`` are views of one
+        array, ``result``, that holds both. With ``keep_inputs=False`` the composite may be
+        written over T0's buffer (the render does not need T0 afterwards; a preview does)."""
+        t0 = self.loaders["T0"].load(frame)
+        t1 = self.loaders["T1"].load(frame)
+        w_layer = self.loaders["W"].load(frame)
+        guides = LazyImages({
+            "t0": lambda: np.ascontiguousarray(t0.colour),
+            "t1": lambda: np.ascontiguousarray(t1.colour),
+            "w": lambda: w_layer.pixels,
+        })
+        stages = self._blend(frame, t0, t1, w_layer, guides, keep_inputs=keep_inputs)
+        counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", w_layer.nonfinite)) if v}
+        stages.update(t0=t0.colour, t1=t1.colour, w=w_layer.pixels, nonfinite=counts)
+        return stages
+
+    def _blend(self, frame: int, t0, t1, w_layer, guides, *, keep_inputs: bool) -> dict:
+        """The blend of T0 and T1 layers (whole frames or bands) with W after the chain."""
+        has_alpha = self.has_alpha
+        clamp = self.plan.options.clamp_w
+        if self.plan.chain:
+            w = self.wstage(frame, guides, w=w_layer.pixels)
+            if w.dtype != np.float32:
+                raise RenderError(f"the W chain returned {w.dtype}, not float32")
+            weights = blend_weights(w, clamp=clamp, alpha_weight=has_alpha)
+        else:
+            # W as loaded holds no NaN/Inf, and W decoded from integer codes lies in [0, 1].
+            w = w_layer.pixels
+            weights = blend_weights(w, clamp=clamp, alpha_weight=has_alpha, finite=True, bounded=w_layer.bounded)
+        channels = max(self.channels, w.shape[2])
+        base = self._operand(t0, channels, has_alpha)
+        reusable = not keep_inputs and (base is not t0.pixels or not t0.shared)
+        result = composite(base, self._operand(t1, channels, has_alpha), weights, out=base if reusable else None)
+        return {"w_filtered": weights[:, :, : w.shape[2]], "composite": result[:, :, :channels],
+                "alpha": result[:, :, channels:] if has_alpha else None, "result": result}
+
+    @staticmethod
+    def _operand(layer, channels: int, has_alpha: bool) -> np.ndarray:
+        """T0 or T1 as ``channels`` colour channels (+ alpha, 1 where the input has none)."""
+        pixels = layer.pixels
+        if pixels.shape[2] == channels + has_alpha and layer.channels == channels:
+            return pixels
+        out = np.empty(pixels.shape[:2] + (channels + has_alpha,), np.float32)
+        out[:, :, :channels] = layer.colour
+        if has_alpha:
+            out[:, :, channels:] = 1.0 if layer.alpha is None else layer.alpha
+        return out
+
+    def to_display(self, array: np.ndarray) -> np.ndarray:
+        """A working-space image as the display outputs show it (float32, [0, 1] not enforced)."""
+        from compositor.colour.config import SRGB
+        from compositor.colour.convert import conversion
+
+        return conversion(self.plan.config, self.plan.working.name, SRGB)(array)
+
+    def video_planes(self, colour: np.ndarray, alpha: np.ndarray | None) -> list[np.ndarray]:
+        """The planes of one video frame in the writer's pixel format."""
+        from compositor.io.video_write import CODE_FORMATS, planes_from_codes, to_planes
+
+        if self.pix_fmt in CODE_FORMATS:
+            return planes_from_codes(self._display_codes(colour), None if alpha is None else to_uint(alpha, 8),
+                                     self.pix_fmt)
+        colour = np.repeat(colour, 3, axis=2) if colour.shape[2] == 1 else np.ascontiguousarray(colour)
+        return to_planes(self.plan.output.from_working(colour), alpha, self.pix_fmt)
+
+    def _display_codes(self, colour: np.ndarray) -> np.ndarray:
+        """8-bit sRGB (or display/view) RGB codes of working-space colour, for video."""
+        out = self.plan.output
+        colour = np.repeat(colour, 3, axis=2) if colour.shape[2] == 1 else np.ascontiguousarray(colour)
+        return linear_to_srgb_uint8(colour) if out.fast_srgb8 else to_uint(out.from_working(colour), 8)
+
+    def encode(self, stages: dict) -> np.ndarray:
+        """Pixels as the output file stores them."""
+        out = self.plan.output
+        colour, alpha, result = stages["composite"], stages["alpha"], stages["result"]
+        if out.linear:
+            if isinstance(out.from_working, Conversion) and out.from_working.kernel is None:
+                pixels = result
+            else:
+                pixels = out.from_working(np.ascontiguousarray(colour))
+                pixels = pixels if alpha is None else np.concatenate([pixels, alpha], axis=2)
+            # Half files get half pixels: the writer then stores them as they are.
+            return to_half(pixels) if out.file_format.pixel_type == "half" else pixels
+        bits = out.bit_depth  # 8, 10, 12 (DPX) or 16
+        if out.fast_srgb8:
+            pixels = linear_to_srgb_uint8(colour)
+        else:
+            pixels = to_uint(out.from_working(np.ascontiguousarray(colour)), bits)
+        if alpha is None:
+            return pixels
+        return np.concatenate([pixels, to_uint(alpha, bits)], axis=2)
+
+    def _banded(self) -> bool:
+        """Frames go through in bands of rows, never whole, when nothing needs a whole frame:
+        no W filters or only pointwise ones, and a video only when its planes come from 8-bit
+        codes."""
+        if self.plan.chain and not self.plan.chain.pointwise:
+            return False
+        if self.plan.output.is_video:
+            from compositor.io.video_write import CODE_FORMATS
+
+            return self.pix_fmt in CODE_FORMATS
+        return True
+
+    def _band_rows(self) -> int:
+        """Rows per band: whole compression chunks (EXR PIZ/DWA chunks are 32 or 256 rows)."""
+        chunk = 1
+        for plan in self.plan.inputs.values():
+            for props in list(plan.props.values())[:1]:
+                chunk = max(chunk, int(dict(props.attributes).get("oiio:RowsPerChunk", 1) or 1))
+        return -(-BAND_ROWS // chunk) * chunk
+
+    def _render_banded(self, frame: int) -> _Result:
+        """Render one frame band by band: memory per frame is a few bands, not a few frames."""
+        from compositor.io.write import ImageWriter
+        from compositor.pipeline.load import Bands
+
+        out, height, width = self.plan.output, self.plan.height, self.plan.width
+        sources: dict[str, Bands] = {}
+        writer = None
+        codes = alpha = None
+        try:
+            for label in ("T0", "T1", "W"):
+                sources[label] = Bands(self.loaders[label], frame)
+            if out.is_video:
+                codes = np.empty((height, width, 3), np.uint8)
+                if self.has_alpha:
+                    alpha = np.empty((height, width, 1), np.uint8)
+            else:
+                dtype = np.float32 if out.linear else (np.uint8 if out.bit_depth == 8 else np.uint16)
+                if out.linear and out.file_format.pixel_type == "half":
+                    dtype = np.float16
+                writer = ImageWriter(out.path(frame), width, height, self._names, out.file_format,
+                                     self._frame_metadata(frame), dtype=dtype, origin=out.origin)
+            for y0 in range(0, height, self._band_step):
+                y1 = min(height, y0 + self._band_step)
+                t0, t1, w = (sources[label].rows(y0, y1) for label in ("T0", "T1", "W"))
+                # A chain here is pointwise: a band of W filters like the whole frame.
+                band = self._blend(frame, t0, t1, w, _NO_GUIDES, keep_inputs=False)
+                if codes is not None:
+                    codes[y0:y1] = self._display_codes(band["composite"])
+                    if alpha is not None:
+                        alpha[y0:y1] = to_uint(band["alpha"], 8)
+                else:
+                    writer.write_rows(y0, self.encode(band))
+            if writer is not None:
+                writer.close()
+                writer = None
+        finally:
+            if writer is not None:
+                writer.abort()
+            for source in sources.values():
+                source.close()
+        counts = {k: v.nonfinite for k, v in sources.items() if v.nonfinite}
+        if codes is None:
+            return _Result(frame, None, counts)
+        from compositor.io.video_write import planes_from_codes
+
+        return _Result(frame, planes_from_codes(codes, alpha, self.pix_fmt), counts)
+
+    def _frame_metadata(self, frame: int) -> tuple:
+        t1 = self.plan.inputs["T1"]
+        t1_props = t1.props[t1.source_frame(frame)] if t1.source_frame(frame) is not None else None
+        return (carried_metadata(t1_props) if t1_props else ()) + self._metadata
+
+    def __call__(self, frame: int) -> _Result:
+        if self._banded():
+            return self._render_banded(frame)
+        stages = self.stages(frame, keep_inputs=False)
+        counts = stages["nonfinite"]
+        out = self.plan.output
+        if out.is_video:
+            return _Result(frame, self.video_planes(stages["composite"], stages["alpha"]), counts)
+        pixels = self.encode(stages)
+        del stages  # the inputs' buffers go before the (slow) write, not after it
+        write_image(out.path(frame), pixels, out.file_format, self._names, self._frame_metadata(frame),
+                    origin=out.origin)
+        return _Result(frame, None, counts)
+
+
+def render(t0: str, t1: str, w: str, output: str, *, progress: Progress | None = None,
+           cancel: threading.Event | None = None, scheduler: str | None = None, dask: bool = False,
+           **options) -> RenderSummary:
+    """Render ``output`` from the three inputs; ``options`` are those of :class:`RenderOptions`
+    (the command line's, by their Python names). ``scheduler`` (a Dask address) or ``dask=True``
+    (a local Dask cluster) render on Dask instead of this process's threads."""
+    plan = make_plan(t0, t1, w, output, RenderOptions(**options))
+    if scheduler or dask:
+        from compositor.pipeline.distributed import run_distributed
+
+        return run_distributed(plan, (t0, t1, w), scheduler=scheduler, progress=progress, cancel=cancel)
+    return run_plan(plan, progress=progress, cancel=cancel)
+
+
+def new_summary(plan: Plan) -> tuple[RenderSummary, list[int]]:
+    """The summary of a run about to start and the frames it must render; creates the output
+    folder and removes what a killed run left there."""
+    out = plan.output
+    summary = RenderSummary(
+        output=out.spec,
+        frames_total=len(plan.frames),
+        working_space=str(plan.working),
+        input_spaces={k: str(v.space) for k, v in plan.inputs.items()},
+        output_space=out.space,
+        chain=str(plan.chain),
+        notes=list(plan.notes),
+    )
+    frames = list(plan.frames)
+    if plan.options.skip_existing and not out.is_video:
+        existing = set(out.existing)
+        frames = [f for f in frames if out.path(f) not in existing]
+        summary.frames_skipped = len(plan.frames) - len(frames)
+    folder = os.path.dirname(os.path.abspath(out.path(plan.frames[0])))
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except OSError as exc:
+        raise RenderError(f"cannot create the output folder ({exc.strerror})", path=folder) from None
+    stale = tempfiles.remove_stale(folder)
+    if stale:
+        summary.notes.append(f"removed {len(stale)} unfinished file(s) of an interrupted run")
+    return summary, frames
+
+
+def open_video(plan: Plan):
+    """The video writer of a plan whose output is a video."""
+    from compositor.io.video_write import VideoWriter
+
+    out = plan.output
+    return VideoWriter(
+        out.spec, width=plan.width, height=plan.height, fps=out.fps, codec=out.codec,
+        crf=plan.options.crf, preset=plan.options.encoder_preset, has_alpha=plan.has_alpha,
+        transfer=out.transfer, metadata={"comment": f"bary-comp {plan.chain}".strip()},
+    )
+
+
+def run_plan(plan: Plan, *, progress: Progress | None = None, cancel: threading.Event | None = None) -> RenderSummary:
+    """Render a plan on this machine."""
+    out = plan.output
+    summary, frames = new_summary(plan)
+    keep_freed_memory()
+    renderer = FrameRenderer(plan)
+    start = time.perf_counter()
+    writer = None
+    try:
+        if out.is_video:
+            writer = open_video(plan)
+            renderer.pix_fmt = writer.pix_fmt
+        _run_frames(renderer, frames, _workers(plan, renderer), writer, summary, progress, cancel)
+        if writer is not None:
+            writer.close()
+            writer = None
+    except BaseException:
+        if writer is not None:
+            writer._discard()
+        tempfiles.remove_all()
+        raise
+    finally:
+        summary.seconds = time.perf_counter() - start
+    return summary
+
+
+def _workers(plan: Plan, renderer: FrameRenderer) -> int:
+    """``--jobs``, else one worker per core, and one more when image files stream through in
+    bands: their workers spend part of each frame in Python between library calls, and the
+    extra worker keeps the cores busy then (measured: 7-10% less wall time at 1080p, for a few
+    bands more memory). A video's frames already overlap with the encoder's own threads."""
+    if plan.options.jobs > 0:
+        return plan.options.jobs
+    cores = plan.options.workers
+    return cores + 1 if renderer._banded() and not plan.output.is_video else cores
+
+
+def _run_frames(renderer: FrameRenderer, frames: list[int], workers: int, writer, summary: RenderSummary,
+                progress: Progress | None, cancel: threading.Event | None) -> None:
+    total = len(frames)
+    pending: deque = deque()
+    todo = iter(frames)
+    pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="bary-comp")
+
+    def submit_next() -> None:
+        frame = next(todo, None)
+        if frame is not None:
+            pending.append((frame, pool.submit(renderer, frame)))
+
+    try:
+        # Frames are queued ahead of the one awaited, so that a worker whose frame finished
+        # early starts the next one instead of waiting for its neighbour. Image files are written
+        # by the workers, so a queued or finished frame holds no pixels; a video is encoded
+        # here, and a finished frame holds its planes until its turn.
+        for _ in range(2 * workers if writer is None else workers + 2):
+            submit_next()
+        while pending:
+            frame, future = pending.popleft()
+            try:
+                result = future.result()
+            except BaryCompError as exc:
+                if exc.frame is None:
+                    exc.frame = frame
+                raise
+            except MemoryError:
+                raise RenderError("out of memory; lower --jobs", frame=frame) from None
+            except Exception as exc:  # noqa: BLE001 - reported as one line naming the frame
+                raise RenderError(f"unexpected failure: {type(exc).__name__}: {exc}", frame=frame) from exc
+            if writer is not None:
+                writer.write_planes(result.planes)
+            if result.nonfinite:
+                summary.nonfinite[frame] = result.nonfinite
+            summary.frames_rendered += 1
+            if progress is not None:
+                progress(summary.frames_rendered, total, frame)
+            if cancel is not None and cancel.is_set():
+                raise Interrupted(
+                    f"stopped after {summary.frames_rendered} of {total} frames (last complete: frame {frame})",
+                    signum=int(getattr(cancel, "signum", 2)),
+                )
+            renderer.wstage.release_before(pending[0][0] if pending else frame)
+            submit_next()
+    finally:
+        for _, future in pending:
+            future.cancel()
+        pool.shutdown(wait=True, cancel_futures=True)

@@ -1,0 +1,112 @@
+"""The W stage of the pipeline: W is read, then filtered by the chain, then used.
+
+Temporal filters see their neighbours as produced by the filters before them. Those
+intermediate frames are computed once and shared between the frames that need them (also
+across worker threads), and windows stop at the ends of the whole sequence, not at the ends of
+the frames being rendered, so a chunk of a sequence renders exactly as in a full run.
+"""
+
+from __future__ import annotations
+
+import threading
+from concurrent.futures import Future
+from types import MappingProxyType
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+
+from compositor.pipeline.once import compute_once
+
+Loader = Callable[[int], np.ndarray]
+ContextFactory = Callable[..., object]
+
+
+class LazyImages(Mapping[str, np.ndarray]):
+    """Guides by name, loaded on first access (most filters never look at them)."""
+
+    def __init__(self, loaders: Mapping[str, Callable[[], np.ndarray]]):
+        self._loaders = dict(loaders)
+        self._values: dict[str, np.ndarray] = {}
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        if key not in self._values:
+            self._values[key] = self._loaders[key]()
+        return self._values[key]
+
+    def __iter__(self):
+        return iter(self._loaders)
+
+    def __len__(self) -> int:
+        return len(self._loaders)
+
+
+class WStage:
+    """Evaluate a filter chain on W for any frame of ``timeline``.
+
+    ``load_w(frame)`` returns the raw W of a frame; ``make_context(frame, guides, neighbours)``
+    builds the FrameContext; ``guides_for(frame)`` the guide images of a frame.
+    """
+
+    def __init__(self, chain, timeline: Sequence[int], load_w: Loader, make_context: ContextFactory,
+                 guides_for: Callable[[int], Mapping[str, np.ndarray]]):
+        self._timeline = tuple(timeline)
+        self._index = {f: i for i, f in enumerate(self._timeline)}
+        self._load_w = load_w
+        self._make_context = make_context
+        self._guides_for = guides_for
+        # Segments: the spatial filters before the first temporal one, then each temporal
+        # filter with the spatial filters that follow it.
+        self._segments: list[tuple[object | None, tuple]] = [(None, ())]
+        for filt in chain:
+            if filt.radius_frames > 0:
+                self._segments.append((filt, ()))
+            else:
+                temporal, spatial = self._segments[-1]
+                self._segments[-1] = (temporal, spatial + (filt,))
+        self.radius = sum(f.radius_frames for f in chain)
+        self._memo: dict[tuple[int, int], Future] = {}
+        self._lock = threading.Lock()
+
+    def __call__(self, frame: int, guides: Mapping[str, np.ndarray] | None = None,
+                 w: np.ndarray | None = None) -> np.ndarray:
+        """W of ``frame`` after the chain; ``w`` is the frame's raw W when the caller has it."""
+        return self._value(len(self._segments) - 1, frame, guides, w)
+
+    def release_before(self, frame: int) -> None:
+        """Forget intermediate frames that no frame from ``frame`` on can need."""
+        if not self._memo:
+            return
+        cutoff = self._index.get(frame, 0) - self.radius
+        with self._lock:
+            for key in [k for k in self._memo if self._index[k[1]] < cutoff]:
+                del self._memo[key]
+
+    def _value(self, segment: int, frame: int, guides, w=None) -> np.ndarray:
+        if segment == len(self._segments) - 1:
+            # The final output is not shared: only the inputs of temporal filters are memoised.
+            return self._compute(segment, frame, guides, w)
+        value, _ = compute_once(self._memo, self._lock, (segment, frame),
+                                lambda: self._compute(segment, frame, guides, w))
+        return value
+
+    def _compute(self, segment: int, frame: int, guides, w=None) -> np.ndarray:
+        temporal, spatial = self._segments[segment]
+        frame_guides = guides if guides is not None else self._guides_for(frame)
+        if temporal is None:
+            w = self._load_w(frame) if w is None else w
+        else:
+            i = self._index[frame]
+            r = temporal.radius_frames
+            window = self._timeline[max(0, i - r) : i + r + 1]
+            neighbours = {}
+            for g in window:
+                own = g == frame
+                neighbours[self._index[g] - i] = self._value(segment - 1, g, guides if own else None, w if own else None)
+            w = neighbours[0]
+            ctx = self._make_context(frame, frame_guides, MappingProxyType(neighbours))
+            w = temporal(w, ctx)
+        if spatial:
+            ctx = self._make_context(frame, frame_guides, MappingProxyType({}))
+            for filt in spatial:
+                w = filt(w, ctx)
+        return w

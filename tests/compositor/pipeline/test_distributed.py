@@ -1,0 +1,72 @@
+"""Dask: a real LocalCluster with two worker processes on loopback gives the bytes of a local run."""
+
+import os
+
+import dask.distributed  # noqa: F401 - a test dependency (".[test]"): missing, the tests must fail, not skip
+import numpy as np
+import pytest
+
+from compositor.pipeline.runner import render
+from tests.compositor.pipeline.test_faults import make_inputs
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None) as c:
+        yield c
+
+
+def test_dask_output_is_byte_identical_to_local(tmp_path, cluster):
+    inputs = make_inputs(tmp_path, frames=range(1001, 1011), size=(40, 56))
+    chain = "temporal=radius_frames=1,dither=method=atkinson:levels=3:seed=2"
+    render(*inputs, str(tmp_path / "local" / "c.####.exr"), chain=chain)
+    summary = render(*inputs, str(tmp_path / "dask" / "c.####.exr"), chain=chain, scheduler=cluster.scheduler_address)
+    assert summary.frames_rendered == 10
+    names = sorted(os.listdir(tmp_path / "local"))
+    assert sorted(os.listdir(tmp_path / "dask")) == names
+    for name in names:
+        assert (tmp_path / "local" / name).read_bytes() == (tmp_path / "dask" / name).read_bytes()
+    # The anchor: the Dask frames also equal numpy's temporal mean (radius 1, sigma 0.5),
+    # Atkinson dither to 3 levels and blend of the stored values, to half-float precision.
+    from tests.filters import references as ref
+    from tests.imagefiles import read_file
+
+    stored = {k: {f: ref.png_values(tmp_path / k / f"{k.lower()}.{f}.png") for f in range(1001, 1011)}
+              for k in ("T0", "T1", "W")}
+    for f in range(1001, 1011):
+        v = np.clip(ref.srgb_encode(ref.temporal(stored["W"], f, 1)), 0, 1)
+        w = ref.srgb_decode(ref.error_diffusion(v, 3, ref.ATKINSON))
+        want = ref.blend(stored["T0"][f], stored["T1"][f], w)
+        np.testing.assert_allclose(read_file(tmp_path / "dask" / f"c.{f}.exr"), want, rtol=1e-3, atol=1e-4)
+
+
+def test_dask_video_equals_local_video(tmp_path, cluster):
+    inputs = make_inputs(tmp_path, frames=range(1, 7), size=(40, 56))
+    render(*inputs, str(tmp_path / "local.mkv"))
+    render(*inputs, str(tmp_path / "dask.mkv"), scheduler=cluster.scheduler_address)
+    import av
+
+    def frames(path):
+        with av.open(str(path)) as c:
+            return [f.to_ndarray(format="rgb24") for f in c.decode(video=0)]
+
+    a, b = frames(tmp_path / "local.mkv"), frames(tmp_path / "dask.mkv")
+    assert len(a) == len(b) == 6
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_worker_failure_names_the_frame(tmp_path, cluster):
+    from compositor.errors import BaryCompError
+    from compositor.pipeline.distributed import run_distributed
+    from compositor.pipeline.options import RenderOptions
+    from compositor.pipeline.plan import make_plan
+
+    inputs = make_inputs(tmp_path, frames=range(1, 7), size=(20, 20))
+    plan = make_plan(*inputs, str(tmp_path / "o" / "c.####.png"), RenderOptions())
+    (tmp_path / "W" / "w.0004.png").write_bytes(b"garbage")
+    with pytest.raises(BaryCompError) as info:
+        run_distributed(plan, tuple(inputs), scheduler=cluster.scheduler_address)
+    assert "w.0004.png" in str(info.value)
