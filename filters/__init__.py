@@ -30,6 +30,7 @@ from .registry import FILTER_CLASSES, REGISTRY
 
 # Classes and their function twins last, so the functions win over same-named submodules.
 from .blur import Blur, blur
+from .denoise import Denoise, DenoiseTemporal, denoise, denoise_temporal
 from .dither import Dither, dither
 from .grain import Grain, grain
 from .hue import Hue, hue
@@ -62,6 +63,8 @@ __all__ = [
     "Chain",
     "Clamp",
     "Contrast",
+    "Denoise",
+    "DenoiseTemporal",
     "Dither",
     "Filter",
     "FilterError",
@@ -80,6 +83,8 @@ __all__ = [
     "blur",
     "clamp",
     "contrast",
+    "denoise",
+    "denoise_temporal",
     "describe",
     "describe_all",
     "describe_presets",

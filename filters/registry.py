@@ -6,6 +6,7 @@ from types import MappingProxyType
 from typing import Mapping
 
 from .blur import Blur
+from .denoise import Denoise, DenoiseTemporal
 from .dither import Dither
 from .grain import Grain
 from .hue import Hue
@@ -28,6 +29,8 @@ FILTER_CLASSES: tuple[type[ParamFilter], ...] = (
     Invert,
     Clamp,
     Grain,
+    Denoise,
+    DenoiseTemporal,
 )
 
 #: Filtergraph name -> filter class.

@@ -38,6 +38,15 @@ EXAMPLES = {
     "invert": [F.Invert()],
     "clamp": [F.Clamp(lo=0.2, hi=0.7)],
     "grain": [F.Grain(strength=0.5, scale_px=2.0, seed=3)],
+    "denoise": [
+        F.Denoise(guide="w"),
+        F.Denoise(method="guided", guide="w", edge_value=0.2, radius_px=5),
+        F.Denoise(method="bilateral", guide="w"),
+        F.Denoise(method="nlmeans"),
+        F.Denoise(method="tv", strength=2.0),
+        F.Denoise(method="wavelet", noise_value=0.05),
+    ],
+    "denoise_temporal": [F.DenoiseTemporal(), F.DenoiseTemporal(motion="none", noise_value=0.05)],
 }
 
 #: Settings documented as the identity of each filter.
@@ -53,6 +62,8 @@ IDENTITIES = {
     "ramp": [F.Ramp()],
     "clamp": [F.Clamp(lo=-10.0, hi=10.0)],
     "grain": [F.Grain(strength=0.0, seed=9)],
+    "denoise": [F.Denoise(strength=0.0, method=m) for m in ("guided", "bilateral", "nlmeans", "tv", "wavelet")],
+    "denoise_temporal": [F.DenoiseTemporal(strength=0.0), F.DenoiseTemporal(radius_frames=0)],
     # dither has no exact identity; invert's identity (twice) is tested in test_filters_tone.
 }
 
