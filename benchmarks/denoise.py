@@ -1,7 +1,7 @@
 """Denoise benchmark: W rendered by Cycles at 16 samples per pixel against 1024 samples.
 
     python -m benchmarks.denoise [--data tests/data/cycles] [--cost-width 1920 --cost-height 1080]
-                                 [--no-cost] [--json denoise.json]
+                                 [--no-cost] [--json denoise.json] [--sheet docs/images/denoise.png]
 
 Inputs (``benchmarks/cycles_scene.py`` made them with Blender; committed in tests/data/cycles):
 ``W16`` and ``W1024`` (the same 8 frames at 16 and 1024 samples), ``T0``, ``T1``; EXR,
@@ -156,6 +156,28 @@ def cost_1080p(text: str, width: int, height: int) -> float:
     return best
 
 
+def write_sheet(path: Path, data: dict, chains: dict[str, str], frame: int = 4) -> None:
+    """One frame: W (top) and the composite (bottom) for each labelled chain (``@w``: the data's
+    W as it is), 2x, sRGB PNG."""
+    import cv2
+
+    cols = []
+    for label, text in chains.items():
+        if text.startswith("@"):  # a W of the data as it is
+            w = data[text[1:]][frame]
+        else:
+            w = run_chain(text, data["w"], data["t0"], data["t1"])[0][frame]
+        c = composite(data["t0"][frame], data["t1"][frame], w)
+        col = np.rint(np.clip(np.concatenate([srgb(w), c], axis=0), 0, 1) * 255).astype(np.uint8)
+        col = np.repeat(np.repeat(col, 2, axis=0), 2, axis=1)
+        band = np.full((16, col.shape[1], 3), 24, np.uint8)
+        cv2.putText(band, label, (3, 12), cv2.FONT_HERSHEY_SIMPLEX, 0.38, (240, 240, 240), 1, cv2.LINE_AA)
+        cols += [np.concatenate([band, col], axis=0), np.full((16 + col.shape[0], 4, 3), 16, np.uint8)]
+    img = np.concatenate(cols[:-1], axis=1)
+    if not cv2.imwrite(str(path), np.ascontiguousarray(img[:, :, ::-1]), [cv2.IMWRITE_PNG_COMPRESSION, 9]):
+        raise SystemExit(f"cannot write {path}")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--data", type=Path, default=ROOT / "tests" / "data" / "cycles")
@@ -163,6 +185,7 @@ def main(argv=None) -> int:
     ap.add_argument("--cost-width", type=int, default=1920)
     ap.add_argument("--cost-height", type=int, default=1080)
     ap.add_argument("--json", type=Path)
+    ap.add_argument("--sheet", type=Path, help="write a PNG of frame 5: W and composite per method")
     args = ap.parse_args(argv)
 
     data = {k: read_sequence(args.data / d) for k, d in
@@ -198,6 +221,11 @@ def main(argv=None) -> int:
         cost = f"{r['ms_1080p']:9.0f}" if "ms_1080p" in r else " " * 9
         print(f"{r['method']:<92} {r['w_psnr_db']:6.2f} {r['c_psnr_db']:6.2f} {r['flicker']:7.3f} "
               f"{r['ms_small']:7.1f} {cost}")
+    if args.sheet:
+        best_gauss = max(gauss, key=lambda r: r["w_psnr_db"])["chain"]
+        write_sheet(args.sheet, data, {"16 spp": "@w", "Gaussian " + best_gauss.split("=")[-1] + " px": best_gauss,
+                                       "denoise tv": "denoise=method=tv", "denoise nlmeans": "denoise",
+                                       "temporal+nlmeans": "denoise_temporal,denoise", "1024 spp": "@w_ref"})
     if args.json:
         args.json.write_text(json.dumps({"reference_flicker": ref_flicker, "static_share": static_share,
                                          "rows": rows}, indent=2))
