@@ -49,10 +49,13 @@ METHODS = {
     "denoise bilateral, guide=w": "denoise=method=bilateral:guide=w:strength={s}",
     "denoise bilateral, guide=t1": "denoise=method=bilateral:guide=t1:strength={s}",
     "denoise nlmeans": "denoise=method=nlmeans:strength={s}",
+    "denoise nlmeans, radius 2": "denoise=method=nlmeans:radius_px=2:strength={s}",
+    "denoise bilateral, guide=w, radius 4": "denoise=method=bilateral:guide=w:radius_px=4:strength={s}",
     "denoise tv": "denoise=method=tv:strength={s}",
     "denoise wavelet": "denoise=method=wavelet:strength={s}",
     "denoise_temporal (flow, 2 frames each side)": "denoise_temporal=strength={s}",
     "denoise_temporal, then nlmeans": "denoise_temporal=strength={s},denoise=method=nlmeans:strength={s}",
+    "denoise_temporal, then bilateral": "denoise_temporal=strength={s},denoise=method=bilateral:strength={s}",
 }
 
 
@@ -224,8 +227,9 @@ def main(argv=None) -> int:
     if args.sheet:
         best_gauss = max(gauss, key=lambda r: r["w_psnr_db"])["chain"]
         write_sheet(args.sheet, data, {"16 spp": "@w", "Gaussian " + best_gauss.split("=")[-1] + " px": best_gauss,
-                                       "denoise tv": "denoise=method=tv", "denoise nlmeans": "denoise",
-                                       "temporal+nlmeans": "denoise_temporal,denoise", "1024 spp": "@w_ref"})
+                                       "denoise tv": "denoise=method=tv", "denoise nlmeans": "denoise=method=nlmeans",
+                                       "denoise bilateral": "denoise",
+                                       "temporal+bilateral": "denoise_temporal,denoise", "1024 spp": "@w_ref"})
     if args.json:
         args.json.write_text(json.dumps({"reference_flicker": ref_flicker, "static_share": static_share,
                                          "rows": rows}, indent=2))

@@ -27,7 +27,7 @@ _MAD_TO_SIGMA = 0.6744897501960817
 #: Chosen on the Cycles frames of benchmarks/denoise.py (16 against 1024 samples per pixel):
 #: the best W PSNR is near strength 1 for each. They are large because a path tracer's noise is
 #: heavy-tailed: its standard deviation is about twice what the robust estimate measures.
-_GAIN = {"guided": 4.0, "bilateral": 6.0, "nlmeans": 4.0, "tv": 2.0, "wavelet": 2.0}
+_GAIN = {"guided": 4.0, "bilateral": 9.0, "nlmeans": 4.0, "tv": 2.0, "wavelet": 2.0}
 #: Temporal: the similarity threshold of a warped neighbour, as a multiple of the noise sigma.
 _TEMPORAL_GAIN = 1.5
 #: Gaussian prefilter (px) of the images that the temporal filter compares and computes flow on.
@@ -64,9 +64,14 @@ def _finite_range(images: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     lo = np.full(c, np.inf, dtype=np.float32)
     hi = np.full(c, -np.inf, dtype=np.float32)
     for x in images:
-        ok = np.isfinite(x)
-        lo = np.minimum(lo, np.where(ok, x, np.inf).min(axis=(0, 1)))
-        hi = np.maximum(hi, np.where(ok, x, -np.inf).max(axis=(0, 1)))
+        if np.isfinite(x).all():
+            # Channels as contiguous rows: reducing over the interleaved axis is 6x slower.
+            rows = np.ascontiguousarray(x.reshape(-1, c).T)
+            lo, hi = np.minimum(lo, rows.min(axis=1)), np.maximum(hi, rows.max(axis=1))
+        else:
+            ok = np.isfinite(x)
+            lo = np.minimum(lo, np.where(ok, x, np.inf).min(axis=(0, 1)))
+            hi = np.maximum(hi, np.where(ok, x, -np.inf).max(axis=(0, 1)))
     none = lo > hi
     return np.where(none, np.nan, lo), np.where(none, np.nan, hi)
 
@@ -110,7 +115,7 @@ class Denoise(ParamFilter):
     The noise level ``sigma`` is ``noise_value``, or (``noise_value=0``) estimated on each
     frame from its finest diagonal Haar detail (:func:`noise_sigma`). Each method is set from
     ``level = gain * strength * sigma``, with the per-method gains of ``_GAIN`` (guided 4,
-    bilateral 6, nlmeans 4, tv 2, wavelet 2):
+    bilateral 9, nlmeans 4, tv 2, wavelet 2):
 
     - ``guided``: He's guided filter (``cv2.ximgproc.guidedFilter``), box windows of radius
       ``radius_px``, regulariser ``edge^2``, guided by display-encoded ``ctx.guides[guide]``
@@ -118,7 +123,8 @@ class Denoise(ParamFilter):
       by itself. Edges of the guide whose contrast is above ``edge`` are kept.
     - ``bilateral``: joint (cross) bilateral filter (``cv2.ximgproc.jointBilateralFilter``)
       with the guide's differences as the range term: window ``2*radius_px+1``, spatial sigma
-      ``radius_px/2``, range sigma ``edge``; ``guide=w`` is the plain bilateral filter.
+      ``radius_px/2``, range sigma ``edge``; ``guide=w`` takes the range term from W
+      prefiltered by a 1 px Gaussian, so that the grain does not count as edges.
     - ``nlmeans``: non-local means (``skimage.restoration.denoise_nl_means``, fast mode,
       5x5 patches, search distance ``radius_px``, ``h = level``, ``sigma`` given so that the
       patch distances are corrected for the noise).
@@ -146,9 +152,9 @@ class Denoise(ParamFilter):
     identity: ClassVar[str] = "strength=0"
 
     strength: float = param(1.0, "denoising strength (multiplies the noise level)", unit="x", range=(0.0, 4.0))
-    method: str = param("nlmeans", "denoiser", choices=("guided", "bilateral", "nlmeans", "tv", "wavelet"))
+    method: str = param("bilateral", "denoiser", choices=("guided", "bilateral", "nlmeans", "tv", "wavelet"))
     guide: str = param("w", "edge image of guided and bilateral", choices=("w", "t1", "t0"))
-    radius_px: int = param(2, "window radius (guided, bilateral); search distance (nlmeans)", unit="px", range=(1, 32))
+    radius_px: int = param(3, "window radius (guided, bilateral); search distance (nlmeans)", unit="px", range=(1, 32))
     noise_value: float = param(0.0, "noise standard deviation of W (0 = estimated per frame)", unit="value", range=(0.0, 1.0))
     edge_value: float = param(0.0, "edge contrast kept by guided and bilateral (0 = from the noise)", unit="value", range=(0.0, 1.0))
 
@@ -162,8 +168,14 @@ class Denoise(ParamFilter):
         if self.method in ("guided", "bilateral"):
             if edge == 0.0:
                 return w.copy()
-            guide = d if self.guide == "w" else _guide_image(self.guide, self.name, w, ctx)
-            out = self._guided(d, guide, edge) if self.method == "guided" else self._bilateral(d, guide, edge)
+            if self.method == "guided":
+                guide = d if self.guide == "w" else _guide_image(self.guide, self.name, w, ctx)
+                out = self._guided(d, guide, edge)
+            else:
+                # W as its own range guide is prefiltered: unfiltered, its grain counts as edges
+                # and survives (1.3 dB less on the benchmark).
+                guide = _prefilter(d) if self.guide == "w" else _guide_image(self.guide, self.name, w, ctx)
+                out = self._bilateral(d, guide, edge)
         else:
             if level == 0.0:
                 return w.copy()
@@ -213,9 +225,9 @@ class Denoise(ParamFilter):
 def denoise(
     w: np.ndarray,
     strength: float = 1.0,
-    method: str = "nlmeans",
+    method: str = "bilateral",
     guide: str = "w",
-    radius_px: int = 2,
+    radius_px: int = 3,
     noise_value: float = 0.0,
     edge_value: float = 0.0,
     *,
@@ -247,19 +259,15 @@ def _flow_luma8(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray] |
             np.rint((yb - np.float32(lo)) * k).astype(np.uint8))
 
 
-def _warp(x: np.ndarray, flow: np.ndarray) -> np.ndarray:
+def _warp(x: np.ndarray, maps: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
     import cv2
 
-    h, w = x.shape[:2]
-    gx, gy = _grid(h, w)
-    out = cv2.remap(x, gx + flow[..., 0], gy + flow[..., 1], cv2.INTER_LINEAR,
-                    borderMode=cv2.BORDER_REPLICATE)
-    return as3d(out)
+    return as3d(cv2.remap(x, maps[0], maps[1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE))
 
 
-def _flow(cur: np.ndarray, other: np.ndarray) -> np.ndarray | None:
-    """DIS optical flow (full resolution, px) from ``cur`` to ``other`` (prefiltered frames), as
-    in filters.temporal: ``cur(x)`` matches ``other(x + flow(x))``."""
+def _flow_maps(cur: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """``cv2.remap`` maps from DIS optical flow (full resolution, px) from ``cur`` to ``other``
+    (prefiltered frames), as in filters.temporal: ``cur(x)`` matches ``other(x + flow(x))``."""
     import cv2
 
     pair = _flow_luma8(cur, other)
@@ -269,7 +277,9 @@ def _flow(cur: np.ndarray, other: np.ndarray) -> np.ndarray | None:
     size = _flow_size(h, w)
     flow = _dis().calc(pair[0], pair[1], None)
     flow *= np.array([w / size[0], h / size[1]], dtype=np.float32)
-    return cv2.resize(flow, (w, h), interpolation=cv2.INTER_LINEAR)
+    flow = cv2.resize(flow, (w, h), interpolation=cv2.INTER_LINEAR)
+    gx, gy = _grid(h, w)
+    return gx + flow[..., 0], gy + flow[..., 1]
 
 
 @dataclass(frozen=True)
@@ -329,16 +339,26 @@ class DenoiseTemporal(ParamFilter):
         num = d.astype(np.float32, copy=True)
         den = np.ones_like(d)
         for nb in others:
-            nd = colour.to_display(nb, ctx)
+            nd = colour.to_display(nb, ctx).astype(np.float32, copy=False)
             ok = np.isfinite(nd)
-            nd = np.where(ok, nd, d).astype(np.float32)
+            finite = bool(ok.all())
+            if not finite:
+                nd = np.where(ok, nd, d)
             near = _prefilter(nd)
-            flow = _flow(ref, near) if self.motion == "flow" else None
-            if flow is not None:
-                nd, near = _warp(nd, flow), _warp(near, flow)
-                ok = _warp(ok.astype(np.float32), flow) > 0.999
-            m = np.mean((near - ref) ** 2, axis=2, keepdims=True)
-            wt = np.exp(m * np.float32(-0.5 / (t * t))) * ok
+            maps = _flow_maps(ref, near) if self.motion == "flow" else None
+            if maps is not None:
+                nd = _warp(nd, maps)
+                near = _prefilter(nd)  # cheaper than a second warp
+                if not finite:
+                    ok = _warp(ok.astype(np.float32), maps) > 0.999
+            diff = near - ref
+            diff *= diff
+            m = diff[:, :, :1].copy()  # mean over the channels, without a strided reduction
+            for c in range(1, diff.shape[2]):
+                m += diff[:, :, c : c + 1]
+            wt = np.exp(m * np.float32(-0.5 / (t * t * diff.shape[2])))
+            if not finite:
+                wt = wt * ok
             num += wt * nd
             den += wt
         lo, hi = _finite_range([w, *others])

@@ -27,7 +27,7 @@ REFERENCES = [
      lambda d: restoration.denoise_tv_chambolle(d, weight=2.0 * NOISE, channel_axis=-1)),
     (f"denoise=method=tv:noise_value={NOISE}:strength=2.5",
      lambda d: restoration.denoise_tv_chambolle(d, weight=5.0 * NOISE, channel_axis=-1)),
-    (f"denoise=method=nlmeans:noise_value={NOISE}",
+    (f"denoise=method=nlmeans:noise_value={NOISE}:radius_px=2",
      lambda d: restoration.denoise_nl_means(d, h=4.0 * NOISE, sigma=NOISE, patch_size=5, patch_distance=2,
                                             fast_mode=True, channel_axis=-1)),
     (f"denoise=method=nlmeans:noise_value={NOISE}:radius_px=4:strength=0.5",

@@ -15,10 +15,10 @@ METHODS = ("guided", "bilateral", "nlmeans", "tv", "wavelet")
 H, W = 40, 48
 
 
-def step_scene(rng, sigma=0.06, c=3):
+def step_scene(rng, sigma=0.06, c=3, width=W):
     """A clean step edge (0.2 | 0.8, display values) down the middle and its noisy copy."""
-    clean = np.where(np.arange(W) < W // 2, 0.2, 0.8).astype(np.float32)
-    clean = np.broadcast_to(clean[None, :, None], (H, W, c)).copy()
+    clean = np.where(np.arange(width) < width // 2, 0.2, 0.8).astype(np.float32)
+    clean = np.broadcast_to(clean[None, :, None], (H, width, c)).copy()
     noisy = (clean + sigma * rng.standard_normal(clean.shape)).astype(np.float32)
     return clean, noisy
 
@@ -94,11 +94,12 @@ def test_every_method_removes_noise(method, rng):
 
 
 def edge_and_flat_errors(out, clean):
-    """RMS error next to the edge (2 columns each side) and in the flat parts (8 px away)."""
+    """RMS error next to the edge (2 columns each side) and in the flat parts (16 px away)."""
     err = (out - clean) ** 2
-    mid = W // 2
+    width = err.shape[1]
+    mid = width // 2
     near = err[:, mid - 2 : mid + 2]
-    flat = np.concatenate([err[:, 2 : mid - 8], err[:, mid + 8 : W - 2]], axis=1)
+    flat = np.concatenate([err[:, 4 : mid - 16], err[:, mid + 16 : width - 4]], axis=1)
     return float(np.sqrt(near.mean())), float(np.sqrt(flat.mean()))
 
 
@@ -106,17 +107,17 @@ def edge_and_flat_errors(out, clean):
 def test_guided_by_the_painting_keeps_its_edge_sharper_than_an_equal_gaussian(method, rng):
     """W's edge lies on an edge of the painting: guided by T1, the denoiser keeps it; a Gaussian
     that removes as much noise from the flat parts blurs it."""
-    clean, noisy = step_scene(rng)
+    clean, noisy = step_scene(rng, width=112)
     out = F.Denoise(method=method, guide="t1")(noisy, guides(clean))
     edge_err, flat_err = edge_and_flat_errors(out, clean)
-    # The smallest Gaussian (display-encoded values, as the denoiser's) with the same flat error.
-    for sigma in np.arange(0.2, 6.0, 0.05):
+    # The smallest Gaussian (display-encoded values, as the denoiser's) that removes as much
+    # noise from the flat parts; the largest tried when none does (blurring more only widens
+    # the edge).
+    for sigma in np.arange(0.2, 5.0, 0.05):
         g = F.Blur(sigma_px=float(sigma))(noisy, DISPLAY)
         g_edge, g_flat = edge_and_flat_errors(g, clean)
         if g_flat <= flat_err:
             break
-    else:
-        pytest.fail("no Gaussian reaches the denoiser's noise reduction")
     assert edge_err < 0.5 * g_edge, (edge_err, g_edge, sigma)
 
 
