@@ -17,7 +17,8 @@ For each W (the raw 16-sample W, every denoise method, the best plain Gaussian b
   values) in static regions: the pixels where the reference composite changes by less than
   1/255 (every channel) between the two frames. The reference's own figure is the floor;
 - ``ms``: time per frame here (160x90), and with ``--cost-*`` the time per frame of a synthetic
-  noisy 1080p W (the faster of two calls; temporal filters with their neighbours), listed
+  noisy 1080p W (the fastest of three calls after a warm-up call; temporal filters with
+  their neighbours), listed
   for the strength-1 rows (the cost hardly depends on the strength).
 
 Filters run as the pipeline runs them: ``Filter(w, FrameContext(guides=..., neighbours=...))``
@@ -151,8 +152,9 @@ def cost_1080p(text: str, width: int, height: int) -> float:
     nbs[0] = w
     ctx = FrameContext(guides={"t0": 0.5 * t, "t1": t, "w": w}, neighbours=nbs)
     chain = filters.parse(text)
+    chain(w, ctx)  # warm-up: lazy imports, first-use caches
     best = float("inf")
-    for _ in range(2):
+    for _ in range(3):
         t0 = time.perf_counter()
         chain(w, ctx)
         best = min(best, time.perf_counter() - t0)

@@ -120,7 +120,9 @@ class Denoise(ParamFilter):
     - ``guided``: He's guided filter (``cv2.ximgproc.guidedFilter``), box windows of radius
       ``radius_px``, regulariser ``edge^2``, guided by display-encoded ``ctx.guides[guide]``
       channel by channel when the channel counts match, else by its luma; ``guide=w`` guides W
-      by itself. Edges of the guide whose contrast is above ``edge`` are kept.
+      by itself. Edges of the guide whose contrast is above ``edge`` are kept; guided by a
+      painting alone, its local linear model also copies the painting's texture into W and
+      smooths W's own edges that the painting lacks (shadows): see docs/benchmarks.md.
     - ``bilateral``: joint (cross) bilateral filter (``cv2.ximgproc.jointBilateralFilter``)
       with the guide's differences as the range term: window ``2*radius_px+1``, spatial sigma
       ``radius_px/2``, range sigma ``edge``; ``guide=w`` takes the range term from W
@@ -173,7 +175,7 @@ class Denoise(ParamFilter):
                 out = self._guided(d, guide, edge)
             else:
                 # W as its own range guide is prefiltered: unfiltered, its grain counts as edges
-                # and survives (1.3 dB less on the benchmark).
+                # and survives (2.3 dB less on the benchmark, at its best strength).
                 guide = _prefilter(d) if self.guide == "w" else _guide_image(self.guide, self.name, w, ctx)
                 out = self._bilateral(d, guide, edge)
         else:
