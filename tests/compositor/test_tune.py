@@ -125,6 +125,17 @@ def test_render_matches_a_direct_computation(tuner, tmp_path):
     assert status == 200 and headers["Content-Type"] == "image/jpeg" and jpeg[:2] == b"\xff\xd8"
 
 
+def test_render_with_the_denoise_filters_matches_the_pipeline(tuner, tmp_path):
+    """The denoisers in the tuner: painting guide and neighbour frames as in a render."""
+    chain = "denoise_temporal=radius_frames=1,denoise=strength=2.0:guide=t1"  # canonical order
+    status, headers, body = tuner.get(render_path(1002, chain))
+    assert status == 200 and headers["X-Bary-Chain"] == chain
+    np.testing.assert_array_equal(decode_png(body), direct_composite(tuner.root, chain, 1002, tmp_path))
+    parsed = json.loads(tuner.get("/api/parse?chain=" + chain.replace("=", "%3D").replace(":", "%3A"))[2])
+    assert [f["name"] for f in parsed["filters"]] == ["denoise_temporal", "denoise"]
+    assert parsed["filters"][1]["values"]["guide"] == "t1"
+
+
 @pytest.mark.parametrize("path", [
     "/../../etc/passwd", "/%2e%2e/", "/%2e%2e/%2e%2e/etc/passwd", "/static/../cli.py", "/static/", "/static",
     "/static/tune.js/../../cli.py", "/static/%2e%2e/server.py", "/compositor/cli.py", "/static/index.html/",
