@@ -102,7 +102,7 @@ def flicker(cs: list[np.ndarray], masks: list[np.ndarray]) -> float:
 def run_chain(text: str, ws, t0s, t1s) -> tuple[list[np.ndarray], float]:
     """The chain on every frame, as the pipeline runs it (WStage, raw neighbours); s per frame."""
     import filters
-    from compositor.wstage import WStage
+    from compositor.pipeline.wstage import WStage
     from filters import FrameContext
 
     chain = filters.parse(text)

@@ -10,7 +10,7 @@ Heavy modules load on first use, so that importing this package (and ``bary-comp
 fast.
 """
 
-__version__ = "0.1.0"
+from compositor.version import __version__
 
 __all__ = ["composite", "render", "make_plan", "RenderOptions", "BaryCompError", "__version__"]
 
@@ -21,7 +21,7 @@ def __getattr__(name):
 
         return composite
     if name == "render":
-        from compositor.pipeline.runner import render
+        from compositor.pipeline.entry import render
 
         return render
     if name == "make_plan":

@@ -9,6 +9,7 @@ import numpy as np
 
 from .base import DEFAULT_CONTEXT, Filter, FrameContext
 from .errors import FilterError
+from .params import prepare_w
 
 
 def _as_filters(items: object, what: str) -> tuple[Filter, ...]:
@@ -83,8 +84,6 @@ class Chain:
     def __call__(self, w: np.ndarray, ctx: FrameContext | None = None) -> np.ndarray:
         ctx = DEFAULT_CONTEXT if ctx is None else ctx
         if not self.filters:
-            from .params import prepare_w
-
             return np.array(prepare_w("chain", w), dtype=np.float32)
         for f in self.filters:
             w = f(w, ctx)

@@ -11,6 +11,7 @@ from numpy.lib.stride_tricks import as_strided
 from . import colour
 from ._random import frame_rng
 from .base import FrameContext
+from .bluenoise import blue_noise_mask
 from .params import ParamFilter, param
 
 #: Error-diffusion kernels: (dy, dx, weight); raster order, left to right.
@@ -188,8 +189,6 @@ class Dither(ParamFilter):
         elif self.method == "random":
             thr = frame_rng(self.seed, frame).random((gh, gw, c), dtype=np.float32)
         else:
-            from .bluenoise import blue_noise_mask
-
             mask = blue_noise_mask(64)
             shifts = frame_rng(self.seed, frame).integers(0, 64, size=(c, 2))
             thr = np.stack(

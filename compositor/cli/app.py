@@ -16,13 +16,39 @@ from typing import Annotated, Optional
 
 import typer
 
-from compositor import __version__
 from compositor.cli.options import (
-    APP_SETTINGS, BlendOpt, BlendSpace, ChainOpt, ClampOpt, CodecName, ExrCompression, ExrType, MaxPixelsOpt,
-    Missing, MissingOpt, OcioOpt, PresetOpt, T0Arg, T0Layer, T0Space, T1Arg, T1Layer, T1Space, VideoFpsOpt,
-    VideoStartOpt, WArg, WFilterOpt, WLayer, WorkingOpt, WSpace, fail,
+    APP_SETTINGS,
+    BlendOpt,
+    BlendSpace,
+    ChainOpt,
+    ClampOpt,
+    CodecName,
+    ExrCompression,
+    ExrType,
+    MaxPixelsOpt,
+    Missing,
+    MissingOpt,
+    OcioOpt,
+    PresetOpt,
+    T0Arg,
+    T0Layer,
+    T0Space,
+    T1Arg,
+    T1Layer,
+    T1Space,
+    VideoFpsOpt,
+    VideoStartOpt,
+    WArg,
+    WFilterOpt,
+    WLayer,
+    WorkingOpt,
+    WSpace,
+    build_chain,
+    fail,
 )
+from compositor.cli.tools import tools_app
 from compositor.pipeline.malloc import keep_freed_memory
+from compositor.version import __version__
 
 EXAMPLES = """\
 Examples:
@@ -53,23 +79,6 @@ def _list_filters(value: bool) -> None:
 
         typer.echo(filters.format_listing())
         raise typer.Exit()
-
-
-def build_chain(w_filter: list[str], chain_file: Path | None, presets: list[str]):
-    """The W chain from --chain, then --preset, then -w, in that order."""
-    import filters
-
-    try:
-        chain = filters.Chain([])
-        if chain_file is not None:
-            chain = chain + filters.load_chain(chain_file)
-        for name in presets:
-            chain = chain + filters.preset(name)
-        for text in w_filter:
-            chain = chain + filters.parse(text)
-    except filters.FilterError as exc:
-        raise typer.BadParameter(str(exc), param_hint="-w/--w-filter, --preset or --chain") from None
-    return chain
 
 
 class _Progress:
@@ -174,8 +183,8 @@ def render_command(
     """Composite C = T1*W + T0*(1-W) per pixel, per channel, per frame."""
     from compositor.errors import BaryCompError
     from compositor.pipeline.options import RenderOptions
-    from compositor.pipeline.runner import run_plan
     from compositor.pipeline.plan import make_plan
+    from compositor.pipeline.runner import run_plan
 
     w_chain = build_chain(w_filter or [], chain, preset or [])
     options = RenderOptions(
@@ -240,8 +249,6 @@ def main(argv: list[str] | None = None) -> None:
     keep_freed_memory()
     try:
         if args and args[0] in SUBCOMMANDS:
-            from compositor.cli.tools import tools_app
-
             tools_app(args, prog_name="bary-comp")
         else:
             render_app(args, prog_name="bary-comp")

@@ -81,3 +81,20 @@ def fail(message: str, code: int) -> None:
     """One line on stderr, then the exit code."""
     typer.echo(f"bary-comp: error: {message}", err=True)
     raise typer.Exit(code)
+
+
+def build_chain(w_filter: list[str], chain_file: Path | None, presets: list[str]):
+    """The W chain from --chain, then --preset, then -w, in that order."""
+    import filters
+
+    try:
+        chain = filters.Chain([])
+        if chain_file is not None:
+            chain = chain + filters.load_chain(chain_file)
+        for name in presets:
+            chain = chain + filters.preset(name)
+        for text in w_filter:
+            chain = chain + filters.parse(text)
+    except filters.FilterError as exc:
+        raise typer.BadParameter(str(exc), param_hint="-w/--w-filter, --preset or --chain") from None
+    return chain

@@ -14,11 +14,32 @@ from typing import Annotated, List, Optional
 
 import typer
 
-from compositor.cli.app import build_chain
 from compositor.cli.options import (
-    APP_SETTINGS, BlendOpt, BlendSpace, ChainOpt, ClampOpt, MaxPixelsOpt, Missing, MissingOpt, OcioOpt,
-    PresetOpt, T0Arg, T0Layer, T0Space, T1Arg, T1Layer, T1Space, VideoFpsOpt, VideoStartOpt, WArg, WFilterOpt,
-    WLayer, WorkingOpt, WSpace, fail,
+    APP_SETTINGS,
+    BlendOpt,
+    BlendSpace,
+    ChainOpt,
+    ClampOpt,
+    MaxPixelsOpt,
+    Missing,
+    MissingOpt,
+    OcioOpt,
+    PresetOpt,
+    T0Arg,
+    T0Layer,
+    T0Space,
+    T1Arg,
+    T1Layer,
+    T1Space,
+    VideoFpsOpt,
+    VideoStartOpt,
+    WArg,
+    WFilterOpt,
+    WLayer,
+    WorkingOpt,
+    WSpace,
+    build_chain,
+    fail,
 )
 
 tools_app = typer.Typer(no_args_is_help=True, **APP_SETTINGS)
@@ -142,7 +163,6 @@ def preview_command(
     """Write a PNG contact sheet of FRAME: T0, T1, W, W after the chain and the composite, labelled,
     in display colour (decodes only that frame and the neighbours temporal filters need)."""
     import filters
-
     from compositor.errors import BaryCompError
     from compositor.lookdev.preview import make_preview
 

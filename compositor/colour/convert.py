@@ -12,9 +12,9 @@ from typing import Callable
 
 import numpy as np
 
-from compositor.errors import UsageError
 from compositor.colour.config import LINEAR_REC709, SRGB, ColourConfig
 from compositor.colour.transfer import decode_lut, linear_to_srgb, srgb_to_linear
+from compositor.errors import UsageError
 
 Kernel = Callable[[np.ndarray], np.ndarray]
 

@@ -19,10 +19,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal, Mapping
 
+from compositor.colour.config import LINEAR_REC709, SRGB, ColourConfig
 from compositor.errors import InputError
 from compositor.io.probe import ImageProps
 from compositor.io.video_probe import VideoProps
-from compositor.colour.config import LINEAR_REC709, SRGB, ColourConfig
 
 BlendSpace = Literal["linear", "display"]
 

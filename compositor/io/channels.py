@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from compositor.errors import InputError
 from compositor.io.probe import ImageProps, Part
 
-
 _BEAUTY = {"combined", "beauty", "rgba", "rgb", "color", "colour"}
 
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from compositor.errors import ImageReadError, InputError
 from compositor.io.exr_header import level_modes
+from compositor.io.formats import extension_of, formats_by_extension
 from compositor.io.oiio_errors import error_text
 
 #: Files larger than this many pixels are refused before their pixels are allocated.
@@ -119,9 +120,7 @@ def read_props(path: str, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> ImageProps
                         f"image of {w_}x{h_} pixels is over the limit of {max_pixels} pixels (--max-pixels)",
                         path=path,
                     )
-        from compositor.io.sequence import formats_by_extension
-
-        expected = formats_by_extension().get(os.path.splitext(path)[1].lower())
+        expected = formats_by_extension().get(extension_of(path))
         if expected and inp.format_name() != expected:
             raise InputError(
                 f"the file is {inp.format_name().upper()} data but its name says {expected.upper()}; rename it",

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from compositor.io.dtype import to_float32
 from compositor.errors import ImageReadError
 from compositor.io import png_read
 from compositor.io.channels import Selection
+from compositor.io.dtype import to_float32
 from compositor.io.oiio_errors import error_text
 from compositor.io.probe import Part
 from compositor.io.tile_rows import TileRows

@@ -12,50 +12,17 @@ from __future__ import annotations
 import os
 import re
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Iterable, Sequence
 
 import fileseq
 
 from compositor.errors import InputError, UsageError
+from compositor.io.formats import is_image_name, is_video_name
 
 MAX_FRAME = 999_999_999
 _TOKEN = re.compile(r"^(#+|@+|%0?\d*d|\$F\d*)$")
 _RANGE = re.compile(r"^(-?\d+(-(-?\d+)([x:y]\d+)?)?(,-?\d+(-(-?\d+)([x:y]\d+)?)?)*)?$")
 _NUMBERED = re.compile(r"^(?P<head>.*?)(?P<digits>-?\d+)(?P<ext>\.[^.]+)$")
-
-
-@lru_cache(maxsize=1)
-def image_extensions() -> frozenset[str]:
-    """Lower-case extensions (with the dot) of every format OpenImageIO reads."""
-    import OpenImageIO as oiio
-
-    exts = set()
-    for entry in oiio.get_string_attribute("extension_list").split(";"):
-        _, _, names = entry.partition(":")
-        exts.update("." + n.lower() for n in names.split(",") if n)
-    exts.discard(".null")
-    exts.discard(".nul")
-    exts.discard(".term")
-    return frozenset(exts)
-
-
-@lru_cache(maxsize=1)
-def formats_by_extension() -> dict[str, str]:
-    """Extension (with the dot) -> OpenImageIO format name."""
-    import OpenImageIO as oiio
-
-    table = {}
-    for entry in oiio.get_string_attribute("extension_list").split(";"):
-        fmt, _, names = entry.partition(":")
-        for n in names.split(","):
-            if n:
-                table.setdefault("." + n.lower(), fmt)
-    return table
-
-
-def is_image_name(name: str) -> bool:
-    return os.path.splitext(name)[1].lower() in image_extensions()
 
 
 def parse_frames(text: str) -> tuple[int, ...]:
@@ -234,8 +201,6 @@ def resolve_source(label: str, spec: str) -> Source:
             return Source(label, spec, None, still_path=item)
         return Source(label, spec, item, frames=item.scan())
     if os.path.isfile(spec):
-        from compositor.io.video_probe import is_video_name
-
         if is_video_name(spec):
             return Source(label, spec, None, video_path=spec)
         return Source(label, spec, None, still_path=spec)

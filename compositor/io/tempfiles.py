@@ -15,6 +15,8 @@ import re
 import shutil
 import threading
 
+from compositor.errors import RenderError
+
 _counter = itertools.count()
 _live: set[str] = set()
 _lock = threading.Lock()
@@ -75,8 +77,6 @@ def remove_stale(folder: str) -> list[str]:
 
 def write_atomic(path: str, data: bytes) -> None:
     """Write ``data`` to ``path`` under a temporary name, then rename it into place."""
-    from compositor.errors import RenderError
-
     tmp = None
     try:
         tmp = temp_path_for(path)

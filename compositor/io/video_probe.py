@@ -25,12 +25,12 @@ import os
 from dataclasses import dataclass
 from fractions import Fraction
 
+from compositor.colour.config import LINEAR_REC709, SRGB
 from compositor.errors import InputError
 from compositor.io.probe import ImageProps, Part
+from compositor.io.yuv import supported
 
 #: File extensions read as video inputs.
-VIDEO_EXTENSIONS = frozenset({".mp4", ".mov", ".mkv", ".webm"})
-
 # FFmpeg's enum values (libavutil/pixfmt.h) and their names.
 _MATRIX_NAMES = {0: "rgb", 1: "bt709", 2: "unspecified", 4: "fcc", 5: "bt470bg", 6: "smpte170m", 7: "smpte240m",
                  8: "ycgco", 9: "bt2020nc", 10: "bt2020c", 11: "smpte2085", 14: "ictcp"}
@@ -43,10 +43,6 @@ _PRIMARY_NAMES = {1: "bt709", 2: "unspecified", 4: "bt470m", 5: "bt470bg", 6: "s
                   9: "bt2020", 11: "smpte431 (DCI-P3)", 12: "smpte432 (Display P3)"}
 _PRIMARIES_709 = {1, 5, 6}
 _RANGE_LIMITED, _RANGE_FULL = 1, 2
-
-
-def is_video_name(path: str) -> bool:
-    return os.path.splitext(path)[1].lower() in VIDEO_EXTENSIONS
 
 
 @dataclass(frozen=True)
@@ -158,8 +154,6 @@ def _tag(frame_value, stream_value) -> int:
 def _colour(path: str, frame, ctx, rgb_format: bool, jpeg_format: bool,
             grey: bool) -> tuple[str, bool, str | None, tuple[str, ...], str | None]:
     """(matrix, full range, OCIO space, notes, problem) from the decoded frame's tags."""
-    from compositor.colour.config import LINEAR_REC709, SRGB
-
     notes = []
     if rgb_format:
         matrix, full = "rgb", True
@@ -222,8 +216,6 @@ def _truncated(path: str, stream, container, pts: list[int], fps: float | None) 
 
 def read_video_props(path: str, *, max_pixels: int, video_fps: float | None = None) -> VideoProps:
     """The header of a video input; InputError naming the file when it cannot be used."""
-    from compositor.io.yuv import supported
-
     if not os.path.exists(path):
         raise InputError("file not found", path=path)
     if os.path.getsize(path) == 0:

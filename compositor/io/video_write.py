@@ -15,6 +15,7 @@ from fractions import Fraction
 import numpy as np
 
 from compositor.errors import RenderError, UsageError
+from compositor.io.formats import CONTAINERS, extension_of
 from compositor.io.tempfiles import done, temp_path_for
 
 
@@ -47,16 +48,6 @@ CODECS = {
     "ffv1": Codec("ffv1", "ffv1", "bgr0", "bgra", options=(("level", "3"), ("slicecrc", "1")), quality_option=None),
 }
 
-#: Container extension -> (default codec, codecs it may hold).
-CONTAINERS = {
-    ".mp4": ("h264", ("h264", "h265")),
-    ".mov": ("prores", ("prores", "prores4444", "h264", "h265")),
-    ".webm": ("vp9", ("vp9",)),
-    ".mkv": ("ffv1", ("ffv1", "h264", "h265", "vp9", "prores", "prores4444")),
-}
-
-VIDEO_EXTENSIONS = frozenset(CONTAINERS)
-
 # FFmpeg enum values (libavutil/pixfmt.h).
 _PRIMARIES_BT709 = 1
 _TRC_BT709, _TRC_GAMMA22, _TRC_SRGB = 1, 4, 13
@@ -70,12 +61,8 @@ _KR, _KB = 0.2126, 0.0722
 _KG = 1.0 - _KR - _KB
 
 
-def is_video_path(path: str) -> bool:
-    return os.path.splitext(path)[1].lower() in VIDEO_EXTENSIONS
-
-
 def choose_codec(path: str, codec: str | None) -> Codec:
-    ext = os.path.splitext(path)[1].lower()
+    ext = extension_of(path)
     default, allowed = CONTAINERS[ext]
     name = codec or default
     if name not in CODECS:

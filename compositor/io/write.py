@@ -8,8 +8,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from compositor.errors import RenderError
-from compositor.io.tempfiles import done, temp_path_for
 from compositor.io.oiio_errors import error_text
+from compositor.io.png import PngStream
+from compositor.io.tempfiles import done, temp_path_for
 
 _TYPES = {np.dtype(np.uint8): "uint8", np.dtype(np.uint16): "uint16", np.dtype(np.float16): "half",
           np.dtype(np.float32): "float"}
@@ -39,8 +40,6 @@ class ImageWriter:
         self._png = path.lower().endswith(".png")
         try:
             if self._png:
-                from compositor.io.png import PngStream
-
                 settings = dict(fmt.attributes)
                 text = tuple((n, str(v)) for n, v in metadata if isinstance(v, (str, int, float)))
                 self._file = open(self._tmp, "wb")

@@ -18,10 +18,16 @@ import uuid
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
+from compositor.colour.config import SRGB, load_config
+from compositor.colour.spaces import detect_input_space, linear_counterpart
 from compositor.errors import BaryCompError
+from compositor.io.channels import layers_of, select_channels
+from compositor.io.probe import read_props
+from compositor.io.sequence import Source, format_frames, parse_frames, resolve_source
 from compositor.io.video_probe import VideoProps
 from compositor.pipeline.options import RenderOptions
-from compositor.io.sequence import Source, format_frames
+from compositor.pipeline.plan import make_plan
+from compositor.pipeline.plan_video import read_video_input, video_start
 
 LABELS = ("T0", "T1", "W")
 
@@ -38,8 +44,6 @@ def scratch_output() -> str:
 
 def view_plan(t0: str, t1: str, w: str, options: RenderOptions, output: str | None = None):
     """``make_plan`` for the tools that look at inputs without rendering them."""
-    from compositor.pipeline.plan import make_plan
-
     return make_plan(t0, t1, w, output or scratch_output(), options)
 
 
@@ -147,8 +151,6 @@ def _gaps(frames: tuple[int, ...]) -> tuple[int, ...]:
 
 
 def _read_all(paths: dict[int, str], max_pixels: int):
-    from compositor.io.probe import read_props
-
     def one(item):
         frame, path = item
         try:
@@ -165,10 +167,6 @@ def _read_all(paths: dict[int, str], max_pixels: int):
 def describe_input(label: str, spec: str, options: RenderOptions, cfg, video_start: int = 1) -> InputReport:
     """Resolve one input and read its headers (those of the requested frames, else all); a
     video's frames are numbered from ``video_start``."""
-    from compositor.io.channels import layers_of, select_channels
-    from compositor.colour.spaces import detect_input_space
-    from compositor.io.sequence import parse_frames, resolve_source
-
     report = InputReport(label, spec)
     try:
         src: Source = resolve_source(label, spec)
@@ -222,10 +220,6 @@ def describe_input(label: str, spec: str, options: RenderOptions, cfg, video_sta
 
 
 def _describe_video(report: InputReport, src: Source, options: RenderOptions, cfg, start: int) -> InputReport:
-    from compositor.colour.spaces import detect_input_space
-    from compositor.io.channels import select_channels
-    from compositor.pipeline.plan_video import read_video_input
-
     report.kind, report.pattern = "video", src.video_path
     try:
         props = read_video_input(src, options)
@@ -246,9 +240,6 @@ def _describe_video(report: InputReport, src: Source, options: RenderOptions, cf
 
 
 def _render_summary(plan, output_given: bool) -> dict:
-    from compositor.colour.config import SRGB
-    from compositor.colour.spaces import linear_counterpart
-
     opts = plan.options
     w_frames = sorted({sf for sf in plan.inputs["W"].frame_map.values() if sf is not None})
     display = f"{opts.display} / {opts.view}" if opts.display else SRGB
@@ -284,8 +275,6 @@ def _render_summary(plan, output_given: bool) -> dict:
 def inspect_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions(),
                    output: str | None = None) -> Report:
     """Describe the inputs, then run the render's pre-flight and collect its problems."""
-    from compositor.colour.config import load_config
-
     problems: list[str] = []
     cfg = None
     try:
@@ -310,9 +299,6 @@ def inspect_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOpti
 
 def _video_start(specs, options: RenderOptions) -> int:
     """The videos' first frame number as the pre-flight sets it (from the inputs that resolve)."""
-    from compositor.pipeline.plan_video import video_start
-    from compositor.io.sequence import resolve_source
-
     sources = {}
     for label, spec in zip(LABELS, specs):
         try:

@@ -20,7 +20,13 @@ from typing import Sequence
 
 import numpy as np
 
+import filters
 from compositor.errors import RenderError, UsageError
+from compositor.io import tempfiles
+from compositor.io.dtype import to_uint
+from compositor.lookdev.inspect import view_plan
+from compositor.pipeline.load import InputLoader
+from compositor.pipeline.runner import FrameRenderer
 
 #: Background and label colours of the sheet (8-bit RGB).
 _BG = (30, 30, 30)
@@ -68,15 +74,11 @@ class CachedLoader:
 
 def cached_loaders(plan) -> dict:
     """Frame-caching loaders for the three inputs of ``plan``, to share between renderers."""
-    from compositor.pipeline.load import InputLoader
-
     return {label: CachedLoader(InputLoader(p, plan.width, plan.height)) for label, p in plan.inputs.items()}
 
 
 def display_uint8(renderer, array: np.ndarray) -> np.ndarray:
     """A working-space stage as 8-bit sRGB RGB (grey stages repeated to three channels)."""
-    from compositor.io.dtype import to_uint
-
     shown = renderer.to_display(np.ascontiguousarray(array, dtype=np.float32))
     if shown.shape[2] == 1:
         shown = np.repeat(shown, 3, axis=2)
@@ -175,8 +177,6 @@ def _chain_label(chain) -> str:
 
 def sheet_rows(plan, frames: Sequence[int], chains: Sequence, tile_width: int | None):
     """Render the stages of each frame for each chain; rows of (label, tile)."""
-    from compositor.pipeline.runner import FrameRenderer
-
     loaders = cached_loaders(plan)  # decoded inputs are shared between the chains
     renderers = [FrameRenderer(dataclasses.replace(plan, chain=chain), loaders=loaders) for chain in chains]
     names = ("A", "B") if len(chains) > 1 else ("",)
@@ -231,8 +231,6 @@ def check_sheet_path(path: str, plan, t_specs: Sequence[str], overwrite: bool) -
 
 def write_atomic(path: str, data: bytes) -> None:
     """Write ``data`` under a temporary name beside ``path``, then rename it into place."""
-    from compositor.io import tempfiles
-
     folder = os.path.dirname(os.path.abspath(path))
     try:
         os.makedirs(folder, exist_ok=True)
@@ -244,12 +242,9 @@ def write_atomic(path: str, data: bytes) -> None:
 def make_preview(t0: str, t1: str, w: str, output: str, frames: Sequence[int], options, *,
                  compare=None, tile_width: int | None = 640, overwrite: bool = False) -> dict:
     """Write the contact sheet; return a summary (path, frames, chains, size)."""
-    from compositor.lookdev.inspect import view_plan
-
     frames = list(dict.fromkeys(int(f) for f in frames))
     if not frames:
         raise UsageError("--frame: give at least one frame")
-    import filters
 
     chain = options.chain if isinstance(options.chain, filters.Chain) else filters.Chain([])
     chains = [chain] if compare is None else [chain, compare]

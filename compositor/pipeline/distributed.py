@@ -15,10 +15,10 @@ import time
 from collections import deque
 
 from compositor.errors import BaryCompError, Interrupted, RenderError, UsageError
-from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.malloc import keep_freed_memory
-from compositor.pipeline.runner import FrameRenderer, Progress, RenderSummary, new_summary, open_video
+from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.plan import Plan, make_plan
+from compositor.pipeline.runner import FrameRenderer, Progress, RenderSummary, new_summary, open_video
 
 TASKS_PER_WORKER = 4  # enough to balance the load, few enough that each task's pre-flight is cheap
 

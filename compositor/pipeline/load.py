@@ -14,10 +14,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from compositor.colour.transfer import decode_lut
-from compositor.io.dtype import codes_to_float32, to_float32
 from compositor.errors import BaryCompError
+from compositor.io.dtype import codes_to_float32, to_float32
 from compositor.io.read import RowReader, read_pixels
-from compositor.pipeline.plan import InputPlan
+from compositor.io.video_read import VideoDecoder
+from compositor.pipeline.input_plan import InputPlan
 
 _CODES = (np.uint8, np.uint16)  # integer code types: decoded through tables, always finite
 
@@ -154,8 +155,6 @@ def _video_decoder(plan: InputPlan):
     """One decoder for a video input. Its cache holds the frames in flight on the worker threads
     (up to two per core) and a few more: a frame decoded on the way to another, or read again
     as a temporal filter's neighbour, is then not decoded twice."""
-    from compositor.io.video_read import VideoDecoder
-
     props = next(iter(plan.props.values()), None)
     if props is None:
         return None  # every frame black

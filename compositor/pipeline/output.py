@@ -9,24 +9,23 @@ from __future__ import annotations
 import os
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable, Mapping
+from typing import Callable, Mapping
 
 import numpy as np
 
-from compositor import __version__
 from compositor.colour.config import SRGB, ColourConfig
 from compositor.colour.convert import Conversion, conversion, display_view_kernel
 from compositor.colour.spaces import SpaceChoice, linear_counterpart
 from compositor.colour.transfer import linear_to_srgb
 from compositor.errors import UsageError
-from compositor.io.write import FileFormat
-from compositor.pipeline.options import EXR_COMPRESSIONS, RenderOptions
+from compositor.io.formats import is_video_name
+from compositor.io.probe import ImageProps
 from compositor.io.sequence import FramePattern, output_pattern
-from compositor.io.video_write import DISPLAY_TRANSFER, Codec, choose_codec, is_video_path
-
-if TYPE_CHECKING:
-    from compositor.io.probe import ImageProps
-    from compositor.pipeline.plan import InputPlan
+from compositor.io.video_write import DISPLAY_TRANSFER, Codec, choose_codec, fps_fraction
+from compositor.io.write import FileFormat
+from compositor.pipeline.input_plan import InputPlan
+from compositor.pipeline.options import EXR_COMPRESSIONS, RenderOptions
+from compositor.version import __version__
 
 _LINEAR_FORMATS = {".exr", ".hdr"}
 _IMAGE_FORMATS = {".exr", ".hdr", ".png", ".tif", ".tiff", ".jpg", ".jpeg", ".dpx"}
@@ -115,7 +114,7 @@ def _file_format(ext: str, depth: int, opts: RenderOptions, srgb: bool) -> FileF
     raise UsageError(f"-o: unsupported output type {ext}")
 
 
-def carried_metadata(t1: "ImageProps") -> tuple[tuple[str, object], ...]:
+def carried_metadata(t1: ImageProps) -> tuple[tuple[str, object], ...]:
     """T1's metadata for the composite of the same frame, and a DateTime taken from T1 (its
     own, else its file's time), so that the same inputs always give the same bytes."""
     kept = [(n, v) for n, v in t1.attributes if n not in _DROP_NAMES and not n.startswith(_DROP_PREFIXES)]
@@ -134,7 +133,7 @@ def plan_output(
     frames: tuple[int, ...],
     width: int,
     height: int,
-    inputs: Mapping[str, "InputPlan"],
+    inputs: Mapping[str, InputPlan],
     working: SpaceChoice,
     cfg: ColourConfig,
     opts: RenderOptions,
@@ -144,7 +143,7 @@ def plan_output(
     origin: tuple[int, int] = (0, 0),
 ) -> OutputPlan:
     ext = os.path.splitext(spec)[1].lower()
-    video = is_video_path(spec)
+    video = is_video_name(spec)
     if not video and ext not in _IMAGE_FORMATS:
         raise UsageError(
             f"-o: unsupported output type {ext or '(no extension)'}; images: "
@@ -219,13 +218,11 @@ def plan_output(
 
 
 def _rational(fps: float) -> tuple[int, int]:
-    from compositor.io.video_write import fps_fraction
-
     f = fps_fraction(fps)
     return (f.numerator, f.denominator)
 
 
-def _input_fps(inputs: Mapping[str, "InputPlan"]) -> float | None:
+def _input_fps(inputs: Mapping[str, InputPlan]) -> float | None:
     for label in ("T1", "T0", "W"):
         for props in inputs[label].props.values():
             if props.fps:

@@ -13,39 +13,21 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Mapping
 
+import filters
 from compositor.colour.config import ColourConfig, load_config
-from compositor.colour.convert import Conversion, conversion
+from compositor.colour.convert import conversion
 from compositor.colour.spaces import SpaceChoice, choose_working_space, detect_input_space
 from compositor.errors import BaryCompError, InputError, UsageError
 from compositor.io.channels import Selection, base_name, select_channels
 from compositor.io.probe import ImageProps, read_props
+from compositor.io.sequence import Source, format_frames, parse_frames, resolve_source
+from compositor.pipeline.input_plan import InputPlan
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.output import OutputPlan, plan_output
 from compositor.pipeline.plan_video import map_video_frames, number_videos
-from compositor.io.sequence import Source, format_frames, parse_frames, resolve_source
 
 LABELS = ("T0", "T1", "W")
 _MAX_LISTED = 12
-
-
-@dataclass(frozen=True)
-class InputPlan:
-    """One input over the render: which file each frame reads, its channels and colour."""
-
-    label: str
-    source: Source
-    frame_map: Mapping[int, int | None]  # timeline frame -> source frame (None: black)
-    props: Mapping[int, ImageProps]  # source frame (or 0 for a still) -> header
-    selection: Mapping[int, Selection]
-    space: SpaceChoice
-    to_working: Conversion
-    colour_channels: int
-    has_alpha: bool
-
-    def source_frame(self, frame: int) -> int | None:
-        if self.source.is_still:
-            return 0
-        return self.frame_map[frame]
 
 
 @dataclass(frozen=True)
@@ -98,8 +80,6 @@ class Problems:
 
 
 def _parse_chain(chain):
-    import filters
-
     if chain is None:
         return filters.Chain([])
     if isinstance(chain, str):

@@ -10,8 +10,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 from compositor.errors import BaryCompError, InputError, UsageError
-from compositor.io.video_probe import VideoProps, read_video_props
 from compositor.io.sequence import MAX_FRAME, Source, format_frames
+from compositor.io.video_probe import VideoProps, read_video_props
 
 
 def number_videos(sources: dict[str, Source], options, problems) -> dict[str, VideoProps]:

@@ -17,20 +17,22 @@ from typing import Callable
 
 import numpy as np
 
-from compositor.io import tempfiles
-from compositor.pipeline.blend import blend_weights, composite
-from compositor.colour.convert import Conversion
+from compositor.colour.config import SRGB
+from compositor.colour.convert import Conversion, conversion
 from compositor.colour.primaries import rgb_to_xyz
 from compositor.colour.transfer import linear_to_srgb_uint8
-from compositor.io.dtype import to_half, to_uint
 from compositor.errors import BaryCompError, Interrupted, RenderError
-from compositor.io.write import write_image
-from compositor.pipeline.load import InputLoader
+from compositor.io import tempfiles
+from compositor.io.dtype import to_half, to_uint
+from compositor.io.video_write import CODE_FORMATS, VideoWriter, planes_from_codes, to_planes
+from compositor.io.write import ImageWriter, write_image
+from compositor.pipeline.blend import blend_weights, composite
+from compositor.pipeline.load import Bands, InputLoader
 from compositor.pipeline.malloc import keep_freed_memory
-from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.output import carried_metadata
-from compositor.pipeline.plan import Plan, make_plan
+from compositor.pipeline.plan import Plan
 from compositor.pipeline.wstage import LazyImages, WStage
+from filters.base import FrameContext
 
 Progress = Callable[[int, int, int], None]  # (frames done, frames total, frame number)
 _NO_GUIDES = LazyImages({})  # pointwise filters use no guide images
@@ -134,8 +136,6 @@ class FrameRenderer:
         })
 
     def _context(self, frame, guides, neighbours):
-        from filters.base import FrameContext
-
         kwargs = dict(frame=frame, blend_space=self._blend_space, guides=guides, neighbours=neighbours)
         if self._rgb_to_xyz is not None:
             kwargs["rgb_to_xyz"] = self._rgb_to_xyz
@@ -194,15 +194,10 @@ class FrameRenderer:
 
     def to_display(self, array: np.ndarray) -> np.ndarray:
         """A working-space image as the display outputs show it (float32, [0, 1] not enforced)."""
-        from compositor.colour.config import SRGB
-        from compositor.colour.convert import conversion
-
         return conversion(self.plan.config, self.plan.working.name, SRGB)(array)
 
     def video_planes(self, colour: np.ndarray, alpha: np.ndarray | None) -> list[np.ndarray]:
         """The planes of one video frame in the writer's pixel format."""
-        from compositor.io.video_write import CODE_FORMATS, planes_from_codes, to_planes
-
         if self.pix_fmt in CODE_FORMATS:
             return planes_from_codes(self._display_codes(colour), None if alpha is None else to_uint(alpha, 8),
                                      self.pix_fmt)
@@ -243,8 +238,6 @@ class FrameRenderer:
         if self.plan.chain and not self.plan.chain.pointwise:
             return False
         if self.plan.output.is_video:
-            from compositor.io.video_write import CODE_FORMATS
-
             return self.pix_fmt in CODE_FORMATS
         return True
 
@@ -258,9 +251,6 @@ class FrameRenderer:
 
     def _render_banded(self, frame: int) -> _Result:
         """Render one frame band by band: memory per frame is a few bands, not a few frames."""
-        from compositor.io.write import ImageWriter
-        from compositor.pipeline.load import Bands
-
         out, height, width = self.plan.output, self.plan.height, self.plan.width
         sources: dict[str, Bands] = {}
         writer = None
@@ -300,7 +290,6 @@ class FrameRenderer:
         counts = {k: v.nonfinite for k, v in sources.items() if v.nonfinite}
         if codes is None:
             return _Result(frame, None, counts)
-        from compositor.io.video_write import planes_from_codes
 
         return _Result(frame, planes_from_codes(codes, alpha, self.pix_fmt), counts)
 
@@ -322,20 +311,6 @@ class FrameRenderer:
         write_image(out.path(frame), pixels, out.file_format, self._names, self._frame_metadata(frame),
                     origin=out.origin)
         return _Result(frame, None, counts)
-
-
-def render(t0: str, t1: str, w: str, output: str, *, progress: Progress | None = None,
-           cancel: threading.Event | None = None, scheduler: str | None = None, dask: bool = False,
-           **options) -> RenderSummary:
-    """Render ``output`` from the three inputs; ``options`` are those of :class:`RenderOptions`
-    (the command line's, by their Python names). ``scheduler`` (a Dask address) or ``dask=True``
-    (a local Dask cluster) render on Dask instead of this process's threads."""
-    plan = make_plan(t0, t1, w, output, RenderOptions(**options))
-    if scheduler or dask:
-        from compositor.pipeline.distributed import run_distributed
-
-        return run_distributed(plan, (t0, t1, w), scheduler=scheduler, progress=progress, cancel=cancel)
-    return run_plan(plan, progress=progress, cancel=cancel)
 
 
 def new_summary(plan: Plan) -> tuple[RenderSummary, list[int]]:
@@ -369,8 +344,6 @@ def new_summary(plan: Plan) -> tuple[RenderSummary, list[int]]:
 
 def open_video(plan: Plan):
     """The video writer of a plan whose output is a video."""
-    from compositor.io.video_write import VideoWriter
-
     out = plan.output
     return VideoWriter(
         out.spec, width=plan.width, height=plan.height, fps=out.fps, codec=out.codec,

@@ -25,6 +25,7 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 from urllib.parse import parse_qs, urlsplit
 
+import filters
 from compositor.errors import BaryCompError
 from compositor.lookdev.tune.session import FORMATS, RequestError, TuneSession
 
@@ -121,8 +122,6 @@ class TuneHandler(BaseHTTPRequestHandler):
                 elif path == "/api/state":
                     self._json(self.server.session.state())
                 elif path == "/api/filters":
-                    import filters
-
                     self._json(filters.describe_all())
                 elif path == "/api/parse":
                     self._json(self.server.session.parsed(_one(query, "chain") or ""))

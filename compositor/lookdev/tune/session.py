@@ -19,8 +19,15 @@ from pathlib import Path
 
 import numpy as np
 
+import filters
 from compositor.errors import BaryCompError
+from compositor.io.sequence import format_frames
+from compositor.lookdev.inspect import view_plan
+from compositor.lookdev.preview import cached_loaders, display_uint8, downscale, encode_png
 from compositor.pipeline.once import compute_once
+from compositor.pipeline.runner import FrameRenderer
+from compositor.version import __version__
+from filters.params import params_of
 
 VIEWS = ("composite", "w", "w_filtered", "t0", "t1")
 FORMATS = {"png": "image/png", "jpeg": "image/jpeg"}
@@ -33,8 +40,6 @@ class RequestError(Exception):
 
 def chain_json(chain) -> list[dict]:
     """A chain as the page edits it: every filter with all of its option values."""
-    from filters.params import params_of
-
     out = []
     for f in chain:
         values = {}
@@ -50,11 +55,6 @@ class TuneSession:
 
     def __init__(self, t0: str, t1: str, w: str, options, *, save_path: str | Path = "look.toml",
                  preview_width: int = 640, command_prefix: str | None = None, view_budget: int = _VIEW_BUDGET):
-        import filters
-
-        from compositor.lookdev.inspect import view_plan
-        from compositor.lookdev.preview import cached_loaders
-
         # Every frame of the sequence: the page may scrub anywhere and add a temporal filter,
         # so W's frame map must cover the whole timeline.
         self.plan = view_plan(t0, t1, w, dataclasses.replace(options, frames=None))
@@ -76,8 +76,6 @@ class TuneSession:
 
     def parse_chain(self, text: str | None):
         """``text`` as a chain (None: the chain the tuner started with); RequestError if bad."""
-        import filters
-
         if text is None:
             return self.initial_chain
         try:
@@ -102,20 +100,14 @@ class TuneSession:
         return frame
 
     def frames_text(self) -> str:
-        from compositor.io.sequence import format_frames
-
         return format_frames(self.plan.frames)
 
     # -- rendering ----------------------------------------------------------------------------
 
     def renderer(self, chain):
-        from compositor.pipeline.runner import FrameRenderer
-
         return FrameRenderer(dataclasses.replace(self.plan, chain=chain), loaders=self.loaders)
 
     def _compute(self, frame: int, chain) -> dict[str, np.ndarray]:
-        from compositor.lookdev.preview import display_uint8
-
         renderer = self.renderer(chain)
         stages = renderer.stages(frame)
         return {view: display_uint8(renderer, stages[view]) for view in VIEWS}
@@ -139,10 +131,6 @@ class TuneSession:
 
     def render(self, frame: int, chain, view: str = "composite", full: bool = False, fmt: str = "png") -> bytes:
         """Encoded image bytes of one view (downscaled to the preview width unless ``full``)."""
-        import filters
-
-        from compositor.lookdev.preview import downscale, encode_png
-
         if view not in VIEWS:
             raise RequestError(f"view must be one of {', '.join(VIEWS)}, got {view!r}")
         if fmt not in FORMATS:
@@ -163,10 +151,6 @@ class TuneSession:
     # -- API ----------------------------------------------------------------------------------
 
     def state(self) -> dict:
-        import filters
-
-        from compositor import __version__
-
         plan = self.plan
         return {
             "version": __version__,
@@ -193,8 +177,6 @@ class TuneSession:
     def save(self, text: str) -> dict:
         """Write the chain file (atomically); RequestError for a bad chain, BaryCompError if
         the file cannot be written."""
-        import filters
-
         chain = self.parse_chain(text)
         with self._save_lock:
             try:

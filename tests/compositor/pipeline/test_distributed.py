@@ -6,7 +6,7 @@ import dask.distributed  # noqa: F401 - a test dependency (".[test]"): missing, 
 import numpy as np
 import pytest
 
-from compositor.pipeline.runner import render
+from compositor.pipeline.entry import render
 from tests.compositor.pipeline.test_faults import make_inputs
 
 

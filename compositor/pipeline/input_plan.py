@@ -1,0 +1,32 @@
+"""One input of a render as the pre-flight found it: its files, frame by frame, channels and colour."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+from compositor.colour.convert import Conversion
+from compositor.colour.spaces import SpaceChoice
+from compositor.io.channels import Selection
+from compositor.io.probe import ImageProps
+from compositor.io.sequence import Source
+
+
+@dataclass(frozen=True)
+class InputPlan:
+    """One input over the render: which file each frame reads, its channels and colour."""
+
+    label: str
+    source: Source
+    frame_map: Mapping[int, int | None]  # timeline frame -> source frame (None: black)
+    props: Mapping[int, ImageProps]  # source frame (or 0 for a still) -> header
+    selection: Mapping[int, Selection]
+    space: SpaceChoice
+    to_working: Conversion
+    colour_channels: int
+    has_alpha: bool
+
+    def source_frame(self, frame: int) -> int | None:
+        if self.source.is_still:
+            return 0
+        return self.frame_map[frame]
