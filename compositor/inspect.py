@@ -259,7 +259,9 @@ def _render_summary(plan, output_given: bool) -> dict:
         "alpha": plan.has_alpha,
         "blend_space": opts.blend_space,
         "working_space": {"name": plan.working.name, "reason": plan.working.reason},
-        "input_spaces": {k: {"name": v.space.name, "reason": v.space.reason} for k, v in plan.inputs.items()},
+        "input_spaces": {k: {"name": v.space.name, "reason": v.space.reason,
+                             "matrix": [list(r) for r in v.to_working.matrix] if v.to_working.matrix else None}
+                         for k, v in plan.inputs.items()},
         "w_chain": str(plan.chain),
         "w_chain_radius_frames": plan.chain.radius_frames,
         "w_frames_read": format_frames(w_frames) if w_frames else "(still)",

@@ -16,6 +16,7 @@ import numpy as np
 from . import __version__
 from .colour.config import SRGB, ColourConfig
 from .colour.convert import Conversion, conversion, display_view_kernel
+from .colour.file_primaries import FilePrimaries
 from .colour.spaces import SpaceChoice, linear_counterpart
 from .colour.transfer import linear_to_srgb
 from .errors import UsageError
@@ -186,6 +187,9 @@ def plan_output(
     )
     if ext == ".exr":
         metadata += (("FramesPerSecond", _rational(fps)),)
+        own = FilePrimaries.parse(space)
+        if own is not None:  # primaries no OCIO name describes: the EXR attribute does
+            metadata += (("chromaticities", own.chromaticities),)
     paths = [spec] if pattern is None else [pattern.path(f) for f in frames]
     _check_safe(paths, input_paths, directory_inputs, opts)
     existing = tuple(p for p in paths if os.path.lexists(p))

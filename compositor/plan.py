@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 from .colour.config import ColourConfig, load_config
-from .colour.convert import Conversion, conversion
+from .colour.convert import Conversion, conversion, matrix_note
 from .colour.spaces import SpaceChoice, choose_working_space, detect_input_space
 from .errors import BaryCompError, InputError, UsageError
 from .images.channels import Selection, select_channels
@@ -313,6 +313,9 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
     input_paths = _input_files(inputs)
     directory_inputs = [os.path.realpath(s) for s in (t0, t1, w) if os.path.isdir(s)]
     out = plan_output(output, frames, width, height, inputs, working, cfg, opts, input_paths, directory_inputs)
+    conversions = [(f"{k} to the working space", p.to_working) for k, p in inputs.items()]
+    conversions.append(("the working space to the output", out.from_working))
+    notes += [f"{what}: {note}" for what, c in conversions if isinstance(c, Conversion) and (note := matrix_note(c))]
     return Plan(
         frames=frames,
         timeline=timeline,

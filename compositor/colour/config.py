@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 from ..errors import UsageError
+from .file_primaries import FilePrimaries
 
 SRGB = "sRGB Encoded Rec.709 (sRGB)"
 LINEAR_REC709 = "Linear Rec.709 (sRGB)"
@@ -43,18 +44,31 @@ class ColourConfig:
             f"({self.path or 'built-in'}).{hint} Valid names: {', '.join(names)}"
         )
 
+    # Spaces of a file's own primaries (colour.file_primaries) are linear colour, not in the config.
     def is_data(self, name: str) -> bool:
-        return bool(self.cfg.isData(name))
+        return FilePrimaries.parse(name) is None and bool(self.cfg.isData(name))
 
     def is_linear(self, name: str) -> bool:
-        return bool(self.cfg.isColorSpaceLinear(name))
+        return FilePrimaries.parse(name) is not None or bool(self.cfg.isColorSpaceLinear(name))
 
     def chromaticities(self, name: str) -> tuple[float, ...] | None:
+        chroma = self.exact_chromaticities(name)
+        return tuple(round(c, 4) for c in chroma) if chroma else None
+
+    def exact_chromaticities(self, name: str) -> tuple[float, ...] | None:
+        """Primaries and white as stored (float32 values), for matrices."""
+        own = FilePrimaries.parse(name)
+        if own is not None:
+            return own.chromaticities
         chroma = self.cfg.get_chromaticities(name)
-        return tuple(round(float(c), 4) for c in chroma) if chroma else None
+        return tuple(float(c) for c in chroma) if chroma else None
 
     def equivalent(self, a: str, b: str) -> bool:
-        return a == b or bool(self.cfg.equivalent(a, b))
+        if a == b:
+            return True
+        if FilePrimaries.parse(a) is not None or FilePrimaries.parse(b) is not None:
+            return False
+        return bool(self.cfg.equivalent(a, b))
 
     def space_with(self, chromaticities: tuple[float, ...], *, linear: bool, prefer: tuple[str, ...] = ()) -> str | None:
         """A colour space with these primaries and white, linear or sRGB-encoded."""

@@ -1,8 +1,9 @@
 """Colour conversions of float32 ``H x W x C`` arrays between named spaces.
 
 The common cases (no conversion; sRGB to and from linear Rec.709 primaries) run as numpy
-kernels; everything else goes through OpenColorIO inside OpenImageIO. Alpha is never converted:
-callers pass colour channels only.
+kernels; everything else goes through OpenColorIO inside OpenImageIO, except spaces of a file's
+own primaries that no OCIO space has (``file_primaries``): those are converted by a 3x3 matrix to
+the nearest linear OCIO space. Alpha is never converted: callers pass colour channels only.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 
 from ..errors import UsageError
 from .config import LINEAR_REC709, SRGB, ColourConfig
+from .file_primaries import METHOD, FilePrimaries, matrix_kernel, rgb_to_rgb
 from .transfer import decode_lut, linear_to_srgb, srgb_to_linear
 
 Kernel = Callable[[np.ndarray], np.ndarray]
@@ -51,6 +53,7 @@ class Conversion:
     src: str
     dst: str
     kernel: Kernel | None
+    matrix: tuple[tuple[float, ...], ...] | None = None  # the file-primaries matrix, when one is used
 
     def __call__(self, array: np.ndarray) -> np.ndarray:
         return array if self.kernel is None else self.kernel(array)
@@ -65,6 +68,8 @@ class Conversion:
 
 
 def conversion(cfg: ColourConfig, src: str, dst: str) -> Conversion:
+    if FilePrimaries.parse(src) or FilePrimaries.parse(dst):
+        return _matrix_conversion(cfg, src, dst)
     if cfg.equivalent(src, dst) or cfg.is_data(src) or cfg.is_data(dst):
         return Conversion(src, dst, None)
     if cfg.equivalent(src, SRGB) and cfg.equivalent(dst, LINEAR_REC709):
@@ -72,6 +77,48 @@ def conversion(cfg: ColourConfig, src: str, dst: str) -> Conversion:
     if cfg.equivalent(src, LINEAR_REC709) and cfg.equivalent(dst, SRGB):
         return Conversion(src, dst, linear_to_srgb)
     return Conversion(src, dst, _ocio_kernel(cfg, src, dst))
+
+
+def _linear_anchor(cfg: ColourConfig, name: str) -> str:
+    """A linear space with known primaries that ``name`` converts to without a matrix of ours:
+    itself, its OCIO linear counterpart, else linear Rec.709 (OCIO converts the rest)."""
+    if cfg.is_data(name):
+        return name
+    chroma = cfg.chromaticities(name)
+    if chroma and cfg.is_linear(name):
+        return name
+    if chroma:
+        return cfg.space_with(chroma, linear=True) or LINEAR_REC709
+    return LINEAR_REC709
+
+
+def _matrix_conversion(cfg: ColourConfig, src: str, dst: str) -> Conversion:
+    """``src`` or ``dst`` (or both) in a file's own primaries: a matrix between the primaries,
+    then (or before) the OCIO conversion from (or to) the other space's linear anchor."""
+    if src == dst or cfg.is_data(src) or cfg.is_data(dst):
+        return Conversion(src, dst, None)
+    src_lin, dst_lin = _linear_anchor(cfg, src), _linear_anchor(cfg, dst)
+    matrix = rgb_to_rgb(cfg.exact_chromaticities(src_lin), cfg.exact_chromaticities(dst_lin))
+    apply = matrix_kernel(matrix)
+    before = conversion(cfg, src, src_lin) if src_lin != src else None
+    after = conversion(cfg, dst_lin, dst) if dst_lin != dst else None
+    if before is None and after is None:
+        kernel = apply
+    else:
+        def kernel(array: np.ndarray) -> np.ndarray:
+            array = before(array) if before is not None else array
+            array = apply(array)
+            return after(array) if after is not None else array
+
+    return Conversion(src, dst, kernel, tuple(tuple(float(v) for v in row) for row in matrix))
+
+
+def matrix_note(conv: Conversion) -> str | None:
+    """The file-primaries matrix ``conv`` uses, for summaries and ``inspect``; None without one."""
+    if conv.matrix is None:
+        return None
+    rows = "; ".join(" ".join(f"{v:.6f}" for v in row) for row in conv.matrix)
+    return f"{conv.src} -> {conv.dst}: {METHOD} [{rows}]"
 
 
 def display_view_kernel(cfg: ColourConfig, src: str, display: str, view: str) -> Kernel:
@@ -82,6 +129,10 @@ def display_view_kernel(cfg: ColourConfig, src: str, display: str, view: str) ->
         raise UsageError(f"--display: unknown display {display!r}; valid: {', '.join(cfg.displays())}")
     if view not in cfg.views(display):
         raise UsageError(f"--view: unknown view {view!r} for {display}; valid: {', '.join(cfg.views(display))}")
+    if FilePrimaries.parse(src):  # OCIO knows no such space: to its linear Rec.709 first
+        to_known = conversion(cfg, src, LINEAR_REC709)
+        view_known = display_view_kernel(cfg, LINEAR_REC709, display, view)
+        return lambda array: view_known(to_known(array))
 
     def run(array: np.ndarray) -> np.ndarray:
         return _through_imagebuf(

@@ -3,7 +3,8 @@
 Rules, in order, for an input:
 1. ``--t0-colorspace`` / ``--t1-colorspace`` / ``--w-colorspace`` when given;
 2. the file's own metadata: ``oiio:ColorSpace``, or EXR ``chromaticities`` (a linear space with
-   those primaries);
+   those primaries; when the OCIO config has none, the file's own primaries, converted by a
+   matrix: ``file_primaries``);
 3. convention: EXR, HDR and float TIFF are scene-linear Rec.709; PNG, JPEG, integer TIFF and the
    rest are sRGB.
 A video's space follows from its stream's transfer and primaries tags instead of 2 and 3 (see
@@ -23,6 +24,7 @@ from ..errors import InputError
 from ..images.probe import ImageProps
 from ..images.video_probe import VideoProps
 from .config import LINEAR_REC709, SRGB, ColourConfig
+from .file_primaries import METHOD, FilePrimaries, check
 
 BlendSpace = Literal["linear", "display"]
 
@@ -58,6 +60,12 @@ def detect_input_space(props: ImageProps, cfg: ColourConfig, override: str | Non
         found = cfg.space_with(props.chromaticities, linear=True, prefer=_PREFER_LINEAR)
         if found:
             return SpaceChoice(found, "metadata EXR chromaticities")
+        problem = check(props.chromaticities)
+        if problem:
+            raise InputError(f"its EXR chromaticities {props.chromaticities} are no usable primaries ({problem}); "
+                             f"give its colour space with {option}", path=props.path)
+        own = FilePrimaries(props.chromaticities)
+        return SpaceChoice(own.name, f"metadata EXR chromaticities, which no space of the OCIO config has: {METHOD}")
     is_float = any(t in ("half", "float", "double") for t in props.parts[0].channel_types)
     if props.format_name in _LINEAR_BY_CONVENTION or (props.format_name == "tiff" and is_float):
         return SpaceChoice(LINEAR_REC709, f"convention for {props.format_name} {'float' if is_float else ''}".strip())
