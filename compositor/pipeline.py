@@ -20,6 +20,7 @@ import numpy as np
 from . import tempfiles
 from .blend import blend_weights, composite
 from .colour.convert import Conversion
+from .colour.file_primaries import METHOD
 from .colour.primaries import rgb_to_xyz
 from .colour.transfer import linear_to_srgb_uint8
 from .dtype import to_half, to_uint
@@ -81,6 +82,9 @@ class RenderSummary:
             f"bary-comp: rendered {self.frames_rendered} frame(s) to {self.output} in {self.seconds:.1f} s "
             f"({self.fps:.1f} frames/s); blend in {self.working_space}"
         )
+        own = [label for label, space in self.input_spaces.items() if METHOD in space]
+        if own:  # EXR primaries no OCIO space has: the matrix is in the notes (--json) and inspect
+            text += f"; {', '.join(own)} in the file's own primaries ({METHOD})"
         if self.frames_skipped:
             text += f"; kept {self.frames_skipped} existing frame(s)"
         if self.nonfinite:

@@ -98,6 +98,7 @@ def test_unmatched_t0_converted_to_t1s_primaries(tmp_path, name):
     assert "no space of the OCIO config" in summary["input_spaces"]["T0"]
     assert summary["working_space"].startswith(LINEAR_REC709)
     assert [n for n in summary["notes"] if "Bradford" in n and n.startswith("T0 to the working space")]
+    assert "T0 in the file's own primaries (colour-science matrix" in out  # the summary line
 
 
 @pytest.mark.parametrize("name", sorted(UNMATCHED))
