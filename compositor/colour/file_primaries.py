@@ -71,7 +71,8 @@ def _colourspace(colour, chromaticities: tuple[float, ...]):
 def rgb_to_rgb(src: tuple[float, ...], dst: tuple[float, ...]) -> np.ndarray:
     """3x3 matrix from linear RGB with ``src`` chromaticities to linear RGB with ``dst``'s,
     Bradford-adapted from ``src``'s white to ``dst``'s; ValueError when either set of primaries
-    gives no invertible matrix (collinear primaries, a zero y)."""
+    gives none (collinear primaries; a zero y, which colour-science divides by, is refused by
+    :func:`check`)."""
     colour = _colour()
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a degenerate set is refused below, not warned about
@@ -81,8 +82,8 @@ def rgb_to_rgb(src: tuple[float, ...], dst: tuple[float, ...]) -> np.ndarray:
         except (np.linalg.LinAlgError, ZeroDivisionError, ValueError) as exc:
             raise ValueError(f"no RGB-to-XYZ matrix for these primaries ({exc})") from None
     matrix = np.asarray(matrix, dtype=np.float64)
-    if not np.all(np.isfinite(matrix)) or abs(np.linalg.det(matrix)) < 1e-9:
-        raise ValueError("the primaries give no invertible RGB-to-XYZ matrix")
+    if not np.all(np.isfinite(matrix)):
+        raise ValueError("the primaries give no finite RGB-to-XYZ matrix")
     matrix.setflags(write=False)
     return matrix
 
@@ -91,6 +92,9 @@ def check(chromaticities: tuple[float, ...]) -> str | None:
     """Why these chromaticities are no usable set of primaries, or None when they are."""
     if len(chromaticities) != 8 or not all(np.isfinite(chromaticities)):
         return "they are not 8 finite numbers"
+    if any(y == 0 for y in chromaticities[1::2]) or chromaticities[7] < 0:
+        # colour-science's division by zero gives 0, not an error: refused here instead.
+        return "a primary or the white has y = 0, or the white a negative y"
     try:
         rgb_to_rgb(tuple(chromaticities), tuple(chromaticities))
     except ValueError as exc:

@@ -130,3 +130,19 @@ def test_working_space_follows_inputs_never_the_scene_linear_role():
 def test_missing_ocio_file_is_a_usage_error(tmp_path):
     with pytest.raises(UsageError, match="not found"):
         load_config(str(tmp_path / "nope.ocio"))
+
+
+@pytest.mark.parametrize("name", ["ITU-R BT.709", "P3-D65", "ITU-R BT.2020", "ACEScg", "ACES2065-1", "Adobe RGB (1998)"])
+def test_rgb_to_xyz_matches_colour_science(name):
+    """The normalised primary matrix (the filters' RGB -> XYZ for the working primaries) against
+    colour-science's published matrices of the working spaces the built-in config offers."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message='"Matplotlib" related API')
+        import colour
+
+    space = colour.RGB_COLOURSPACES[name]
+    chroma = (*space.primaries.reshape(-1), *space.whitepoint)
+    # The published matrices are rounded (Adobe's to 5 decimals).
+    np.testing.assert_allclose(rgb_to_xyz(chroma), space.matrix_RGB_to_XYZ, atol=1e-5)
