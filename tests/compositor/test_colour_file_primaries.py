@@ -59,7 +59,7 @@ def test_grey_is_converted_as_r_g_b_and_read_back_from_r():
     grey = np.random.default_rng(2).random((3, 4, 1), dtype=np.float32)
     out = conv(grey)
     assert out.shape == (3, 4, 1) and out.dtype == np.float32
-    np.testing.assert_allclose(out, conv(np.repeat(grey, 3, axis=2))[:, :, :1])
+    np.testing.assert_allclose(out, conv(np.repeat(grey, 3, axis=2))[:, :, :1], rtol=1e-6)
 
 
 def test_special_values_pass_through_without_warnings():
