@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Callable, Mapping
 import numpy as np
 
 from . import __version__
-from .colour.config import SRGB, ColourConfig
+from .colour.config import LINEAR_REC709, SRGB, ColourConfig
 from .colour.convert import Conversion, conversion, display_view_kernel
 from .colour.file_primaries import FilePrimaries
 from .colour.spaces import SpaceChoice, linear_counterpart
@@ -152,6 +152,8 @@ def plan_output(
     transfer = 13
     if linear:
         space = linear_counterpart(working.name, cfg)
+        if ext != ".exr" and FilePrimaries.parse(space):  # only EXR can say which primaries these are
+            space = LINEAR_REC709
         from_working: Callable | Conversion = conversion(cfg, working.name, space)
     elif opts.display:
         lin = linear_counterpart(working.name, cfg)

@@ -114,6 +114,18 @@ def test_unmatched_t1_sets_the_working_primaries(tmp_path, name):
     np.testing.assert_array_equal(np.float32(written), np.float32(UNMATCHED[name]))
 
 
+def test_linear_outputs_without_chromaticities_are_written_in_rec709(tmp_path):
+    """Float TIFF (like HDR) has no field for the primaries: a composite in the file's primaries
+    is written in linear Rec.709, which is what it is read as."""
+    chroma = UNMATCHED["made up"]
+    v = _inputs(tmp_path, t1_chroma=chroma)
+    render(*_args(tmp_path), "-o", tmp_path / "c.tif", "--bit-depth", "32")
+    to_t1 = _reference(REC709, chroma)
+    comp = blend(_apply(to_t1, v["t0"]), v["t1"], np.clip(_apply(to_t1, v["w"]), 0, 1))
+    expected = _apply(_reference(chroma, REC709), comp)
+    np.testing.assert_allclose(read_back(tmp_path / "c.tif"), expected, rtol=2e-5, atol=2e-6)
+
+
 def test_inputs_that_share_unmatched_primaries_are_not_converted(tmp_path):
     chroma = UNMATCHED["made up"]
     values = {k: smooth((*SIZE, 3), s).astype(np.float32) for k, s in (("t0", 50), ("t1", 51), ("w", 52))}
