@@ -98,11 +98,8 @@ def _matrix_conversion(cfg: ColourConfig, src: str, dst: str) -> Conversion:
     if src == dst or cfg.is_data(src) or cfg.is_data(dst):
         return Conversion(src, dst, None)
     src_lin, dst_lin = _linear_anchor(cfg, src), _linear_anchor(cfg, dst)
-    src_xy, dst_xy = cfg.exact_chromaticities(src_lin), cfg.exact_chromaticities(dst_lin)
-    if src_xy is None or dst_xy is None:
-        raise UsageError(f"no colour conversion from {src} to {dst}: the OCIO config ({cfg.path or 'built-in'}) "
-                         f"gives no primaries for {src_lin if src_xy is None else dst_lin}")
-    matrix = rgb_to_rgb(src_xy, dst_xy)
+    # OpenImageIO knows the primaries of the anchors by name, whatever the config.
+    matrix = rgb_to_rgb(cfg.exact_chromaticities(src_lin), cfg.exact_chromaticities(dst_lin))
     apply = matrix_kernel(matrix)
     before = conversion(cfg, src, src_lin) if src_lin != src else None
     after = conversion(cfg, dst_lin, dst) if dst_lin != dst else None
