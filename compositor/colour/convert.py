@@ -103,14 +103,12 @@ def _matrix_conversion(cfg: ColourConfig, src: str, dst: str) -> Conversion:
     apply = matrix_kernel(matrix)
     before = conversion(cfg, src, src_lin) if src_lin != src else None
     after = conversion(cfg, dst_lin, dst) if dst_lin != dst else None
-    if before is None and after is None:
-        kernel = apply
-    else:
-        def kernel(array: np.ndarray) -> np.ndarray:
-            array = before(array) if before is not None else array
-            array = apply(array)
-            return after(array) if after is not None else array
+    def chained(array: np.ndarray) -> np.ndarray:
+        array = before(array) if before is not None else array
+        array = apply(array)
+        return after(array) if after is not None else array
 
+    kernel = apply if before is None and after is None else chained
     return Conversion(src, dst, kernel, tuple(tuple(float(v) for v in row) for row in matrix))
 
 

@@ -42,7 +42,7 @@ class FilePrimaries:
         return f"{_PREFIX}r={t[0]},{t[1]} g={t[2]},{t[3]} b={t[4]},{t[5]} w={t[6]},{t[7]})"
 
     @classmethod
-    def parse(cls, name: str) -> "FilePrimaries | None":
+    def parse(cls, name: str) -> FilePrimaries | None:
         """The primaries named by ``name``, or None for any other (OCIO) name."""
         if not name.startswith(_PREFIX):
             return None

@@ -12,8 +12,8 @@ import OpenImageIO as oiio
 import pytest
 from typer.testing import CliRunner
 
-from compositor.tools import tools_app
 from compositor.colour.config import LINEAR_REC709
+from compositor.tools import tools_app
 from tests.imagefiles import write_file
 from tests.values_refs import (blend, codes, ocio_convert, ocio_display, read_back, read_codes, render, smooth, spec_of,
                                srgb_decode, srgb_encode)
