@@ -198,9 +198,12 @@ def plan_output(
     )
     if ext == ".exr":
         metadata += (("FramesPerSecond", _rational(fps)),)
-        own = FilePrimaries.parse(space)
-        if own is not None:  # primaries no OCIO name describes: the EXR attribute does
-            metadata += (("chromaticities", own.chromaticities),)
+        # Readers that do not know OCIO names (Nuke, OpenEXR's own tools) take an EXR without
+        # chromaticities as Rec.709: say the primaries whenever they are others.
+        primaries = cfg.exact_chromaticities(space) if linear else None
+        rec709 = cfg.chromaticities(LINEAR_REC709)
+        if primaries is not None and tuple(round(c, 4) for c in primaries) != rec709:
+            metadata += (("chromaticities", primaries),)
     paths = [spec] if pattern is None else [pattern.path(f) for f in frames]
     _check_safe(paths, input_paths, directory_inputs, opts)
     existing = tuple(p for p in paths if os.path.lexists(p))

@@ -47,7 +47,11 @@ def test_working_space_to_exr(tmp_path):
     np.testing.assert_allclose(read_back(tmp_path / "c.exr"), expected, rtol=1e-5, atol=1e-6)
     import OpenImageIO as oiio
 
-    assert oiio.ColorConfig().resolve(spec_of(tmp_path / "c.exr").getattribute("oiio:ColorSpace")) == "ACEScg"
+    spec = spec_of(tmp_path / "c.exr")
+    assert oiio.ColorConfig().resolve(spec.getattribute("oiio:ColorSpace")) == "ACEScg"
+    # Readers that know no OCIO names need the primaries: ACES AP1 with the ACES white (S-2014-004).
+    ap1 = (0.713, 0.293, 0.165, 0.830, 0.128, 0.044, 0.32168, 0.33767)
+    np.testing.assert_allclose(spec.getattribute("chromaticities"), ap1, atol=1e-5)
     # The blend in AP1 differs from the blend in Rec.709 primaries by more than the tolerance.
     in_709 = ocio_convert(blend(v["t0"], v["t1"], v["w"]), LINEAR_REC709, "ACEScg")
     assert np.abs(in_709 - expected).max() > 1e-2
