@@ -37,7 +37,7 @@ PER_LINE = 1  # mutants of one operator kept per source line
 @dataclass(frozen=True)
 class Target:
     """A module to mutate: its file, the functions (qualified names) whose code is mutated, and
-    the test files that exercise them."""
+    the test files (or pytest node ids) that exercise them."""
 
     key: str
     path: str
@@ -46,46 +46,53 @@ class Target:
 
 
 _T = "tests/compositor/"
+# Renders through the whole pipeline, checked against numpy: they exercise every module below.
+_RENDERS = (_T + "test_pipeline.py", _T + "test_cli.py")
+
+
+def _tests(key: str, *own: str) -> tuple[str, ...]:
+    return tuple(_T + t for t in own) + _RENDERS + (_T + f"test_kills_{key}.py",)
+
 
 TARGETS = (
     Target("blend", "compositor/blend.py", ("composite", "_strips", "_blend_rows", "blend_weights"),
-           (_T + "test_blend.py", _T + "test_pipeline.py", _T + "test_kills_blend.py")),
+           _tests("blend", "test_blend.py")),
     Target("dtype", "compositor/dtype.py", ("to_float32", "to_half", "_half_cast", "to_uint", "codes_to_float32"),
-           (_T + "test_dtype.py", _T + "test_images.py", _T + "test_kills_dtype.py")),
+           _tests("dtype", "test_dtype.py", "test_images.py", "test_png_read.py")),
     Target("loader", "compositor/loader.py",
            ("Layer.colour", "Layer.alpha", "_sanitise", "InputLoader.__init__", "InputLoader.load",
             "InputLoader._decode", "InputLoader.selection", "InputLoader.to_layer", "InputLoader._decode_tables",
             "Bands.rows"),
-           (_T + "test_pipeline.py", _T + "test_images.py", _T + "test_kills_loader.py")),
+           _tests("loader", "test_images.py", "test_faults.py::test_nan_and_inf_policy")),
     Target("transfer", "compositor/colour/transfer.py",
            ("_decode", "_encode", "decode_lut", "linear_to_srgb_uint8", "_by_strips"),
-           (_T + "test_colour.py", _T + "test_kills_transfer.py")),
+           _tests("transfer", "test_colour.py")),
     Target("convert", "compositor/colour/convert.py",
            ("_through_imagebuf", "Conversion.__call__", "Conversion.decode_lut", "conversion"),
-           (_T + "test_colour.py", _T + "test_pipeline.py", _T + "test_kills_convert.py")),
+           _tests("convert", "test_colour.py", "test_inspect.py")),
     Target("spaces", "compositor/colour/spaces.py",
            ("detect_input_space", "linear_counterpart", "srgb_counterpart", "choose_working_space"),
-           (_T + "test_colour.py", _T + "test_inspect.py", _T + "test_kills_spaces.py")),
+           _tests("spaces", "test_colour.py", "test_inspect.py")),
     Target("read", "compositor/images/read.py",
            ("_pixel_format", "_select", "read_pixels", "RowReader.__init__", "RowReader.rows",
             "_place_in_display_window"),
-           (_T + "test_images.py", _T + "test_png_read.py", _T + "test_pipeline.py", _T + "test_kills_read.py")),
+           _tests("read", "test_images.py", "test_png_read.py")),
     Target("png_read", "compositor/images/png_read.py", ("decode", "_unfilter", "_stored_stream"),
-           (_T + "test_png_read.py", _T + "test_images.py", _T + "test_kills_png_read.py")),
+           _tests("png_read", "test_png_read.py", "test_images.py")),
     Target("channels", "compositor/images/channels.py", ("Selection.indices", "_pick", "select_channels"),
-           (_T + "test_images.py", _T + "test_pipeline.py", _T + "test_kills_channels.py")),
+           _tests("channels", "test_images.py", "test_inspect.py")),
     Target("sequence", "compositor/sequence.py",
            ("parse_frames", "FramePattern.path", "FramePattern.matches_digits", "FramePattern.scan",
             "_group_directory"),
-           (_T + "test_sequence.py", _T + "test_kills_sequence.py")),
+           _tests("sequence", "test_sequence.py", "test_inspect.py")),
     Target("plan", "compositor/plan.py", ("InputPlan.source_frame", "_timeline", "_map_frames"),
-           (_T + "test_sequence.py", _T + "test_pipeline.py", _T + "test_kills_plan.py")),
+           _tests("plan", "test_sequence.py", "test_inspect.py")),
     Target("write", "compositor/images/write.py", ("ImageWriter._open_oiio", "_set_attribute"),
-           (_T + "test_images.py", _T + "test_kills_write.py")),
+           _tests("write", "test_images.py")),
     Target("png", "compositor/images/png.py", ("sub_filtered", "_header", "_text_chunk", "PngStream.write_rows"),
-           (_T + "test_png.py", _T + "test_kills_png.py")),
+           _tests("png", "test_png.py", "test_images.py")),
     Target("video", "compositor/video.py", ("_pad_even", "encoded_size", "to_planes", "planes_from_codes"),
-           (_T + "test_video.py", _T + "test_kills_video.py")),
+           _tests("video", "test_video.py")),
 )
 
 

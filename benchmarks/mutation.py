@@ -5,6 +5,7 @@
     python -m benchmarks.mutation --only blend.1a2b3c4d --show   # replay one, print its diff
     python -m benchmarks.mutation --list              # the mutants, without running anything
     python -m benchmarks.mutation --jobs 2 --full-suite
+    python -m benchmarks.mutation --survivors-of benchmarks/.data/mutation.json   # after new tests
 
 Each mutant (``benchmarks/mutants.py``) is applied to a private copy of the repository in a
 temporary folder, never to the working tree, and the tests that exercise its module run there
@@ -97,7 +98,7 @@ class Copy:
 def _tests_for(module: str, full: bool) -> list[str]:
     if full:
         return ["tests"]
-    return [t for t in target(module).tests if (ROOT / t).exists()]
+    return [t for t in target(module).tests if (ROOT / t.split("::")[0]).exists()]
 
 
 def _check_copy(copy: Copy, modules: list[str], full: bool) -> dict[str, float]:
@@ -130,6 +131,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.mutation", description=__doc__.splitlines()[0])
     parser.add_argument("--module", help="comma-separated modules: " + ",".join(t.key for t in TARGETS))
     parser.add_argument("--only", help="comma-separated mutant ids to run (no docs section is written)")
+    parser.add_argument("--survivors-of", metavar="JSON",
+                        help="run again only the survivors of an earlier run (its other mutants keep their "
+                             "results: tests are only ever added) and report the merged score")
     parser.add_argument("--list", action="store_true", help="print the mutants and stop")
     parser.add_argument("--show", action="store_true", help="print each mutant's diff as it runs")
     parser.add_argument("--jobs", type=int, default=1, choices=(1, 2), help="mutants in parallel (default 1)")
@@ -148,12 +152,22 @@ def main(argv: list[str] | None = None) -> int:
         unknown = wanted - {m.id for m in mutants}
         if unknown:
             raise SystemExit(f"mutation: no mutant {', '.join(sorted(unknown))} (see --list)")
+    earlier: dict[str, dict] = {}
+    if args.survivors_of:
+        earlier = json.loads(Path(args.survivors_of).read_text(encoding="utf-8"))["results"]
+        mutants = [m for m in mutants if m.id in earlier]
+        gone = set(earlier) - {m.id for m in mutants}
+        if gone:
+            raise SystemExit(f"mutation: {len(gone)} mutants of that run no longer exist (the code changed); "
+                             "run them all again")
     if args.list:
         for m in mutants:
             print(f"{m.id}  {m.path}:{m.line}  {m.function}  {m.operator}: {m.original!r} -> {m.replacement!r}")
         print(f"{len(mutants)} mutants")
         return 0
-    used = list(dict.fromkeys(m.module for m in mutants))
+    kept = {k: v for k, v in earlier.items() if v["status"] in ("killed", "timeout")}
+    to_run = [m for m in mutants if m.id not in kept]
+    used = list(dict.fromkeys(m.module for m in to_run))
     command = "python -m benchmarks.mutation " + " ".join(argv if argv is not None else sys.argv[1:])
     started = time.time()
     with tempfile.TemporaryDirectory(prefix="bary-mutation-") as tmp:
@@ -161,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
         baseline = _check_copy(copies[0], used, args.full_suite)
         sources = {t.path: (ROOT / t.path).read_text(encoding="utf-8") for t in TARGETS}
         free = list(copies)
-        results: dict[str, dict] = {}
+        results: dict[str, dict] = dict(kept)
 
         def one(m: Mutant) -> None:
             copy = free.pop()
@@ -178,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(m.diff())
 
         with ThreadPoolExecutor(args.jobs) as pool:
-            list(pool.map(one, mutants))
+            list(pool.map(one, to_run))
     wall_s = time.time() - started
     report = _report(mutants, results, baseline, command, wall_s, args)
     DATA.mkdir(parents=True, exist_ok=True)
