@@ -29,6 +29,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import tomllib
 from concurrent.futures import ThreadPoolExecutor
@@ -49,9 +50,11 @@ _COPY_IGNORE = shutil.ignore_patterns(".git", ".venv", ".v", "__pycache__", ".py
 _CANARY = ("compositor/blend.py", "diff = np.subtract(t1, t0)", "diff = np.subtract(t0, t1)")
 
 
-def _pytest_command(tests: list[str]) -> list[str]:
-    # A fixed Hypothesis seed: a mutant is killed or not on every run alike.
-    return [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--hypothesis-seed=0", *tests]
+def _pytest_command(tests: list[str], basetemp: Path) -> list[str]:
+    # A fixed Hypothesis seed: a mutant is killed or not on every run alike. A private basetemp:
+    # pytest runs elsewhere on the machine never clean up this run's temporary files.
+    return [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--hypothesis-seed=0",
+            f"--basetemp={basetemp}", *tests]
 
 
 class Copy:
@@ -77,7 +80,7 @@ class Copy:
             file.write_text(text, encoding="utf-8")
         shutil.rmtree(self.root / ".hypothesis", ignore_errors=True)
         start = time.monotonic()
-        proc = subprocess.Popen(_pytest_command(tests), cwd=self.root, env=self.env, stdout=subprocess.PIPE,
+        proc = subprocess.Popen(_pytest_command(tests, self.root.parent / f"{self.root.name}-tmp"), cwd=self.root, env=self.env, stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, text=True, start_new_session=True)
         try:
             output, _ = proc.communicate(timeout=timeout_s)
@@ -118,6 +121,17 @@ def _check_copy(copy: Copy, modules: list[str], full: bool) -> dict[str, float]:
     if canary["status"] != "killed":
         raise SystemExit("mutation: a known-bad blend survived: the tests do not run the mutated copy")
     return baseline
+
+
+_PARTIAL_LOCK = threading.Lock()
+
+
+def _write_partial(path: str, results: dict) -> None:
+    """The results so far, so that a run stopped half-way still says what it found."""
+    with _PARTIAL_LOCK:
+        DATA.mkdir(parents=True, exist_ok=True)
+        text = json.dumps(dict(results), indent=1)
+        Path(path).with_suffix(".partial.json").write_text(text, encoding="utf-8")
 
 
 def _equivalents() -> dict[str, str]:
@@ -186,10 +200,12 @@ def main(argv: list[str] | None = None) -> int:
             finally:
                 free.append(copy)
             r = results[m.id]
+            _write_partial(args.json, results)
             print(f"{len(results):4d}/{len(mutants)} {m.id:18s} {r['status']:9s} {r['seconds']:6.1f} s  "
                   f"{m.path}:{m.line} {m.operator}", flush=True)
             if args.show:
                 print(m.diff())
+                print("  " + r["first_failure"])
 
         with ThreadPoolExecutor(args.jobs) as pool:
             list(pool.map(one, to_run))
