@@ -60,9 +60,11 @@ def _pytest_command(tests: list[str], basetemp: Path) -> list[str]:
 class Copy:
     """A private copy of the repository in which one mutant at a time is applied."""
 
-    def __init__(self, parent: Path, index: int):
+    def __init__(self, parent: Path, index: int, without: str | None = None):
         self.root = parent / f"tree{index}"
         shutil.copytree(ROOT, self.root, ignore=_COPY_IGNORE, symlinks=True)
+        for path in self.root.glob(without) if without else ():
+            path.unlink()
         self.env = dict(os.environ, PYTHONPATH=str(self.root), PYTHONDONTWRITEBYTECODE="1")
         self.env.pop("OCIO", None)
 
@@ -98,10 +100,10 @@ class Copy:
                 "first_failure": failed[:300]}
 
 
-def _tests_for(module: str, full: bool) -> list[str]:
+def _tests_for(module: str, full: bool, copy: Copy) -> list[str]:
     if full:
         return ["tests"]
-    return [t for t in target(module).tests if (ROOT / t.split("::")[0]).exists()]
+    return [t for t in target(module).tests if (copy.root / t.split("::")[0]).exists()]
 
 
 def _check_copy(copy: Copy, modules: list[str], full: bool) -> dict[str, float]:
@@ -110,14 +112,14 @@ def _check_copy(copy: Copy, modules: list[str], full: bool) -> dict[str, float]:
         raise SystemExit("mutation: the copy does not import its own compositor package")
     baseline = {}
     for module in modules:
-        result = copy.run(_tests_for(module, full), timeout_s=1800)
+        result = copy.run(_tests_for(module, full, copy), timeout_s=1800)
         if result["status"] != "survived":
             raise SystemExit(f"mutation: the unmutated tests of {module} fail: {result['first_failure']}")
         baseline[module] = result["seconds"]
         print(f"baseline {module}: {result['seconds']:.1f} s", flush=True)
     path, before, after = _CANARY
     source = (ROOT / path).read_text(encoding="utf-8")
-    canary = copy.run(_tests_for("blend", full), timeout_s=1800, path=path, text=source.replace(before, after))
+    canary = copy.run(_tests_for("blend", full, copy), timeout_s=1800, path=path, text=source.replace(before, after))
     if canary["status"] != "killed":
         raise SystemExit("mutation: a known-bad blend survived: the tests do not run the mutated copy")
     return baseline
@@ -154,6 +156,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--timeout-factor", type=float, default=4.0,
                         help="timeout per mutant: this times the unmutated run of its tests, at least 60 s")
     parser.add_argument("--full-suite", action="store_true", help="run the whole suite for every mutant")
+    parser.add_argument("--without", metavar="GLOB",
+                        help="test files left out of the copy, e.g. 'tests/compositor/test_kills_*.py' for the "
+                             "score before those tests")
     parser.add_argument("--json", default=str(DATA / "mutation.json"), help="machine-readable results")
     parser.add_argument("--no-docs", action="store_true", help="do not add a section to docs/testing.md")
     args = parser.parse_args(argv)
@@ -185,7 +190,7 @@ def main(argv: list[str] | None = None) -> int:
     command = "python -m benchmarks.mutation " + " ".join(argv if argv is not None else sys.argv[1:])
     started = time.time()
     with tempfile.TemporaryDirectory(prefix="bary-mutation-") as tmp:
-        copies = [Copy(Path(tmp), i) for i in range(args.jobs)]
+        copies = [Copy(Path(tmp), i, args.without) for i in range(args.jobs)]
         baseline = _check_copy(copies[0], used, args.full_suite)
         sources = {t.path: (ROOT / t.path).read_text(encoding="utf-8") for t in TARGETS}
         free = list(copies)
@@ -195,7 +200,7 @@ def main(argv: list[str] | None = None) -> int:
             copy = free.pop()
             try:
                 timeout = max(60.0, args.timeout_factor * baseline[m.module])
-                results[m.id] = copy.run(_tests_for(m.module, args.full_suite), timeout, m.path,
+                results[m.id] = copy.run(_tests_for(m.module, args.full_suite, copy), timeout, m.path,
                                          m.apply(sources[m.path]))
             finally:
                 free.append(copy)
