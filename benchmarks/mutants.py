@@ -10,7 +10,8 @@ Operators (what a slip of the keyboard or of the mind does to numeric code):
 - ``arith``: ``+`` <-> ``-``, ``*`` <-> ``/``, ``**`` -> ``*``;
 - ``compare``: ``<`` <-> ``<=``, ``>`` <-> ``>=``, ``==`` <-> ``!=``, ``in`` <-> ``not in``,
   ``is`` <-> ``is not``;
-- ``const``: an int ``n`` -> ``n + 1``, a float ``x`` -> ``x * 0.99`` (2.4 -> 2.376), 0.0 -> 0.001;
+- ``const``: an int in a subscript (a channel, a bound) ``n`` -> ``n + 1``, a float ``x`` ->
+  ``x * 0.99`` (2.4 -> 2.376), 0.0 -> 0.001;
 - ``bool``: ``and`` <-> ``or``, ``not x`` -> ``x``, ``True`` <-> ``False``;
 - ``swap``: the first two positional arguments of a numpy or OpenCV call exchanged;
 - ``unclamp``: ``np.clip``/``fmax``/``fmin``/``maximum``/``minimum``/``nan_to_num``/``max``/``min``
@@ -20,7 +21,7 @@ Operators (what a slip of the keyboard or of the mind does to numeric code):
   assignment to a subscript) replaced by ``pass``.
 
 Argument checks (the test of an ``if`` that only raises) and error messages are not mutated, and
-each operator gives at most ``PER_LINE`` mutants per source line (the first ones, in file order).
+each source line gives one mutant (``_PRIORITY`` says which).
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-PER_LINE = 1  # mutants of one operator kept per source line
+# One mutant per source line: the first in file order of the first operator in this order.
+_PRIORITY = ("unclamp", "slice", "arith", "swap", "const", "compare", "drop", "bool")
 
 
 @dataclass(frozen=True)
@@ -143,8 +145,9 @@ def _is_text(node: ast.AST) -> bool:
     return isinstance(node, _NOT_NUMERIC) or (isinstance(node, ast.Constant) and isinstance(node.value, (str, bytes)))
 
 
-def _expression_mutants(node: ast.AST):
-    """(operator, replacement node or source text) for one expression node."""
+def _expression_mutants(node: ast.AST, index: bool):
+    """(operator, replacement node or source text) for one expression node; ``index`` says that
+    it is (part of) a subscript, where an integer is a channel, an axis or a bound."""
     if isinstance(node, ast.BinOp) and type(node.op) in _ARITH and not (_is_text(node.left) or _is_text(node.right)):
         yield "arith", ast.BinOp(node.left, _ARITH[type(node.op)](), node.right)
     elif isinstance(node, ast.Compare):
@@ -158,7 +161,8 @@ def _expression_mutants(node: ast.AST):
         if isinstance(value, bool):
             yield "bool", ast.Constant(not value)
         elif isinstance(value, int):
-            yield "const", ast.Constant(value + 1)
+            if index:
+                yield "const", ast.Constant(value + 1)
         else:
             yield "const", ast.Constant(float(f"{value * 0.99:.6g}") if value else 0.001)
     elif isinstance(node, ast.BoolOp):
@@ -256,7 +260,7 @@ def mutants_of(target: Target, root: Path = ROOT) -> list[Mutant]:
             if isinstance(node, ast.stmt):
                 pairs = list(_statement_mutant(node))
             elif isinstance(node, ast.expr) and not _annotation(node, parents):
-                pairs = list(_expression_mutants(node))
+                pairs = list(_expression_mutants(node, _in_subscript(node, parents)))
             else:
                 pairs = []
             for operator, new in pairs:
@@ -276,13 +280,25 @@ def mutants_of(target: Target, root: Path = ROOT) -> list[Mutant]:
                 found.append(Mutant(f"{target.key}.{digest}", target.key, target.path, name, operator,
                                     node.lineno, original, text, start, end))
     found.sort(key=lambda m: (m.start, m.end, m.operator, m.replacement))
-    # A long formula gives a dozen mutants of one kind on one line; the first few say as much.
-    kept, per_line = [], {}
+    # A long formula gives a dozen mutants on one line; the first of the kind most likely to
+    # give wrong values without an exception says as much, and keeps the run short.
+    best: dict[int, Mutant] = {}
     for m in found:
-        n = per_line[(m.line, m.operator)] = per_line.get((m.line, m.operator), 0) + 1
-        if n <= PER_LINE:
-            kept.append(m)
-    return kept
+        rank = _PRIORITY.index(m.operator)
+        if m.line not in best or rank < _PRIORITY.index(best[m.line].operator):
+            best[m.line] = m
+    return sorted(best.values(), key=lambda m: (m.start, m.end))
+
+
+def _in_subscript(node: ast.AST, parents: dict) -> bool:
+    while node in parents:
+        parent = parents[node]
+        if isinstance(parent, ast.Subscript) and node is parent.slice:
+            return True
+        if not isinstance(parent, (ast.Tuple, ast.Slice, ast.UnaryOp, ast.BinOp)):
+            return False
+        node = parent
+    return False
 
 
 def _annotation(node: ast.AST, parents: dict) -> bool:
