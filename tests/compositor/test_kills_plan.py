@@ -59,3 +59,12 @@ def test_frames_outside_an_inputs_range_are_refused_whatever_the_policy(gappy):
     assert result.exit_code == 2
     assert "W lacks frames 6-7" in result.output
     assert not (root / "o").exists()
+
+
+def test_frames_declared_in_a_pattern_are_rendered_or_reported(gappy):
+    root, _ = gappy
+    # T0 names frames 1-9; only 1-7 exist: 8 and 9 belong to the render, and T0 lacks them.
+    result = CliRunner().invoke(render_app, [str(root / "T0" / "t0.1-9####.exr"), str(root / "T1"), str(root / "W"),
+                                             "-o", str(root / "o" / "c.####.exr"), "--missing", "hold"])
+    assert result.exit_code == 2
+    assert "T0 lacks frames 8-9" in result.output
