@@ -68,3 +68,20 @@ def test_frames_declared_in_a_pattern_are_rendered_or_reported(gappy):
                                              "-o", str(root / "o" / "c.####.exr"), "--missing", "hold"])
     assert result.exit_code == 2
     assert "T0 lacks frames 8-9" in result.output
+
+
+def test_requested_frames_past_the_sequences_with_a_temporal_filter_are_reported(gappy):
+    root, _ = gappy
+    result = CliRunner().invoke(render_app, [str(root / k) for k in ("T0", "T1", "W")] + [
+        "-o", str(root / "o" / "c.####.exr"), "--missing", "hold", "--frames", "6-9", "-w", "temporal=radius_frames=1"])
+    assert result.exit_code == 2, result.output
+    assert "T0 lacks frames 8-9" in result.output
+
+
+def test_a_declared_range_with_no_file_on_disk_is_reported(gappy):
+    root, _ = gappy
+    result = CliRunner().invoke(render_app, [str(root / "T0" / "t0.20-25####.exr"), str(root / "T1"), str(root / "W"),
+                                             "-o", str(root / "o" / "c.####.exr")])
+    assert result.exit_code == 2, result.output
+    assert "no frames of" in result.output and "exist on disk" in result.output
+    assert "Traceback" not in result.output
