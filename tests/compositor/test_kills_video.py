@@ -40,7 +40,7 @@ def _rgb(h, w, seed):
 
 
 @pytest.mark.parametrize("pix_fmt", ["yuv420p", "yuv422p10le", "yuv444p10le"])
-@pytest.mark.parametrize("size", [(6, 8), (5, 7)])
+@pytest.mark.parametrize("size", [(6, 8), (5, 7), (4, 7), (5, 8)])
 def test_float_planes_follow_bt709_limited_range(pix_fmt, size):
     rgb = _rgb(*size, seed=len(pix_fmt))
     got = to_planes(rgb, None, pix_fmt)
@@ -63,10 +63,11 @@ def test_alpha_plane_of_yuva():
 @pytest.mark.parametrize("pix_fmt, top", [("gbrp16le", 65535), ("gbrap16le", 65535)])
 def test_planar_rgb_is_g_b_r_in_full_range(pix_fmt, top):
     rgb = _rgb(3, 5, seed=3)
-    alpha = np.full((3, 5, 1), 0.25, np.float32)
+    alpha = np.random.default_rng(3).uniform(-0.5, 1.5, (3, 5, 1)).astype(np.float32)  # EXR alpha can be any value
     planes = to_planes(rgb, alpha, pix_fmt)
     codes = np.rint(np.clip(rgb.astype(np.float64), 0, 1) * top)
-    want = [codes[..., 1], codes[..., 2], codes[..., 0]] + ([np.full((3, 5), round(0.25 * top))] if "a" in pix_fmt[3:5] else [])
+    a = np.rint(np.clip(alpha[..., 0].astype(np.float64), 0, 1) * top)
+    want = [codes[..., 1], codes[..., 2], codes[..., 0]] + ([a] if pix_fmt.startswith("gbra") else [])
     assert len(planes) == len(want)
     for plane, w in zip(planes, want):
         np.testing.assert_array_equal(plane, w)
@@ -76,13 +77,17 @@ def test_planar_rgb_is_g_b_r_in_full_range(pix_fmt, top):
 def test_packed_rgb_is_b_g_r_then_alpha(pix_fmt):
     rgb = _rgb(3, 5, seed=4)
     alpha = np.full((3, 5, 1), 0.5, np.float32) if pix_fmt == "bgra" else None
+    if alpha is not None:
+        alpha[0, :2, 0] = (-0.5, 1.5)  # out of range: clipped
     (packed,) = to_planes(rgb, alpha, pix_fmt)
     codes = np.rint(np.clip(rgb.astype(np.float64), 0, 1) * 255)
     a = np.full((3, 5), 128.0 if pix_fmt == "bgra" else 255.0)
+    if alpha is not None:
+        a[0, :2] = (0, 255)
     want = np.stack([codes[..., 2], codes[..., 1], codes[..., 0], a], axis=2).reshape(3, 20)
     np.testing.assert_array_equal(packed, want)
     codes8 = codes.astype(np.uint8)
-    (fast,) = planes_from_codes(codes8, None if alpha is None else np.full((3, 5, 1), 128, np.uint8), pix_fmt)
+    (fast,) = planes_from_codes(codes8, None if alpha is None else a[..., None].astype(np.uint8), pix_fmt)
     np.testing.assert_array_equal(fast, want)
 
 
