@@ -97,7 +97,7 @@ class Copy:
         lines = [l for l in (output or "").splitlines() if l.strip()]
         failed = next((l for l in lines if l.startswith(("FAILED", "ERROR"))), lines[-1] if lines else "")
         return {"status": status, "seconds": round(time.monotonic() - start, 2), "returncode": proc.returncode,
-                "first_failure": failed[:300]}
+                "first_failure": failed[:300], "tail": "\n".join(lines[-15:]) if status != "survived" else ""}
 
 
 def _tests_for(module: str, full: bool, copy: Copy) -> list[str]:
@@ -114,7 +114,7 @@ def _check_copy(copy: Copy, modules: list[str], full: bool) -> dict[str, float]:
     for module in modules:
         result = copy.run(_tests_for(module, full, copy), timeout_s=1800)
         if result["status"] != "survived":
-            raise SystemExit(f"mutation: the unmutated tests of {module} fail: {result['first_failure']}")
+            raise SystemExit(f"mutation: the unmutated tests of {module} fail:\n{result['tail']}")
         baseline[module] = result["seconds"]
         print(f"baseline {module}: {result['seconds']:.1f} s", flush=True)
     path, before, after = _CANARY
