@@ -65,7 +65,7 @@ TARGETS = (
            ("Layer.colour", "Layer.alpha", "_sanitise", "InputLoader.__init__", "InputLoader.load",
             "InputLoader._decode", "InputLoader.selection", "InputLoader.to_layer", "InputLoader._decode_tables",
             "Bands.rows"),
-           _tests("loader", "test_images.py", "test_faults.py::test_nan_and_inf_policy")),
+           _tests("loader", "test_images.py", "test_faults.py::test_nan_and_inf_policy", "test_kills_plan.py")),
     Target("transfer", "compositor/colour/transfer.py",
            ("_decode", "_encode", "decode_lut", "linear_to_srgb_uint8", "_by_strips"),
            _tests("transfer", "test_colour.py")),

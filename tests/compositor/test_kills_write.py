@@ -43,3 +43,28 @@ def test_three_channels_have_no_alpha(tmp_path):
     spec, got = _spec(path)
     assert spec.alpha_channel == -1 and spec.nchannels == 3
     np.testing.assert_array_equal(got, pixels)
+
+
+def test_other_tuples_are_not_written(tmp_path):
+    path = tmp_path / "t.exr"
+    write_image(str(path), np.zeros((2, 2, 3), np.float32), FileFormat("float"), ("R", "G", "B"),
+                (("bary:ints", (1, 2, 3)),))
+    spec, _ = _spec(path)
+    assert spec.getattribute("bary:ints") is None
+
+
+def test_rgba_tiff_from_a_render_marks_its_alpha(tmp_path):
+    from typer.testing import CliRunner
+
+    from compositor.cli import render_app
+    from tests.imagefiles import write_sequence
+
+    rng = np.random.default_rng(4)
+    for label in ("T0", "T1", "W"):
+        write_sequence(tmp_path / label, label.lower(), {1: rng.random((3, 4, 4), dtype=np.float32)}, ext="exr",
+                       channels=["R", "G", "B", "A"])
+    result = CliRunner().invoke(render_app, [str(tmp_path / k) for k in ("T0", "T1", "W")] + [
+        "-o", str(tmp_path / "o.####.tif"), "-q"])
+    assert result.exit_code == 0, result.output
+    spec, _ = _spec(tmp_path / "o.0001.tif")
+    assert spec.nchannels == 4 and spec.alpha_channel == 3
