@@ -1,11 +1,12 @@
 """Mutation testing: does the suite fail when the core modules compute wrong values?
 
-    python -m benchmarks.mutation                     # every mutant, 1 job (about 30 min on 2 cores)
+    python -m benchmarks.mutation                     # every mutant, 1 job (276: 20-40 min on 2 cores)
     python -m benchmarks.mutation --module blend,dtype
     python -m benchmarks.mutation --only blend.1a2b3c4d --show   # replay one, print its diff
     python -m benchmarks.mutation --list              # the mutants, without running anything
     python -m benchmarks.mutation --jobs 2 --full-suite
     python -m benchmarks.mutation --survivors-of benchmarks/.data/mutation.json   # after new tests
+    python -m benchmarks.mutation --without 'tests/compositor/test_kills_*.py'    # score without them
 
 Each mutant (``benchmarks/mutants.py``) is applied to a private copy of the repository in a
 temporary folder, never to the working tree, and the tests that exercise its module run there
@@ -119,6 +120,8 @@ def _check_copy(copy: Copy, modules: list[str], full: bool) -> dict[str, float]:
         print(f"baseline {module}: {result['seconds']:.1f} s", flush=True)
     path, before, after = _CANARY
     source = (ROOT / path).read_text(encoding="utf-8")
+    if before not in source:
+        raise SystemExit(f"mutation: {path} no longer holds {before!r}; update _CANARY")
     canary = copy.run(_tests_for("blend", full, copy), timeout_s=1800, path=path, text=source.replace(before, after))
     if canary["status"] != "killed":
         raise SystemExit("mutation: a known-bad blend survived: the tests do not run the mutated copy")

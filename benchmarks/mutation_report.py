@@ -20,6 +20,8 @@ python -m benchmarks.mutation --module blend,loader # some modules (names: --hel
 python -m benchmarks.mutation --list                # the mutant list, with ids
 python -m benchmarks.mutation --only ID --show      # replay one mutant (no section written here)
 python -m benchmarks.mutation --jobs 2 --full-suite # the whole suite for each mutant
+python -m benchmarks.mutation --without 'tests/compositor/test_kills_*.py'  # score without those tests
+python -m benchmarks.mutation --survivors-of benchmarks/.data/mutation.json # only the last survivors again
 ```
 
 - The mutants come from `benchmarks/mutants.py`: operators `arith` (+ - * / **), `compare`
