@@ -205,7 +205,13 @@ def _group_directory(folder: str) -> tuple[list[FramePattern | str], list[str]]:
                 found.append(FramePattern(os.path.join(folder, head), width, ext))
             continue
         pad = zero_padded.pop() if zero_padded else min(len(b) for b in bodies)
-        found.append(FramePattern(os.path.join(folder, head), pad, ext))
+        pattern = FramePattern(os.path.join(folder, head), pad, ext)
+        found.append(pattern)
+        # A number padded otherwise (x.0.png beside x.0001.png) is another sequence, not a file
+        # to leave out silently: reported with the rest.
+        strays = [d for d in digit_list if not pattern.matches_digits(d)]
+        if strays:
+            found.append(FramePattern(os.path.join(folder, head), min(len(d.lstrip("-")) for d in strays), ext))
     return found + stills, names
 
 

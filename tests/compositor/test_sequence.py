@@ -112,6 +112,16 @@ def test_directory_with_several_sequences_lists_them(tmp_path):
     assert "W" in str(info.value)
 
 
+def test_unpadded_number_beside_a_padded_sequence_is_reported(tmp_path):
+    """x.0.png is not frame 0 of x.####.png (that is x.0000.png): a second sequence, not a file
+    left out without a word."""
+    touch_frames(tmp_path / "s", "x", [1, 2])
+    (tmp_path / "s" / "x.0.png").write_bytes(b"")
+    with pytest.raises(InputError) as info:
+        resolve_source("T0", str(tmp_path / "s"))
+    assert "x.####.png (1-2)" in str(info.value) and "x.#.png (0)" in str(info.value)
+
+
 def test_pattern_matching_nothing(tmp_path):
     with pytest.raises(InputError, match="no files match"):
         resolve_source("T0", str(tmp_path / "nothing.####.exr"))
