@@ -297,6 +297,13 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
             has_alpha=info["alpha"],
         )
     width, height = next(iter(sizes))[2:]
+    import filters
+
+    for filt in chain:
+        try:
+            filt.preflight(width, height)
+        except filters.FilterError as exc:
+            raise UsageError(f"-w/--w-filter: {exc}") from None
     notes = []
     if inputs["W"].has_alpha:
         notes.append("W's alpha is ignored: its colour channels are the weights")

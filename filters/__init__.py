@@ -31,8 +31,13 @@ from .registry import FILTER_CLASSES, REGISTRY
 # Classes and their function twins last, so the functions win over same-named submodules.
 from .blur import Blur, blur
 from .dither import Dither, dither
+from .edges import DarkenEdges, darken_edges
 from .grain import Grain, grain
+from .granulate import Granulate, granulate
+from .halftone import Halftone, halftone
 from .hue import Hue, hue
+from .paper import Paper, paper
+from .regions import Regions, regions
 from .saturation import Saturation, saturation
 from .temporal import Temporal, temporal
 from .tone import (
@@ -62,24 +67,30 @@ __all__ = [
     "Chain",
     "Clamp",
     "Contrast",
+    "DarkenEdges",
     "Dither",
     "Filter",
     "FilterError",
     "FrameContext",
     "Gamma",
     "Grain",
+    "Granulate",
+    "Halftone",
     "Hue",
     "Invert",
     "Levels",
+    "Paper",
     "Param",
     "ParamFilter",
     "Posterize",
     "Ramp",
+    "Regions",
     "Saturation",
     "Temporal",
     "blur",
     "clamp",
     "contrast",
+    "darken_edges",
     "describe",
     "describe_all",
     "describe_presets",
@@ -88,16 +99,20 @@ __all__ = [
     "format_listing",
     "gamma",
     "grain",
+    "granulate",
+    "halftone",
     "hue",
     "invert",
     "levels",
     "load_chain",
     "loads_chain",
+    "paper",
     "params_of",
     "parse",
     "posterize",
     "preset",
     "ramp",
+    "regions",
     "saturation",
     "save_chain",
     "temporal",

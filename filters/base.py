@@ -81,6 +81,10 @@ class Filter:
         """Neighbouring frames needed on each side (0 for spatial filters)."""
         return 0
 
+    def preflight(self, width: int, height: int) -> None:
+        """Check what the filter reads besides W (a texture file) for frames of this size, before
+        frame one; raise FilterError naming the file. Nothing to check by default."""
+
     def apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         raise NotImplementedError
 

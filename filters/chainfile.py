@@ -42,7 +42,7 @@ def _toml_value(p, value) -> str:
         return str(int(value))
     if p.type == "bool":
         return "true" if value else "false"
-    if p.type == "str":
+    if p.type in ("str", "path"):
         return json.dumps(value)
     return "[" + ", ".join(repr(float(v)) for v in value) + "]"
 

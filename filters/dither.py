@@ -9,6 +9,7 @@ import numpy as np
 from numpy.lib.stride_tricks import as_strided
 
 from . import colour
+from ._motion import anchor_param, boil_param, motion_param, motion_radius, pattern_time
 from ._random import frame_rng
 from .base import FrameContext
 from .params import ParamFilter, param
@@ -136,6 +137,14 @@ class Dither(ParamFilter):
     ``np.random.default_rng([seed, ctx.frame])`` only; the others do not depend on seed/frame
     (a static pattern).
 
+    Motion (see filters._motion) of the threshold methods: ``boil`` with ``boil_frames=1``
+    (default) draws the random and blue-noise thresholds of each frame, as above, and
+    ``boil_frames=N`` those of ``f - f mod N``; ``fixed`` those of frame 0; ``flow`` carries the
+    thresholds of the anchor frame along the optical flow of W (nearest sample, so the thresholds
+    keep their distribution) and compares each pixel (not cell means) with them, so the dots move
+    with the objects. Bayer thresholds do not depend on the frame; error diffusion draws no
+    pattern, so motion does not change it.
+
     Identity: none that is exact; ``levels=256`` only rounds to 8 bits. NaN pixels stay NaN;
     +/-Inf are clipped to the top/bottom level.
     """
@@ -151,6 +160,13 @@ class Dither(ParamFilter):
     dot_px: int = param(1, "dot (cell) size", unit="px", range=(1, 64))
     mode: str = param("rgb", "dither each channel or the luma", choices=("rgb", "luma"))
     seed: int = param(0, "random seed (random, blue-noise)", range=(0, 2**32 - 1))
+    motion: str = motion_param("boil")
+    boil_frames: int = boil_param()
+    anchor_frames: int = anchor_param()
+
+    @property
+    def radius_frames(self) -> int:
+        return 0 if self.method in KERNELS else motion_radius(self)
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         h, wd, c = w.shape
@@ -163,44 +179,62 @@ class Dither(ParamFilter):
         luma = self.mode == "luma" and c == 3
         if luma:
             v = colour.luma(v)[:, :, None]
-        g = cell_mean(v, self.dot_px) if self.dot_px > 1 else v
-        q = self._quantise(np.ascontiguousarray(g, dtype=np.float32), ctx.frame)
+        frame, flow = (0, None) if self.method in KERNELS else pattern_time(self, w, ctx)
+        if flow is not None:
+            q = self._carried(np.ascontiguousarray(v, dtype=np.float32), frame, flow)
+        else:
+            g = cell_mean(v, self.dot_px) if self.dot_px > 1 else v
+            q = self._quantise(np.ascontiguousarray(g, dtype=np.float32), frame)
         if not colour.is_display(ctx):
             # Only `levels` values occur: decode them once and look them up.
             n = self.levels - 1
             lut = colour.srgb_decode(np.arange(n + 1, dtype=np.float32) / np.float32(n))
             q = lut[np.rint(q * np.float32(n)).astype(np.intp)]
-        if self.dot_px > 1:
+        if self.dot_px > 1 and flow is None:
             q = cell_repeat(q, self.dot_px, h, wd)
         out = np.repeat(q, 3, axis=2) if luma else q
         if has_nan:
             out = np.where(nan, np.float32(np.nan), out)
         return out
 
-    def _quantise(self, g: np.ndarray, frame: int) -> np.ndarray:
-        n = self.levels - 1
-        gh, gw, c = g.shape
-        if self.method in KERNELS:
-            return error_diffuse(g, self.levels, KERNELS[self.method])
+    def _carried(self, v: np.ndarray, frame: int, flow: np.ndarray) -> np.ndarray:
+        """Pixels quantised with the cell thresholds of ``frame`` sampled along ``flow``."""
+        from ._flow import sample_along
+
+        h, wd, c = v.shape
+        d = self.dot_px
+        thr = self._thresholds(-(-h // d), -(-wd // d), c, frame)
+        if d > 1:
+            thr = cell_repeat(np.ascontiguousarray(thr), d, h, wd)
+        thr = sample_along(np.broadcast_to(thr, (h, wd, thr.shape[2])), flow, nearest=True)
+        return self._threshold(v, thr)
+
+    def _thresholds(self, gh: int, gw: int, c: int, frame: int) -> np.ndarray:
         if self.method == "bayer":
             t = ((bayer_matrix(3) + 0.5) / 64.0).astype(np.float32)
-            thr = _tile(t, gh, gw)[:, :, None]
-        elif self.method == "random":
-            thr = frame_rng(self.seed, frame).random((gh, gw, c), dtype=np.float32)
-        else:
-            from .bluenoise import blue_noise_mask
+            return _tile(t, gh, gw)[:, :, None]
+        if self.method == "random":
+            return frame_rng(self.seed, frame).random((gh, gw, c), dtype=np.float32)
+        from .bluenoise import blue_noise_mask
 
-            mask = blue_noise_mask(64)
-            shifts = frame_rng(self.seed, frame).integers(0, 64, size=(c, 2))
-            thr = np.stack(
-                [_tile(np.roll(mask, tuple(s), axis=(0, 1)), gh, gw) for s in shifts], axis=2
-            )
+        mask = blue_noise_mask(64)
+        shifts = frame_rng(self.seed, frame).integers(0, 64, size=(c, 2))
+        return np.stack([_tile(np.roll(mask, tuple(s), axis=(0, 1)), gh, gw) for s in shifts], axis=2)
+
+    def _threshold(self, g: np.ndarray, thr: np.ndarray) -> np.ndarray:
+        n = self.levels - 1
         q = g * np.float32(n)
         q += thr
         np.floor(q, out=q)
         np.clip(q, 0, n, out=q)
         q *= np.float32(1.0 / n)
         return q
+
+    def _quantise(self, g: np.ndarray, frame: int) -> np.ndarray:
+        gh, gw, c = g.shape
+        if self.method in KERNELS:
+            return error_diffuse(g, self.levels, KERNELS[self.method])
+        return self._threshold(g, self._thresholds(gh, gw, c, frame))
 
 
 def dither(
@@ -210,8 +244,11 @@ def dither(
     dot_px: int = 1,
     mode: str = "rgb",
     seed: int = 0,
+    motion: str = "boil",
+    boil_frames: int = 1,
+    anchor_frames: int = 8,
     *,
     ctx: FrameContext | None = None,
 ) -> np.ndarray:
     """Function form of :class:`Dither`."""
-    return Dither(method, levels, dot_px, mode, seed)(w, ctx)
+    return Dither(method, levels, dot_px, mode, seed, motion, boil_frames, anchor_frames)(w, ctx)

@@ -8,6 +8,7 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
+from ._motion import anchor_param, boil_param, motion_param, motion_radius, pattern_time
 from ._random import frame_rng
 from .base import FrameContext
 from .params import ParamFilter, param
@@ -43,7 +44,10 @@ class Grain(ParamFilter):
 
     ``g`` is a zero-mean, unit-variance texture of feature size ``scale_px`` (see
     :func:`grain_texture`), the same on every channel, new on each frame and drawn from
-    ``np.random.default_rng([seed, ctx.frame])`` only. Colour space: display-encoded values
+    ``np.random.default_rng([seed, ctx.frame])`` only. Motion (see filters._motion): ``boil``
+    with ``boil_frames=1`` (default) is that new texture on each frame, ``boil_frames=N`` the
+    texture of ``f - f mod N``, ``fixed`` the texture of frame 0, ``flow`` the anchor frame's
+    texture carried along the optical flow of W (bilinear). Colour space: display-encoded values
     (multiplicative, so W = 0 stays 0; values may leave [0, 1], the pipeline clamps).
     Identity: ``strength=0``. Per-pixel given the texture: NaN stays in its own pixel.
     """
@@ -55,12 +59,24 @@ class Grain(ParamFilter):
     strength: float = param(0.3, "relative modulation (standard deviation)", unit="x", range=(0.0, 1.0))
     scale_px: float = param(1.5, "grain feature size (blur sigma of the noise)", unit="px", range=(0.25, 64.0))
     seed: int = param(0, "random seed", range=(0, 2**32 - 1))
+    motion: str = motion_param("boil")
+    boil_frames: int = boil_param()
+    anchor_frames: int = anchor_param()
+
+    @property
+    def radius_frames(self) -> int:
+        return motion_radius(self) if self.strength > 0 else 0
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0:
             return w.copy()
         h, wd = w.shape[:2]
-        g = grain_texture(h, wd, self.scale_px, self.seed, ctx.frame)
+        frame, flow = pattern_time(self, w, ctx)
+        g = grain_texture(h, wd, self.scale_px, self.seed, frame)
+        if flow is not None:
+            from ._flow import sample_along
+
+            g = sample_along(g, flow)
         mod = np.float32(1.0) + np.float32(self.strength) * g
         d = colour.to_display(w, ctx)
         return colour.from_display(d * mod[:, :, None], ctx)
@@ -71,8 +87,11 @@ def grain(
     strength: float = 0.3,
     scale_px: float = 1.5,
     seed: int = 0,
+    motion: str = "boil",
+    boil_frames: int = 1,
+    anchor_frames: int = 8,
     *,
     ctx: FrameContext | None = None,
 ) -> np.ndarray:
     """Function form of :class:`Grain`."""
-    return Grain(strength, scale_px, seed)(w, ctx)
+    return Grain(strength, scale_px, seed, motion, boil_frames, anchor_frames)(w, ctx)

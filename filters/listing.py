@@ -52,6 +52,8 @@ def _valid(p: dict) -> str:
         return "|".join(p["choices"])
     if p["type"] == "bool":
         return "true|false"
+    if p["type"] == "path":
+        return "file name"
     lo, hi = p["range"]
     text = f"{lo!r}..{hi!r}"
     if p["type"] == "floats":
@@ -66,6 +68,8 @@ def _default(p: dict) -> str:
         return "/".join(repr(float(x)) for x in d)
     if p["type"] == "bool":
         return "true" if d else "false"
+    if p["type"] == "path":
+        return d or '""'
     return repr(d) if p["type"] == "float" else str(d)
 
 

@@ -24,9 +24,12 @@ import numpy as np
 from .base import Filter, FrameContext
 from .errors import FilterError
 
-#: Parameter types: Python ``float``/``int``/``bool``, ``str`` with fixed choices, and
-#: ``floats`` (a tuple of floats, written ``0.0/0.5/1.0`` in a filtergraph).
-PARAM_TYPES = ("float", "int", "bool", "str", "floats")
+#: Parameter types: Python ``float``/``int``/``bool``, ``str`` with fixed choices,
+#: ``floats`` (a tuple of floats, written ``0.0/0.5/1.0`` in a filtergraph) and ``path`` (a file
+#: name, ``""`` for none).
+PARAM_TYPES = ("float", "int", "bool", "str", "floats", "path")
+#: Characters a ``path`` cannot hold: they separate filters and options in a filtergraph.
+PATH_FORBIDDEN = ",:=\n"
 
 _FLOAT_RE = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
 _INT_RE = re.compile(r"[+-]?\d{1,19}\Z")
@@ -56,6 +59,8 @@ class Param:
             return "one of " + ", ".join(self.choices or ())
         if self.type == "bool":
             return "true or false"
+        if self.type == "path":
+            return "a file name without ',', ':' or '=' (empty: none)"
         if self.type == "floats":
             lo, hi = self.length or (1, 64)
             rlo, rhi = self.range or (-math.inf, math.inf)
@@ -90,6 +95,7 @@ def param(
     range: tuple[float, float] | None = None,  # noqa: A002 - the natural name
     choices: tuple[str, ...] | None = None,
     length: tuple[int, int] | None = None,
+    path: bool = False,
 ) -> Any:
     """Declare a filter field with its metadata (returns a ``dataclasses.field``)."""
     if isinstance(default, bool):
@@ -98,6 +104,8 @@ def param(
         kind = "int"
     elif isinstance(default, float):
         kind = "float"
+    elif isinstance(default, str) and path:
+        kind = "path"
     elif isinstance(default, str):
         kind = "str"
         if not choices or default not in choices:
@@ -177,6 +185,12 @@ def check_value(fname: str, p: Param, value: Any, shown: str | None = None) -> A
         if not isinstance(value, str) or value not in (p.choices or ()):
             raise _bad(fname, p, shown)
         return value
+    if p.type == "path":
+        if not isinstance(value, str):
+            raise _bad(fname, p, shown, f"got {type(value).__name__}")
+        if any(ch in value for ch in PATH_FORBIDDEN) or value != value.strip():
+            raise _bad(fname, p, shown)
+        return value
     # floats
     if isinstance(value, np.ndarray):
         value = value.tolist() if value.ndim == 1 else None
@@ -209,7 +223,7 @@ def value_from_text(fname: str, p: Param, text: str) -> Any:
         if low not in _TRUE + _FALSE:
             raise _bad(fname, p, repr(text))
         value = low in _TRUE
-    elif p.type == "str":
+    elif p.type in ("str", "path"):
         value = text
     else:
         value = tuple(_text_number(fname, p, t.strip(), _FLOAT_RE) for t in text.split(LIST_SEP))

@@ -7,9 +7,14 @@ from typing import Mapping
 
 from .blur import Blur
 from .dither import Dither
+from .edges import DarkenEdges
 from .grain import Grain
+from .granulate import Granulate
+from .halftone import Halftone
 from .hue import Hue
+from .paper import Paper
 from .params import ParamFilter
+from .regions import Regions
 from .saturation import Saturation
 from .temporal import Temporal
 from .tone import Clamp, Contrast, Gamma, Invert, Levels, Posterize, Ramp
@@ -28,6 +33,11 @@ FILTER_CLASSES: tuple[type[ParamFilter], ...] = (
     Invert,
     Clamp,
     Grain,
+    Halftone,
+    Paper,
+    Granulate,
+    DarkenEdges,
+    Regions,
 )
 
 #: Filtergraph name -> filter class.

@@ -68,28 +68,12 @@ def warp_to(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
     borders). Luma of both frames is stretched by their joint range before going to 8 bits.
     ``current_luma`` is ``flow_luma(current, ctx)`` when the caller has it already.
     """
-    import cv2
+    from ._flow import flow_field, sample_along
 
-    h, w = current.shape[:2]
-    size = _flow_size(h, w)
-    a = flow_luma(current, ctx) if current_luma is None else current_luma
-    b = flow_luma(other, ctx)
-    lo = min(float(a.min()), float(b.min()))
-    hi = max(float(a.max()), float(b.max()))
-    if not hi - lo > 1e-6:
+    flow = flow_field(current, other, ctx, current_luma=current_luma)
+    if flow is None:
         return other
-    k = np.float32(255.0 / (hi - lo))
-    a8 = np.rint((a - np.float32(lo)) * k).astype(np.uint8)
-    b8 = np.rint((b - np.float32(lo)) * k).astype(np.uint8)
-    flow = _dis().calc(a8, b8, None)
-    flow *= np.array([w / size[0], h / size[1]], dtype=np.float32)
-    flow = cv2.resize(flow, (w, h), interpolation=cv2.INTER_LINEAR)
-    gx, gy = _grid(h, w)
-    map_x = gx + flow[..., 0]
-    map_y = gy + flow[..., 1]
-    src = np.ascontiguousarray(other, dtype=np.float32)
-    out = cv2.remap(src, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    return out[:, :, None] if out.ndim == 2 else out
+    return sample_along(other, flow)
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,20 @@ EXAMPLES = {
     "ramp": [F.Ramp(stops=(0.0, 0.3, 0.7, 1.0), values=(0.0, 0.1, 0.9, 1.0))],
     "invert": [F.Invert()],
     "clamp": [F.Clamp(lo=0.2, hi=0.7)],
-    "grain": [F.Grain(strength=0.5, scale_px=2.0, seed=3)],
+    "grain": [F.Grain(strength=0.5, scale_px=2.0, seed=3), F.Grain(motion="fixed"), F.Grain(motion="boil", boil_frames=2)],
+    "halftone": [
+        F.Halftone(),
+        F.Halftone(shape="square", dots_per_100px=20.0, angles_deg=(45.0,), mode="luma", seed=4),
+        F.Halftone(shape="line", motion="flow", anchor_frames=3),
+        F.Halftone(motion="boil", boil_frames=2),
+    ],
+    "paper": [F.Paper(), F.Paper(strength=0.8, scale_px=1.0, fibres=0.0, seed=5, motion="boil")],
+    "granulate": [F.Granulate(), F.Granulate(strength=1.0, scale_px=4.0, seed=2, motion="boil", boil_frames=3)],
+    "darken_edges": [F.DarkenEdges(), F.DarkenEdges(strength=1.0, width_px=6.0)],
+    "regions": [
+        F.Regions(guide="w", regions=30),
+        F.Regions(method="felzenszwalb", guide="w", regions=20, amount=0.5),
+    ],
 }
 
 #: Settings documented as the identity of each filter.
@@ -53,10 +66,15 @@ IDENTITIES = {
     "ramp": [F.Ramp()],
     "clamp": [F.Clamp(lo=-10.0, hi=10.0)],
     "grain": [F.Grain(strength=0.0, seed=9)],
-    # dither has no exact identity; invert's identity (twice) is tested in test_filters_tone.
+    "paper": [F.Paper(strength=0.0), F.Paper(strength=0.0, motion="flow")],
+    "granulate": [F.Granulate(strength=0.0, motion="boil")],
+    "darken_edges": [F.DarkenEdges(strength=0.0, width_px=8.0)],
+    "regions": [F.Regions(amount=0.0)],
+    # dither and halftone have no exact identity; invert's identity (twice) is tested in
+    # test_filters_tone.
 }
 
-POINTWISE = {"hue", "saturation", "levels", "gamma", "contrast", "posterize", "ramp", "invert", "clamp", "grain"}
+POINTWISE = {"hue", "saturation", "levels", "gamma", "contrast", "posterize", "ramp", "invert", "clamp", "grain", "paper", "granulate"}
 
 
 def smooth(rng: np.random.Generator, h: int = H, w: int = W, c: int = 3, sigma: float = 3.0) -> np.ndarray:

@@ -22,6 +22,8 @@ def _value(p):
         return st.booleans()
     if p.type == "str":
         return st.sampled_from(p.choices)
+    if p.type == "path":
+        return st.just("")
     lo, hi = p.range
     n0, n1 = p.length
     return st.lists(st.floats(lo, hi, allow_nan=False), min_size=n0, max_size=n1).map(tuple)

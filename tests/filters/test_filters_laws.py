@@ -121,7 +121,7 @@ def test_function_twin_matches_class(cls, rng):
 
 
 def test_identities_cover_documented_filters():
-    assert set(IDENTITIES) | {"dither", "invert"} == set(F.REGISTRY)
+    assert set(IDENTITIES) | {"dither", "halftone", "invert"} == set(F.REGISTRY)
 
 
 @pytest.mark.parametrize("f", list(all_examples()))
@@ -145,4 +145,4 @@ def test_every_numeric_parameter_has_a_sane_bounded_range():
                     assert lo <= p.default <= hi
             if p.type == "str":
                 assert p.default in p.choices
-            assert p.doc and (p.unit or p.type in ("str", "bool") or p.name == "seed"), (cls.name, p.name)
+            assert p.doc and (p.unit or p.type in ("str", "bool", "path") or p.name == "seed"), (cls.name, p.name)

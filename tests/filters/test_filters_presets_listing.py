@@ -53,7 +53,7 @@ def test_describe_is_complete_and_json_able():
         assert [p["name"] for p in d["params"]] == [p.name for p in F.params_of(cls)]
         for p in d["params"]:
             assert p["doc"]
-            assert (p["choices"] is None) != (p["range"] is None) or p["type"] == "bool"
+            assert (p["choices"] is None) != (p["range"] is None) or p["type"] in ("bool", "path")
     assert json.loads(json.dumps(F.describe_all()))["presets"][0]["name"] == "greenish"
 
 

@@ -219,6 +219,15 @@ function paramRow(f, p) {
     box.title = `${p.length[0]}-${p.length[1]} numbers in ${p.range[0]}..${p.range[1]}, separated by /`;
     box.addEventListener("change", () => { f.values[p.name] = box.value; scheduleRender(); });
     row.append(box);
+  } else if (p.type === "path") {
+    const box = document.createElement("input");
+    box.type = "text";
+    box.name = p.name;
+    box.className = "wide";
+    box.value = f.values[p.name];
+    box.title = "a file name (empty: none)";
+    box.addEventListener("change", () => { f.values[p.name] = box.value.trim(); scheduleRender(); });
+    row.append(box);
   } else {
     numberControl(row, f, p);
   }
