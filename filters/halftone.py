@@ -61,8 +61,8 @@ class Halftone(ParamFilter):
     cells per 100 pixels along each screen axis. ``mode=rgb`` screens channel ``c`` at
     ``angles_deg[c]`` (CMY style; the default 15/75/0 degrees are the classic cyan, magenta,
     yellow angles; one angle screens every channel alike); ``mode=luma`` screens the Rec.709 luma
-    at ``angles_deg[0]`` and writes it to every channel. The screen is shifted by a phase drawn
-    from ``np.random.default_rng([seed, pattern frame]).random(2)`` (cells) per channel, the
+    at ``angles_deg[0]`` and writes it to every channel. The screens share one phase (in cells),
+    ``np.random.default_rng([seed, pattern frame]).random(2)``, the
     pattern frame following ``motion`` (fixed: frame 0; boil: redrawn every ``boil_frames``;
     flow: the screen positions are carried along the optical flow of W, see filters._motion,
     and looked up exactly, without resampling).
@@ -102,12 +102,12 @@ class Halftone(ParamFilter):
         gx, gy = _grid(h, wd)
         if flow is not None:
             gx, gy = gx + flow[..., 0], gy + flow[..., 1]
-        phases = frame_rng(self.seed, frame).random((v.shape[2], 2))
+        phase = frame_rng(self.seed, frame).random(2)
         out = np.empty(v.shape, np.float32)
         for k in range(v.shape[2]):
             t = screen_threshold(gx, gy, period_px=100.0 / self.dots_per_100px,
                                  angle_deg=self.angles_deg[k % len(self.angles_deg)], shape=self.shape,
-                                 phase=(float(phases[k, 0]), float(phases[k, 1])))
+                                 phase=(float(phase[0]), float(phase[1])))
             vk = v[:, :, k]
             out[:, :, k] = (t < vk) | (vk >= 1.0)
         if luma:

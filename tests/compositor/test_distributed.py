@@ -42,6 +42,15 @@ def test_dask_output_is_byte_identical_to_local(tmp_path, cluster):
         np.testing.assert_allclose(read_file(tmp_path / "dask" / f"c.{f}.exr"), want, rtol=1e-3, atol=1e-4)
 
 
+def test_dask_equals_local_with_carried_and_boiling_patterns(tmp_path, cluster):
+    from tests.compositor.test_medium_render import CHAIN, FRAMES, assert_same_bytes
+
+    inputs = make_inputs(tmp_path, frames=FRAMES, size=(40, 56))
+    render(*inputs, str(tmp_path / "local" / "c.####.exr"), chain=CHAIN)
+    render(*inputs, str(tmp_path / "dask" / "c.####.exr"), chain=CHAIN, scheduler=cluster.scheduler_address)
+    assert_same_bytes(tmp_path / "local", tmp_path / "dask")
+
+
 def test_dask_video_equals_local_video(tmp_path, cluster):
     inputs = make_inputs(tmp_path, frames=range(1, 7), size=(40, 56))
     render(*inputs, str(tmp_path / "local.mkv"))

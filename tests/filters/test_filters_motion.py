@@ -1,0 +1,98 @@
+"""motion=fixed|flow|boil of the pattern filters: what stays, what is redrawn, what moves."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import filters as F
+from filters import FrameContext
+
+PATTERN_FILTERS = {
+    "dither": lambda **kw: F.Dither(method="blue-noise", **kw),
+    "halftone": lambda **kw: F.Halftone(**kw),
+    "grain": lambda **kw: F.Grain(**kw),
+    "paper": lambda **kw: F.Paper(**kw),
+    "granulate": lambda **kw: F.Granulate(**kw),
+}
+
+
+def scene(frame, h=96, w=128, speed_px=2):
+    """A smooth, textured W (mid-grey on average) moving right by ``speed_px`` per frame."""
+    y, x = np.mgrid[0:h, 0:w].astype(np.float32)
+    x = x - speed_px * frame
+    v = 0.5 + 0.2 * np.sin(x / 5.0) * np.cos(y / 7.0) + 0.1 * np.sin((x + 2 * y) / 11.0)
+    return v[:, :, None].astype(np.float32)
+
+
+def run(f, frame, frames=None, make=scene):
+    nb = {}
+    for o in range(-f.radius_frames, f.radius_frames + 1):
+        if frames is None or frame + o in frames:
+            nb[o] = make(frame + o)
+    return f(make(frame), FrameContext(frame=frame, blend_space="display", neighbours=nb))
+
+
+@pytest.mark.parametrize("name", list(PATTERN_FILTERS))
+def test_fixed_pattern_is_the_same_on_every_frame(name):
+    f = PATTERN_FILTERS[name](motion="fixed")
+    w = scene(0)
+    a, b = (f(w, FrameContext(frame=k, blend_space="display")) for k in (4, 11))
+    np.testing.assert_array_equal(a, b)
+    assert f.radius_frames == 0
+
+
+@pytest.mark.parametrize("name", list(PATTERN_FILTERS))
+def test_boil_redraws_every_boil_frames(name):
+    f = PATTERN_FILTERS[name](motion="boil", boil_frames=2)
+    w = scene(0)
+    out = {k: f(w, FrameContext(frame=k, blend_space="display")) for k in (10, 11, 12)}
+    np.testing.assert_array_equal(out[10], out[11])  # on twos
+    assert not np.array_equal(out[11], out[12])
+
+
+def test_dither_and_grain_defaults_boil_every_frame_as_before():
+    assert F.Dither().motion == "boil" and F.Dither().boil_frames == 1
+    assert F.Grain().motion == "boil" and F.Grain().boil_frames == 1
+    assert F.Halftone().motion == F.Paper().motion == F.Granulate().motion == "fixed"
+
+
+@pytest.mark.parametrize("name", list(PATTERN_FILTERS))
+def test_flow_needs_a_bounded_window(name):
+    f = PATTERN_FILTERS[name](motion="flow", anchor_frames=5)
+    assert f.radius_frames == 4
+    assert F.Dither(method="floyd-steinberg", motion="flow").radius_frames == 0  # no pattern to carry
+
+
+@pytest.mark.parametrize("name", list(PATTERN_FILTERS))
+def test_flow_pattern_moves_with_w(name):
+    """Anchored at frame 8: at frame 11 the pattern is frame 8's, moved 6 px to the right."""
+    kw = dict(strength=0.5) if name in ("grain", "paper", "granulate") else {}
+    f = PATTERN_FILTERS[name](motion="flow", anchor_frames=8, **kw)
+    a = run(f, 8)
+    b = run(f, 11)
+    inner = (slice(16, -16), slice(24, -24))
+    moved = np.roll(a, 6, axis=1)[inner]
+    same_place = np.mean(np.abs(b[inner] - moved))
+    fixed_place = np.mean(np.abs(b[inner] - a[inner]))
+    assert same_place < 0.1 * fixed_place
+    # At the anchor the pattern is that frame's own (the boil pattern of frame 8).
+    np.testing.assert_array_equal(a, PATTERN_FILTERS[name](motion="boil", **kw)(scene(8), FrameContext(frame=8, blend_space="display")))
+
+
+def test_flow_anchor_before_the_sequence_is_its_first_frame():
+    f = F.Grain(motion="flow", anchor_frames=8)
+    frames = range(10, 30)  # frame 12's anchor, 8, is not in the sequence
+    got = run(f, 12, frames)
+    # The same as anchoring at frame 10 explicitly: frame 10's texture carried 2 frames.
+    g10 = run(F.Grain(motion="boil"), 10, frames)
+    assert np.mean(np.abs(got[16:-16, 24:-24] - np.roll(g10, 4, axis=1)[16:-16, 24:-24])) < 0.02
+
+
+def test_flow_of_a_still_scene_is_the_anchor_pattern():
+    w = scene(0)
+    f = F.Halftone(motion="flow", anchor_frames=6)
+    nb = {o: w for o in range(-5, 6)}
+    out = f(w, FrameContext(frame=15, blend_space="display", neighbours=nb))
+    anchor = F.Halftone(motion="boil")(w, FrameContext(frame=12, blend_space="display"))
+    assert np.mean(out != anchor) < 0.01
