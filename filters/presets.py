@@ -1,4 +1,4 @@
-"""Named chains reproducing the paper's four W manipulations."""
+"""Named chains: the paper's four W manipulations, and looks of a painting medium."""
 
 from __future__ import annotations
 
@@ -8,9 +8,14 @@ from typing import Mapping
 from .blur import Blur
 from .chain import Chain
 from .dither import Dither
+from .edges import DarkenEdges
 from .errors import FilterError
+from .granulate import Granulate
 from .hue import Hue
+from .paper import Paper
+from .regions import Regions
 from .saturation import Saturation
+from .tone import Posterize
 
 #: Preset name -> chain. Names are usable as filter names inside a filtergraph.
 PRESETS: Mapping[str, Chain] = MappingProxyType(
@@ -24,6 +29,23 @@ PRESETS: Mapping[str, Chain] = MappingProxyType(
         "soft": Chain([Blur(sigma_px=12.0)]),
         # Large coloured dots: per-channel blue-noise dither in 4 px cells.
         "pointillist": Chain([Saturation(factor=1.3), Dither(method="blue-noise", levels=2, dot_px=4)]),
+        # Ink on rice paper: grey ink in a few soft tones, dark rims where a stroke ends, and a
+        # fibrous paper that the ink soaks into.
+        "ink": Chain([
+            Saturation(factor=0.0),
+            Posterize(bands=4, softness=0.4),
+            DarkenEdges(strength=0.6, width_px=1.5),
+            Paper(strength=0.12, scale_px=1.5, fibres=0.9),
+        ]),
+        # Watercolour: flat washes over T1's strokes, soft edges with darkened rims, pigment
+        # granulation and a cloudy cold-press paper.
+        "watercolour": Chain([
+            Regions(regions=600, amount=0.85),
+            Blur(sigma_px=2.0),
+            DarkenEdges(strength=0.35, width_px=3.0),
+            Granulate(strength=0.1, scale_px=2.5),
+            Paper(strength=0.08, scale_px=3.0, fibres=0.3),
+        ]),
     }
 )
 
@@ -33,6 +55,8 @@ PRESET_DOCS: Mapping[str, str] = MappingProxyType(
         "vivid": "hue shift and saturation up",
         "soft": "a strong blur of W",
         "pointillist": "coloured dither with large dots",
+        "ink": "ink on rice paper: grey tones, dark rims, fibrous paper",
+        "watercolour": "washes over T1's strokes, dark rims, granulation, paper",
     }
 )
 

@@ -12,8 +12,8 @@ import filters as F
 from filters import FilterError, FrameContext, parse
 
 
-def test_the_four_presets():
-    assert set(F.PRESETS) == {"greenish", "vivid", "soft", "pointillist"}
+def test_the_presets():
+    assert set(F.PRESETS) == {"greenish", "vivid", "soft", "pointillist", "ink", "watercolour"}
     assert not set(F.PRESETS) & set(F.REGISTRY)
     names = {k: [f.name for f in v] for k, v in F.PRESETS.items()}
     assert names["greenish"] == ["hue"]
@@ -74,3 +74,20 @@ def test_import_is_light():
     code = "import sys, filters; print(sorted(m for m in ('cv2', 'scipy', 'colour', 'skimage', 'tomllib') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_the_medium_presets(rng):
+    names = {k: [f.name for f in F.PRESETS[k]] for k in ("ink", "watercolour")}
+    assert names["ink"] == ["saturation", "posterize", "darken_edges", "paper"]
+    assert names["watercolour"] == ["regions", "blur", "darken_edges", "granulate", "paper"]
+    assert F.PRESETS["ink"][0].factor == 0.0  # grey ink
+    w = smooth(rng)
+    ctx = FrameContext(frame=2, guides={"t1": smooth(rng), "t0": smooth(rng), "w": w})
+    for name in ("ink", "watercolour"):
+        chain = F.preset(name)
+        assert parse(name) == chain == parse(str(chain))
+        out = chain(w, ctx)
+        assert out.shape == w.shape and np.isfinite(out).all()
+        np.testing.assert_array_equal(out, chain(w, ctx))  # deterministic
+    ink = F.preset("ink")(w, ctx)
+    assert np.allclose(ink[:, :, 0], ink[:, :, 1]) and np.allclose(ink[:, :, 0], ink[:, :, 2])
