@@ -6,13 +6,14 @@ Every such filter declares the three fields ``motion``, ``boil_frames`` and ``an
 - ``fixed``: the pattern of frame 0 on every frame, fixed to the screen;
 - ``boil``: a new pattern every ``boil_frames`` frames (1: every frame; 2: "on twos"), the
   pattern of frame ``f - f mod boil_frames``;
-- ``flow``: the pattern is drawn at an anchor frame ``a = f - f mod anchor_frames`` and carried to
-  frame ``f`` along the optical flow of W from ``f`` to ``a`` (W as the preceding filters give
-  it), so it moves with the objects. The pattern at ``f`` depends only on W at ``f`` and at ``a``,
-  at most ``anchor_frames - 1`` frames back: a chunk of a render reads what it needs and no state
-  runs from the start of the sequence. Every ``anchor_frames`` frames the pattern re-anchors
-  (a new pattern, drawn where the objects are then). When the anchor lies before the first frame
-  of the sequence, the first frame is the anchor.
+- ``flow``: the fixed pattern (frame 0's) is laid on the screen at an anchor frame
+  ``a = f - f mod anchor_frames`` and carried to frame ``f`` along the optical flow of W from
+  ``f`` to ``a`` (W as the preceding filters give it), so it moves with the objects. The pattern
+  at ``f`` depends only on W at ``f`` and at ``a``, at most ``anchor_frames - 1`` frames back: a
+  chunk of a render reads what it needs and no state runs from the start of the sequence. Every
+  ``anchor_frames`` frames the pattern re-anchors: where nothing moves it is the same pattern
+  again (no pop), on moving objects it jumps back to the screen's. When the anchor lies before
+  the first frame of the sequence, the first frame is the anchor.
 """
 
 from __future__ import annotations
@@ -55,7 +56,7 @@ def pattern_time(filt, w: np.ndarray, ctx: FrameContext) -> tuple[int, np.ndarra
     present = [o for o in ctx.neighbours if offset <= o <= 0]
     offset = min(present) if present else 0
     if offset == 0:
-        return f, None
+        return 0, None
     anchor = ctx.neighbours[offset]
     if not isinstance(anchor, np.ndarray) or anchor.shape != w.shape or anchor.dtype.kind != "f":
         raise FilterError(
@@ -64,4 +65,4 @@ def pattern_time(filt, w: np.ndarray, ctx: FrameContext) -> tuple[int, np.ndarra
         )
     from ._flow import flow_field
 
-    return f + offset, flow_field(w, anchor.astype(np.float32, copy=False), ctx)
+    return 0, flow_field(w, anchor.astype(np.float32, copy=False), ctx)

@@ -140,7 +140,7 @@ class Dither(ParamFilter):
     Motion (see filters._motion) of the threshold methods: ``boil`` with ``boil_frames=1``
     (default) draws the random and blue-noise thresholds of each frame, as above, and
     ``boil_frames=N`` those of ``f - f mod N``; ``fixed`` those of frame 0; ``flow`` carries the
-    thresholds of the anchor frame along the optical flow of W (nearest sample, so the thresholds
+    fixed thresholds from the anchor frame along the optical flow of W (nearest sample, so the thresholds
     keep their distribution) and compares each pixel (not cell means) with them, so the dots move
     with the objects. Bayer thresholds do not depend on the frame; error diffusion draws no
     pattern, so motion does not change it.

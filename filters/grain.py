@@ -46,7 +46,7 @@ class Grain(ParamFilter):
     :func:`grain_texture`), the same on every channel, new on each frame and drawn from
     ``np.random.default_rng([seed, ctx.frame])`` only. Motion (see filters._motion): ``boil``
     with ``boil_frames=1`` (default) is that new texture on each frame, ``boil_frames=N`` the
-    texture of ``f - f mod N``, ``fixed`` the texture of frame 0, ``flow`` the anchor frame's
+    texture of ``f - f mod N``, ``fixed`` the texture of frame 0, ``flow`` the fixed
     texture carried along the optical flow of W (bilinear). Colour space: display-encoded values
     (multiplicative, so W = 0 stays 0; values may leave [0, 1], the pipeline clamps).
     Identity: ``strength=0``. Per-pixel given the texture: NaN stays in its own pixel.

@@ -64,7 +64,7 @@ class Halftone(ParamFilter):
     at ``angles_deg[0]`` and writes it to every channel. The screens share one phase (in cells),
     ``np.random.default_rng([seed, pattern frame]).random(2)``, the
     pattern frame following ``motion`` (fixed: frame 0; boil: redrawn every ``boil_frames``;
-    flow: the screen positions are carried along the optical flow of W, see filters._motion,
+    flow: frame 0's screen positions are carried along the optical flow of W, see filters._motion,
     and looked up exactly, without resampling).
 
     Identity: none (the output holds only 0 and 1). NaN pixels stay NaN; +/-Inf give 1/0.

@@ -117,7 +117,7 @@ class Paper(ParamFilter):
         from ._texture import fitted_texture
 
         t = fitted_texture(self.texture, self.fit, w, h)
-        if self.motion == "fixed":
+        if self.motion != "boil":
             return t
         dy, dx = (int(v) for v in frame_rng(self.seed, frame).integers(0, (h, w)))
         return np.roll(t, (dy, dx), axis=(0, 1))

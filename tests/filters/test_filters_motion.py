@@ -66,7 +66,7 @@ def test_flow_needs_a_bounded_window(name):
 
 @pytest.mark.parametrize("name", list(PATTERN_FILTERS))
 def test_flow_pattern_moves_with_w(name):
-    """Anchored at frame 8: at frame 11 the pattern is frame 8's, moved 6 px to the right."""
+    """Anchored at frame 8: at frame 11 the pattern is the one laid at frame 8, moved 6 px right."""
     kw = dict(strength=0.5) if name in ("grain", "paper", "granulate") else {}
     f = PATTERN_FILTERS[name](motion="flow", anchor_frames=8, **kw)
     a = run(f, 8)
@@ -76,16 +76,17 @@ def test_flow_pattern_moves_with_w(name):
     same_place = np.mean(np.abs(b[inner] - moved))
     fixed_place = np.mean(np.abs(b[inner] - a[inner]))
     assert same_place < 0.1 * fixed_place
-    # At the anchor the pattern is that frame's own (the boil pattern of frame 8).
-    np.testing.assert_array_equal(a, PATTERN_FILTERS[name](motion="boil", **kw)(scene(8), FrameContext(frame=8, blend_space="display")))
+    # At the anchor the pattern is the fixed one, laid on the screen.
+    fixed = PATTERN_FILTERS[name](motion="fixed", **kw)
+    np.testing.assert_array_equal(a, fixed(scene(8), FrameContext(frame=8, blend_space="display")))
 
 
 def test_flow_anchor_before_the_sequence_is_its_first_frame():
     f = F.Grain(motion="flow", anchor_frames=8)
     frames = range(10, 30)  # frame 12's anchor, 8, is not in the sequence
     got = run(f, 12, frames)
-    # The same as anchoring at frame 10 explicitly: frame 10's texture carried 2 frames.
-    g10 = run(F.Grain(motion="boil"), 10, frames)
+    # The same as anchoring at frame 10 explicitly: the texture laid there, carried 2 frames.
+    g10 = run(F.Grain(motion="fixed"), 10, frames)
     assert np.mean(np.abs(got[16:-16, 24:-24] - np.roll(g10, 4, axis=1)[16:-16, 24:-24])) < 0.02
 
 
@@ -94,5 +95,5 @@ def test_flow_of_a_still_scene_is_the_anchor_pattern():
     f = F.Halftone(motion="flow", anchor_frames=6)
     nb = {o: w for o in range(-5, 6)}
     out = f(w, FrameContext(frame=15, blend_space="display", neighbours=nb))
-    anchor = F.Halftone(motion="boil")(w, FrameContext(frame=12, blend_space="display"))
+    anchor = F.Halftone(motion="fixed")(w, FrameContext(frame=12, blend_space="display"))
     assert np.mean(out != anchor) < 0.01
