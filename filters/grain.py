@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import ClassVar
 
 import numpy as np
@@ -14,8 +15,10 @@ from .base import FrameContext
 from .params import ParamFilter, param
 
 
+@lru_cache(maxsize=2)
 def grain_texture(h: int, w: int, scale_px: float, seed: int, frame: int) -> np.ndarray:
-    """Zero-mean, unit-variance ``h x w`` paper-grain texture (float32), deterministic per frame.
+    """Zero-mean, unit-variance ``h x w`` paper-grain texture (float32, read-only), deterministic
+    per frame; the last two are kept, so a fixed texture is made once per run.
 
     Two octaves of white noise from ``np.random.default_rng([seed, frame])`` (``standard_normal``
     float32 ``h x w``, the fine one drawn first), Gaussian-blurred with sigma ``scale_px`` and
@@ -35,7 +38,9 @@ def grain_texture(h: int, w: int, scale_px: float, seed: int, frame: int) -> np.
     g += np.float32(0.5) * c
     g -= np.float32(g.mean())
     std = float(g.std())
-    return g / np.float32(std) if std > 0 else g
+    g = g / np.float32(std) if std > 0 else g
+    g.flags.writeable = False
+    return g
 
 
 @dataclass(frozen=True)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import ClassVar
 
 import numpy as np
@@ -23,6 +24,17 @@ def _disc_in_cell(r: np.ndarray) -> np.ndarray:
     rr = np.maximum(r, np.float32(0.5))
     corner = inside - 4 * (rr * rr * np.arccos(np.float32(0.5) / rr) - np.float32(0.5) * np.sqrt(rr * rr - 0.25))
     return np.where(r <= 0.5, inside, corner)
+
+
+@lru_cache(maxsize=3)
+def _screen_on_grid(h: int, w: int, period_px: float, angle_deg: float, shape: str,
+                    phase: tuple[float, float]) -> np.ndarray:
+    """:func:`screen_threshold` on the pixel grid (read-only; a fixed screen is made once)."""
+    from .temporal import _grid
+
+    t = screen_threshold(*_grid(h, w), period_px=period_px, angle_deg=angle_deg, shape=shape, phase=phase)
+    t.flags.writeable = False
+    return t
 
 
 def screen_threshold(x: np.ndarray, y: np.ndarray, *, period_px: float, angle_deg: float, shape: str,
@@ -102,12 +114,16 @@ class Halftone(ParamFilter):
         gx, gy = _grid(h, wd)
         if flow is not None:
             gx, gy = gx + flow[..., 0], gy + flow[..., 1]
-        phase = frame_rng(self.seed, frame).random(2)
+        rnd = frame_rng(self.seed, frame).random(2)
+        phase = (float(rnd[0]), float(rnd[1]))
+        period = 100.0 / self.dots_per_100px
         out = np.empty(v.shape, np.float32)
         for k in range(v.shape[2]):
-            t = screen_threshold(gx, gy, period_px=100.0 / self.dots_per_100px,
-                                 angle_deg=self.angles_deg[k % len(self.angles_deg)], shape=self.shape,
-                                 phase=(float(phase[0]), float(phase[1])))
+            angle = self.angles_deg[k % len(self.angles_deg)]
+            if flow is None:
+                t = _screen_on_grid(h, wd, period, angle, self.shape, phase)
+            else:
+                t = screen_threshold(gx, gy, period_px=period, angle_deg=angle, shape=self.shape, phase=phase)
             vk = v[:, :, k]
             out[:, :, k] = (t < vk) | (vk >= 1.0)
         if luma:

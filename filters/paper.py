@@ -42,8 +42,10 @@ def _unit(x: np.ndarray) -> np.ndarray:
     return x / np.float32(std) if std > 1e-12 else x
 
 
+@lru_cache(maxsize=2)
 def paper_texture(h: int, w: int, scale_px: float, fibres: float, seed: int, frame: int) -> np.ndarray:
-    """Zero-mean, unit-std ``h x w`` procedural paper (float32), deterministic per (seed, frame).
+    """Zero-mean, unit-std ``h x w`` procedural paper (float32, read-only), deterministic per
+    (seed, frame); the last two are kept, so a fixed paper is made once per run.
 
     From ``np.random.default_rng([seed, frame])``: a cloud (``standard_normal`` float32 ``h x w``
     Gaussian-blurred with sigma ``4 * scale_px``) and fibres (for each of four directions,
@@ -62,8 +64,9 @@ def paper_texture(h: int, w: int, scale_px: float, fibres: float, seed: int, fra
         n = rng.standard_normal((h, w), dtype=np.float32)
         n *= n * n  # heavy tails: a few strong fibres, not a uniform hatch
         fib += cv2.filter2D(n, -1, _line_kernel(length, angle), borderType=cv2.BORDER_REFLECT)
-    mix = np.float32(1.0 - fibres) * cloud + np.float32(fibres) * _unit(fib)
-    return _unit(mix)
+    mix = _unit(np.float32(1.0 - fibres) * cloud + np.float32(fibres) * _unit(fib))
+    mix.flags.writeable = False
+    return mix
 
 
 @dataclass(frozen=True)

@@ -363,6 +363,34 @@ def test_tuner_in_a_browser(browser, tuner, tmp_path):
                                   direct_composite(tuner.root, "blur=sigma_px=1.5,invert", 1002, tmp_path))
 
 
+def test_a_texture_file_in_the_tuner(browser, tuner, tmp_path):
+    """A path parameter is a text box; the page renders what a render with that file computes."""
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+
+    from tests.imagefiles import write_file
+
+    scan = tmp_path / "scan.png"  # the frames' 4:3 aspect ratio, for fit=scale
+    write_file(scan, np.random.default_rng(3).integers(0, 256, size=(24, 32, 3)).astype(np.uint8))
+    browser.get(tuner.url)
+    settled(browser, 0)
+    count = renders(browser)
+    browser.execute_script("document.getElementById('add-filter').value = 'paper';")
+    browser.find_element(By.ID, "add").click()
+    settled(browser, count)
+    count = renders(browser)
+    browser.execute_script("""const s = document.querySelector('.filter[data-index="1"] select[name="fit"]');
+        s.value = 'scale'; s.dispatchEvent(new Event('change'));""")
+    settled(browser, count)
+    box = browser.find_element(By.CSS_SELECTOR, '.filter[data-index="1"] input[type=text][name="texture"]')
+    count = renders(browser)
+    box.send_keys(str(scan), Keys.TAB)
+    settled(browser, count)
+    want = f"blur=sigma_px=1.0,paper=texture={scan}:fit=scale"
+    wait_for(browser, f"document.getElementById('chain-text').textContent === {json.dumps(want)}")
+    np.testing.assert_array_equal(decode_png(shown_bytes(browser)), direct_composite(tuner.root, want, 1001, tmp_path))
+
+
 @pytest.mark.skipif(not os.environ.get("BARY_COMP_TUNER_SCREENSHOT"),
                     reason="set BARY_COMP_TUNER_SCREENSHOT=PATH to write the tuner screenshot")
 def test_screenshot_for_the_docs(browser, tmp_path, monkeypatch):
