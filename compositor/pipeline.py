@@ -133,10 +133,12 @@ class FrameRenderer:
             "w": lambda: self._load_w(frame),
         })
 
-    def _context(self, frame, guides, neighbours):
+    def _context(self, frame, guides, neighbours, neighbour_guides=None):
         from filters.base import FrameContext
 
         kwargs = dict(frame=frame, blend_space=self._blend_space, guides=guides, neighbours=neighbours)
+        if neighbour_guides is not None:
+            kwargs["neighbour_guides"] = neighbour_guides
         if self._rgb_to_xyz is not None:
             kwargs["rgb_to_xyz"] = self._rgb_to_xyz
         return FrameContext(**kwargs)

@@ -21,17 +21,21 @@ Loader = Callable[[int], np.ndarray]
 ContextFactory = Callable[..., object]
 
 
-class LazyImages(Mapping[str, np.ndarray]):
-    """Guides by name, loaded on first access (most filters never look at them)."""
+class LazyImages(Mapping):
+    """Images by key (guides by name, neighbours by offset), loaded on first access: most
+    filters never look at the guides, and a carried pattern needs one neighbour of its window."""
 
-    def __init__(self, loaders: Mapping[str, Callable[[], np.ndarray]]):
+    def __init__(self, loaders: Mapping[object, Callable[[], np.ndarray]]):
         self._loaders = dict(loaders)
-        self._values: dict[str, np.ndarray] = {}
+        self._values: dict = {}
 
-    def __getitem__(self, key: str) -> np.ndarray:
+    def __getitem__(self, key) -> np.ndarray:
         if key not in self._values:
             self._values[key] = self._loaders[key]()
         return self._values[key]
+
+    def __contains__(self, key) -> bool:
+        return key in self._loaders  # without loading it
 
     def __iter__(self):
         return iter(self._loaders)
@@ -43,8 +47,9 @@ class LazyImages(Mapping[str, np.ndarray]):
 class WStage:
     """Evaluate a filter chain on W for any frame of ``timeline``.
 
-    ``load_w(frame)`` returns the raw W of a frame; ``make_context(frame, guides, neighbours)``
-    builds the FrameContext; ``guides_for(frame)`` the guide images of a frame.
+    ``load_w(frame)`` returns the raw W of a frame; ``make_context(frame, guides, neighbours,
+    neighbour_guides=...)`` builds the FrameContext; ``guides_for(frame)`` the (lazily loaded)
+    guide images of a frame.
     """
 
     def __init__(self, chain, timeline: Sequence[int], load_w: Loader, make_context: ContextFactory,
@@ -98,12 +103,15 @@ class WStage:
             i = self._index[frame]
             r = temporal.radius_frames
             window = self._timeline[max(0, i - r) : i + r + 1]
-            neighbours = {}
+            loaders, neighbour_guides = {}, {}
             for g in window:
                 own = g == frame
-                neighbours[self._index[g] - i] = self._value(segment - 1, g, guides if own else None, w if own else None)
+                loaders[self._index[g] - i] = (lambda g=g, own=own, raw=w: self._value(
+                    segment - 1, g, guides if own else None, raw if own else None))
+                neighbour_guides[self._index[g] - i] = frame_guides if own else self._guides_for(g)
+            neighbours = LazyImages(loaders)
             w = neighbours[0]
-            ctx = self._make_context(frame, frame_guides, MappingProxyType(neighbours))
+            ctx = self._make_context(frame, frame_guides, neighbours, neighbour_guides=MappingProxyType(neighbour_guides))
             w = temporal(w, ctx)
         if spatial:
             ctx = self._make_context(frame, frame_guides, MappingProxyType({}))

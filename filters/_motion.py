@@ -1,15 +1,17 @@
 """How the pattern of a pattern-drawing filter (dither, halftone, grain, paper, granulate) moves.
 
-Every such filter declares the three fields ``motion``, ``boil_frames`` and ``anchor_frames``
-(see :func:`motion_fields`) and asks :func:`pattern_time` which pattern to draw:
+Every such filter declares the fields ``motion``, ``boil_frames``, ``anchor_frames`` and
+``flow_guide`` (the ``*_param`` functions here) and asks :func:`pattern_time` which pattern to
+draw:
 
 - ``fixed``: the pattern of frame 0 on every frame, fixed to the screen;
 - ``boil``: a new pattern every ``boil_frames`` frames (1: every frame; 2: "on twos"), the
   pattern of frame ``f - f mod boil_frames``;
 - ``flow``: the fixed pattern (frame 0's) is laid on the screen at an anchor frame
-  ``a = f - f mod anchor_frames`` and carried to frame ``f`` along the optical flow of W from
-  ``f`` to ``a`` (W as the preceding filters give it), so it moves with the objects. The pattern
-  at ``f`` depends only on W at ``f`` and at ``a``, at most ``anchor_frames - 1`` frames back: a
+  ``a = f - f mod anchor_frames`` and carried to frame ``f`` along the optical flow from ``f`` to
+  ``a`` of W (as the preceding filters give it; ``flow_guide=w``) or of T1 (``flow_guide=t1``:
+  the lit painting, textured where W is flat), so it moves with the objects. The pattern at
+  ``f`` depends only on frames ``f`` and ``a``, at most ``anchor_frames - 1`` frames back: a
   chunk of a render reads what it needs and no state runs from the start of the sequence. Every
   ``anchor_frames`` frames the pattern re-anchors: where nothing moves it is the same pattern
   again (no pop), on moving objects it jumps back to the screen's. When the anchor lies before
@@ -40,6 +42,10 @@ def anchor_param():
     return param(8, "flow: frames between re-anchorings of the carried pattern", unit="frames", range=(2, 24))
 
 
+def flow_guide_param():
+    return param("w", "flow: the image whose optical flow carries the pattern", choices=("w", "t1"))
+
+
 def motion_radius(filt) -> int:
     """Neighbouring frames a filter with these fields needs on each side."""
     return filt.anchor_frames - 1 if filt.motion == "flow" else 0
@@ -57,12 +63,29 @@ def pattern_time(filt, w: np.ndarray, ctx: FrameContext) -> tuple[int, np.ndarra
     offset = min(present) if present else 0
     if offset == 0:
         return 0, None
-    anchor = ctx.neighbours[offset]
-    if not isinstance(anchor, np.ndarray) or anchor.shape != w.shape or anchor.dtype.kind != "f":
-        raise FilterError(
-            f"{filt.name}: neighbour {offset:+d} must be a float array of W's shape {w.shape}, "
-            f"got {getattr(anchor, 'shape', type(anchor).__name__)}"
-        )
+    current, anchor = _flow_images(filt, w, ctx, offset)
     from ._flow import flow_field
 
-    return 0, flow_field(w, anchor.astype(np.float32, copy=False), ctx)
+    return 0, flow_field(current, anchor, ctx)
+
+
+def _flow_images(filt, w: np.ndarray, ctx: FrameContext, offset: int) -> tuple[np.ndarray, np.ndarray]:
+    """The images of this frame and of its anchor that the flow is computed between."""
+    if filt.flow_guide == "w":
+        current, anchor, what = w, ctx.neighbours[offset], f"neighbour {offset:+d}"
+    else:
+        try:
+            current, anchor = ctx.guides["t1"], ctx.neighbour_guides[offset]["t1"]
+        except KeyError:
+            raise FilterError(
+                f"{filt.name}: flow_guide=t1 needs the pipeline's T1 of this frame and of frame "
+                f"{offset:+d}, but the context has none; use flow_guide=w"
+            ) from None
+        what = f"T1 of frame {offset:+d}"
+    for image, name in ((current, "this frame's image"), (anchor, what)):
+        if not isinstance(image, np.ndarray) or image.shape[:2] != w.shape[:2] or image.dtype.kind != "f":
+            raise FilterError(
+                f"{filt.name}: {name} must be a float array of W's size {w.shape[:2]}, "
+                f"got {getattr(image, 'shape', type(image).__name__)}"
+            )
+    return current.astype(np.float32, copy=False), anchor.astype(np.float32, copy=False)

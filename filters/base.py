@@ -48,9 +48,13 @@ class FrameContext:
         Working-space images of the same frame by name (``"t0"``, ``"t1"``, ``"w"``), for
         edge-aware filters. Lazily loaded: only access what you need.
     neighbours:
-        For temporal filters only: offset -> W as produced by the filters before this one, for
+        For temporal filters only (computed on first access: read only what you need): offset ->
+        W as produced by the filters before this one, for
         the offsets ``-radius_frames..radius_frames`` that exist in the sequence (offset 0 is the
         current frame). Offsets beyond the ends of the sequence are absent.
+    neighbour_guides:
+        For temporal filters only: offset -> the guides of that frame (as ``guides``, lazily
+        loaded), for the same offsets as ``neighbours``.
     """
 
     frame: int = 0
@@ -59,6 +63,7 @@ class FrameContext:
     # default_factory: Python >= 3.11 rejects unhashable (mappingproxy) plain defaults.
     guides: Mapping[str, np.ndarray] = field(default_factory=lambda: _EMPTY)
     neighbours: Mapping[int, np.ndarray] = field(default_factory=lambda: _EMPTY)
+    neighbour_guides: Mapping[int, Mapping[str, np.ndarray]] = field(default_factory=lambda: _EMPTY)
 
 
 DEFAULT_CONTEXT = FrameContext()

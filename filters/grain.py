@@ -9,7 +9,7 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._motion import anchor_param, boil_param, motion_param, motion_radius, pattern_time
+from ._motion import anchor_param, boil_param, flow_guide_param, motion_param, motion_radius, pattern_time
 from ._random import frame_rng
 from .base import FrameContext
 from .params import ParamFilter, param
@@ -67,6 +67,7 @@ class Grain(ParamFilter):
     motion: str = motion_param("boil")
     boil_frames: int = boil_param()
     anchor_frames: int = anchor_param()
+    flow_guide: str = flow_guide_param()
 
     @property
     def radius_frames(self) -> int:
@@ -95,8 +96,9 @@ def grain(
     motion: str = "boil",
     boil_frames: int = 1,
     anchor_frames: int = 8,
+    flow_guide: str = "w",
     *,
     ctx: FrameContext | None = None,
 ) -> np.ndarray:
     """Function form of :class:`Grain`."""
-    return Grain(strength, scale_px, seed, motion, boil_frames, anchor_frames)(w, ctx)
+    return Grain(strength, scale_px, seed, motion, boil_frames, anchor_frames, flow_guide)(w, ctx)

@@ -8,7 +8,7 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._motion import anchor_param, boil_param, motion_param, motion_radius, pattern_time
+from ._motion import anchor_param, boil_param, flow_guide_param, motion_param, motion_radius, pattern_time
 from .base import FrameContext
 from .params import ParamFilter, param
 
@@ -38,6 +38,7 @@ class Granulate(ParamFilter):
     motion: str = motion_param("fixed")
     boil_frames: int = boil_param()
     anchor_frames: int = anchor_param()
+    flow_guide: str = flow_guide_param()
 
     @property
     def radius_frames(self) -> int:
@@ -71,8 +72,9 @@ def granulate(
     motion: str = "fixed",
     boil_frames: int = 1,
     anchor_frames: int = 8,
+    flow_guide: str = "w",
     *,
     ctx: FrameContext | None = None,
 ) -> np.ndarray:
     """Function form of :class:`Granulate`."""
-    return Granulate(strength, scale_px, seed, motion, boil_frames, anchor_frames)(w, ctx)
+    return Granulate(strength, scale_px, seed, motion, boil_frames, anchor_frames, flow_guide)(w, ctx)

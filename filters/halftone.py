@@ -10,7 +10,7 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._motion import anchor_param, boil_param, motion_param, motion_radius, pattern_time
+from ._motion import anchor_param, boil_param, flow_guide_param, motion_param, motion_radius, pattern_time
 from ._random import frame_rng
 from .base import FrameContext
 from .params import ParamFilter, param
@@ -95,6 +95,7 @@ class Halftone(ParamFilter):
     motion: str = motion_param("fixed")
     boil_frames: int = boil_param()
     anchor_frames: int = anchor_param()
+    flow_guide: str = flow_guide_param()
 
     @property
     def radius_frames(self) -> int:
@@ -141,8 +142,10 @@ def halftone(
     motion: str = "fixed",
     boil_frames: int = 1,
     anchor_frames: int = 8,
+    flow_guide: str = "w",
     *,
     ctx: FrameContext | None = None,
 ) -> np.ndarray:
     """Function form of :class:`Halftone`."""
-    return Halftone(shape, dots_per_100px, angles_deg, mode, seed, motion, boil_frames, anchor_frames)(w, ctx)
+    return Halftone(shape, dots_per_100px, angles_deg, mode, seed, motion, boil_frames, anchor_frames,
+                    flow_guide)(w, ctx)

@@ -14,7 +14,8 @@ from tests.compositor.test_faults import make_inputs
 def cluster():
     from dask.distributed import LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None) as c:
+    # ":0": any free port; another LocalCluster on the machine may hold the default 8787.
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=":0") as c:
         yield c
 
 

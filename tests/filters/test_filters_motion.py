@@ -97,3 +97,49 @@ def test_flow_of_a_still_scene_is_the_anchor_pattern():
     out = f(w, FrameContext(frame=15, blend_space="display", neighbours=nb))
     anchor = F.Halftone(motion="fixed")(w, FrameContext(frame=12, blend_space="display"))
     assert np.mean(out != anchor) < 0.01
+
+
+def flat_disc_scene(frame, h=200, w=300, radius_px=90, speed_px=2):
+    """W: a flat disc (little for a flow of W to follow) on a flat ground; T1: a noise texture
+    that moves with the disc."""
+    import cv2
+
+    noise = np.random.default_rng(1).random((h, w + 64)).astype(np.float32)
+    tex = cv2.GaussianBlur(noise, (0, 0), 2.0)
+    tex = np.roll((tex - tex.mean()) / tex.std(), speed_px * frame, axis=1)[:, :w]
+    y, x = np.mgrid[0:h, 0:w].astype(np.float32)
+    u = x - speed_px * frame - w / 2
+    disc = (u * u + (y - h / 2) ** 2) < radius_px**2
+    wv = np.where(disc, 0.6, 0.3).astype(np.float32)[:, :, None]
+    t1 = np.repeat(np.clip(0.5 + 0.15 * tex, 0, 1)[:, :, None], 3, axis=2)
+    return wv, t1.astype(np.float32)
+
+
+def test_flow_of_t1_carries_the_pattern_where_w_is_flat():
+    """Anchored at frame 8: at frame 11 the disc has moved 6 px; T1's flow follows it inside,
+    W's flow only guesses from the rim."""
+    scenes = {f: flat_disc_scene(f) for f in range(1, 19)}
+
+    def render(guide, frame):
+        f = F.Grain(strength=0.5, motion="flow", anchor_frames=8, flow_guide=guide)
+        w, t1 = scenes[frame]
+        nb = {o: scenes[frame + o][0] for o in range(-7, 8)}
+        ng = {o: {"t1": scenes[frame + o][1]} for o in range(-7, 8)}
+        ctx = FrameContext(frame=frame, blend_space="display", guides={"t1": t1}, neighbours=nb, neighbour_guides=ng)
+        return f(w, ctx)
+
+    inside = (slice(70, 130), slice(136, 196))  # the disc's middle at frames 8 and 11
+    moved = {}
+    for guide in ("t1", "w"):
+        a, b = render(guide, 8), render(guide, 11)
+        moved[guide] = np.mean(np.abs(b[inside] - np.roll(a, 6, axis=1)[inside]))
+        still = np.mean(np.abs(b[inside] - a[inside]))
+    assert moved["t1"] < 0.05 * still
+    assert moved["t1"] < 0.2 * moved["w"]
+
+
+def test_flow_of_t1_needs_the_guides():
+    f = F.Halftone(motion="flow", anchor_frames=4, flow_guide="t1")
+    w = scene(0)
+    with pytest.raises(F.FilterError, match="flow_guide=t1 needs"):
+        f(w, FrameContext(frame=3, neighbours={o: w for o in range(-3, 4)}))
