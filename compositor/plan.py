@@ -226,11 +226,12 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
     plans: dict[str, dict] = {}
     for label, src in sources.items():
         needed = w_needed if label == "W" else frames
-        if label != "W" and w_needed is not frames and src.frames:
+        if label != "W" and w_needed is not frames and not src.is_still:
             # Filters before a temporal one run on W's neighbour frames too, and may read those
-            # frames' T0/T1 as guides (regions, guided blur): map them where the input has them.
-            lo, hi = min(src.frames), max(src.frames)
-            needed = tuple(sorted(set(frames) | {f for f in w_needed if lo <= f <= hi}))
+            # frames' T0/T1 as guides (regions, guided blur, flow_guide=t1): map the neighbour
+            # frames the input has (a gap there is no error: a chain may never read it).
+            have = set(src.frames)
+            needed = tuple(sorted(set(frames) | {f for f in w_needed if f in have}))
         if src.is_still:
             frame_map: dict[int, int | None] = {}
             paths = {0: src.path(0)}

@@ -13,6 +13,7 @@ from . import colour
 from ._motion import anchor_param, boil_param, flow_guide_param, motion_param, motion_radius, pattern_time
 from ._random import frame_rng
 from .base import FrameContext
+from .errors import FilterError
 from .params import ParamFilter, param
 
 #: Fibre directions of the procedural paper (degrees): four, so no direction dominates.
@@ -111,16 +112,20 @@ class Paper(ParamFilter):
 
     def preflight(self, width: int, height: int) -> None:
         if self.texture:
-            from ._texture import check_fit
+            self._scan(width, height)
 
-            check_fit(self.texture, self.fit, width, height)
+    def _scan(self, width: int, height: int) -> np.ndarray:
+        from ._texture import fitted_texture
+
+        try:
+            return fitted_texture(self.texture, self.fit, width, height)
+        except FilterError as exc:
+            raise FilterError(f"{self.name}: {exc}") from None
 
     def _pattern(self, h: int, w: int, frame: int) -> np.ndarray:
         if not self.texture:
             return paper_texture(h, w, self.scale_px, self.fibres, self.seed, frame)
-        from ._texture import fitted_texture
-
-        t = fitted_texture(self.texture, self.fit, w, h)
+        t = self._scan(w, h)
         if self.motion != "boil":
             return t
         dy, dx = (int(v) for v in frame_rng(self.seed, frame).integers(0, (h, w)))
