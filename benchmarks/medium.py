@@ -9,7 +9,9 @@ t0/t1/w guides, and for ``motion=flow`` the W neighbours of its window, here fra
 so that the optical flow sees real motion); the minimum of ``--repeats`` calls after a warm-up.
 Each call has another frame number, so a boiling pattern is drawn anew on every call, as in a
 render, while a fixed (or carried) one is made once and reused, as in a render.
-OPENBLAS_NUM_THREADS=1, as bary-comp sets it.
+OPENBLAS_NUM_THREADS=1, as bary-comp sets it, and OpenCV on one thread: the figure is the CPU
+time of one frame on one core (``time.process_time``), which a loaded machine changes far less
+than the wall time (printed beside it). A render runs ``--jobs`` such frames at once.
 
 memory: ``python -m compositor`` renders PNG -> EXR, 960x540, the ``MEMORY_CHAIN`` (every new
 filter, every pattern carried by the flow: a window of 7 + 7 + 3 + 3 frames), over the first
@@ -65,10 +67,13 @@ def frame(seq: str, f: int, width: int = 1920, height: int = 1080) -> np.ndarray
     return np.ascontiguousarray(srgb_to_linear(display_frame(seq, f, width, height)), dtype=np.float32)
 
 
-def cost(repeats: int, log=print) -> list[tuple[str, float]]:
+def cost(repeats: int, log=print) -> list[tuple[str, float, float]]:
+    import cv2
+
     import filters
     from filters import FrameContext
 
+    cv2.setNumThreads(1)
     # Frame 1015: 7 frames after its anchor (1008) with the default anchor_frames=8, so a
     # carried pattern is sampled along the flow of 7 frames of motion.
     t0, t1, w = frame("T0", 1015), frame("T1", 1015), frame("W", 1015)
@@ -79,14 +84,15 @@ def cost(repeats: int, log=print) -> list[tuple[str, float]]:
         nb = {o: (w if o == 0 else frame("W", 1015 + o)) for o in range(-r, r + 1) if 1001 <= 1015 + o <= 1016}
         guides = {"t0": t0, "t1": t1, "w": w}
         chain(w, FrameContext(frame=1015, guides=guides, neighbours=nb))
-        best = float("inf")
+        cpu = wall = float("inf")
         for k in range(1, repeats + 1):
             ctx = FrameContext(frame=1015 + 5040 * k, guides=guides, neighbours=nb)  # 5040: 8 | 5040
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             chain(w, ctx)
-            best = min(best, time.perf_counter() - start)
-        rows.append((text, best * 1e3))
-        log(f"  {text:<40} {best * 1e3:8.0f} ms")
+            cpu = min(cpu, time.process_time() - start_cpu)
+            wall = min(wall, time.perf_counter() - start)
+        rows.append((text, cpu * 1e3, wall * 1e3))
+        log(f"| `{text}` | {cpu * 1e3:.0f} ms | {wall * 1e3:.0f} ms |")
     return rows
 
 
@@ -140,7 +146,7 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-cost", action="store_true")
     a = ap.parse_args(argv)
     if not a.skip_cost:
-        print("cost per 1920x1080 frame (best of %d):" % a.repeats)
+        print(f"cost per 1920x1080 frame (best of {a.repeats}):\n| filter | CPU, one thread | wall |\n| --- | --- | --- |")
         cost(a.repeats)
     if not a.skip_memory:
         print(f"memory, 960x540 PNG -> EXR, -w {MEMORY_CHAIN}:")
