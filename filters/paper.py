@@ -80,7 +80,9 @@ class Paper(ParamFilter):
     normalised the same way. ``fit=tile`` repeats the image from the top-left corner (it must be
     at least 16 x 16 px and no larger than the frame); ``fit=scale`` resizes it to the frame (it
     must have the frame's aspect ratio within 1%). An unreadable image or one that does not fit
-    is an error before frame one, naming the file.
+    is an error before frame one, naming the file. A relative path is taken from the current
+    directory of each process (on a Dask cluster give a path on the shared storage that every
+    worker sees alike).
 
     Motion (see filters._motion): ``fixed`` (default) keeps the paper on the screen, ``boil``
     redraws it every ``boil_frames`` frames (a scanned texture is shifted by a random whole
