@@ -72,7 +72,7 @@ ClampOpt = Annotated[bool, typer.Option("--clamp-w/--no-clamp-w", help="Clamp W 
 MaxPixelsOpt = Annotated[int, typer.Option(min=1, help="Refuse images larger than this many pixels.")]
 WFilterOpt = Annotated[Optional[List[str]], typer.Option("-w", "--w-filter", help="W filter chain in FFmpeg syntax, e.g. hue=shift_deg=30,blur=sigma_px=2 (repeatable, applied in order).")]
 ChainOpt = Annotated[Optional[Path], typer.Option(help="Load a W chain from a TOML file (applied first).")]
-PresetOpt = Annotated[Optional[List[str]], typer.Option(help="A W preset: greenish, vivid, soft, pointillist (repeatable).")]
+PresetOpt = Annotated[Optional[List[str]], typer.Option(help="A W preset: greenish, vivid, soft, pointillist, ink, watercolour (repeatable).")]
 
 
 def fail(message: str, code: int) -> None:
