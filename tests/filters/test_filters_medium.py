@@ -169,3 +169,16 @@ def test_regions_follow_t1_not_w(rng):
     out = F.regions(w, regions=8, compactness=20.0, ctx=FrameContext(guides={"t1": t1}))
     # Each wash of T1 is flat in the result, apart from the few superpixels straddling an edge.
     assert np.mean(np.abs(np.diff(out[2:30, 2:36], axis=1)) > 0) < 0.1
+
+
+@pytest.mark.parametrize("blend_space", ["linear", "display"])
+def test_edge_darkening_equals_numpy(rng, blend_space):
+    from tests.filters import references as ref
+
+    w = np.clip(steps() + rng.normal(0, 0.05, steps().shape), 0, 1).astype(np.float32)
+    out = F.darken_edges(w, strength=0.7, width_px=1.5, ctx=FrameContext(blend_space=blend_space))
+    d = ref.srgb_encode(w.astype(np.float64)) if blend_space == "linear" else w.astype(np.float64)
+    g = ref.gaussian_blur(d, 1.5, 6)  # radius ceil(4 sigma)
+    want = d * (1 - 0.7 * np.minimum(1, 2 * np.abs(g - d)))
+    want = ref.srgb_decode(want) if blend_space == "linear" else want
+    np.testing.assert_allclose(out, want, atol=2e-5)
