@@ -48,7 +48,7 @@ FILTER_EXAMPLES = {
     "clamp": "clamp=lo=0.25:hi=0.6",
     "grain": "grain=strength=0.2:scale_px=2.5",
     "halftone": "halftone=dots_per_100px=14.0",
-    "paper": "paper=strength=0.4",
+    "paper": "paper",
     "granulate": "granulate=strength=0.4:scale_px=2.5",
     "darken_edges": "darken_edges=strength=0.8:width_px=3.0",
     "regions": "regions=regions=300",
