@@ -42,8 +42,9 @@ def screen_threshold(x: np.ndarray, y: np.ndarray, *, period_px: float, angle_de
     """Threshold ``t`` in [0, 1] of a halftone screen at pixel positions ``(x, y)``.
 
     The screen's cells are ``period_px`` squares rotated by ``angle_deg`` (clockwise as seen on
-    screen: the u axis points along ``(cos a, sin a)`` with y down), shifted by ``phase`` cells: ``u = (x cos a + y sin a) / period + phase[0]``,
-    ``v = (-x sin a + y cos a) / period + phase[1]``; ``(fu, fv)`` is the position in the cell,
+    screen: the u axis points along ``(cos a, sin a)`` with y down), shifted by ``phase`` cells:
+    ``u = (x cos a + y sin a) / period + phase[0]``, ``v = (-x sin a + y cos a) / period +
+    phase[1]``; ``(fu, fv)`` is the position in the cell,
     from its centre, in [-0.5, 0.5). ``t`` is the fraction of the cell covered by the dot that
     just reaches this pixel, so a dot of value ``v`` (covering ``t < v``) covers ``v`` of the cell:
     round: the disc of radius ``hypot(fu, fv)`` clipped to the cell; square: ``4 max(|fu|, |fv|)^2``;
