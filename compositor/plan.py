@@ -231,6 +231,12 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
     plans: dict[str, dict] = {}
     for label, src in sources.items():
         needed = w_needed if label == "W" else frames
+        if label != "W" and w_needed is not frames and not src.is_still:
+            # Filters before a temporal one run on W's neighbour frames too, and may read those
+            # frames' T0/T1 as guides (regions, guided blur, flow_guide=t1): map the neighbour
+            # frames the input has (a gap there is no error: a chain may never read it).
+            have = set(src.frames)
+            needed = tuple(sorted(set(frames) | {f for f in w_needed if f in have}))
         if src.is_still:
             frame_map: dict[int, int | None] = {}
             paths = {0: src.path(0)}
@@ -309,6 +315,13 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
             has_alpha=info["alpha"],
         )
     x, y, width, height = next(iter(sizes))
+    import filters
+
+    for filt in chain:
+        try:
+            filt.preflight(width, height)
+        except filters.FilterError as exc:
+            raise UsageError(f"-w/--w-filter: {exc}") from None
     notes = []
     if inputs["W"].has_alpha:
         notes.append("W's alpha is ignored: its colour channels are the weights")

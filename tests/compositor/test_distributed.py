@@ -14,7 +14,8 @@ from tests.compositor.test_faults import make_inputs
 def cluster():
     from dask.distributed import LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None) as c:
+    # ":0": any free port; another LocalCluster on the machine may hold the default 8787.
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=":0") as c:
         yield c
 
 
@@ -40,6 +41,15 @@ def test_dask_output_is_byte_identical_to_local(tmp_path, cluster):
         w = ref.srgb_decode(ref.error_diffusion(v, 3, ref.ATKINSON))
         want = ref.blend(stored["T0"][f], stored["T1"][f], w)
         np.testing.assert_allclose(read_file(tmp_path / "dask" / f"c.{f}.exr"), want, rtol=1e-3, atol=1e-4)
+
+
+def test_dask_equals_local_with_carried_and_boiling_patterns(tmp_path, cluster):
+    from tests.compositor.test_medium_render import CHAIN, FRAMES, assert_same_bytes
+
+    inputs = make_inputs(tmp_path, frames=FRAMES, size=(40, 56))
+    render(*inputs, str(tmp_path / "local" / "c.####.exr"), chain=CHAIN)
+    render(*inputs, str(tmp_path / "dask" / "c.####.exr"), chain=CHAIN, scheduler=cluster.scheduler_address)
+    assert_same_bytes(tmp_path / "local", tmp_path / "dask")
 
 
 def test_dask_video_equals_local_video(tmp_path, cluster):
