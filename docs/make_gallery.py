@@ -49,6 +49,12 @@ FILTER_EXAMPLES = {
     "grain": "grain=strength=0.2:scale_px=2.5",
     "denoise": "denoise=strength=2.0",
     "denoise_temporal": "denoise_temporal=radius_frames=2",
+
+    "halftone": "halftone=dots_per_100px=14.0",
+    "paper": "paper",
+    "granulate": "granulate=strength=0.4:scale_px=2.5",
+    "darken_edges": "darken_edges=strength=0.8:width_px=3.0",
+    "regions": "regions=regions=300",
 }
 
 

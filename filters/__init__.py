@@ -32,8 +32,13 @@ from .registry import FILTER_CLASSES, REGISTRY
 from .blur import Blur, blur
 from .denoise import Denoise, DenoiseTemporal, denoise, denoise_temporal
 from .dither import Dither, dither
+from .edges import DarkenEdges, darken_edges
 from .grain import Grain, grain
+from .granulate import Granulate, granulate
+from .halftone import Halftone, halftone
 from .hue import Hue, hue
+from .paper import Paper, paper
+from .regions import Regions, regions
 from .saturation import Saturation, saturation
 from .temporal import Temporal, temporal
 from .tone import (
@@ -65,19 +70,25 @@ __all__ = [
     "Contrast",
     "Denoise",
     "DenoiseTemporal",
+
+    "DarkenEdges",
     "Dither",
     "Filter",
     "FilterError",
     "FrameContext",
     "Gamma",
     "Grain",
+    "Granulate",
+    "Halftone",
     "Hue",
     "Invert",
     "Levels",
+    "Paper",
     "Param",
     "ParamFilter",
     "Posterize",
     "Ramp",
+    "Regions",
     "Saturation",
     "Temporal",
     "blur",
@@ -85,6 +96,8 @@ __all__ = [
     "contrast",
     "denoise",
     "denoise_temporal",
+
+    "darken_edges",
     "describe",
     "describe_all",
     "describe_presets",
@@ -93,16 +106,20 @@ __all__ = [
     "format_listing",
     "gamma",
     "grain",
+    "granulate",
+    "halftone",
     "hue",
     "invert",
     "levels",
     "load_chain",
     "loads_chain",
+    "paper",
     "params_of",
     "parse",
     "posterize",
     "preset",
     "ramp",
+    "regions",
     "saturation",
     "save_chain",
     "temporal",

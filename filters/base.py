@@ -48,9 +48,13 @@ class FrameContext:
         Working-space images of the same frame by name (``"t0"``, ``"t1"``, ``"w"``), for
         edge-aware filters. Lazily loaded: only access what you need.
     neighbours:
-        For temporal filters only: offset -> W as produced by the filters before this one, for
+        For temporal filters only (computed on first access: read only what you need): offset ->
+        W as produced by the filters before this one, for
         the offsets ``-radius_frames..radius_frames`` that exist in the sequence (offset 0 is the
         current frame). Offsets beyond the ends of the sequence are absent.
+    neighbour_guides:
+        For temporal filters only: offset -> the guides of that frame (as ``guides``, lazily
+        loaded), for the same offsets as ``neighbours``.
     """
 
     frame: int = 0
@@ -59,6 +63,7 @@ class FrameContext:
     # default_factory: Python >= 3.11 rejects unhashable (mappingproxy) plain defaults.
     guides: Mapping[str, np.ndarray] = field(default_factory=lambda: _EMPTY)
     neighbours: Mapping[int, np.ndarray] = field(default_factory=lambda: _EMPTY)
+    neighbour_guides: Mapping[int, Mapping[str, np.ndarray]] = field(default_factory=lambda: _EMPTY)
 
 
 DEFAULT_CONTEXT = FrameContext()
@@ -80,6 +85,10 @@ class Filter:
     def radius_frames(self) -> int:
         """Neighbouring frames needed on each side (0 for spatial filters)."""
         return 0
+
+    def preflight(self, width: int, height: int) -> None:
+        """Check what the filter reads besides W (a texture file) for frames of this size, before
+        frame one; raise FilterError naming the file. Nothing to check by default."""
 
     def apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         raise NotImplementedError

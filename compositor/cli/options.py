@@ -74,7 +74,7 @@ WFilterOpt = Annotated[Optional[List[str]], typer.Option("-w", "--w-filter", hel
 ChainOpt = Annotated[Optional[Path], typer.Option(help="Load a W chain from a TOML file (applied first).")]
 VideoStartOpt = Annotated[Optional[int], typer.Option(help="Frame number of a video input's first frame (default: the first frame of the image-sequence inputs, else 1).")]
 VideoFpsOpt = Annotated[Optional[float], typer.Option(help="A fixed frame rate for video inputs: numbers a variable-rate video's frames in order (default: the video's own constant rate).")]
-PresetOpt = Annotated[Optional[List[str]], typer.Option(help="A W preset: greenish, vivid, soft, pointillist (repeatable).")]
+PresetOpt = Annotated[Optional[List[str]], typer.Option(help="A W preset: greenish, vivid, soft, pointillist, ink, watercolour (repeatable).")]
 
 
 def fail(message: str, code: int) -> None:

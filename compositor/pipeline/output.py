@@ -13,8 +13,9 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from compositor.colour.config import SRGB, ColourConfig
+from compositor.colour.config import LINEAR_REC709, SRGB, ColourConfig
 from compositor.colour.convert import Conversion, conversion, display_view_kernel
+from compositor.colour.file_primaries import FilePrimaries
 from compositor.colour.spaces import SpaceChoice, linear_counterpart
 from compositor.colour.transfer import linear_to_srgb
 from compositor.errors import UsageError
@@ -159,6 +160,8 @@ def plan_output(
     transfer = 13
     if linear:
         space = linear_counterpart(working.name, cfg)
+        if ext != ".exr" and FilePrimaries.parse(space):  # only EXR can say which primaries these are
+            space = LINEAR_REC709
         from_working: Callable | Conversion = conversion(cfg, working.name, space)
     elif opts.display:
         lin = linear_counterpart(working.name, cfg)
@@ -194,6 +197,12 @@ def plan_output(
     )
     if ext == ".exr":
         metadata += (("FramesPerSecond", _rational(fps)),)
+        # Readers that do not know OCIO names (Nuke, OpenEXR's own tools) take an EXR without
+        # chromaticities as Rec.709: say the primaries whenever they are others.
+        primaries = cfg.exact_chromaticities(space) if linear else None
+        rec709 = cfg.chromaticities(LINEAR_REC709)
+        if primaries is not None and tuple(round(c, 4) for c in primaries) != rec709:
+            metadata += (("chromaticities", primaries),)
     paths = [spec] if pattern is None else [pattern.path(f) for f in frames]
     _check_safe(paths, input_paths, directory_inputs, opts)
     existing = tuple(p for p in paths if os.path.lexists(p))

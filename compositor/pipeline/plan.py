@@ -15,7 +15,7 @@ from typing import Mapping
 
 import filters
 from compositor.colour.config import ColourConfig, load_config
-from compositor.colour.convert import conversion
+from compositor.colour.convert import Conversion, conversion, matrix_note
 from compositor.colour.spaces import SpaceChoice, choose_working_space, detect_input_space
 from compositor.errors import BaryCompError, InputError, UsageError
 from compositor.io.channels import Selection, base_name, select_channels
@@ -211,6 +211,12 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
     plans: dict[str, dict] = {}
     for label, src in sources.items():
         needed = w_needed if label == "W" else frames
+        if label != "W" and w_needed is not frames and not src.is_still:
+            # Filters before a temporal one run on W's neighbour frames too, and may read those
+            # frames' T0/T1 as guides (regions, guided blur, flow_guide=t1): map the neighbour
+            # frames the input has (a gap there is no error: a chain may never read it).
+            have = set(src.frames)
+            needed = tuple(sorted(set(frames) | {f for f in w_needed if f in have}))
         if src.is_still:
             frame_map: dict[int, int | None] = {}
             paths = {0: src.path(0)}
@@ -289,6 +295,12 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
             has_alpha=info["alpha"],
         )
     x, y, width, height = next(iter(sizes))
+
+    for filt in chain:
+        try:
+            filt.preflight(width, height)
+        except filters.FilterError as exc:
+            raise UsageError(f"-w/--w-filter: {exc}") from None
     notes = []
     if inputs["W"].has_alpha:
         notes.append("W's alpha is ignored: its colour channels are the weights")
@@ -299,6 +311,9 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
     directory_inputs = [os.path.realpath(s) for s in (t0, t1, w) if os.path.isdir(s)]
     out = plan_output(output, frames, width, height, inputs, working, cfg, opts, input_paths, directory_inputs,
                       origin=(x, y))
+    conversions = [(f"{k} to the working space", p.to_working) for k, p in inputs.items()]
+    conversions.append(("the working space to the output", out.from_working))
+    notes += [f"{what}: {note}" for what, c in conversions if isinstance(c, Conversion) and (note := matrix_note(c))]
     return Plan(
         frames=frames,
         timeline=timeline,

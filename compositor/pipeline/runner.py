@@ -19,6 +19,7 @@ import numpy as np
 
 from compositor.colour.config import SRGB
 from compositor.colour.convert import Conversion, conversion
+from compositor.colour.file_primaries import METHOD
 from compositor.colour.primaries import rgb_to_xyz
 from compositor.colour.transfer import linear_to_srgb_uint8
 from compositor.errors import BaryCompError, Interrupted, RenderError
@@ -83,6 +84,9 @@ class RenderSummary:
             f"bary-comp: rendered {self.frames_rendered} frame(s) to {self.output} in {self.seconds:.1f} s "
             f"({self.fps:.1f} frames/s); blend in {self.working_space}"
         )
+        own = [label for label, space in self.input_spaces.items() if METHOD in space]
+        if own:  # EXR primaries no OCIO space has: the matrix is in the notes (--json) and inspect
+            text += f"; {', '.join(own)} in the file's own primaries ({METHOD})"
         if self.frames_skipped:
             text += f"; kept {self.frames_skipped} existing frame(s)"
         if self.nonfinite:
@@ -135,8 +139,10 @@ class FrameRenderer:
             "w": lambda: self._load_w(frame),
         })
 
-    def _context(self, frame, guides, neighbours):
+    def _context(self, frame, guides, neighbours, neighbour_guides=None):
         kwargs = dict(frame=frame, blend_space=self._blend_space, guides=guides, neighbours=neighbours)
+        if neighbour_guides is not None:
+            kwargs["neighbour_guides"] = neighbour_guides
         if self._rgb_to_xyz is not None:
             kwargs["rgb_to_xyz"] = self._rgb_to_xyz
         return FrameContext(**kwargs)

@@ -1,0 +1,95 @@
+"""Dense optical flow between two W frames, and sampling an image along it."""
+
+from __future__ import annotations
+
+import threading
+from functools import lru_cache
+
+import numpy as np
+
+from . import colour
+from .base import FrameContext
+
+#: Optical flow is computed on 8-bit luma downscaled so that its longer side is at most this.
+FLOW_MAX_SIDE = 480
+
+_local = threading.local()
+
+
+def _dis():
+    """One DIS optical-flow object per thread (OpenCV algorithms are not re-entrant)."""
+    import cv2
+
+    dis = getattr(_local, "dis", None)
+    if dis is None:
+        dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_FAST)
+        _local.dis = dis
+    return dis
+
+
+@lru_cache(maxsize=4)
+def _grid(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    gx, gy = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
+    gx.flags.writeable = False
+    gy.flags.writeable = False
+    return gx, gy
+
+
+def _flow_size(h: int, w: int) -> tuple[int, int]:
+    scale = min(1.0, FLOW_MAX_SIDE / max(h, w))
+    return max(8, int(round(w * scale))), max(8, int(round(h * scale)))
+
+
+def flow_luma(x: np.ndarray, ctx: FrameContext) -> np.ndarray:
+    """The small display-encoded luma that the optical flow of ``x`` is computed on.
+
+    Downscaled first (area averages), so that only a few hundred thousand pixels go through
+    the display encoding."""
+    import cv2
+
+    size = _flow_size(*x.shape[:2])
+    if size != (x.shape[1], x.shape[0]):
+        x = cv2.resize(np.ascontiguousarray(x), size, interpolation=cv2.INTER_AREA)
+        x = x[:, :, None] if x.ndim == 2 else x
+    y = colour.luma(colour.to_display(x, ctx))
+    return np.nan_to_num(y, nan=0.0, posinf=1.0, neginf=0.0).astype(np.float32, copy=False)
+
+
+def flow_field(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
+               current_luma: np.ndarray | None = None) -> np.ndarray | None:
+    """Full-resolution flow ``F`` (``H x W x 2`` float32, x then y) with ``current(p) ~ other(p + F(p))``.
+
+    DIS optical flow on small 8-bit luma (see :func:`flow_luma`), the luma of
+    both frames stretched by their joint range, then scaled and resized to the frame.
+    None when both frames are flat (no range to follow: the flow is zero).
+    """
+    import cv2
+
+    h, w = current.shape[:2]
+    size = _flow_size(h, w)
+    a = flow_luma(current, ctx) if current_luma is None else current_luma
+    b = flow_luma(other, ctx)
+    lo = min(float(a.min()), float(b.min()))
+    hi = max(float(a.max()), float(b.max()))
+    if not hi - lo > 1e-6:
+        return None
+    k = np.float32(255.0 / (hi - lo))
+    a8 = np.rint((a - np.float32(lo)) * k).astype(np.uint8)
+    b8 = np.rint((b - np.float32(lo)) * k).astype(np.uint8)
+    flow = _dis().calc(a8, b8, None)
+    flow *= np.array([w / size[0], h / size[1]], dtype=np.float32)
+    return cv2.resize(flow, (w, h), interpolation=cv2.INTER_LINEAR)
+
+
+def sample_along(image: np.ndarray, flow: np.ndarray, *, nearest: bool = False) -> np.ndarray:
+    """``image(p + flow(p))`` (``cv2.remap``, bilinear or nearest, replicated borders)."""
+    import cv2
+
+    h, w = flow.shape[:2]
+    gx, gy = _grid(h, w)
+    map_x = gx + flow[..., 0]
+    map_y = gy + flow[..., 1]
+    mode = cv2.INTER_NEAREST if nearest else cv2.INTER_LINEAR
+    out = cv2.remap(np.ascontiguousarray(image, dtype=np.float32), map_x, map_y, mode,
+                    borderMode=cv2.BORDER_REPLICATE)
+    return out[:, :, None] if out.ndim == 2 and image.ndim == 3 else out
