@@ -14,11 +14,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import ClassVar, Literal, Mapping
+from typing import ClassVar, Mapping
 
 import numpy as np
 
-BlendSpace = Literal["linear", "display"]
+from compositor.settings import BlendSpace
 
 #: Linear Rec.709 / sRGB primaries, D65 white: the default working primaries.
 REC709_TO_XYZ = np.array(
@@ -58,7 +58,7 @@ class FrameContext:
     """
 
     frame: int = 0
-    blend_space: BlendSpace = "linear"
+    blend_space: BlendSpace | str = BlendSpace.linear
     rgb_to_xyz: np.ndarray = field(default_factory=lambda: REC709_TO_XYZ)
     # default_factory: Python >= 3.11 rejects unhashable (mappingproxy) plain defaults.
     guides: Mapping[str, np.ndarray] = field(default_factory=lambda: _EMPTY)

@@ -19,14 +19,9 @@ import typer
 from compositor.cli.options import (
     APP_SETTINGS,
     BlendOpt,
-    BlendSpace,
     ChainOpt,
     ClampOpt,
-    CodecName,
-    ExrCompression,
-    ExrType,
     MaxPixelsOpt,
-    Missing,
     MissingOpt,
     OcioOpt,
     PresetOpt,
@@ -48,6 +43,7 @@ from compositor.cli.options import (
 )
 from compositor.cli.tools import tools_app
 from compositor.pipeline.malloc import keep_freed_memory
+from compositor.settings import DEFAULT_MAX_PIXELS, BlendSpace, CodecName, ExrCompression, ExrType, Missing
 from compositor.version import __version__
 
 EXAMPLES = """\
@@ -174,7 +170,7 @@ def render_command(
     use_dask: Annotated[bool, typer.Option("--dask", help="Render on Dask: $DASK_SCHEDULER_ADDRESS if set, else a local cluster of --jobs worker processes.")] = False,
     overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,
     skip_existing: Annotated[bool, typer.Option("--skip-existing", "--resume", help="Keep existing output frames and render the rest.")] = False,
-    max_pixels: MaxPixelsOpt = 100_000_000,
+    max_pixels: MaxPixelsOpt = DEFAULT_MAX_PIXELS,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No progress bar and no summary line.")] = False,
     json_summary: Annotated[bool, typer.Option("--json", help="Print a JSON summary on stdout.")] = False,
     list_filters: Annotated[bool, typer.Option("--list-filters", callback=_list_filters, is_eager=True, help="List every W filter with its parameters and exit.")] = False,

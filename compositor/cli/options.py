@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import enum
 from pathlib import Path
 from typing import Annotated, List, Optional
 
 import typer
+
+from compositor.settings import BlendSpace, Missing
 
 APP_SETTINGS = dict(
     add_completion=False,
@@ -14,44 +15,6 @@ APP_SETTINGS = dict(
     pretty_exceptions_enable=False,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
-
-
-class Missing(str, enum.Enum):
-    error = "error"
-    hold = "hold"
-    black = "black"
-
-
-class BlendSpace(str, enum.Enum):
-    linear = "linear"
-    display = "display"
-
-
-class ExrType(str, enum.Enum):
-    half = "half"
-    float = "float"
-
-
-class ExrCompression(str, enum.Enum):
-    none = "none"
-    rle = "rle"
-    zips = "zips"
-    zip = "zip"
-    piz = "piz"
-    pxr24 = "pxr24"
-    b44 = "b44"
-    b44a = "b44a"
-    dwaa = "dwaa"
-    dwab = "dwab"
-
-
-class CodecName(str, enum.Enum):
-    h264 = "h264"
-    h265 = "h265"
-    prores = "prores"
-    prores4444 = "prores4444"
-    vp9 = "vp9"
-    ffv1 = "ffv1"
 
 
 # Arguments and options shared by the render command and the tools.

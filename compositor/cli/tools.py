@@ -17,11 +17,9 @@ import typer
 from compositor.cli.options import (
     APP_SETTINGS,
     BlendOpt,
-    BlendSpace,
     ChainOpt,
     ClampOpt,
     MaxPixelsOpt,
-    Missing,
     MissingOpt,
     OcioOpt,
     PresetOpt,
@@ -41,6 +39,7 @@ from compositor.cli.options import (
     build_chain,
     fail,
 )
+from compositor.settings import DEFAULT_MAX_PIXELS, BlendSpace, Missing
 
 tools_app = typer.Typer(no_args_is_help=True, **APP_SETTINGS)
 
@@ -107,7 +106,7 @@ def inspect_command(
     chain: ChainOpt = None,
     preset: PresetOpt = None,
     output: Annotated[Optional[str], typer.Option("-o", "--output", help="Also check this output as a render would (exists? inside an input?).")] = None,
-    max_pixels: MaxPixelsOpt = 100_000_000,
+    max_pixels: MaxPixelsOpt = DEFAULT_MAX_PIXELS,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
 ) -> None:
     """Show what the inputs are (sequence, frames, gaps, size, windows, channels, layers, pixel
@@ -158,7 +157,7 @@ def preview_command(
     preset: PresetOpt = None,
     tile_width: Annotated[int, typer.Option(min=0, help="Widest tile in pixels (0: full resolution).")] = 640,
     overwrite: Annotated[bool, typer.Option(help="Replace an existing sheet.")] = False,
-    max_pixels: MaxPixelsOpt = 100_000_000,
+    max_pixels: MaxPixelsOpt = DEFAULT_MAX_PIXELS,
 ) -> None:
     """Write a PNG contact sheet of FRAME: T0, T1, W, W after the chain and the composite, labelled,
     in display colour (decodes only that frame and the neighbours temporal filters need)."""
@@ -213,7 +212,7 @@ def tune_command(
     host: Annotated[str, typer.Option(help="Address to listen on; keep the loopback default unless you trust the network.")] = "127.0.0.1",
     preview_width: Annotated[int, typer.Option(min=16, help="Width the page's images are downscaled to (full=1 gives full resolution).")] = 640,
     no_browser: Annotated[bool, typer.Option("--no-browser", help="Do not open a web browser.")] = False,
-    max_pixels: MaxPixelsOpt = 100_000_000,
+    max_pixels: MaxPixelsOpt = DEFAULT_MAX_PIXELS,
 ) -> None:
     """Tune the W chain live in a web page: sliders per filter parameter, frame scrubber, W / W after
     the chain / composite views, Save to a chain file. Prints the page's URL; Ctrl-C stops."""

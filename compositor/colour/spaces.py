@@ -18,15 +18,14 @@ the config's ``scene_linear`` role unless asked for with ``--working-space``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal, Mapping
+from typing import Mapping
 
 from compositor.colour.config import LINEAR_REC709, SRGB, ColourConfig
 from compositor.colour.file_primaries import METHOD, FilePrimaries, check
 from compositor.errors import InputError
 from compositor.io.probe import ImageProps
 from compositor.io.video_probe import VideoProps
-
-BlendSpace = Literal["linear", "display"]
+from compositor.settings import BlendSpace
 
 _LINEAR_BY_CONVENTION = {"openexr", "hdr", "rgbe"}
 _PREFER_LINEAR = (LINEAR_REC709, "ACEScg", "ACES2065-1", "Linear P3-D65", "Linear Rec.2020")

@@ -9,9 +9,9 @@ from compositor.errors import ImageReadError, InputError
 from compositor.io.exr_header import level_modes
 from compositor.io.formats import extension_of, formats_by_extension
 from compositor.io.oiio_errors import error_text
+from compositor.settings import DEFAULT_MAX_PIXELS
 
 #: Files larger than this many pixels are refused before their pixels are allocated.
-DEFAULT_MAX_PIXELS = 100_000_000
 
 
 @dataclass(frozen=True)

@@ -4,14 +4,9 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Literal, Sequence
+from typing import Sequence
 
-from compositor.io.probe import DEFAULT_MAX_PIXELS
-
-Missing = Literal["error", "hold", "black"]
-BlendSpace = Literal["linear", "display"]
-
-EXR_COMPRESSIONS = ("none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab")
+from compositor.settings import DEFAULT_MAX_PIXELS, BlendSpace, ExrCompression, ExrType, Missing
 
 
 @dataclass(frozen=True)
@@ -19,7 +14,7 @@ class RenderOptions:
     """Settings of one render; the defaults are those of the command line."""
 
     frames: str | Sequence[int] | None = None
-    missing: Missing = "error"
+    missing: Missing | str = Missing.error
     t0_layer: str | None = None
     t1_layer: str | None = None
     w_layer: str | None = None
@@ -27,14 +22,14 @@ class RenderOptions:
     t1_colorspace: str | None = None
     w_colorspace: str | None = None
     ocio: str | None = None
-    blend_space: BlendSpace = "linear"
+    blend_space: BlendSpace | str = BlendSpace.linear
     working_space: str | None = None
     clamp_w: bool = True
     display: str | None = None
     view: str | None = None
     chain: object = None  # a filters.Chain, a filtergraph string, or None
-    exr_type: Literal["half", "float"] = "half"
-    exr_compression: str = "zip"
+    exr_type: ExrType | str = ExrType.half
+    exr_compression: ExrCompression | str = ExrCompression.zip
     bit_depth: int | None = None  # 8 or 16 for PNG/TIFF/DPX/video; 32 for float TIFF
     png_compression: int = 1
     jpeg_quality: int = 95

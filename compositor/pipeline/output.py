@@ -25,7 +25,8 @@ from compositor.io.sequence import FramePattern, output_pattern
 from compositor.io.video_write import DISPLAY_TRANSFER, Codec, choose_codec, fps_fraction
 from compositor.io.write import FileFormat
 from compositor.pipeline.input_plan import InputPlan
-from compositor.pipeline.options import EXR_COMPRESSIONS, RenderOptions
+from compositor.pipeline.options import RenderOptions
+from compositor.settings import ExrCompression
 from compositor.version import __version__
 
 _LINEAR_FORMATS = {".exr", ".hdr"}
@@ -90,8 +91,8 @@ def _bit_depth(ext: str, opts: RenderOptions) -> int:
 
 def _file_format(ext: str, depth: int, opts: RenderOptions, srgb: bool) -> FileFormat:
     if ext == ".exr":
-        if opts.exr_compression not in EXR_COMPRESSIONS:
-            raise UsageError(f"--exr-compression: unknown {opts.exr_compression!r}; valid: {', '.join(EXR_COMPRESSIONS)}")
+        if opts.exr_compression not in set(ExrCompression):
+            raise UsageError(f"--exr-compression: unknown {opts.exr_compression!r}; valid: {', '.join(ExrCompression)}")
         return FileFormat(opts.exr_type, (("compression", opts.exr_compression),))
     if ext == ".hdr":
         return FileFormat("float")

@@ -25,6 +25,7 @@ from compositor.pipeline.input_plan import InputPlan
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.output import OutputPlan, plan_output
 from compositor.pipeline.plan_video import map_video_frames, number_videos
+from compositor.settings import BlendSpace, Missing, one_of
 
 LABELS = ("T0", "T1", "W")
 _MAX_LISTED = 12
@@ -173,10 +174,10 @@ def _read_headers(paths: dict[int, str], max_pixels: int, problems: Problems) ->
 def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = RenderOptions()) -> Plan:
     """Check everything a render needs from headers alone; raise InputError/UsageError (exit 2)."""
     opts = options
-    if opts.missing not in ("error", "hold", "black"):
-        raise UsageError(f"--missing must be error, hold or black, got {opts.missing!r}")
-    if opts.blend_space not in ("linear", "display"):
-        raise UsageError(f"--blend-space must be linear or display, got {opts.blend_space!r}")
+    if opts.missing not in set(Missing):
+        raise UsageError(f"--missing must be {one_of(Missing)}, got {opts.missing!r}")
+    if opts.blend_space not in set(BlendSpace):
+        raise UsageError(f"--blend-space must be {one_of(BlendSpace)}, got {opts.blend_space!r}")
     chain = _parse_chain(opts.chain)
     requested = None
     if opts.frames is not None:

@@ -9,7 +9,7 @@ the exact composite, within a bound on the largest and on the mean error relativ
 import numpy as np
 import pytest
 
-from compositor.pipeline.options import EXR_COMPRESSIONS
+from compositor.settings import ExrCompression as EXR_COMPRESSIONS
 from tests.imagefiles import write_file
 from tests.values_refs import blend, read_back, render, smooth, spec_of
 

@@ -13,7 +13,7 @@ from compositor.cli.app import render_app
 from compositor.io.probe import read_props
 from compositor.io.tile_rows import TileRows
 from compositor.lookdev.inspect import format_report, inspect_inputs
-from compositor.pipeline.options import EXR_COMPRESSIONS
+from compositor.settings import ExrCompression as EXR_COMPRESSIONS
 from tests.exrfiles import DATA, blend, header, stored, write_exr
 from tests.imagefiles import write_file
 from tests.paths import PATHS, render_by
