@@ -25,11 +25,10 @@ from compositor.io.channels import layers_of, select_channels
 from compositor.io.probe import read_props
 from compositor.io.sequence import Source, format_frames, parse_frames, resolve_source
 from compositor.io.video_probe import VideoProps
+from compositor.pipeline.inputs import Inputs, InputSpec, three_inputs
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.plan import make_plan
 from compositor.pipeline.plan_video import read_video_input, video_start
-
-LABELS = ("T0", "T1", "W")
 
 
 def scratch_output() -> str:
@@ -164,12 +163,13 @@ def _read_all(paths: dict[int, str], max_pixels: int):
         return list(pool.map(one, sorted(paths.items())))
 
 
-def describe_input(label: str, spec: str, options: RenderOptions, cfg, video_start: int = 1) -> InputReport:
+def describe_input(spec: InputSpec, options: RenderOptions, cfg, video_start: int = 1) -> InputReport:
     """Resolve one input and read its headers (those of the requested frames, else all); a
     video's frames are numbered from ``video_start``."""
-    report = InputReport(label, spec)
+    label = spec.label
+    report = InputReport(label, spec.path)
     try:
-        src: Source = resolve_source(label, spec)
+        src: Source = resolve_source(label, spec.path)
     except BaryCompError as exc:
         report.errors.append(str(exc))
         return report
@@ -177,7 +177,7 @@ def describe_input(label: str, spec: str, options: RenderOptions, cfg, video_sta
         report.kind, report.pattern = "still", src.still_path
         paths = {0: src.path(0)}
     elif src.is_video:
-        return _describe_video(report, src, options, cfg, video_start)
+        return _describe_video(report, src, spec, options, cfg, video_start)
     else:
         report.kind, report.pattern = "sequence", str(src.pattern)
         report.frames = tuple(src.frames)
@@ -205,21 +205,20 @@ def describe_input(label: str, spec: str, options: RenderOptions, cfg, video_sta
     if props is None:
         return report
     report.layers = layers_of(props)
-    layer = {"T0": options.t0_layer, "T1": options.t1_layer, "W": options.w_layer}[label]
     try:
-        report.selection = select_channels(props, layer, label=label)
+        report.selection = select_channels(props, spec.layer, label=label)
     except BaryCompError as exc:
         report.errors.append(str(exc))
-    override = {"T0": options.t0_colorspace, "T1": options.t1_colorspace, "W": options.w_colorspace}[label]
     if cfg is not None:
         try:
-            report.space = detect_input_space(props, cfg, override, f"--{label.lower()}-colorspace")
+            report.space = detect_input_space(props, cfg, spec.colorspace, spec.colorspace_option)
         except BaryCompError as exc:
             report.errors.append(str(exc))
     return report
 
 
-def _describe_video(report: InputReport, src: Source, options: RenderOptions, cfg, start: int) -> InputReport:
+def _describe_video(report: InputReport, src: Source, spec: InputSpec, options: RenderOptions, cfg,
+                    start: int) -> InputReport:
     report.kind, report.pattern = "video", src.video_path
     try:
         props = read_video_input(src, options)
@@ -230,10 +229,9 @@ def _describe_video(report: InputReport, src: Source, options: RenderOptions, cf
     report.frames = tuple(range(start, start + props.frame_count))
     report.resolutions = [((props.width, props.height), (0,))]
     report.selection = select_channels(props, None, label=report.label)
-    override = {"T0": options.t0_colorspace, "T1": options.t1_colorspace, "W": options.w_colorspace}[report.label]
     if cfg is not None:
         try:
-            report.space = detect_input_space(props, cfg, override, f"--{report.label.lower()}-colorspace")
+            report.space = detect_input_space(props, cfg, spec.colorspace, spec.colorspace_option)
         except BaryCompError as exc:
             report.errors.append(str(exc))
     return report
@@ -283,8 +281,9 @@ def inspect_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOpti
         cfg = load_config(options.ocio)
     except BaryCompError:
         pass  # the pre-flight reports it
-    start = _video_start((t0, t1, w), options)
-    inputs = {label: describe_input(label, spec, options, cfg, start) for label, spec in zip(LABELS, (t0, t1, w))}
+    specs = three_inputs(t0, t1, w, options)
+    start = _video_start(specs, options)
+    inputs = {spec.label: describe_input(spec, options, cfg, start) for spec in specs}
     render = None
     try:
         plan = view_plan(t0, t1, w, options, output)
@@ -299,12 +298,12 @@ def inspect_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOpti
     return Report(inputs, render, problems + extra, stopped_early)
 
 
-def _video_start(specs, options: RenderOptions) -> int:
+def _video_start(specs: Inputs, options: RenderOptions) -> int:
     """The videos' first frame number as the pre-flight sets it (from the inputs that resolve)."""
     sources = {}
-    for label, spec in zip(LABELS, specs):
+    for spec in specs:
         try:
-            sources[label] = resolve_source(label, spec)
+            sources[spec.label] = resolve_source(spec.label, spec.path)
         except BaryCompError:
             pass
     return video_start(sources, options)

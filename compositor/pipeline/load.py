@@ -24,7 +24,7 @@ _CODES = (np.uint8, np.uint16)  # integer code types: decoded through tables, al
 
 
 @dataclass(frozen=True)
-class Layer:
+class DecodedFrame:
     """One input's frame: ``pixels`` is ``H x W x (C [+ 1])`` float32 (colour, then alpha),
     non-finite values replaced; ``colour`` and ``alpha`` are views into it."""
 
@@ -63,7 +63,7 @@ def _sanitise(colour: np.ndarray, *, weights: bool) -> int:
 class InputLoader:
     """Loads frames of one input; stills and held frames are decoded once and shared.
 
-    A layer marked ``shared`` must not be modified; others belong to the caller. W is loaded
+    A decoded frame marked ``shared`` must not be modified; others belong to the caller. W is loaded
     without its alpha (the weights are its colour channels), and so is every input with
     ``alpha=False`` (for outputs that do not store alpha).
     """
@@ -74,40 +74,40 @@ class InputLoader:
         self._weights = plan.label == "W"
         self._alpha = alpha and plan.has_alpha and not self._weights
         self._lock = threading.Lock()
-        self._cache: dict[int | None, Layer] = {}
+        self._cache: dict[int | None, DecodedFrame] = {}
         # Only frames used more than once (stills, held frames) are worth keeping.
         uses = Counter(plan.frame_map.values()) if not plan.source.is_still else Counter({0: 2})
         self._reused = {sf for sf, n in uses.items() if n > 1}
         self._tables: dict[tuple[int, int], tuple[list | None, bool]] = {}  # by (bits, channel count)
         self._video = _video_decoder(plan) if plan.source.is_video else None
 
-    def load(self, frame: int) -> Layer:
+    def load(self, frame: int) -> DecodedFrame:
         source_frame = self.plan.source_frame(frame)
-        layer = self._cache.get(source_frame)
-        if layer is not None:
-            return layer
-        layer = self._decode(source_frame, frame)
+        decoded = self._cache.get(source_frame)
+        if decoded is not None:
+            return decoded
+        decoded = self._decode(source_frame, frame)
         if source_frame in self._reused:
-            layer = replace(layer, shared=True)
+            decoded = replace(decoded, shared=True)
             with self._lock:
-                self._cache = {source_frame: layer}
-        return layer
+                self._cache = {source_frame: decoded}
+        return decoded
 
-    def _decode(self, source_frame: int | None, frame: int) -> Layer:
+    def _decode(self, source_frame: int | None, frame: int) -> DecodedFrame:
         channels = self.plan.colour_channels
         if source_frame is None:
             pixels = np.zeros((self.height, self.width, channels + self._alpha), np.float32)
-            return Layer(pixels, channels, 0)
+            return DecodedFrame(pixels, channels, 0)
         props = self.plan.props[source_frame]
         selection = self.selection(source_frame)
         try:
             if self._video is not None:
-                return self.to_layer(self._video.read(source_frame, len(selection.indices)))
+                return self.to_frame(self._video.read(source_frame, len(selection.indices)))
             raw = read_pixels(props.path, selection, props.parts[selection.part])
         except BaryCompError as exc:
             exc.frame = frame
             raise
-        return self.to_layer(raw)
+        return self.to_frame(raw)
 
     def selection(self, source_frame: int):
         """The channels to read of a source frame: its selection, without alpha unless kept."""
@@ -116,7 +116,7 @@ class InputLoader:
             selection = replace(selection, alpha=None)
         return selection
 
-    def to_layer(self, raw: np.ndarray) -> Layer:
+    def to_frame(self, raw: np.ndarray) -> DecodedFrame:
         """Pixels as read (a whole frame or a band) in the working space, NaN/Inf replaced.
 
         Integer codes decode to finite values, so only float files need the NaN/Inf pass."""
@@ -125,13 +125,13 @@ class InputLoader:
         if raw.dtype in _CODES:
             tables, bounded = self._decode_tables(raw.dtype, raw.shape[2])
             if tables is not None:
-                return Layer(codes_to_float32(raw, tables), channels, 0, bounded=bounded)
+                return DecodedFrame(codes_to_float32(raw, tables), channels, 0, bounded=bounded)
             pixels = to_float32(raw)
             pixels[:, :, :channels] = conversion(np.ascontiguousarray(pixels[:, :, :channels]))
-            return Layer(pixels, channels, 0)
+            return DecodedFrame(pixels, channels, 0)
         if conversion.kernel is not None:
             raw[:, :, :channels] = conversion(np.ascontiguousarray(raw[:, :, :channels]))
-        return Layer(raw, channels, _sanitise(raw, weights=self._weights))
+        return DecodedFrame(raw, channels, _sanitise(raw, weights=self._weights))
 
     def _decode_tables(self, dtype, count: int) -> tuple[list | None, bool]:
         """Per-channel lookup tables from codes to the working space (colour through the
@@ -163,14 +163,14 @@ def _video_decoder(plan: InputPlan):
 
 class Bands:
     """Rows of one input's frame in the working space, read band by band from the file, tiled
-    or not, whatever its data window (or cut from a whole-frame layer for stills, held and black
+    or not, whatever its data window (or cut from a whole decoded frame for stills, held and black
     frames)."""
 
     def __init__(self, loader: InputLoader, frame: int):
         self._loader, self._frame = loader, frame
         self.nonfinite = 0
         self._reader = None
-        self._layer = None
+        self._whole = None
         plan = loader.plan
         source_frame = plan.source_frame(frame)
         part = None
@@ -179,8 +179,8 @@ class Bands:
             selection = plan.selection[source_frame]
             part = props.parts[selection.part]
         if part is None:
-            self._layer = loader.load(frame)
-            self.nonfinite = self._layer.nonfinite
+            self._whole = loader.load(frame)
+            self.nonfinite = self._whole.nonfinite
             return
         selection = loader.selection(source_frame)
         try:
@@ -189,18 +189,18 @@ class Bands:
             exc.frame = frame
             raise
 
-    def rows(self, y0: int, y1: int) -> Layer:
+    def rows(self, y0: int, y1: int) -> DecodedFrame:
         channels = self._loader.plan.colour_channels
-        if self._layer is not None:
-            return Layer(self._layer.pixels[y0:y1], channels, 0, shared=True, bounded=self._layer.bounded)
+        if self._whole is not None:
+            return DecodedFrame(self._whole.pixels[y0:y1], channels, 0, shared=True, bounded=self._whole.bounded)
         try:
             raw = self._reader.rows(y0, y1)
         except BaryCompError as exc:
             exc.frame = self._frame
             raise
-        layer = self._loader.to_layer(raw)
-        self.nonfinite += layer.nonfinite
-        return layer
+        decoded = self._loader.to_frame(raw)
+        self.nonfinite += decoded.nonfinite
+        return decoded
 
     def close(self) -> None:
         if self._reader is not None:

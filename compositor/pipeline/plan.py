@@ -22,12 +22,12 @@ from compositor.io.channels import Selection, base_name, select_channels
 from compositor.io.probe import ImageProps, read_props
 from compositor.io.sequence import Source, format_frames, parse_frames, resolve_source
 from compositor.pipeline.input_plan import InputPlan
+from compositor.pipeline.inputs import Role, three_inputs
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.output import OutputPlan, plan_output
 from compositor.pipeline.plan_video import map_video_frames, number_videos
 from compositor.settings import BlendSpace, Missing, one_of
 
-LABELS = ("T0", "T1", "W")
 _MAX_LISTED = 12
 
 
@@ -178,15 +178,16 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
         raise UsageError(f"--missing must be {one_of(Missing)}, got {opts.missing!r}")
     if opts.blend_space not in set(BlendSpace):
         raise UsageError(f"--blend-space must be {one_of(BlendSpace)}, got {opts.blend_space!r}")
-    chain = _parse_chain(opts.chain)
+    specs = three_inputs(t0, t1, w, opts)
+    chain = _parse_chain(specs.weights[0].chain)
     requested = None
     if opts.frames is not None:
         requested = parse_frames(opts.frames) if isinstance(opts.frames, str) else tuple(sorted(set(opts.frames)))
     problems = Problems()
     sources: dict[str, Source] = {}
-    for label, spec in zip(LABELS, (t0, t1, w)):
+    for spec in specs:
         try:
-            sources[label] = resolve_source(label, spec)
+            sources[spec.label] = resolve_source(spec.label, spec.path)
         except BaryCompError as exc:
             problems.add(exc)
     problems.raise_if_any()
@@ -211,8 +212,9 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
     cfg = load_config(opts.ocio)
     plans: dict[str, dict] = {}
     for label, src in sources.items():
-        needed = w_needed if label == "W" else frames
-        if label != "W" and w_needed is not frames and not src.is_still:
+        weight = specs[label].role is Role.weight
+        needed = w_needed if weight else frames
+        if not weight and w_needed is not frames and not src.is_still:
             # Filters before a temporal one run on W's neighbour frames too, and may read those
             # frames' T0/T1 as guides (regions, guided blur, flow_guide=t1): map the neighbour
             # frames the input has (a gap there is no error: a chain may never read it).
@@ -238,15 +240,13 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
     sizes: dict[tuple[int, int], dict[str, None]] = {}  # window -> inputs' files (in order, once each)
     inputs: dict[str, InputPlan] = {}
     spaces: dict[str, SpaceChoice] = {}
-    layer_of = {"T0": opts.t0_layer, "T1": opts.t1_layer, "W": opts.w_layer}
-    space_of = {"T0": opts.t0_colorspace, "T1": opts.t1_colorspace, "W": opts.w_colorspace}
     for label, info in plans.items():
         selections: dict[int, Selection] = {}
         layouts: dict[tuple[int, bool], int] = {}
         tags: dict[tuple, int] = {}
         for sf, props in sorted(info["props"].items()):
             try:
-                sel = select_channels(props, layer_of[label], label=label)
+                sel = select_channels(props, specs[label].layer, label=label)
             except BaryCompError as exc:
                 exc.frame = sf or None
                 problems.add(exc)
@@ -259,16 +259,16 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
         if len(layouts) > 1:
             described = ", ".join(f"{c} colour channel(s){' + alpha' if a else ''} from frame {f}" for (c, a), f in layouts.items())
             problems.add(InputError(f"{label}: frames differ in channel layout: {described}", path=info["source"].spec))
-        if len(tags) > 1 and not space_of[label]:
+        if len(tags) > 1 and not specs[label].colorspace:
             described = ", ".join(f"{cs or chroma or 'none'} from frame {f}" for (cs, chroma), f in tags.items())
             problems.add(InputError(
-                f"{label}: frames disagree on their colour space ({described}); set --{label.lower()}-colorspace",
+                f"{label}: frames disagree on their colour space ({described}); set {specs[label].colorspace_option}",
                 path=info["source"].spec))
         first_props = next(iter(sorted(info["props"].items())), (None, None))[1]
         if first_props is None or not selections:
             continue
         try:
-            spaces[label] = detect_input_space(first_props, cfg, space_of[label], f"--{label.lower()}-colorspace")
+            spaces[label] = detect_input_space(first_props, cfg, specs[label].colorspace, specs[label].colorspace_option)
         except BaryCompError as exc:
             problems.add(exc)
             continue

@@ -155,30 +155,30 @@ class FrameRenderer:
         written over T0's buffer (the render does not need T0 afterwards; a preview does)."""
         t0 = self.loaders["T0"].load(frame)
         t1 = self.loaders["T1"].load(frame)
-        w_layer = self.loaders["W"].load(frame)
+        w_decoded = self.loaders["W"].load(frame)
         guides = LazyImages({
             "t0": lambda: np.ascontiguousarray(t0.colour),
             "t1": lambda: np.ascontiguousarray(t1.colour),
-            "w": lambda: w_layer.pixels,
+            "w": lambda: w_decoded.pixels,
         })
-        stages = self._blend(frame, t0, t1, w_layer, guides, keep_inputs=keep_inputs)
-        counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", w_layer.nonfinite)) if v}
-        stages.update(t0=t0.colour, t1=t1.colour, w=w_layer.pixels, nonfinite=counts)
+        stages = self._blend(frame, t0, t1, w_decoded, guides, keep_inputs=keep_inputs)
+        counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", w_decoded.nonfinite)) if v}
+        stages.update(t0=t0.colour, t1=t1.colour, w=w_decoded.pixels, nonfinite=counts)
         return stages
 
-    def _blend(self, frame: int, t0, t1, w_layer, guides, *, keep_inputs: bool) -> dict:
+    def _blend(self, frame: int, t0, t1, w_decoded, guides, *, keep_inputs: bool) -> dict:
         """The blend of T0 and T1 layers (whole frames or bands) with W after the chain."""
         has_alpha = self.has_alpha
         clamp = self.plan.options.clamp_w
         if self.plan.chain:
-            w = self.wstage(frame, guides, w=w_layer.pixels)
+            w = self.wstage(frame, guides, w=w_decoded.pixels)
             if w.dtype != np.float32:
                 raise RenderError(f"the W chain returned {w.dtype}, not float32")
             weights = blend_weights(w, clamp=clamp, alpha_weight=has_alpha)
         else:
             # W as loaded holds no NaN/Inf, and W decoded from integer codes lies in [0, 1].
-            w = w_layer.pixels
-            weights = blend_weights(w, clamp=clamp, alpha_weight=has_alpha, finite=True, bounded=w_layer.bounded)
+            w = w_decoded.pixels
+            weights = blend_weights(w, clamp=clamp, alpha_weight=has_alpha, finite=True, bounded=w_decoded.bounded)
         channels = max(self.channels, w.shape[2])
         base = self._operand(t0, channels, has_alpha)
         reusable = not keep_inputs and (base is not t0.pixels or not t0.shared)
