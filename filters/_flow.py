@@ -1,28 +1,74 @@
-"""Dense optical flow between two W frames, and sampling an image along it."""
+"""Dense optical flow between two frames, and sampling an image along it.
+
+One DIS optical-flow engine per thread (OpenCV algorithms are not re-entrant), computed on small
+8-bit luma: the frames are downscaled so that their longer side is at most ``FLOW_MAX_SIDE``.
+OpenCV is imported on first use, like every filter's, so that listing filters starts fast.
+"""
 
 from __future__ import annotations
 
+import threading
+from functools import lru_cache
+
 import numpy as np
 
+from . import colour
 from .base import FrameContext
 
+#: Optical flow is computed on 8-bit luma downscaled so that its longer side is at most this.
+FLOW_MAX_SIDE = 480
 
-def flow_field(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
-               current_luma: np.ndarray | None = None) -> np.ndarray | None:
-    """Full-resolution flow ``F`` (``H x W x 2`` float32, x then y) with ``current(p) ~ other(p + F(p))``.
+_local = threading.local()
 
-    DIS optical flow on small 8-bit luma (see :func:`filters.temporal.flow_luma`), the luma of
-    both frames stretched by their joint range, then scaled and resized to the frame.
-    None when both frames are flat (no range to follow: the flow is zero).
-    """
+
+def dis_engine():
+    """This thread's DIS optical-flow object (fast preset)."""
     import cv2
 
-    from .temporal import _dis, _flow_size, flow_luma
+    dis = getattr(_local, "dis", None)
+    if dis is None:
+        dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_FAST)
+        _local.dis = dis
+    return dis
 
-    h, w = current.shape[:2]
-    size = _flow_size(h, w)
-    a = flow_luma(current, ctx) if current_luma is None else current_luma
-    b = flow_luma(other, ctx)
+
+@lru_cache(maxsize=4)
+def pixel_grid(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """Read-only x and y pixel coordinates of an ``h x w`` frame (float32)."""
+    gx, gy = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
+    gx.flags.writeable = False
+    gy.flags.writeable = False
+    return gx, gy
+
+
+def flow_size(h: int, w: int) -> tuple[int, int]:
+    """``(width, height)`` the flow of an ``h x w`` frame is computed at."""
+    scale = min(1.0, FLOW_MAX_SIDE / max(h, w))
+    return max(8, int(round(w * scale))), max(8, int(round(h * scale)))
+
+
+def flow_luma(x: np.ndarray, ctx: FrameContext) -> np.ndarray:
+    """The small display-encoded luma that the optical flow of ``x`` is computed on.
+
+    Downscaled first (area averages), so that only a few hundred thousand pixels go through
+    the display encoding."""
+    import cv2
+
+    size = flow_size(*x.shape[:2])
+    if size != (x.shape[1], x.shape[0]):
+        x = cv2.resize(np.ascontiguousarray(x), size, interpolation=cv2.INTER_AREA)
+        x = x[:, :, None] if x.ndim == 2 else x
+    y = colour.luma(colour.to_display(x, ctx))
+    return np.nan_to_num(y, nan=0.0, posinf=1.0, neginf=0.0).astype(np.float32, copy=False)
+
+
+def flow_of_lumas(a: np.ndarray, b: np.ndarray, h: int, w: int) -> np.ndarray | None:
+    """Full-resolution flow (``h x w x 2``) from small luma ``a`` to ``b`` (both at
+    :func:`flow_size`), stretched by their joint range before going to 8 bits; None when both
+    are flat (no range to follow: the flow is zero)."""
+    import cv2
+
+    size = flow_size(h, w)
     lo = min(float(a.min()), float(b.min()))
     hi = max(float(a.max()), float(b.max()))
     if not hi - lo > 1e-6:
@@ -30,19 +76,29 @@ def flow_field(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
     k = np.float32(255.0 / (hi - lo))
     a8 = np.rint((a - np.float32(lo)) * k).astype(np.uint8)
     b8 = np.rint((b - np.float32(lo)) * k).astype(np.uint8)
-    flow = _dis().calc(a8, b8, None)
+    flow = dis_engine().calc(a8, b8, None)
     flow *= np.array([w / size[0], h / size[1]], dtype=np.float32)
     return cv2.resize(flow, (w, h), interpolation=cv2.INTER_LINEAR)
+
+
+def flow_field(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
+               current_luma: np.ndarray | None = None) -> np.ndarray | None:
+    """Full-resolution flow ``F`` (``H x W x 2`` float32, x then y) with ``current(p) ~ other(p + F(p))``.
+
+    DIS optical flow on :func:`flow_luma` of both frames (``current_luma`` when the caller has
+    it already); None when both frames are flat.
+    """
+    h, w = current.shape[:2]
+    a = flow_luma(current, ctx) if current_luma is None else current_luma
+    return flow_of_lumas(a, flow_luma(other, ctx), h, w)
 
 
 def sample_along(image: np.ndarray, flow: np.ndarray, *, nearest: bool = False) -> np.ndarray:
     """``image(p + flow(p))`` (``cv2.remap``, bilinear or nearest, replicated borders)."""
     import cv2
 
-    from .temporal import _grid
-
     h, w = flow.shape[:2]
-    gx, gy = _grid(h, w)
+    gx, gy = pixel_grid(h, w)
     map_x = gx + flow[..., 0]
     map_y = gy + flow[..., 1]
     mode = cv2.INTER_NEAREST if nearest else cv2.INTER_LINEAR

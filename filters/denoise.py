@@ -18,7 +18,7 @@ from ._neighbourhood import as3d, fill_nonfinite, nonfinite_mask, restore_nonfin
 from .base import FrameContext
 from .errors import FilterError
 from .params import ParamFilter, param
-from .temporal import _dis, _flow_size, _grid
+from ._flow import flow_of_lumas, flow_size, pixel_grid
 
 #: MAD of Gaussian noise over its standard deviation (Donoho's robust estimator).
 _MAD_TO_SIGMA = 0.6744897501960817
@@ -245,20 +245,13 @@ def _prefilter(d: np.ndarray) -> np.ndarray:
     return as3d(cv2.GaussianBlur(d, (0, 0), _PREFILTER_PX, borderType=cv2.BORDER_REFLECT))
 
 
-def _flow_luma8(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """8-bit luma of two prefiltered display-encoded frames at the flow size, stretched by their
-    joint range (None when both are flat: no motion to find)."""
+def _flow_lumas(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Luma of two prefiltered display-encoded frames at the flow size."""
     import cv2
 
-    size = _flow_size(*a.shape[:2])
-    ya, yb = (colour.luma(as3d(cv2.resize(x, size, interpolation=cv2.INTER_AREA))
-                          if size != (x.shape[1], x.shape[0]) else x) for x in (a, b))
-    lo, hi = min(float(ya.min()), float(yb.min())), max(float(ya.max()), float(yb.max()))
-    if not hi - lo > 1e-6:
-        return None
-    k = np.float32(255.0 / (hi - lo))
-    return (np.rint((ya - np.float32(lo)) * k).astype(np.uint8),
-            np.rint((yb - np.float32(lo)) * k).astype(np.uint8))
+    size = flow_size(*a.shape[:2])
+    return tuple(colour.luma(as3d(cv2.resize(x, size, interpolation=cv2.INTER_AREA))
+                             if size != (x.shape[1], x.shape[0]) else x) for x in (a, b))
 
 
 def _warp(x: np.ndarray, maps: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
@@ -270,17 +263,12 @@ def _warp(x: np.ndarray, maps: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
 def _flow_maps(cur: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """``cv2.remap`` maps from DIS optical flow (full resolution, px) from ``cur`` to ``other``
     (prefiltered frames), as in filters.temporal: ``cur(x)`` matches ``other(x + flow(x))``."""
-    import cv2
 
-    pair = _flow_luma8(cur, other)
-    if pair is None:
-        return None
     h, w = cur.shape[:2]
-    size = _flow_size(h, w)
-    flow = _dis().calc(pair[0], pair[1], None)
-    flow *= np.array([w / size[0], h / size[1]], dtype=np.float32)
-    flow = cv2.resize(flow, (w, h), interpolation=cv2.INTER_LINEAR)
-    gx, gy = _grid(h, w)
+    flow = flow_of_lumas(*_flow_lumas(cur, other), h, w)
+    if flow is None:
+        return None
+    gx, gy = pixel_grid(h, w)
     return gx + flow[..., 0], gy + flow[..., 1]
 
 

@@ -10,6 +10,7 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
+from ._flow import pixel_grid
 from ._motion import anchor_param, boil_param, flow_guide_param, motion_param, motion_radius, pattern_time
 from ._random import frame_rng
 from .base import FrameContext
@@ -30,9 +31,7 @@ def _disc_in_cell(r: np.ndarray) -> np.ndarray:
 def _screen_on_grid(h: int, w: int, period_px: float, angle_deg: float, shape: str,
                     phase: tuple[float, float]) -> np.ndarray:
     """:func:`screen_threshold` on the pixel grid (read-only; a fixed screen is made once)."""
-    from .temporal import _grid
-
-    t = screen_threshold(*_grid(h, w), period_px=period_px, angle_deg=angle_deg, shape=shape, phase=phase)
+    t = screen_threshold(*pixel_grid(h, w), period_px=period_px, angle_deg=angle_deg, shape=shape, phase=phase)
     t.flags.writeable = False
     return t
 
@@ -103,8 +102,6 @@ class Halftone(ParamFilter):
         return motion_radius(self)
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
-        from .temporal import _grid
-
         h, wd, c = w.shape
         d = colour.to_display(w, ctx)
         nan = np.isnan(d)
@@ -113,7 +110,7 @@ class Halftone(ParamFilter):
         if luma:
             v = colour.luma(v)[:, :, None]
         frame, flow = pattern_time(self, w, ctx)
-        gx, gy = _grid(h, wd)
+        gx, gy = pixel_grid(h, wd)
         if flow is not None:
             gx, gy = gx + flow[..., 0], gy + flow[..., 1]
         rnd = frame_rng(self.seed, frame).random(2)

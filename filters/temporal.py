@@ -2,62 +2,15 @@
 
 from __future__ import annotations
 
-import threading
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import ClassVar
 
 import numpy as np
 
-from . import colour
+from ._flow import flow_field, flow_luma, sample_along
 from .base import FrameContext
 from .errors import FilterError
 from .params import ParamFilter, param
-
-#: Optical flow is computed on 8-bit luma downscaled so that its longer side is at most this.
-FLOW_MAX_SIDE = 480
-
-_local = threading.local()
-
-
-def _dis():
-    """One DIS optical-flow object per thread (OpenCV algorithms are not re-entrant)."""
-    import cv2
-
-    dis = getattr(_local, "dis", None)
-    if dis is None:
-        dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_FAST)
-        _local.dis = dis
-    return dis
-
-
-@lru_cache(maxsize=4)
-def _grid(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
-    gx, gy = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
-    gx.flags.writeable = False
-    gy.flags.writeable = False
-    return gx, gy
-
-
-def _flow_size(h: int, w: int) -> tuple[int, int]:
-    scale = min(1.0, FLOW_MAX_SIDE / max(h, w))
-    return max(8, int(round(w * scale))), max(8, int(round(h * scale)))
-
-
-def flow_luma(x: np.ndarray, ctx: FrameContext) -> np.ndarray:
-    """The small display-encoded luma that the optical flow of ``x`` is computed on.
-
-    Downscaled first (area averages), so that only a few hundred thousand pixels go through
-    the display encoding."""
-    import cv2
-
-    size = _flow_size(*x.shape[:2])
-    if size != (x.shape[1], x.shape[0]):
-        x = cv2.resize(np.ascontiguousarray(x), size, interpolation=cv2.INTER_AREA)
-        x = x[:, :, None] if x.ndim == 2 else x
-    y = colour.luma(colour.to_display(x, ctx))
-    return np.nan_to_num(y, nan=0.0, posinf=1.0, neginf=0.0).astype(np.float32, copy=False)
-
 
 def warp_to(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
             current_luma: np.ndarray | None = None) -> np.ndarray:
@@ -68,8 +21,6 @@ def warp_to(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
     borders). Luma of both frames is stretched by their joint range before going to 8 bits.
     ``current_luma`` is ``flow_luma(current, ctx)`` when the caller has it already.
     """
-    from ._flow import flow_field, sample_along
-
     flow = flow_field(current, other, ctx, current_luma=current_luma)
     if flow is None:
         return other
