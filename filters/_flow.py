@@ -1,4 +1,9 @@
-"""Dense optical flow between two W frames, and sampling an image along it."""
+"""Dense optical flow between two frames, and sampling an image along it.
+
+One DIS optical-flow engine per thread (OpenCV algorithms are not re-entrant), computed on small
+8-bit luma: the frames are downscaled so that their longer side is at most ``FLOW_MAX_SIDE``.
+OpenCV is imported on first use, like every filter's, so that listing filters starts fast.
+"""
 
 from __future__ import annotations
 
@@ -16,8 +21,8 @@ FLOW_MAX_SIDE = 480
 _local = threading.local()
 
 
-def _dis():
-    """One DIS optical-flow object per thread (OpenCV algorithms are not re-entrant)."""
+def dis_engine():
+    """This thread's DIS optical-flow object (fast preset)."""
     import cv2
 
     dis = getattr(_local, "dis", None)
@@ -28,14 +33,16 @@ def _dis():
 
 
 @lru_cache(maxsize=4)
-def _grid(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+def pixel_grid(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """Read-only x and y pixel coordinates of an ``h x w`` frame (float32)."""
     gx, gy = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
     gx.flags.writeable = False
     gy.flags.writeable = False
     return gx, gy
 
 
-def _flow_size(h: int, w: int) -> tuple[int, int]:
+def flow_size(h: int, w: int) -> tuple[int, int]:
+    """``(width, height)`` the flow of an ``h x w`` frame is computed at."""
     scale = min(1.0, FLOW_MAX_SIDE / max(h, w))
     return max(8, int(round(w * scale))), max(8, int(round(h * scale)))
 
@@ -47,7 +54,7 @@ def flow_luma(x: np.ndarray, ctx: FrameContext) -> np.ndarray:
     the display encoding."""
     import cv2
 
-    size = _flow_size(*x.shape[:2])
+    size = flow_size(*x.shape[:2])
     if size != (x.shape[1], x.shape[0]):
         x = cv2.resize(np.ascontiguousarray(x), size, interpolation=cv2.INTER_AREA)
         x = x[:, :, None] if x.ndim == 2 else x
@@ -55,20 +62,13 @@ def flow_luma(x: np.ndarray, ctx: FrameContext) -> np.ndarray:
     return np.nan_to_num(y, nan=0.0, posinf=1.0, neginf=0.0).astype(np.float32, copy=False)
 
 
-def flow_field(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
-               current_luma: np.ndarray | None = None) -> np.ndarray | None:
-    """Full-resolution flow ``F`` (``H x W x 2`` float32, x then y) with ``current(p) ~ other(p + F(p))``.
-
-    DIS optical flow on small 8-bit luma (see :func:`flow_luma`), the luma of
-    both frames stretched by their joint range, then scaled and resized to the frame.
-    None when both frames are flat (no range to follow: the flow is zero).
-    """
+def flow_of_lumas(a: np.ndarray, b: np.ndarray, h: int, w: int) -> np.ndarray | None:
+    """Full-resolution flow (``h x w x 2``) from small luma ``a`` to ``b`` (both at
+    :func:`flow_size`), stretched by their joint range before going to 8 bits; None when both
+    are flat (no range to follow: the flow is zero)."""
     import cv2
 
-    h, w = current.shape[:2]
-    size = _flow_size(h, w)
-    a = flow_luma(current, ctx) if current_luma is None else current_luma
-    b = flow_luma(other, ctx)
+    size = flow_size(h, w)
     lo = min(float(a.min()), float(b.min()))
     hi = max(float(a.max()), float(b.max()))
     if not hi - lo > 1e-6:
@@ -76,9 +76,21 @@ def flow_field(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
     k = np.float32(255.0 / (hi - lo))
     a8 = np.rint((a - np.float32(lo)) * k).astype(np.uint8)
     b8 = np.rint((b - np.float32(lo)) * k).astype(np.uint8)
-    flow = _dis().calc(a8, b8, None)
+    flow = dis_engine().calc(a8, b8, None)
     flow *= np.array([w / size[0], h / size[1]], dtype=np.float32)
     return cv2.resize(flow, (w, h), interpolation=cv2.INTER_LINEAR)
+
+
+def flow_field(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
+               current_luma: np.ndarray | None = None) -> np.ndarray | None:
+    """Full-resolution flow ``F`` (``H x W x 2`` float32, x then y) with ``current(p) ~ other(p + F(p))``.
+
+    DIS optical flow on :func:`flow_luma` of both frames (``current_luma`` when the caller has
+    it already); None when both frames are flat.
+    """
+    h, w = current.shape[:2]
+    a = flow_luma(current, ctx) if current_luma is None else current_luma
+    return flow_of_lumas(a, flow_luma(other, ctx), h, w)
 
 
 def sample_along(image: np.ndarray, flow: np.ndarray, *, nearest: bool = False) -> np.ndarray:
@@ -86,7 +98,7 @@ def sample_along(image: np.ndarray, flow: np.ndarray, *, nearest: bool = False) 
     import cv2
 
     h, w = flow.shape[:2]
-    gx, gy = _grid(h, w)
+    gx, gy = pixel_grid(h, w)
     map_x = gx + flow[..., 0]
     map_y = gy + flow[..., 1]
     mode = cv2.INTER_NEAREST if nearest else cv2.INTER_LINEAR

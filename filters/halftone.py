@@ -10,7 +10,7 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._flow import _grid
+from ._flow import pixel_grid
 from ._motion import anchor_param, boil_param, flow_guide_param, motion_param, motion_radius, pattern_time
 from ._random import frame_rng
 from .base import FrameContext
@@ -31,7 +31,7 @@ def _disc_in_cell(r: np.ndarray) -> np.ndarray:
 def _screen_on_grid(h: int, w: int, period_px: float, angle_deg: float, shape: str,
                     phase: tuple[float, float]) -> np.ndarray:
     """:func:`screen_threshold` on the pixel grid (read-only; a fixed screen is made once)."""
-    t = screen_threshold(*_grid(h, w), period_px=period_px, angle_deg=angle_deg, shape=shape, phase=phase)
+    t = screen_threshold(*pixel_grid(h, w), period_px=period_px, angle_deg=angle_deg, shape=shape, phase=phase)
     t.flags.writeable = False
     return t
 
@@ -110,7 +110,7 @@ class Halftone(ParamFilter):
         if luma:
             v = colour.luma(v)[:, :, None]
         frame, flow = pattern_time(self, w, ctx)
-        gx, gy = _grid(h, wd)
+        gx, gy = pixel_grid(h, wd)
         if flow is not None:
             gx, gy = gx + flow[..., 0], gy + flow[..., 1]
         rnd = frame_rng(self.seed, frame).random(2)

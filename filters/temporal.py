@@ -12,7 +12,6 @@ from .base import FrameContext
 from .errors import FilterError
 from .params import ParamFilter, param
 
-
 def warp_to(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
             current_luma: np.ndarray | None = None) -> np.ndarray:
     """``other`` warped onto ``current`` with DIS optical flow (computed on small 8-bit luma).
