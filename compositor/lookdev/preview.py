@@ -20,12 +20,13 @@ from typing import Sequence
 
 import numpy as np
 
-import filters
 from compositor.errors import RenderError, UsageError
 from compositor.io import tempfiles
 from compositor.io.dtype import to_uint
+from compositor.io.output_safety import check_outputs
 from compositor.lookdev.inspect import view_plan
 from compositor.pipeline.load import InputLoader
+from compositor.pipeline.plan import as_chain
 from compositor.pipeline.runner import FrameRenderer
 
 #: Background and label colours of the sheet (8-bit RGB).
@@ -205,28 +206,12 @@ def _input_files(plan) -> set[str]:
     return files
 
 
-def _identity(path: str):
-    try:
-        st = os.stat(path)
-    except OSError:
-        return None
-    return (st.st_dev, st.st_ino)
-
-
 def check_sheet_path(path: str, plan, t_specs: Sequence[str], overwrite: bool) -> None:
-    """Refuse a sheet path that is not .png, is an input, sits in an input folder or exists."""
+    """Refuse a sheet path that is not .png, then what every output refuses (check_outputs)."""
     if os.path.splitext(path)[1].lower() != ".png":
         raise UsageError(f"-o: the contact sheet is a PNG; give a name ending in .png, not {path}")
-    real = os.path.realpath(path)
-    if real in _input_files(plan) or _identity(path) in {_identity(p) for p in _input_files(plan)} - {None}:
-        raise UsageError(f"-o: {path} would overwrite an input file; choose another name")
-    folders = {os.path.realpath(s) for s in t_specs if os.path.isdir(s)}
-    if os.path.dirname(real) in folders:
-        raise UsageError(f"-o: {path} is inside the input directory {os.path.dirname(real)}; write it elsewhere")
-    if os.path.isdir(path):
-        raise UsageError(f"-o: {path} is a directory; give a file name such as {path.rstrip('/')}/sheet.png")
-    if os.path.lexists(path) and not overwrite:
-        raise UsageError(f"-o: {path} already exists; use --overwrite to replace it")
+    check_outputs([path], _input_files(plan), [s for s in t_specs if os.path.isdir(s)], replace=overwrite,
+                  example="sheet.png")
 
 
 def write_atomic(path: str, data: bytes) -> None:
@@ -246,7 +231,7 @@ def make_preview(t0: str, t1: str, w: str, output: str, frames: Sequence[int], o
     if not frames:
         raise UsageError("--frame: give at least one frame")
 
-    chain = options.chain if isinstance(options.chain, filters.Chain) else filters.Chain([])
+    chain = as_chain(options.chain)
     chains = [chain] if compare is None else [chain, compare]
     # The plan reads the W neighbours of the widest temporal window of the chains shown.
     widest = max(chains, key=lambda c: c.radius_frames)

@@ -20,6 +20,7 @@ from compositor.colour.spaces import SpaceChoice, linear_counterpart
 from compositor.colour.transfer import linear_to_srgb
 from compositor.errors import UsageError
 from compositor.io.formats import is_video_name
+from compositor.io.output_safety import check_outputs
 from compositor.io.probe import ImageProps
 from compositor.io.sequence import FramePattern, output_pattern
 from compositor.io.video_write import DISPLAY_TRANSFER, Codec, choose_codec, fps_fraction
@@ -205,7 +206,8 @@ def plan_output(
         if primaries is not None and tuple(round(c, 4) for c in primaries) != rec709:
             metadata += (("chromaticities", primaries),)
     paths = [spec] if pattern is None else [pattern.path(f) for f in frames]
-    _check_safe(paths, input_paths, directory_inputs, opts)
+    check_outputs(paths, input_paths, directory_inputs, replace=opts.overwrite or opts.skip_existing,
+                  example="c.####.exr", keep_option=True)
     existing = tuple(p for p in paths if os.path.lexists(p))
     return OutputPlan(
         spec=spec,
@@ -238,31 +240,3 @@ def _input_fps(inputs: Mapping[str, InputPlan]) -> float | None:
             if props.fps:
                 return props.fps
     return None
-
-
-def _identity(path: str) -> tuple[int, int] | None:
-    try:
-        st = os.stat(path)
-    except OSError:
-        return None
-    return (st.st_dev, st.st_ino)
-
-
-def _check_safe(paths: list[str], input_paths: list[str], directory_inputs: list[str], opts: RenderOptions) -> None:
-    real_inputs = {os.path.realpath(p) for p in input_paths}
-    inode_inputs = {i for i in map(_identity, input_paths) if i}
-    for path in paths:
-        real = os.path.realpath(path)
-        if real in real_inputs or (_identity(path) in inode_inputs):
-            raise UsageError(f"-o: {path} would overwrite an input file; choose another output name")
-        if os.path.dirname(real) in directory_inputs:
-            raise UsageError(
-                f"-o: {path} is inside the input directory {os.path.dirname(real)}; "
-                "write outputs elsewhere so the inputs stay one sequence"
-            )
-        if os.path.isdir(path):
-            raise UsageError(f"-o: {path} is a directory; give a file name or pattern such as {path.rstrip('/')}/c.####.exr")
-    existing = [p for p in paths if os.path.lexists(p)]
-    if existing and not (opts.overwrite or opts.skip_existing):
-        more = f" and {len(existing) - 1} more" if len(existing) > 1 else ""
-        raise UsageError(f"-o: {existing[0]}{more} already exist(s); use --overwrite to replace or --skip-existing to keep")

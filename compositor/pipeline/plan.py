@@ -80,7 +80,8 @@ class Problems:
         raise error
 
 
-def _parse_chain(chain):
+def as_chain(chain) -> filters.Chain:
+    """A W chain given in any form (None, a filtergraph, a Chain, a sequence of filters) as a Chain."""
     if chain is None:
         return filters.Chain([])
     if isinstance(chain, str):
@@ -179,7 +180,7 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
     if opts.blend_space not in set(BlendSpace):
         raise UsageError(f"--blend-space must be {one_of(BlendSpace)}, got {opts.blend_space!r}")
     specs = three_inputs(t0, t1, w, opts)
-    chain = _parse_chain(specs.weights[0].chain)
+    chain = as_chain(specs.weights[0].chain)
     requested = None
     if opts.frames is not None:
         requested = parse_frames(opts.frames) if isinstance(opts.frames, str) else tuple(sorted(set(opts.frames)))

@@ -58,8 +58,7 @@ class TuneSession:
         # Every frame of the sequence: the page may scrub anywhere and add a temporal filter,
         # so W's frame map must cover the whole timeline.
         self.plan = view_plan(t0, t1, w, dataclasses.replace(options, frames=None))
-        chain = self.plan.chain
-        self.initial_chain = chain if isinstance(chain, filters.Chain) else filters.Chain([])
+        self.initial_chain = self.plan.chain
         self.loaders = cached_loaders(self.plan)
         self.save_path = Path(save_path)
         self.preview_width = int(preview_width)
