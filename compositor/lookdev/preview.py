@@ -5,7 +5,7 @@ colour (sRGB-encoded, as a PNG or video output shows them). ``--compare`` adds W
 composite of a second chain to each row, for a before/after. Only the frames shown (and the W
 neighbours a temporal filter needs) are decoded: the plan is made for those frames alone.
 
-The stages come from :meth:`FrameRenderer.stages`, the code path of a real render, at full
+The stages come from :meth:`FrameStages.stages`, the code path of a real render, at full
 resolution; tiles are only downscaled afterwards, so a blur of 3 px looks as it will in the
 render. The sheet is written atomically and never over an input.
 """
@@ -24,10 +24,9 @@ from compositor.errors import RenderError, UsageError
 from compositor.io import tempfiles
 from compositor.io.dtype import to_uint
 from compositor.io.output_safety import check_outputs
-from compositor.lookdev.inspect import view_plan
 from compositor.pipeline.load import InputLoader
-from compositor.pipeline.plan import as_chain
-from compositor.pipeline.runner import FrameRenderer
+from compositor.pipeline.plan import as_chain, plan_inputs
+from compositor.pipeline.runner import FrameStages
 
 #: Background and label colours of the sheet (8-bit RGB).
 _BG = (30, 30, 30)
@@ -179,7 +178,7 @@ def _chain_label(chain) -> str:
 def sheet_rows(plan, frames: Sequence[int], chains: Sequence, tile_width: int | None):
     """Render the stages of each frame for each chain; rows of (label, tile)."""
     loaders = cached_loaders(plan)  # decoded inputs are shared between the chains
-    renderers = [FrameRenderer(dataclasses.replace(plan, chain=chain), loaders=loaders) for chain in chains]
+    renderers = [FrameStages(dataclasses.replace(plan, chain=chain), loaders=loaders) for chain in chains]
     names = ("A", "B") if len(chains) > 1 else ("",)
     rows = []
     for frame in frames:
@@ -235,7 +234,7 @@ def make_preview(t0: str, t1: str, w: str, output: str, frames: Sequence[int], o
     chains = [chain] if compare is None else [chain, compare]
     # The plan reads the W neighbours of the widest temporal window of the chains shown.
     widest = max(chains, key=lambda c: c.radius_frames)
-    plan = view_plan(t0, t1, w, dataclasses.replace(options, frames=frames, chain=widest))
+    plan = plan_inputs(t0, t1, w, dataclasses.replace(options, frames=frames, chain=widest))
     check_sheet_path(output, plan, (t0, t1, w), overwrite)
     rows = sheet_rows(plan, frames, chains, tile_width)
     if compare is None:

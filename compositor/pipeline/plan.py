@@ -10,7 +10,7 @@ from __future__ import annotations
 import bisect
 import os
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Mapping
 
 import filters
@@ -32,7 +32,10 @@ _MAX_LISTED = 12
 
 
 @dataclass(frozen=True)
-class Plan:
+class InputsPlan:
+    """The inputs part of a plan: frames, each input's files, channels and colour, the working
+    space and the W chain. What the tools that render nothing to disk (preview, tune) need."""
+
     frames: tuple[int, ...]  # frames to render, in order
     timeline: tuple[int, ...]  # every frame of the sequence (temporal windows stop at its ends)
     inputs: Mapping[str, InputPlan]
@@ -40,7 +43,6 @@ class Plan:
     height: int
     working: SpaceChoice
     config: ColourConfig
-    output: OutputPlan
     chain: object  # filters.Chain
     options: RenderOptions
     notes: tuple[str, ...] = field(default=())
@@ -54,6 +56,13 @@ class Plan:
     @property
     def has_alpha(self) -> bool:
         return self.inputs["T0"].has_alpha or self.inputs["T1"].has_alpha
+
+
+@dataclass(frozen=True)
+class Plan(InputsPlan):
+    """A whole render's plan: the inputs part and what is written (the output plan)."""
+
+    output: OutputPlan = field(kw_only=True)
 
 
 class Problems:
@@ -174,6 +183,19 @@ def _read_headers(paths: dict[int, str], max_pixels: int, problems: Problems) ->
 
 def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = RenderOptions()) -> Plan:
     """Check everything a render needs from headers alone; raise InputError/UsageError (exit 2)."""
+    inputs = plan_inputs(t0, t1, w, options)
+    input_paths = _input_files(inputs.inputs)
+    directory_inputs = [os.path.realpath(s) for s in (t0, t1, w) if os.path.isdir(s)]
+    out = plan_output(output, inputs.frames, inputs.width, inputs.height, inputs.inputs, inputs.working,
+                      inputs.config, inputs.options, input_paths, directory_inputs, origin=inputs.origin)
+    note = matrix_note(out.from_working) if isinstance(out.from_working, Conversion) else None
+    notes = inputs.notes + ((f"the working space to the output: {note}",) if note else ())
+    parts = {f.name: getattr(inputs, f.name) for f in fields(InputsPlan)}
+    return Plan(**{**parts, "notes": notes}, output=out)
+
+
+def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions()) -> InputsPlan:
+    """The inputs part of the pre-flight: every input resolved, mapped and its headers checked."""
     opts = options
     if opts.missing not in set(Missing):
         raise UsageError(f"--missing must be {one_of(Missing)}, got {opts.missing!r}")
@@ -309,14 +331,9 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
     colour_names, naming = output_colour_names(inputs)
     if naming:
         notes.append(naming)
-    input_paths = _input_files(inputs)
-    directory_inputs = [os.path.realpath(s) for s in (t0, t1, w) if os.path.isdir(s)]
-    out = plan_output(output, frames, width, height, inputs, working, cfg, opts, input_paths, directory_inputs,
-                      origin=(x, y))
     conversions = [(f"{k} to the working space", p.to_working) for k, p in inputs.items()]
-    conversions.append(("the working space to the output", out.from_working))
     notes += [f"{what}: {note}" for what, c in conversions if isinstance(c, Conversion) and (note := matrix_note(c))]
-    return Plan(
+    return InputsPlan(
         frames=frames,
         timeline=timeline,
         inputs=inputs,
@@ -324,7 +341,6 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
         height=height,
         working=working,
         config=cfg,
-        output=out,
         chain=chain,
         options=opts,
         notes=tuple(notes),

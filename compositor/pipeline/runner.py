@@ -31,7 +31,7 @@ from compositor.pipeline.blend import blend_weights, composite
 from compositor.pipeline.load import Bands, InputLoader
 from compositor.pipeline.malloc import keep_freed_memory
 from compositor.pipeline.output import carried_metadata
-from compositor.pipeline.plan import Plan
+from compositor.pipeline.plan import InputsPlan, Plan
 from compositor.pipeline.wstage import LazyImages, WStage
 from filters.base import FrameContext
 
@@ -102,18 +102,18 @@ class _Result:
     nonfinite: dict
 
 
-class FrameRenderer:
-    """Everything needed to render one frame of a plan; shared by the worker threads.
+class FrameStages:
+    """The stages of one frame from the inputs plan alone: load, W stage, blend. What previews
+    and the tuner show, and what :class:`FrameRenderer` encodes and writes.
 
-    ``renderer(frame)`` renders and writes a frame; ``renderer.stages(frame)`` returns the
-    intermediate images (for previews and the tuner).
+    ``stages(frame)`` returns the intermediate images; ``has_alpha`` is False where the output
+    would drop alpha (the renderer decides), else the inputs'.
     """
 
-    def __init__(self, plan: Plan, loaders: dict[str, InputLoader] | None = None):
+    def __init__(self, plan: InputsPlan, loaders: dict[str, InputLoader] | None = None, *,
+                 has_alpha: bool | None = None):
         self.plan = plan
-        out = plan.output
-        # Alpha is read and blended only when the output stores it (not for 4:2:0 video).
-        self.has_alpha = out.codec.keeps_alpha(plan.has_alpha) if out.is_video else plan.has_alpha
+        self.has_alpha = plan.has_alpha if has_alpha is None else has_alpha
         # Loaders may be shared by renderers of one plan with different chains (the tuner).
         self.loaders = loaders or {label: InputLoader(p, plan.width, plan.height, alpha=self.has_alpha)
                                    for label, p in plan.inputs.items()}
@@ -122,12 +122,6 @@ class FrameRenderer:
         self._blend_space = plan.options.blend_space
         self.wstage = WStage(plan.chain, plan.timeline, self._load_w, self._context, self._guides)
         self.channels = plan.channels
-        self._names = plan.colour_names
-        if plan.has_alpha and not out.is_video:
-            self._names += ("A",)
-        self._metadata = out.metadata + (("bary-comp:w_chain", str(plan.chain)),)
-        self.pix_fmt = "yuv420p"  # set by the video writer
-        self._band_step = self._band_rows()
 
     def _load_w(self, frame: int) -> np.ndarray:
         return self.loaders["W"].load(frame).colour
@@ -201,6 +195,28 @@ class FrameRenderer:
     def to_display(self, array: np.ndarray) -> np.ndarray:
         """A working-space image as the display outputs show it (float32, [0, 1] not enforced)."""
         return conversion(self.plan.config, self.plan.working.name, SRGB)(array)
+
+
+class FrameRenderer(FrameStages):
+    """Everything needed to render one frame of a plan; shared by the worker threads.
+
+    ``renderer(frame)`` renders and writes a frame (whole or in bands of rows), encoded as the
+    output plan says.
+    """
+
+    plan: Plan
+
+    def __init__(self, plan: Plan, loaders: dict[str, InputLoader] | None = None):
+        out = plan.output
+        # Alpha is read and blended only when the output stores it (not for 4:2:0 video).
+        super().__init__(plan, loaders,
+                         has_alpha=out.codec.keeps_alpha(plan.has_alpha) if out.is_video else plan.has_alpha)
+        self._names = plan.colour_names
+        if plan.has_alpha and not out.is_video:
+            self._names += ("A",)
+        self._metadata = out.metadata + (("bary-comp:w_chain", str(plan.chain)),)
+        self.pix_fmt = "yuv420p"  # set by the video writer
+        self._band_step = self._band_rows()
 
     def video_planes(self, colour: np.ndarray, alpha: np.ndarray | None) -> list[np.ndarray]:
         """The planes of one video frame in the writer's pixel format."""

@@ -22,10 +22,10 @@ import numpy as np
 import filters
 from compositor.errors import BaryCompError
 from compositor.io.sequence import format_frames
-from compositor.lookdev.inspect import view_plan
 from compositor.lookdev.preview import cached_loaders, display_uint8, downscale, encode_png
 from compositor.pipeline.once import compute_once
-from compositor.pipeline.runner import FrameRenderer
+from compositor.pipeline.plan import plan_inputs
+from compositor.pipeline.runner import FrameStages
 from compositor.version import __version__
 from filters.params import params_of
 
@@ -57,7 +57,7 @@ class TuneSession:
                  preview_width: int = 640, command_prefix: str | None = None, view_budget: int = _VIEW_BUDGET):
         # Every frame of the sequence: the page may scrub anywhere and add a temporal filter,
         # so W's frame map must cover the whole timeline.
-        self.plan = view_plan(t0, t1, w, dataclasses.replace(options, frames=None))
+        self.plan = plan_inputs(t0, t1, w, dataclasses.replace(options, frames=None))
         self.initial_chain = self.plan.chain
         self.loaders = cached_loaders(self.plan)
         self.save_path = Path(save_path)
@@ -104,7 +104,7 @@ class TuneSession:
     # -- rendering ----------------------------------------------------------------------------
 
     def renderer(self, chain):
-        return FrameRenderer(dataclasses.replace(self.plan, chain=chain), loaders=self.loaders)
+        return FrameStages(dataclasses.replace(self.plan, chain=chain), loaders=self.loaders)
 
     def _compute(self, frame: int, chain) -> dict[str, np.ndarray]:
         renderer = self.renderer(chain)
