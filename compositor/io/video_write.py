@@ -222,7 +222,7 @@ class VideoWriter:
             self._stream = stream
             self._time_base = Fraction(1) / fps_fraction(fps)
         except Exception as exc:
-            self._discard()
+            self.discard()
             raise RenderError(f"cannot set up the {codec.name} encoder ({exc})", path=path) from None
 
     def write_planes(self, planes: list[np.ndarray]) -> None:
@@ -255,12 +255,13 @@ class VideoWriter:
                 self._container.mux(packet)
             self._container.close()
         except (OSError, av.FFmpegError) as exc:
-            self._discard()
+            self.discard()
             raise RenderError(f"finishing the video failed ({exc})", path=self.path) from None
         os.replace(self._tmp, self.path)
         done(self._tmp)
 
-    def _discard(self) -> None:
+    def discard(self) -> None:
+        """Close the file and remove it: nothing half-written stays."""
         try:
             self._container.close()
         except Exception:  # noqa: BLE001 - the file is removed whatever state the muxer is in
@@ -274,4 +275,4 @@ class VideoWriter:
         if exc_type is None:
             self.close()
         else:
-            self._discard()
+            self.discard()

@@ -116,7 +116,7 @@ def run_distributed(plan: Plan, inputs: tuple[str, str, str], *, scheduler: str 
         for _, future in pending:
             future.cancel()
         if writer is not None:
-            writer._discard()
+            writer.discard()
         client.close()
         if cluster is not None:
             cluster.close()

@@ -81,6 +81,10 @@ class InputLoader:
         self._tables: dict[tuple[int, int], tuple[list | None, bool]] = {}  # by (bits, channel count)
         self._video = _video_decoder(plan) if plan.source.is_video else None
 
+    def is_reused(self, source_frame: int | None) -> bool:
+        """Whether the source frame serves several frames (a still, a held frame): decoded whole, once."""
+        return source_frame in self._reused
+
     def load(self, frame: int) -> DecodedFrame:
         source_frame = self.plan.source_frame(frame)
         decoded = self._cache.get(source_frame)
@@ -174,7 +178,7 @@ class Bands:
         plan = loader.plan
         source_frame = plan.source_frame(frame)
         part = None
-        if source_frame is not None and source_frame not in loader._reused and not plan.source.is_video:
+        if source_frame is not None and not loader.is_reused(source_frame) and not plan.source.is_video:
             props = plan.props[source_frame]
             selection = plan.selection[source_frame]
             part = props.parts[selection.part]

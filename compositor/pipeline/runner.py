@@ -392,7 +392,7 @@ def run_plan(plan: Plan, *, progress: Progress | None = None, cancel: threading.
             writer = None
     except BaseException:
         if writer is not None:
-            writer._discard()
+            writer.discard()
         tempfiles.remove_all()
         raise
     finally:
