@@ -40,7 +40,7 @@ def _render_args(options) -> list[str]:
     default = RenderOptions()
     args: list[str] = []
     for name in ("missing", "t0_layer", "t1_layer", "w_layer", "t0_colorspace", "t1_colorspace", "w_colorspace",
-                 "ocio", "blend_space", "working_space"):
+                 "ocio", "blend_space", "working_space", "fps"):
         value = getattr(options, name)
         if value is not None and value != getattr(default, name):
             args += [f"--{name.replace('_', '-')}", str(value)]
@@ -183,7 +183,8 @@ def tune_command(
     save: Annotated[Optional[Path], typer.Option(help="Where Save writes the chain (default: the --chain file, else ./look.toml).")] = None,
     port: Annotated[int, typer.Option(min=0, max=65535, help="Port to listen on (0: a free one).")] = 0,
     host: Annotated[str, typer.Option(help="Address to listen on; keep the loopback default unless you trust the network.")] = "127.0.0.1",
-    preview_width: Annotated[int, typer.Option(min=16, help="Width the page's images are downscaled to (full=1 gives full resolution).")] = 640,
+    preview_width: Annotated[int, typer.Option(min=16, help="Width the page's images start at (the page offers 480, 960 and full as well).")] = 960,
+    fps: Annotated[Optional[float], typer.Option(help="Playback frame rate (default: input metadata, else 24).")] = None,
     no_browser: Annotated[bool, typer.Option("--no-browser", help="Do not open a web browser.")] = False,
     max_pixels: MaxPixelsOpt = 100_000_000,
 ) -> None:
@@ -197,7 +198,7 @@ def tune_command(
     opts = _options(missing=missing, t0_layer=t0_layer, t1_layer=t1_layer, w_layer=w_layer,
                     t0_colorspace=t0_colorspace, t1_colorspace=t1_colorspace, w_colorspace=w_colorspace,
                     ocio=ocio, blend_space=blend_space, working_space=working_space, clamp_w=clamp_w,
-                    chain=w_chain, max_pixels=max_pixels)
+                    chain=w_chain, max_pixels=max_pixels, fps=fps)
     save_path = save or chain or Path("look.toml")
     command = ["bary-comp", t0, t1, w, "-o", "out.mp4", *_render_args(opts)]
     try:

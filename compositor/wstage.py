@@ -81,6 +81,17 @@ class WStage:
             for key in [k for k in self._memo if self._index[k[1]] < cutoff]:
                 del self._memo[key]
 
+    def release_outside(self, frame: int, window: int) -> None:
+        """Forget intermediate frames that no frame within ``window`` frames of ``frame`` can
+        need: a player that loops or jumps back keeps a bounded memo."""
+        if not self._memo:
+            return
+        i = self._index.get(frame, 0)
+        lo, hi = i - window - self.radius, i + window + self.radius
+        with self._lock:
+            for key in [k for k in self._memo if not lo <= self._index[k[1]] <= hi]:
+                del self._memo[key]
+
     def _value(self, segment: int, frame: int, guides, w=None) -> np.ndarray:
         if segment == len(self._segments) - 1:
             # The final output is not shared: only the inputs of temporal filters are memoised.

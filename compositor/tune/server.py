@@ -4,8 +4,10 @@ Routes (exact paths; anything else is 404, so no path can reach a file outside t
 
 - ``GET /``, ``/index.html``, ``/static/tune.js``, ``/static/tune.css``: the page, read once
   from the package at start-up;
-- ``GET /render?frame=N&chain=TEXT&view=composite|w|w_filtered|t0|t1&full=0|1&format=png|jpeg``:
-  the image (``X-Bary-Chain`` holds the canonical chain text);
+- ``GET /render?frame=N&chain=TEXT&view=composite|w|w_filtered|t0|t1&width=PX&full=0|1&proxy=0|1&format=png|jpeg``:
+  the image, ``width`` pixels wide (default: the preview width; ``full=1``: full resolution;
+  ``proxy=1``: rendered on downscaled inputs where the chain allows, see ``proxy.py``);
+  ``X-Bary-Chain`` holds the canonical chain text, ``X-Bary-Proxy`` 1 for a proxy;
 - ``GET /api/state``, ``GET /api/filters``, ``GET /api/parse?chain=TEXT``;
 - ``POST /api/save`` with JSON ``{"chain": TEXT}``: writes the chain file.
 
@@ -157,10 +159,13 @@ class TuneHandler(BaseHTTPRequestHandler):
         frame = session.frame_number(_one(query, "frame"))
         chain = session.parse_chain(_one(query, "chain"))
         view = _one(query, "view") or "composite"
-        full = (_one(query, "full") or "0") not in ("0", "", "false", "no")
+        full = _flag(_one(query, "full"))
+        proxy = _flag(_one(query, "proxy"))
         fmt = (_one(query, "format") or "png").lower().replace("jpg", "jpeg")
-        body = session.render(frame, chain, view, full, fmt)
-        self._send(200, body, FORMATS[fmt], {"X-Bary-Chain": str(chain), "X-Bary-Frame": str(frame)})
+        width = _width(_one(query, "width"))
+        body, is_proxy = session.render(frame, chain, view, full, fmt, width, proxy)
+        self._send(200, body, FORMATS[fmt], {"X-Bary-Chain": str(chain), "X-Bary-Frame": str(frame),
+                                             "X-Bary-Proxy": "1" if is_proxy else "0"})
 
     def _save(self) -> None:
         ctype = (self.headers.get("Content-Type") or "").split(";")[0].strip().lower()
@@ -179,6 +184,22 @@ class TuneHandler(BaseHTTPRequestHandler):
         if not isinstance(data, dict) or not isinstance(data.get("chain"), str):
             raise RequestError('the body must be {"chain": "<filtergraph>"}')
         self._json(self.server.session.save(data["chain"]))
+
+
+def _flag(text: str | None) -> bool:
+    return (text or "0") not in ("0", "", "false", "no")
+
+
+def _width(text: str | None) -> int | None:
+    if not text:
+        return None
+    try:
+        width = int(text)
+    except ValueError:
+        raise RequestError(f"width must be a whole number of pixels, got {text!r}") from None
+    if width < 16:
+        raise RequestError(f"width must be at least 16 pixels, got {width}")
+    return width
 
 
 def _one(query: dict, name: str) -> str | None:

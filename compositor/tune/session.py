@@ -1,12 +1,16 @@
 """The tuner's state: one plan of the inputs, rendered through whatever chain the page asks for.
 
-Why a session object: moving a slider re-filters the same frame many times a second, so the
-decoded inputs are kept (a small per-input cache, shared by every chain), finished views are
-kept (a byte-bounded cache keyed by frame and canonical chain text), and concurrent requests
-for the same view wait for one computation instead of starting their own.
+Why a session object: moving a slider re-filters the same frame many times a second, and
+playback asks for the frames ahead of the playhead while the artist compares two chains. So the
+decoded inputs are kept (a small per-input cache, shared by every chain), one renderer is kept
+per recent chain (a temporal filter's intermediate frames are shared by the frames that follow,
+within a bounded window), finished views are kept (byte-bounded, keyed by frame, canonical
+chain text and width), and concurrent requests for the same view wait for one computation.
 
 Stages are computed at full resolution, exactly as a render would (filters measure sizes in
-pixels), and only then downscaled for the page, so what the page shows is the render.
+pixels); only the finished stage is downscaled for the page, in the working space (area
+averaging of light) and then converted to display, so a preview pixel is the mean of the light
+of the rendered pixels it covers and a full-resolution view is the render's pixels.
 """
 
 from __future__ import annotations
@@ -20,11 +24,36 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import BaryCompError
-from ..once import compute_once
+from .cache import ByteLRU
 
 VIEWS = ("composite", "w", "w_filtered", "t0", "t1")
+#: Views that do not depend on the chain: computed once per frame and width for every chain.
+PLAIN_VIEWS = ("t0", "t1", "w")
 FORMATS = {"png": "image/png", "jpeg": "image/jpeg"}
+#: The preview widths the page offers besides full resolution (and the --preview-width given).
+PREVIEW_WIDTHS = (480, 960)
 _VIEW_BUDGET = 512 * 2**20  # bytes of finished views kept
+_RENDERERS = 8  # renderers (and temporal memos) kept: exact and proxy, of A, B and the previous pair
+_PROXY_SIZES = 2  # preview widths whose downscaled inputs are kept
+_PROXY_LOADER_BUDGET = 64 * 2**20  # bytes of downscaled frames kept per input and width
+#: Frames either side of the latest one whose temporal intermediates a renderer keeps: the
+#: page renders a few frames ahead of the playhead, out of order.
+_MEMO_WINDOW = 16
+
+
+def _whole_pixels(array: np.ndarray) -> tuple[np.ndarray, int]:
+    """A C-contiguous float32 array whose first channels are ``array``, and their number.
+
+    Stages are often the colour channels of an RGBA buffer (T0 as read, the composite); OpenCV
+    resizes the whole buffer without the copy that making the colour channels contiguous costs
+    (a 1080p frame: about as long as the resize itself)."""
+    base = array.base
+    if (not array.flags.c_contiguous and isinstance(base, np.ndarray) and base.flags.c_contiguous
+            and base.dtype == np.float32 and base.ndim == 3 and base.shape[:2] == array.shape[:2]
+            and base.shape[2] <= 4 and array.strides == base.strides
+            and array.__array_interface__["data"][0] == base.__array_interface__["data"][0]):
+        return base, array.shape[2]
+    return np.ascontiguousarray(array, dtype=np.float32), array.shape[2]
 
 
 class RequestError(Exception):
@@ -65,11 +94,10 @@ class TuneSession:
         self.preview_width = int(preview_width)
         self.inputs = (t0, t1, w)
         self.command_prefix = command_prefix or f"bary-comp {t0} {t1} {w} -o out.mp4"
-        self._views: OrderedDict = OrderedDict()
-        self._sizes: dict = {}
-        self._bytes = 0
-        self._budget = view_budget
-        self._lock = threading.Lock()
+        self._views = ByteLRU(view_budget, lambda views: sum(a.nbytes for a in views.values()))
+        self._renderers: OrderedDict = OrderedDict()
+        self._proxy_loaders: OrderedDict = OrderedDict()
+        self._renderers_lock = threading.Lock()
         self._save_lock = threading.Lock()
 
     # -- chains -------------------------------------------------------------------------------
@@ -108,57 +136,112 @@ class TuneSession:
 
     # -- rendering ----------------------------------------------------------------------------
 
-    def renderer(self, chain):
+    def renderer(self, chain, width: int | None = None):
+        """The renderer of ``chain`` (at the proxy ``width``: on downscaled inputs), shared by
+        the requests for its frames."""
         from ..pipeline import FrameRenderer
 
-        return FrameRenderer(dataclasses.replace(self.plan, chain=chain), loaders=self.loaders)
+        key = (str(chain), width)
+        with self._renderers_lock:
+            renderer = self._renderers.get(key)
+            if renderer is None:
+                loaders = self.loaders if width is None else self._proxy_loaders_of(width)
+                renderer = FrameRenderer(dataclasses.replace(self.plan, chain=chain), loaders=loaders)
+                self._renderers[key] = renderer
+                while len(self._renderers) > _RENDERERS:
+                    self._renderers.popitem(last=False)
+            self._renderers.move_to_end(key)
+        return renderer
 
-    def _compute(self, frame: int, chain) -> dict[str, np.ndarray]:
+    def _proxy_loaders_of(self, width: int) -> dict:
+        from ..preview import CachedLoader
+        from .proxy import ProxyLoader
+
+        loaders = self._proxy_loaders.get(width)
+        if loaders is None:
+            height = max(1, round(self.plan.height * width / self.plan.width))
+            loaders = self._proxy_loaders[width] = {
+                label: CachedLoader(ProxyLoader(loader, width, height), budget=_PROXY_LOADER_BUDGET)
+                for label, loader in self.loaders.items()}
+            while len(self._proxy_loaders) > _PROXY_SIZES:
+                self._proxy_loaders.popitem(last=False)
+        self._proxy_loaders.move_to_end(width)
+        return loaders
+
+    def proxy_chain(self, chain, width: int):
+        """The chain a proxy ``width`` pixels wide runs, or None: no proxy at that width (full
+        resolution, or a pixel size that cannot be scaled)."""
+        from .proxy import proxy_chain
+
+        if width >= self.plan.width:
+            return None
+        return proxy_chain(chain, width / self.plan.width)
+
+    def width_of(self, width: int | None, full: bool = False) -> int:
+        """The width a view is shown at: ``width`` (default: the preview width), never wider
+        than the frame; ``full`` gives the frame's own width."""
+        if full:
+            return self.plan.width
+        return max(1, min(self.plan.width, int(width or self.preview_width)))
+
+    def _shown(self, renderer, array: np.ndarray, width: int) -> np.ndarray:
         from ..preview import display_uint8
 
-        renderer = self.renderer(chain)
+        if width < array.shape[1]:
+            import cv2
+
+            height = max(1, round(array.shape[0] * width / array.shape[1]))
+            whole, channels = _whole_pixels(array)
+            small = cv2.resize(whole, (width, height), interpolation=cv2.INTER_AREA)
+            array = small.reshape(height, width, whole.shape[2])[:, :, :channels]
+        return display_uint8(renderer, array)
+
+    def _compute(self, frame: int, chain, width: int, proxy) -> dict[str, np.ndarray]:
+        renderer = self.renderer(chain) if proxy is None else self.renderer(proxy, width)
         stages = renderer.stages(frame)
-        return {view: display_uint8(renderer, stages[view]) for view in VIEWS}
+        wstage = renderer.wstage
+        if wstage.radius:
+            wstage.release_outside(frame, _MEMO_WINDOW)
+        shown = {view: self._shown(renderer, stages[view], width) for view in ("w_filtered", "composite")}
+        for view in PLAIN_VIEWS:
+            shown[view] = self._views.get(("plain", frame, view, width, proxy is not None),
+                                          lambda v=view: {v: self._shown(renderer, stages[v], width)})[view]
+        return shown
 
-    def views(self, frame: int, chain) -> dict[str, np.ndarray]:
-        """Full-resolution 8-bit sRGB views of ``frame`` through ``chain`` (cached)."""
-        key = (frame, str(chain))
-        result, computed = compute_once(self._views, self._lock, key, lambda: self._compute(frame, chain))
-        with self._lock:
-            if not computed:
-                if key in self._views:
-                    self._views.move_to_end(key)
-                return result
-            size = sum(a.nbytes for a in result.values())
-            self._sizes[key] = size
-            self._bytes += size
-            while self._bytes > self._budget and len(self._views) > 1:
-                old, _ = self._views.popitem(last=False)
-                self._bytes -= self._sizes.pop(old, 0)
-        return result
+    def views(self, frame: int, chain, width: int | None = None, proxy=None) -> dict[str, np.ndarray]:
+        """8-bit sRGB views of ``frame`` through ``chain``, ``width`` pixels wide (default:
+        full resolution), cached; computed by ``proxy`` (see :meth:`proxy_chain`) when given."""
+        width = self.plan.width if width is None else width
+        key = (frame, str(chain), width, proxy is not None)
+        return self._views.get(key, lambda: self._compute(frame, chain, width, proxy))
 
-    def render(self, frame: int, chain, view: str = "composite", full: bool = False, fmt: str = "png") -> bytes:
-        """Encoded image bytes of one view (downscaled to the preview width unless ``full``)."""
+    def render(self, frame: int, chain, view: str = "composite", full: bool = False, fmt: str = "png",
+               width: int | None = None, proxy: bool = False) -> tuple[bytes, bool]:
+        """Encoded image bytes of one view, ``width`` pixels wide (default: the preview width;
+        ``full``: full resolution), and whether they are a proxy (asked for with ``proxy``,
+        given where the chain has one at that width)."""
         import filters
 
-        from ..preview import downscale, encode_png
+        from ..images.png import encode_png
 
         if view not in VIEWS:
             raise RequestError(f"view must be one of {', '.join(VIEWS)}, got {view!r}")
         if fmt not in FORMATS:
             raise RequestError(f"format must be png or jpeg, got {fmt!r}")
+        width = self.width_of(width, full)
+        by = self.proxy_chain(chain, width) if proxy else None
         try:
-            image = self.views(frame, chain)[view]
+            image = self.views(frame, chain, width, by)[view]
         except filters.FilterError as exc:
             raise RequestError(f"frame {frame}: {exc}") from None
-        if not full:
-            image = downscale(image, self.preview_width)
         if fmt == "png":
-            return encode_png(image, level=1)
+            # The render's own encoder (ISA-L deflate): several times faster than OpenCV's zlib
+            # on a grainy 960 px frame, which is most of a proxy's time.
+            return encode_png(image, level=1), by is not None
         import cv2
 
         ok, data = cv2.imencode(".jpg", np.ascontiguousarray(image[:, :, ::-1]), [cv2.IMWRITE_JPEG_QUALITY, 90])
-        return data.tobytes()
+        return data.tobytes(), by is not None
 
     # -- API ----------------------------------------------------------------------------------
 
@@ -176,6 +259,8 @@ class TuneSession:
             "width": plan.width,
             "height": plan.height,
             "preview_width": self.preview_width,
+            "preview_widths": sorted({*(w for w in PREVIEW_WIDTHS if w < plan.width), self.width_of(None)}),
+            "fps": plan.output.fps,
             "blend_space": plan.options.blend_space,
             "working_space": str(plan.working),
             "chain": str(self.initial_chain),
@@ -205,4 +290,4 @@ class TuneSession:
                 "chain_file_command": f"{self.command_prefix} --chain {shlex.quote(str(self.save_path))}"}
 
 
-__all__ = ["TuneSession", "RequestError", "VIEWS", "FORMATS", "chain_json"]
+__all__ = ["TuneSession", "RequestError", "VIEWS", "FORMATS", "PREVIEW_WIDTHS", "chain_json"]

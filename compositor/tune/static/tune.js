@@ -1,14 +1,29 @@
-// bary-comp tune: edits a W chain and shows the server's renders of it.
+// bary-comp tune: edits W chains and shows the server's renders of them, still or in playback.
 //
-// The chain lives here as [{name, values}]; every change turns it into filtergraph text and asks
-// the server for the visible views of the current frame. One request set is in flight at a
-// time and only the latest change is rendered next, so dragging a slider never queues work.
-// The server validates the chain: a bad value comes back as a 400 whose message is shown.
+// Two chains live here as [{name, values}], A and B; the controls edit one of them. Paused,
+// every change turns the chains into filtergraph text and asks the server for the visible
+// views of the current frame: a proxy first where the preview is smaller than the frame (the
+// chain run on downscaled inputs, fast), then the exact view. One request set is in flight at
+// a time and only the latest change is rendered next, so dragging a slider never queues work.
+// Playing, a clock moves the playhead at the sequence's fps; frames ahead of it are fetched in
+// the background into a small cache (a few frames, whatever the sequence's length), and a
+// frame not ready when its time comes is dropped, never waited for. The server validates the
+// chains: a bad value comes back as a 400 whose message is shown.
 "use strict";
 
 const $ = (id) => document.getElementById(id);
-const state = { frames: [], chain: [], filters: {}, presets: [], prefix: "", canonical: "" };
-let inflight = false, pending = false, renders = 0;
+const SIDES = ["A", "B"];
+const state = {
+  frames: [], chains: { A: [], B: [] }, edit: "A", filters: {}, presets: [], prefix: "",
+  canonical: { A: "", B: "" }, fps: 24, frameWidth: 0, width: 0, inIndex: 0, outIndex: 0, split: 0.5,
+  inputAt: null,
+};
+let inflight = false, pending = false, renders = 0, paints = 0;
+// Input-to-paint times (ms) of the latest changes: the first picture (a proxy or the exact
+// view) and the exact one. Read by the latency benchmark; bounded.
+const latency = { first: [], exact: [] };
+window.tunerLatency = latency;
+const LATENCY_KEEP = 500;
 
 async function getJSON(url, options) {
   const response = await fetch(url, options);
@@ -24,6 +39,10 @@ function showError(message) {
   document.body.dataset.error = message ? "1" : "0";
 }
 
+function edited() {
+  return state.chains[state.edit];
+}
+
 // ---- chain text -------------------------------------------------------------------------
 
 function valueText(param, value) {
@@ -32,8 +51,8 @@ function valueText(param, value) {
   return String(value).trim();
 }
 
-function chainText() {
-  return state.chain.map((f) => {
+function chainText(side) {
+  return state.chains[side].map((f) => {
     const decl = state.filters[f.name];
     const opts = decl.params.map((p) => `${p.name}=${valueText(p, f.values[p.name])}`);
     return opts.length ? `${f.name}=${opts.join(":")}` : f.name;
@@ -44,10 +63,65 @@ function commandFor(canonical) {
   return state.prefix + (canonical ? ` -w "${canonical}"` : "");
 }
 
-// ---- rendering --------------------------------------------------------------------------
+function showChain() {
+  const text = state.canonical[state.edit];
+  $("chain-text").textContent = text || "(no filters)";
+  $("command").textContent = commandFor(text);
+  $("caption-a").textContent = state.canonical.A || "(no filters)";
+  $("caption-b").textContent = state.canonical.B || "(no filters)";
+}
+
+// ---- frames -----------------------------------------------------------------------------
+
+function currentIndex() {
+  return Number($("frame").value);
+}
 
 function currentFrame() {
-  return state.frames[Number($("frame").value)] ?? state.frames[0];
+  return state.frames[currentIndex()] ?? state.frames[0];
+}
+
+function setIndex(index) {
+  const clamped = Math.max(0, Math.min(state.frames.length - 1, index));
+  $("frame").value = String(clamped);
+  $("frame-label").textContent = String(state.frames[clamped]);
+  document.body.dataset.frame = String(state.frames[clamped]);
+}
+
+function showRange() {
+  const whole = state.inIndex === 0 && state.outIndex === state.frames.length - 1;
+  $("range-label").textContent = whole ? "" : `in ${state.frames[state.inIndex]} out ${state.frames[state.outIndex]}`;
+  document.body.dataset.range = `${state.frames[state.inIndex]}-${state.frames[state.outIndex]}`;
+}
+
+function markIn() {
+  state.inIndex = currentIndex();
+  if (state.outIndex < state.inIndex) state.outIndex = state.inIndex;
+  showRange();
+}
+
+function markOut() {
+  state.outIndex = currentIndex();
+  if (state.inIndex > state.outIndex) state.inIndex = state.outIndex;
+  showRange();
+}
+
+function step(delta) {
+  pause();
+  setIndex(currentIndex() + delta);
+  scheduleRender();
+}
+
+function jump(index) {
+  pause();
+  setIndex(index);
+  scheduleRender();
+}
+
+// ---- what is shown ----------------------------------------------------------------------
+
+function comparing() {
+  return $("compare").value !== "off";
 }
 
 function visibleViews() {
@@ -55,71 +129,336 @@ function visibleViews() {
   return ["w", "w_filtered", "composite"];
 }
 
-function renderURL(frame, text, view, full) {
-  const q = new URLSearchParams({ frame: String(frame), chain: text, view, full: full ? "1" : "0" });
+// The images on screen: the side whose chain each shows, the view and the <img>.
+function slots() {
+  if (comparing()) {
+    const view = $("single-view").value;
+    return SIDES.map((side) => ({ side, view, img: $(`img-${side.toLowerCase()}`) }));
+  }
+  return visibleViews().map((view) => ({ side: "A", view, img: $(`img-${view}`) }));
+}
+
+function proxyHelps() {
+  return state.width !== "full" && state.width < state.frameWidth;
+}
+
+function renderURL(frame, text, view, { full = false, proxy = false } = {}) {
+  const q = new URLSearchParams({ frame: String(frame), chain: text, view });
+  if (full || state.width === "full") q.set("full", "1");
+  else q.set("width", String(state.width));
+  if (proxy) q.set("proxy", "1");
   return `/render?${q.toString()}`;
 }
 
+async function fetchImage(url) {
+  const response = await fetch(url);
+  if (!response.ok) {
+    const data = await response.json().catch(() => ({ error: `HTTP ${response.status}` }));
+    throw new Error(data.error || `HTTP ${response.status}`);
+  }
+  return {
+    url, chain: response.headers.get("X-Bary-Chain") || "", proxy: response.headers.get("X-Bary-Proxy") === "1",
+    blob: await response.blob(),
+  };
+}
+
+function nextFrame() {
+  return new Promise((resolve) => requestAnimationFrame(() => resolve()));
+}
+
+// Put a fetched image on an <img>: resolves once it is decoded (the next animation frame
+// paints it); the previous blob URL is given back.
+function showImage(img, result, objectURL) {
+  const old = img.src;
+  return new Promise((resolve) => {
+    img.onload = img.onerror = () => {
+      if (old.startsWith("blob:") && old !== img.src) URL.revokeObjectURL(old);
+      resolve();
+    };
+    img.dataset.url = result.url;
+    img.dataset.chain = result.chain;
+    img.dataset.proxy = result.proxy ? "1" : "0";
+    img.src = objectURL || URL.createObjectURL(result.blob);
+  });
+}
+
+async function paint(list, results) {
+  await Promise.all(list.map((slot, i) => (results[i].painted ? null : showImage(slot.img, results[i]))));
+  for (const r of results) r.painted = true;
+  await nextFrame();
+  paints += 1;
+  document.body.dataset.painted = String(paints);
+}
+
+function record(kind, since) {
+  if (since === null) return;
+  const ms = performance.now() - since;
+  latency[kind].push(ms);
+  if (latency[kind].length > LATENCY_KEEP) latency[kind].shift();
+  return ms;
+}
+
+// ---- still rendering --------------------------------------------------------------------
+
 function scheduleRender() {
+  if (state.inputAt === null) state.inputAt = performance.now();
+  if (player.playing) {
+    restartPlayback();
+    return;
+  }
   pending = true;
   if (!inflight) pump();
+}
+
+function busy(on) {
+  $("busy").hidden = !on;
+  document.body.dataset.busy = on ? "1" : "0";
 }
 
 async function pump() {
   pending = false;
   inflight = true;
-  $("busy").hidden = false;
-  document.body.dataset.busy = "1";
+  busy(true);
+  const since = state.inputAt;
+  state.inputAt = null;
   const frame = currentFrame();
-  const text = chainText();
-  const views = visibleViews();
+  const list = slots();
+  const texts = list.map((slot) => chainText(slot.side));
   try {
-    const results = await Promise.all(views.map(async (view) => {
-      const url = renderURL(frame, text, view, false);
-      const response = await fetch(url);
-      if (!response.ok) {
-        const data = await response.json().catch(() => ({ error: `HTTP ${response.status}` }));
-        throw new Error(data.error || `HTTP ${response.status}`);
-      }
-      return { view, url, chain: response.headers.get("X-Bary-Chain") || "", blob: await response.blob() };
-    }));
-    await Promise.all(results.map((r) => showImage(r)));
-    state.canonical = results[0].chain;
-    $("chain-text").textContent = state.canonical || "(no filters)";
-    $("command").textContent = commandFor(state.canonical);
-    $("full-link").href = renderURL(frame, text, views[views.length - 1], true);
-    showError("");
-    renders += 1;
-    document.body.dataset.rendered = String(renders);
+    const proxy = proxyHelps();
+    let results = await Promise.all(list.map((slot, i) => fetchImage(renderURL(frame, texts[i], slot.view, { proxy }))));
+    if (player.playing) throw new Error("superseded");
+    await paint(list, results);
+    const first = record("first", since);
+    if (results.some((r) => r.proxy) && !pending) {
+      // The exact view of the same frame replaces the proxy.
+      results = await Promise.all(list.map((slot, i) => (results[i].proxy
+        ? fetchImage(renderURL(frame, texts[i], slot.view)) : results[i])));
+      if (!pending && !player.playing) await paint(list, results);
+    }
+    if (!pending && !player.playing) {
+      const exact = record("exact", since);
+      $("latency").textContent = `updated in ${Math.round(first)} ms` + (exact !== first ? ` (exact ${Math.round(exact)} ms)` : "");
+      list.forEach((slot, i) => { state.canonical[slot.side] = results[i].chain; });
+      showChain();
+      $("full-link").href = renderURL(frame, texts[texts.length - 1], list[list.length - 1].view, { full: true });
+      showError("");
+      renders += 1;
+      document.body.dataset.rendered = String(renders);
+    }
   } catch (err) {
-    showError(err.message);
+    if (err.message !== "superseded") showError(err.message);
   }
   inflight = false;
-  $("busy").hidden = true;
-  document.body.dataset.busy = "0";
-  if (pending) pump();
+  busy(false);
+  if (pending && !player.playing) pump();
 }
 
-function showImage(result) {
-  const img = $(`img-${result.view}`);
-  const old = img.src;
-  return new Promise((resolve) => {
-    img.onload = img.onerror = () => {
-      if (old.startsWith("blob:")) URL.revokeObjectURL(old);
-      resolve();
-    };
-    img.dataset.url = result.url;
-    img.dataset.chain = result.chain;
-    img.src = URL.createObjectURL(result.blob);
-  });
+// ---- playback ---------------------------------------------------------------------------
+
+const AHEAD = 8; // frames fetched ahead of the playhead (the page's cache holds no more)
+const PARALLEL = 2; // requests in flight while playing
+const player = {
+  playing: false, generation: 0, cache: new Map(), inflight: 0, clock: null, startIndex: 0, lastShown: -1,
+  shownAt: [], shown: 0, dropped: 0, renderMs: 0,
+};
+
+function rangeLength() {
+  return state.outIndex - state.inIndex + 1;
 }
+
+// The frame index ``steps`` frames after ``start`` in the in/out range (looping), or -1 past
+// the out point without loop.
+function advance(start, steps) {
+  const pos = start - state.inIndex + steps;
+  if (pos < rangeLength()) return state.inIndex + pos;
+  return $("loop").checked ? state.inIndex + (pos % rangeLength()) : -1;
+}
+
+function forget(entry) {
+  for (const url of entry.urls || []) URL.revokeObjectURL(url);
+}
+
+function dropCache() {
+  for (const entry of player.cache.values()) forget(entry);
+  player.cache.clear();
+}
+
+function restartPlayback() {
+  player.generation += 1;
+  dropCache();
+  player.startIndex = currentIndex();
+  player.clock = null; // starts when the first frame is ready
+  player.lastShown = -1;
+}
+
+function play() {
+  if (player.playing || !state.frames.length) return;
+  const i = currentIndex();
+  if (i < state.inIndex || i >= state.outIndex) setIndex(state.inIndex);
+  player.playing = true;
+  player.shownAt = [];
+  restartPlayback();
+  document.body.dataset.playing = "1";
+  $("play").innerHTML = "&#x23F8;&#xFE0E;";
+  $("play").setAttribute("aria-label", "pause");
+  requestAnimationFrame(tick);
+}
+
+function pause() {
+  if (!player.playing) return;
+  player.playing = false;
+  player.generation += 1;
+  dropCache();
+  document.body.dataset.playing = "0";
+  $("play").innerHTML = "&#x25B6;&#xFE0E;";
+  $("play").setAttribute("aria-label", "play");
+  state.inputAt = null;
+  pending = true;
+  if (!inflight) pump(); // the exact view of the frame it stopped on
+}
+
+function togglePlay() {
+  if (player.playing) pause(); else play();
+}
+
+async function fetchAhead(index) {
+  const entry = { ready: false, urls: null, results: null };
+  const generation = player.generation;
+  player.cache.set(index, entry);
+  player.inflight += 1;
+  const started = performance.now();
+  try {
+    const list = slots();
+    const frame = state.frames[index];
+    const results = await Promise.all(list.map((slot) => fetchImage(renderURL(frame, chainText(slot.side), slot.view,
+                                                                              { proxy: proxyHelps() }))));
+    const urls = results.map((r) => URL.createObjectURL(r.blob));
+    entry.urls = urls;
+    // Decoded now, so showing it later costs no decode on the playhead's frame.
+    await Promise.all(urls.map((u) => { const im = new Image(); im.src = u; return im.decode().catch(() => null); }));
+    if (generation !== player.generation || player.cache.get(index) !== entry) {
+      forget(entry);
+      return;
+    }
+    entry.results = results;
+    entry.ready = true;
+    const ms = performance.now() - started;
+    player.renderMs = player.renderMs ? 0.8 * player.renderMs + 0.2 * ms : ms;
+  } catch (err) {
+    if (generation === player.generation) { showError(err.message); pause(); }
+    forget(entry);
+  } finally {
+    player.inflight -= 1;
+  }
+}
+
+function showEntry(index, entry, now) {
+  const list = slots();
+  list.forEach((slot, i) => { showImage(slot.img, entry.results[i], entry.urls[i]); });
+  entry.urls = null; // the <img>s own them now
+  player.cache.delete(index);
+  if (player.lastShown >= 0) {
+    const gap = (index - player.lastShown + rangeLength()) % rangeLength();
+    if (gap > 1) player.dropped += gap - 1;
+  }
+  player.lastShown = index;
+  player.shown += 1;
+  player.shownAt.push(now);
+  while (player.shownAt.length && now - player.shownAt[0] > 1000) player.shownAt.shift();
+  setIndex(index);
+  list.forEach((slot, i) => { state.canonical[slot.side] = entry.results[i].chain; });
+  document.body.dataset.shown = String(player.shown);
+  document.body.dataset.dropped = String(player.dropped);
+}
+
+function tick(now) {
+  if (!player.playing) return;
+  let target;
+  if (player.clock === null) {
+    target = player.startIndex;
+    const first = player.cache.get(target);
+    if (first && first.ready) player.clock = now;
+  } else {
+    target = advance(player.startIndex, Math.floor((now - player.clock) * state.fps / 1000));
+    if (target < 0) {
+      pause();
+      return;
+    }
+  }
+  const entry = player.cache.get(target);
+  if (entry && entry.ready && target !== player.lastShown) showEntry(target, entry, now);
+  // Fetch from the first frame a request can still make in time; forget frames behind.
+  const late = player.clock === null ? 0 : Math.ceil(player.renderMs * state.fps / 1000);
+  const wanted = new Set();
+  for (let k = 0; k < AHEAD + late; k++) {
+    const index = advance(target, k);
+    if (index < 0) break;
+    wanted.add(index);
+    if (k >= late && !player.cache.has(index) && player.inflight < PARALLEL && index !== player.lastShown) fetchAhead(index);
+  }
+  for (const [index, cached] of player.cache) {
+    if (!wanted.has(index)) { forget(cached); player.cache.delete(index); }
+  }
+  const fps = player.clock === null ? 0 : player.shownAt.length / Math.min(1, Math.max(0.001, (now - player.clock) / 1000));
+  $("fps-label").textContent = `${fps.toFixed(1)} of ${state.fps} fps, ${player.dropped} dropped`;
+  document.body.dataset.fps = fps.toFixed(2);
+  requestAnimationFrame(tick);
+}
+
+// ---- layout -----------------------------------------------------------------------------
 
 function applyLayout() {
-  const single = $("layout").value === "single";
+  const compare = comparing();
+  const single = compare || $("layout").value === "single";
   $("single-view").hidden = !single;
+  $("layout").hidden = compare;
+  $("images").hidden = compare;
+  $("compare-images").hidden = !compare;
+  $("compare-images").className = $("compare").value === "side" ? "side" : "wipe";
   $("images").className = single ? "single" : "side";
   const shown = new Set(visibleViews());
   for (const fig of document.querySelectorAll("#images figure")) fig.hidden = !shown.has(fig.dataset.view);
+  applySplit();
+}
+
+function applySplit() {
+  const pct = `${(state.split * 100).toFixed(2)}%`;
+  $("img-b").style.clipPath = $("compare").value === "wipe" ? `inset(0 0 0 ${pct})` : "";
+  $("split").style.left = pct;
+  document.body.dataset.split = state.split.toFixed(3);
+}
+
+function wipeDragging() {
+  const stack = $("stack");
+  let dragging = false;
+  const moveTo = (event) => {
+    const box = stack.getBoundingClientRect();
+    if (box.width <= 0) return;
+    state.split = Math.max(0, Math.min(1, (event.clientX - box.left) / box.width));
+    applySplit();
+  };
+  stack.addEventListener("pointerdown", (event) => {
+    if ($("compare").value !== "wipe") return;
+    dragging = true;
+    stack.setPointerCapture(event.pointerId);
+    moveTo(event);
+    event.preventDefault();
+  });
+  stack.addEventListener("pointermove", (event) => { if (dragging) moveTo(event); });
+  const stop = () => { dragging = false; };
+  stack.addEventListener("pointerup", stop);
+  stack.addEventListener("pointercancel", stop);
+}
+
+function setEdit(side) {
+  state.edit = side;
+  for (const s of SIDES) $(`edit-${s.toLowerCase()}`).setAttribute("aria-pressed", String(s === side));
+  document.body.dataset.edit = side;
+  $("save").textContent = `Save ${side}`;
+  if (side === "B" && !comparing()) { $("compare").value = "wipe"; applyLayout(); }
+  buildControls();
+  showChain();
 }
 
 // ---- controls ---------------------------------------------------------------------------
@@ -231,8 +570,8 @@ function paramRow(f, p) {
 
 function moveFilter(i, delta) {
   const j = i + delta;
-  if (j < 0 || j >= state.chain.length) return;
-  [state.chain[i], state.chain[j]] = [state.chain[j], state.chain[i]];
+  if (j < 0 || j >= edited().length) return;
+  [edited()[i], edited()[j]] = [edited()[j], edited()[i]];
   buildControls();
   scheduleRender();
 }
@@ -240,13 +579,13 @@ function moveFilter(i, delta) {
 function buildControls() {
   const host = $("chain");
   host.replaceChildren();
-  if (!state.chain.length) {
+  if (!edited().length) {
     const empty = document.createElement("p");
     empty.className = "muted";
     empty.textContent = "No filters: W is used as rendered. Add a filter or apply a preset.";
     host.append(empty);
   }
-  state.chain.forEach((f, i) => {
+  edited().forEach((f, i) => {
     const decl = state.filters[f.name];
     const box = document.createElement("div");
     box.className = "filter";
@@ -259,7 +598,7 @@ function buildControls() {
     head.append(title);
     for (const [text, label, action] of [["\u2191", "move up", () => moveFilter(i, -1)],
                                          ["\u2193", "move down", () => moveFilter(i, 1)],
-                                         ["\u2715", "remove", () => { state.chain.splice(i, 1); buildControls(); scheduleRender(); }]]) {
+                                         ["\u2715", "remove", () => { edited().splice(i, 1); buildControls(); scheduleRender(); }]]) {
       const b = document.createElement("button");
       b.textContent = text;
       b.title = label;
@@ -286,7 +625,7 @@ async function applyPreset() {
   const name = $("preset").value;
   try {
     const data = await getJSON(`/api/parse?${new URLSearchParams({ chain: name })}`);
-    state.chain = data.filters;
+    state.chains[state.edit] = data.filters;
     buildControls();
     scheduleRender();
   } catch (err) {
@@ -294,16 +633,19 @@ async function applyPreset() {
   }
 }
 
+// Save writes the chain of the side being edited, and nothing is written without it.
 async function save() {
   $("save-status").textContent = "saving...";
+  const side = state.edit;
   try {
     const data = await getJSON("/api/save", {
-      method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify({ chain: chainText() }),
+      method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify({ chain: chainText(side) }),
     });
-    $("save-status").textContent = `saved ${data.saved}`;
+    $("save-status").textContent = `saved ${side} to ${data.saved}`;
     document.body.dataset.saved = data.chain;
-    $("chain-text").textContent = data.chain || "(no filters)";
-    $("command").textContent = data.command;
+    document.body.dataset.savedSide = side;
+    state.canonical[side] = data.chain;
+    showChain();
     showError("");
   } catch (err) {
     $("save-status").textContent = "not saved";
@@ -311,30 +653,84 @@ async function save() {
   }
 }
 
+function onKey(event) {
+  const target = event.target;
+  const tag = target && target.tagName;
+  if (tag === "INPUT" || tag === "SELECT" || tag === "TEXTAREA") return; // typing and sliders keep their keys
+  if (event.ctrlKey || event.metaKey || event.altKey) return;
+  if (tag === "BUTTON" && (event.key === " " || event.key === "Enter")) return;
+  const actions = {
+    " ": togglePlay,
+    ArrowLeft: () => step(-1),
+    ArrowRight: () => step(1),
+    Home: () => jump(state.inIndex),
+    End: () => jump(state.outIndex),
+    "[": markIn,
+    "]": markOut,
+  };
+  const action = actions[event.key];
+  if (!action) return;
+  event.preventDefault();
+  action();
+}
+
+function resolutionOptions(st) {
+  const select = $("resolution");
+  for (const w of st.preview_widths) select.append(new Option(`${w} px`, String(w), false, w === st.preview_width));
+  select.append(new Option(`full (${st.width} px)`, "full", false, st.preview_width >= st.width));
+  state.width = select.value === "full" ? "full" : Number(select.value);
+}
+
 async function init() {
   try {
     const [st, listing] = await Promise.all([getJSON("/api/state"), getJSON("/api/filters")]);
     state.frames = st.frames;
-    state.chain = st.filters;
+    state.chains.A = st.filters;
     state.prefix = st.command_prefix;
-    state.canonical = st.chain;
+    state.canonical.A = st.chain;
+    state.fps = st.fps;
+    state.frameWidth = st.width;
+    state.outIndex = st.frames.length - 1;
     for (const f of listing.filters) state.filters[f.name] = f;
-    $("inputs").textContent = `T0 ${st.inputs.T0} | T1 ${st.inputs.T1} | W ${st.inputs.W} | ${st.width}x${st.height}, blend ${st.blend_space} in ${st.working_space}`;
+    $("inputs").textContent = `T0 ${st.inputs.T0} | T1 ${st.inputs.T1} | W ${st.inputs.W} | ${st.width}x${st.height}, ${st.fps} fps, blend ${st.blend_space} in ${st.working_space}`;
+    resolutionOptions(st);
     const slider = $("frame");
     slider.max = String(Math.max(0, state.frames.length - 1));
-    slider.value = String(Math.max(0, state.frames.indexOf(st.frame)));
-    $("frame-label").textContent = String(currentFrame());
-    slider.addEventListener("input", () => { $("frame-label").textContent = String(currentFrame()); scheduleRender(); });
+    setIndex(Math.max(0, state.frames.indexOf(st.frame)));
+    showRange();
+    slider.addEventListener("input", () => { setIndex(currentIndex()); scheduleRender(); });
     for (const f of listing.filters) $("add-filter").append(new Option(`${f.name}: ${f.summary}`, f.name));
     for (const p of listing.presets) $("preset").append(new Option(`${p.name}: ${p.chain}`, p.name));
-    $("add").addEventListener("click", () => { state.chain.push(defaults($("add-filter").value)); buildControls(); scheduleRender(); });
+    $("add").addEventListener("click", () => { edited().push(defaults($("add-filter").value)); buildControls(); scheduleRender(); });
     $("apply-preset").addEventListener("click", applyPreset);
     $("save").addEventListener("click", save);
     $("save").title = `write ${st.save_path}`;
-    for (const id of ["layout", "single-view"]) $(id).addEventListener("change", () => { applyLayout(); scheduleRender(); });
-    $("chain-text").textContent = st.chain || "(no filters)";
-    $("command").textContent = st.command;
-    buildControls();
+    $("play").addEventListener("click", togglePlay);
+    $("prev").addEventListener("click", () => step(-1));
+    $("next").addEventListener("click", () => step(1));
+    $("first").addEventListener("click", () => jump(state.inIndex));
+    $("last").addEventListener("click", () => jump(state.outIndex));
+    $("mark-in").addEventListener("click", markIn);
+    $("mark-out").addEventListener("click", markOut);
+    $("clear-range").addEventListener("click", () => { state.inIndex = 0; state.outIndex = state.frames.length - 1; showRange(); });
+    $("edit-a").addEventListener("click", () => setEdit("A"));
+    $("edit-b").addEventListener("click", () => setEdit("B"));
+    $("b-from-a").addEventListener("click", () => {
+      state.chains.B = structuredClone(state.chains.A);
+      if (!comparing()) { $("compare").value = "wipe"; applyLayout(); }
+      buildControls();
+      scheduleRender();
+    });
+    $("b-none").addEventListener("click", () => { state.chains.B = []; buildControls(); scheduleRender(); });
+    $("resolution").addEventListener("change", () => {
+      state.width = $("resolution").value === "full" ? "full" : Number($("resolution").value);
+      scheduleRender();
+    });
+    for (const id of ["layout", "single-view", "compare"]) $(id).addEventListener("change", () => { applyLayout(); scheduleRender(); });
+    document.addEventListener("keydown", onKey);
+    wipeDragging();
+    showChain();
+    setEdit("A");
     applyLayout();
     document.body.dataset.ready = "1";
     scheduleRender();
