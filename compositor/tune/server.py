@@ -197,8 +197,8 @@ def _width(text: str | None) -> int | None:
         width = int(text)
     except ValueError:
         raise RequestError(f"width must be a whole number of pixels, got {text!r}") from None
-    if width < 16:
-        raise RequestError(f"width must be at least 16 pixels, got {width}")
+    if width < 1:
+        raise RequestError(f"width must be at least 1 pixel, got {width}")
     return width
 
 

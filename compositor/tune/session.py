@@ -4,13 +4,15 @@ Why a session object: moving a slider re-filters the same frame many times a sec
 playback asks for the frames ahead of the playhead while the artist compares two chains. So the
 decoded inputs are kept (a small per-input cache, shared by every chain), one renderer is kept
 per recent chain (a temporal filter's intermediate frames are shared by the frames that follow,
-within a bounded window), finished views are kept (byte-bounded, keyed by frame, canonical
-chain text and width), and concurrent requests for the same view wait for one computation.
+within a bounded window), a frame's stages are kept briefly (the views of one frame asked for
+at once share them) and finished views are kept, each cache bounded in bytes, so memory does
+not grow with the sequence; concurrent requests for the same value wait for one computation.
 
-Stages are computed at full resolution, exactly as a render would (filters measure sizes in
+Exact views are computed at full resolution, as a render would (filters measure sizes in
 pixels); only the finished stage is downscaled for the page, in the working space (area
 averaging of light) and then converted to display, so a preview pixel is the mean of the light
-of the rendered pixels it covers and a full-resolution view is the render's pixels.
+of the rendered pixels it covers and a full-resolution view is the render's pixels. Proxies
+(``proxy.py``) run the chain on downscaled inputs instead: the page shows one first.
 """
 
 from __future__ import annotations
@@ -32,13 +34,23 @@ PLAIN_VIEWS = ("t0", "t1", "w")
 FORMATS = {"png": "image/png", "jpeg": "image/jpeg"}
 #: The preview widths the page offers besides full resolution (and the --preview-width given).
 PREVIEW_WIDTHS = (480, 960)
-_VIEW_BUDGET = 512 * 2**20  # bytes of finished views kept
+_VIEW_BUDGET = 256 * 2**20  # bytes of finished 8-bit views kept
+#: Bytes of working-space stages kept (inputs, filtered W and composite: about 160 MB for a
+#: 1080p RGBA frame), so that the views of a frame asked for at once, and both sides of an A/B,
+#: share their computations.
+_STAGE_BUDGET = 320 * 2**20
 _RENDERERS = 8  # renderers (and temporal memos) kept: exact and proxy, of A, B and the previous pair
 _PROXY_SIZES = 2  # preview widths whose downscaled inputs are kept
 _PROXY_LOADER_BUDGET = 64 * 2**20  # bytes of downscaled frames kept per input and width
 #: Frames either side of the latest one whose temporal intermediates a renderer keeps: the
 #: page renders a few frames ahead of the playhead, out of order.
 _MEMO_WINDOW = 16
+
+
+def _stage_bytes(stages: dict) -> int:
+    """Bytes the stages keep alive (inputs shared with the loaders' caches counted too: an
+    entry may outlive them there)."""
+    return sum(stages[k].nbytes for k in ("t0", "t1", "w", "result", "w_filtered") if stages.get(k) is not None)
 
 
 def _whole_pixels(array: np.ndarray) -> tuple[np.ndarray, int]:
@@ -94,7 +106,8 @@ class TuneSession:
         self.preview_width = int(preview_width)
         self.inputs = (t0, t1, w)
         self.command_prefix = command_prefix or f"bary-comp {t0} {t1} {w} -o out.mp4"
-        self._views = ByteLRU(view_budget, lambda views: sum(a.nbytes for a in views.values()))
+        self._views = ByteLRU(view_budget, lambda image: image.nbytes)
+        self._stages = ByteLRU(_STAGE_BUDGET, _stage_bytes)
         self._renderers: OrderedDict = OrderedDict()
         self._proxy_loaders: OrderedDict = OrderedDict()
         self._renderers_lock = threading.Lock()
@@ -196,24 +209,32 @@ class TuneSession:
             array = small.reshape(height, width, whole.shape[2])[:, :, :channels]
         return display_uint8(renderer, array)
 
-    def _compute(self, frame: int, chain, width: int, proxy) -> dict[str, np.ndarray]:
+    def stages(self, frame: int, chain, width: int, proxy=None) -> tuple[object, dict]:
+        """The renderer and the stages of ``frame`` through ``chain`` (through ``proxy`` at
+        ``width`` when given), cached."""
         renderer = self.renderer(chain) if proxy is None else self.renderer(proxy, width)
-        stages = renderer.stages(frame)
-        wstage = renderer.wstage
-        if wstage.radius:
-            wstage.release_outside(frame, _MEMO_WINDOW)
-        shown = {view: self._shown(renderer, stages[view], width) for view in ("w_filtered", "composite")}
-        for view in PLAIN_VIEWS:
-            shown[view] = self._views.get(("plain", frame, view, width, proxy is not None),
-                                          lambda v=view: {v: self._shown(renderer, stages[v], width)})[view]
-        return shown
 
-    def views(self, frame: int, chain, width: int | None = None, proxy=None) -> dict[str, np.ndarray]:
-        """8-bit sRGB views of ``frame`` through ``chain``, ``width`` pixels wide (default:
-        full resolution), cached; computed by ``proxy`` (see :meth:`proxy_chain`) when given."""
+        def compute():
+            stages = renderer.stages(frame)
+            if renderer.wstage.radius:
+                renderer.wstage.release_outside(frame, _MEMO_WINDOW)
+            return stages
+
+        key = (frame, str(chain), width if proxy is not None else None)
+        return renderer, self._stages.get(key, compute)
+
+    def view(self, frame: int, chain, view: str, width: int | None = None, proxy=None) -> np.ndarray:
+        """One 8-bit sRGB view of ``frame`` through ``chain``, ``width`` pixels wide (default:
+        full resolution), cached; computed by ``proxy`` (see :meth:`proxy_chain`) when given.
+        T0, T1 and W as read are shared by every chain."""
         width = self.plan.width if width is None else width
-        key = (frame, str(chain), width, proxy is not None)
-        return self._views.get(key, lambda: self._compute(frame, chain, width, proxy))
+        key = (frame, None if view in PLAIN_VIEWS else str(chain), view, width, proxy is not None)
+
+        def compute():
+            renderer, stages = self.stages(frame, chain, width, proxy)
+            return self._shown(renderer, stages[view], width)
+
+        return self._views.get(key, compute)
 
     def render(self, frame: int, chain, view: str = "composite", full: bool = False, fmt: str = "png",
                width: int | None = None, proxy: bool = False) -> tuple[bytes, bool]:
@@ -231,7 +252,7 @@ class TuneSession:
         width = self.width_of(width, full)
         by = self.proxy_chain(chain, width) if proxy else None
         try:
-            image = self.views(frame, chain, width, by)[view]
+            image = self.view(frame, chain, view, width, by)
         except filters.FilterError as exc:
             raise RequestError(f"frame {frame}: {exc}") from None
         if fmt == "png":

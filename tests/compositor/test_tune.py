@@ -61,12 +61,12 @@ def direct_composite(root, chain_text: str, frame: int, tmp_path) -> np.ndarray:
 
 
 class Tuner:
-    def __init__(self, root, tmp_path, chain="blur=sigma_px=1.0"):
+    def __init__(self, root, tmp_path, chain="blur=sigma_px=1.0", preview_width=640):
         self.root = root
         self.save_path = tmp_path / "look.toml"
         opts = RenderOptions(chain=filters.parse(chain))
         self.session = TuneSession(str(root / "T0"), str(root / "T1"), str(root / "W"), opts,
-                                   save_path=self.save_path, preview_width=640)
+                                   save_path=self.save_path, preview_width=preview_width)
         self.server = make_server(self.session, "127.0.0.1", 0)
         self.url = url_of(self.server)
         self.port = self.server.server_address[1]

@@ -210,6 +210,14 @@ function scheduleRender() {
   if (!inflight) pump();
 }
 
+// While a slider is dragged only proxies are asked for: an exact view started between two
+// moves would take the cores from the next proxy.
+const EXACT_AFTER_MS = 80;
+
+function idle(ms) {
+  return new Promise((resolve) => setTimeout(resolve, ms));
+}
+
 function busy(on) {
   $("busy").hidden = !on;
   document.body.dataset.busy = on ? "1" : "0";
@@ -230,8 +238,9 @@ async function pump() {
     if (player.playing) throw new Error("superseded");
     await paint(list, results);
     const first = record("first", since);
+    if (results.some((r) => r.proxy) && !pending) await idle(EXACT_AFTER_MS);
     if (results.some((r) => r.proxy) && !pending) {
-      // The exact view of the same frame replaces the proxy.
+      // The exact view of the same frame replaces the proxy, once the slider rests.
       results = await Promise.all(list.map((slot, i) => (results[i].proxy
         ? fetchImage(renderURL(frame, texts[i], slot.view)) : results[i])));
       if (!pending && !player.playing) await paint(list, results);

@@ -1,0 +1,213 @@
+"""Feedback latency of ``bary-comp tune``: input event to new picture painted, in headless Chromium.
+
+For each case the tuner runs as a user starts it (``bary-comp tune ... --no-browser
+--preview-width 960``, its own process), Debian's Chromium opens the page through Selenium, and a
+slider of the chain is moved one step at a time with the keyboard (a real ``input`` event), 50
+times. The page itself measures each change (``window.tunerLatency``): ``performance.now()`` in
+the input handler, and again in the ``requestAnimationFrame`` after the new images' ``load``.
+``first`` is the first new picture (a proxy where the preview is narrower than the frame),
+``exact`` the exact view that replaces it. Each change is waited for before the next (nothing
+queues), and every value is new (no cached view is reused).
+
+    python -m benchmarks.tuner_latency                      # sample and 1920x1080 EXR, both layouts
+    python -m benchmarks.tuner_latency --cases exr --changes 20 --json tuner.json
+
+The 1080p EXR frames come from benchmarks/data.py (8 frames, cached in benchmarks/.data/).
+Chromium and its driver are installed with apt-get when missing and running as root. The load
+average and the share of the other cores' time (other work on a shared machine) are printed
+with each case: latency on a busy machine is not latency on an idle one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+CHROMIUM = "/usr/bin/chromium"
+CHROMEDRIVER = "/usr/bin/chromedriver"
+#: Ceiling of each wait: a hung page fails the benchmark instead of hanging it.
+SAFETY_NET_S = 300
+
+#: name -> (chain the tuner starts with, filter index whose slider moves, parameter)
+CHAINS = {
+    "pointwise": ("hue=shift_deg=30,saturation=factor=1.4", 0, "shift_deg"),
+    "blur": ("hue=shift_deg=30,blur=sigma_px=3", 1, "sigma_px"),
+}
+LAYOUTS = ("single", "side")  # the composite alone; W | W after the chain | composite
+
+
+def _have_browser() -> bool:
+    return os.path.exists(CHROMIUM) and os.path.exists(CHROMEDRIVER)
+
+
+def ensure_browser(log=print) -> None:
+    if _have_browser():
+        return
+    if os.geteuid() != 0 or not shutil.which("apt-get"):
+        sys.exit("missing Chromium: sudo apt-get install -y chromium chromium-driver")
+    log("installing chromium and chromium-driver with apt-get ...")
+    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+    subprocess.run(["apt-get", "update", "-qq"], env=env, check=False)
+    subprocess.run(["apt-get", "install", "-y", "-qq", "--no-install-recommends", "chromium", "chromium-driver"],
+                   env=env, check=False)
+    if not _have_browser():
+        sys.exit("apt-get did not install chromium and chromium-driver")
+
+
+def inputs(case: str, log=print) -> tuple[list[str], str]:
+    """The three input folders of a case and a description."""
+    if case == "sample":
+        root = REPO / "sample_sequences"
+        return [str(root / k) for k in ("T0", "T1", "W")], "sample_sequences (480x270 PNG)"
+    from benchmarks import data
+
+    sets = data.ensure(("exr",), width=1920, height=1080, frames=8, log=log)
+    s = sets["exr"]
+    return [str(s.dir(k)) for k in data.SEQUENCES], "1920x1080 EXR half ZIP (benchmarks/data.py)"
+
+
+class TunerProcess:
+    """``bary-comp tune`` in its own process, as a user runs it."""
+
+    def __init__(self, folders: list[str], chain: str, preview_width: int, workdir: str):
+        cmd = [sys.executable, "-m", "compositor", "tune", *folders, "--no-browser", "-w", chain,
+               "--preview-width", str(preview_width), "--save", os.path.join(workdir, "look.toml")]
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=workdir)
+        self.url = self.proc.stdout.readline().strip()
+        if not self.url.startswith("http://"):
+            self.close()
+            raise SystemExit(f"the tuner did not start: {self.proc.stderr.read()}")
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(30)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+
+
+def open_browser(profile: str):
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage",
+                 f"--user-data-dir={profile}", "--window-size=1600,1000"):
+        options.add_argument(flag)
+    driver = webdriver.Chrome(service=Service(executable_path=CHROMEDRIVER), options=options)
+    driver.set_script_timeout(SAFETY_NET_S)
+    return driver
+
+
+def wait_for(driver, script: str) -> None:
+    end = time.monotonic() + SAFETY_NET_S
+    while time.monotonic() < end:
+        if driver.execute_script(f"return ({script});"):
+            return
+        time.sleep(0.01)
+    error = driver.execute_script("return document.getElementById('error').textContent;")
+    raise SystemExit(f"the page did not answer ({script}); page error: {error!r}")
+
+
+def percentile(values: list[float], q: float) -> float:
+    """Nearest-rank percentile (p95 of 50 changes: the 48th smallest)."""
+    ordered = sorted(values)
+    rank = max(1, min(len(ordered), -(-len(ordered) * q // 100)))
+    return ordered[int(rank) - 1]
+
+
+def load_state() -> tuple[float, float | None]:
+    from benchmarks.measure import machine_busy_s
+
+    return os.getloadavg()[0], machine_busy_s()
+
+
+def measure(driver, url: str, layout: str, index: int, param: str, changes: int) -> dict:
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+    from selenium.webdriver.support.ui import Select
+
+    driver.get(url)
+    wait_for(driver, "document.body.dataset.ready === '1' && Number(document.body.dataset.rendered) > 0")
+    if layout == "single":
+        count = driver.execute_script("return Number(document.body.dataset.rendered);")
+        Select(driver.find_element(By.ID, "layout")).select_by_value("single")
+        wait_for(driver, f"Number(document.body.dataset.rendered) > {count}")
+    slider = driver.find_element(By.CSS_SELECTOR, f'.filter[data-index="{index}"] input[type=range][data-param="{param}"]')
+    for _ in range(changes):
+        done = driver.execute_script("return window.tunerLatency.exact.length;")
+        slider.send_keys(Keys.ARROW_RIGHT)
+        wait_for(driver, f"window.tunerLatency.exact.length > {done} && document.body.dataset.busy === '0'")
+    got = driver.execute_script("return window.tunerLatency;")
+    proxy = driver.execute_script("return document.getElementById('img-composite').dataset.url.includes('proxy=1');")
+    return {"first": got["first"][-changes:], "exact": got["exact"][-changes:], "proxy": bool(proxy)}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.tuner_latency", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--cases", default="sample,exr", help="comma-separated: sample, exr")
+    ap.add_argument("--chains", default=",".join(CHAINS), help=f"comma-separated: {', '.join(CHAINS)}")
+    ap.add_argument("--layouts", default=",".join(LAYOUTS), help="comma-separated: single, side")
+    ap.add_argument("--changes", type=int, default=50)
+    ap.add_argument("--preview-width", type=int, default=960)
+    ap.add_argument("--json", help="write the results here")
+    args = ap.parse_args(argv)
+    ensure_browser()
+    results = []
+    print(f"{'case':<8} {'chain':<10} {'layout':<7} {'first p50':>10} {'first p95':>10} {'exact p50':>10} "
+          f"{'exact p95':>10}  machine")
+    with tempfile.TemporaryDirectory(prefix="bary-tuner-bench-") as work:
+        driver = open_browser(os.path.join(work, "profile"))
+        try:
+            for case in args.cases.split(","):
+                folders, described = inputs(case)
+                for name in args.chains.split(","):
+                    chain, index, param = CHAINS[name]
+                    tuner = TunerProcess(folders, chain, args.preview_width, work)
+                    try:
+                        for layout in args.layouts.split(","):
+                            load0, busy0 = load_state()
+                            t0 = time.monotonic()
+                            got = measure(driver, tuner.url, layout, index, param, args.changes)
+                            wall = time.monotonic() - t0
+                            load1, busy1 = load_state()
+                            cores = os.cpu_count() or 1
+                            busy = None if busy0 is None else (busy1 - busy0) / (wall * cores)
+                            row = {
+                                "case": case, "inputs": described, "chain": chain, "moved": param, "layout": layout,
+                                "changes": args.changes, "preview_width": args.preview_width, "proxy": got["proxy"],
+                                **{f"{k}_p{q}_ms": round(percentile(got[k], q), 1) for k in ("first", "exact")
+                                   for q in (50, 95)},
+                                "load_average": [round(load0, 2), round(load1, 2)],
+                                "machine_busy_share": None if busy is None else round(busy, 2),
+                                "first_ms": [round(v, 1) for v in got["first"]],
+                                "exact_ms": [round(v, 1) for v in got["exact"]],
+                            }
+                            results.append(row)
+                            print(f"{case:<8} {name:<10} {layout:<7} {row['first_p50_ms']:>10} {row['first_p95_ms']:>10} "
+                                  f"{row['exact_p50_ms']:>10} {row['exact_p95_ms']:>10}  load {load0:.1f}->{load1:.1f}, "
+                                  f"cores busy {'?' if busy is None else f'{busy:.0%}'}", flush=True)
+                    finally:
+                        tuner.close()
+        finally:
+            driver.quit()
+    if args.json:
+        Path(args.json).write_text(json.dumps({"time_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                                               "cores": os.cpu_count(), "results": results}, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
