@@ -49,8 +49,8 @@ def proxy_chain(chain, scale: float):
 
 
 class ProxyLoader:
-    """An input loader whose frames are ``width`` x ``height`` (area-averaged from the decoded
-    frame; values stay within the range they had, so ``bounded`` still holds)."""
+    """An input loader whose frames are ``width`` x ``height`` (area-averaged colour of the
+    decoded frame; values stay within the range they had, so ``bounded`` still holds)."""
 
     def __init__(self, loader, width: int, height: int):
         self._loader = loader
@@ -61,9 +61,9 @@ class ProxyLoader:
         import cv2
 
         layer = self._loader.load(frame)
-        pixels = layer.pixels
-        small = cv2.resize(np.ascontiguousarray(pixels), self.size, interpolation=cv2.INTER_AREA)
-        small = small.reshape(self.size[1], self.size[0], pixels.shape[2])
+        colour = np.ascontiguousarray(layer.colour)  # the tuner's loaders read no alpha
+        small = cv2.resize(colour, self.size, interpolation=cv2.INTER_AREA)
+        small = small.reshape(self.size[1], self.size[0], colour.shape[2])
         return dataclasses.replace(layer, pixels=small, shared=True)
 
 

@@ -94,14 +94,18 @@ class TuneSession:
         import filters
 
         from ..inspect import view_plan
-        from ..preview import cached_loaders
+        from ..loader import InputLoader
+        from ..preview import CachedLoader
 
         # Every frame of the sequence: the page may scrub anywhere and add a temporal filter,
         # so W's frame map must cover the whole timeline.
         self.plan = view_plan(t0, t1, w, dataclasses.replace(options, frames=None))
         chain = self.plan.chain
         self.initial_chain = chain if isinstance(chain, filters.Chain) else filters.Chain([])
-        self.loaders = cached_loaders(self.plan)
+        # The page shows colour only, and a composite's colour does not depend on alpha (each
+        # channel is blended alone): inputs are read without alpha and blended in three channels.
+        self.loaders = {label: CachedLoader(InputLoader(p, self.plan.width, self.plan.height, alpha=False))
+                        for label, p in self.plan.inputs.items()}
         self.save_path = Path(save_path)
         self.preview_width = int(preview_width)
         self.inputs = (t0, t1, w)
@@ -160,6 +164,7 @@ class TuneSession:
             if renderer is None:
                 loaders = self.loaders if width is None else self._proxy_loaders_of(width)
                 renderer = FrameRenderer(dataclasses.replace(self.plan, chain=chain), loaders=loaders)
+                renderer.has_alpha = False  # the loaders hold colour only (see __init__)
                 self._renderers[key] = renderer
                 while len(self._renderers) > _RENDERERS:
                     self._renderers.popitem(last=False)

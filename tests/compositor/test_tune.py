@@ -1,7 +1,8 @@
 """``bary-comp tune``: the server renders exactly what a render computes, serves nothing but its
 page, rejects bad requests with a message, stops on Ctrl-C; and in a real headless Chromium
 (Debian's ``chromium`` + ``chromium-driver``, driven by Selenium) moving a slider changes the
-composite and Save writes the chain the page shows.
+composite and Save writes the chain the page shows. Playback, A/B and keys: test_tune_player.py;
+preview widths and proxies: test_tune_preview.py.
 
 The browser is installed with apt when missing and running as root (as in CI); elsewhere the
 browser test is skipped with the reason. Set ``BARY_COMP_TUNER_SCREENSHOT=PATH`` to also write a
@@ -374,9 +375,17 @@ def test_screenshot_for_the_docs(browser, tmp_path, monkeypatch):
     monkeypatch.chdir(samples.parent)  # the page then shows relative input names
     t = Tuner(Path(samples.name), tmp_path, chain="hue=shift_deg=40,saturation=factor=1.6,blur=sigma_px=3")
     try:
-        browser.set_window_size(1500, 720)
+        from selenium.webdriver.common.by import By
+        from selenium.webdriver.support.ui import Select
+
+        browser.set_window_size(1500, 860)
         browser.get(t.url)
         settled(browser, 0)
+        # The A/B wipe: the look (A) against W as rendered (B), split at 40 %.
+        count = renders(browser)
+        Select(browser.find_element(By.ID, "compare")).select_by_value("wipe")
+        settled(browser, count)
+        browser.execute_script("state.split = 0.4; applySplit();")
         png = browser.get_screenshot_as_png()
     finally:
         t.close()

@@ -74,9 +74,13 @@ def test_bad_widths_are_400(tuner, query, message):
     assert status == 400 and message in json.loads(body)["error"]
 
 
-def test_state_offers_preview_widths_and_the_sequence_fps(tuner):
+def test_state_offers_preview_widths_and_the_fps(tuner, seqs):
     state = json.loads(tuner.get("/api/state")[2])
-    assert state["fps"] == 24.0 and state["preview_widths"] == [16]
+    assert state["fps"] == 24.0 and state["preview_widths"] == [16]  # PNGs carry no fps: 24
+    root, _ = seqs
+    session = TuneSession(str(root / "T0"), str(root / "T1"), str(root / "W"), RenderOptions(fps=12.5),
+                          preview_width=8)
+    assert session.state()["fps"] == 12.5 and session.state()["preview_widths"] == [8]
 
 
 @pytest.fixture
@@ -101,3 +105,22 @@ def test_playing_a_long_sequence_keeps_the_caches_bounded(long_sequence):
     renderer = session.renderer(chain)
     # Intermediates within the playback window of the last frame only, not one per frame seen.
     assert 0 < len(renderer.wstage._memo) <= 16 + 2 + 1
+
+
+def test_rgba_inputs_show_the_colour_the_render_blends(tmp_path):
+    # The tuner reads no alpha (the page shows colour; each channel is blended alone): its
+    # composite of RGBA EXRs is the colour numpy blends from the stored values.
+    rng = np.random.default_rng(5)
+    values = {}
+    for label in ("T0", "T1", "W"):
+        values[label] = rng.random((12, 16, 4), dtype=np.float32)
+        write_sequence(tmp_path / label, "x", {1: values[label]}, ext="exr", channels=("R", "G", "B", "A"))
+    t = Tuner(tmp_path, tmp_path, chain="")
+    try:
+        status, _, body = t.get("/render?frame=1&chain=gamma=gamma=1.5&full=1")
+    finally:
+        t.close()
+    assert status == 200
+    w = ref.srgb_decode(ref.gamma(ref.srgb_encode(values["W"][:, :, :3].astype(np.float64)), 1.5))
+    want = codes(ref.blend(values["T0"][:, :, :3], values["T1"][:, :, :3], w))
+    assert np.abs(decode_png(body) - want).max() <= 0.5 + 1e-3

@@ -398,7 +398,7 @@ function tick(now) {
   const entry = player.cache.get(target);
   if (entry && entry.ready && target !== player.lastShown) showEntry(target, entry, now);
   // Fetch from the first frame a request can still make in time; forget frames behind.
-  const late = player.clock === null ? 0 : Math.ceil(player.renderMs * state.fps / 1000);
+  const late = player.clock === null ? 0 : Math.min(2 * AHEAD, Math.ceil(player.renderMs * state.fps / 1000));
   const wanted = new Set();
   for (let k = 0; k < AHEAD + late; k++) {
     const index = advance(target, k);
@@ -465,9 +465,9 @@ function setEdit(side) {
   for (const s of SIDES) $(`edit-${s.toLowerCase()}`).setAttribute("aria-pressed", String(s === side));
   document.body.dataset.edit = side;
   $("save").textContent = `Save ${side}`;
-  if (side === "B" && !comparing()) { $("compare").value = "wipe"; applyLayout(); }
   buildControls();
   showChain();
+  if (side === "B" && !comparing()) { $("compare").value = "wipe"; applyLayout(); scheduleRender(); }
 }
 
 // ---- controls ---------------------------------------------------------------------------
