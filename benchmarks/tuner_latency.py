@@ -5,8 +5,9 @@ For each case the tuner runs as a user starts it (``bary-comp tune ... --no-brow
 slider of the chain is moved one step at a time with the keyboard (a real ``input`` event), 50
 times. The page itself measures each change (``window.tunerLatency``): ``performance.now()`` in
 the input handler, and again in the ``requestAnimationFrame`` after the new images' ``load``.
-``first`` is the first new picture (a proxy where the preview is narrower than the frame),
-``exact`` the exact view that replaces it. Each change is waited for before the next (nothing
+``first`` is the first new picture (a proxy where the preview is narrower than the frame;
+``proxies`` counts them), ``exact`` the exact view that replaces it once the slider rests (80 ms
+after the proxy is painted). Each change is waited for before the next (nothing
 queues), and every value is new (no cached view is reused).
 
     python -m benchmarks.tuner_latency                      # sample and 1920x1080 EXR, both layouts
@@ -146,13 +147,13 @@ def measure(driver, url: str, layout: str, index: int, param: str, changes: int)
         Select(driver.find_element(By.ID, "layout")).select_by_value("single")
         wait_for(driver, f"Number(document.body.dataset.rendered) > {count}")
     slider = driver.find_element(By.CSS_SELECTOR, f'.filter[data-index="{index}"] input[type=range][data-param="{param}"]')
+    proxies = driver.execute_script("return window.tunerLatency.proxies;")
     for _ in range(changes):
         done = driver.execute_script("return window.tunerLatency.exact.length;")
         slider.send_keys(Keys.ARROW_RIGHT)
         wait_for(driver, f"window.tunerLatency.exact.length > {done} && document.body.dataset.busy === '0'")
     got = driver.execute_script("return window.tunerLatency;")
-    proxy = driver.execute_script("return document.getElementById('img-composite').dataset.url.includes('proxy=1');")
-    return {"first": got["first"][-changes:], "exact": got["exact"][-changes:], "proxy": bool(proxy)}
+    return {"first": got["first"][-changes:], "exact": got["exact"][-changes:], "proxies": got["proxies"] - proxies}
 
 
 def main(argv=None) -> int:
@@ -166,8 +167,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     ensure_browser()
     results = []
-    print(f"{'case':<8} {'chain':<10} {'layout':<7} {'first p50':>10} {'first p95':>10} {'exact p50':>10} "
-          f"{'exact p95':>10}  machine")
+    print(f"{'case':<8} {'chain':<10} {'layout':<7} {'proxies':>7} {'first p50':>10} {'first p95':>10} "
+          f"{'exact p50':>10} {'exact p95':>10}  machine")
     with tempfile.TemporaryDirectory(prefix="bary-tuner-bench-") as work:
         driver = open_browser(os.path.join(work, "profile"))
         try:
@@ -187,7 +188,7 @@ def main(argv=None) -> int:
                             busy = None if busy0 is None else (busy1 - busy0) / (wall * cores)
                             row = {
                                 "case": case, "inputs": described, "chain": chain, "moved": param, "layout": layout,
-                                "changes": args.changes, "preview_width": args.preview_width, "proxy": got["proxy"],
+                                "changes": args.changes, "preview_width": args.preview_width, "proxies_first": got["proxies"],
                                 **{f"{k}_p{q}_ms": round(percentile(got[k], q), 1) for k in ("first", "exact")
                                    for q in (50, 95)},
                                 "load_average": [round(load0, 2), round(load1, 2)],
@@ -196,7 +197,8 @@ def main(argv=None) -> int:
                                 "exact_ms": [round(v, 1) for v in got["exact"]],
                             }
                             results.append(row)
-                            print(f"{case:<8} {name:<10} {layout:<7} {row['first_p50_ms']:>10} {row['first_p95_ms']:>10} "
+                            print(f"{case:<8} {name:<10} {layout:<7} {got['proxies']:>7} "
+                                  f"{row['first_p50_ms']:>10} {row['first_p95_ms']:>10} "
                                   f"{row['exact_p50_ms']:>10} {row['exact_p95_ms']:>10}  load {load0:.1f}->{load1:.1f}, "
                                   f"cores busy {'?' if busy is None else f'{busy:.0%}'}", flush=True)
                     finally:

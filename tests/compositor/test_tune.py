@@ -378,22 +378,22 @@ def test_screenshot_for_the_docs(browser, tmp_path, monkeypatch):
         from selenium.webdriver.common.by import By
         from selenium.webdriver.support.ui import Select
 
-        browser.set_window_size(1500, 860)
+        browser.set_window_size(1400, 800)
         browser.get(t.url)
         settled(browser, 0)
-        # The A/B wipe: the look (A) against W as rendered (B), split at 40 %.
+        # The A/B wipe: the look (A) against W as rendered (B), split in the middle.
         count = renders(browser)
         Select(browser.find_element(By.ID, "compare")).select_by_value("wipe")
         settled(browser, count)
-        browser.execute_script("state.split = 0.4; applySplit();")
+        browser.execute_script("state.split = 0.5; applySplit();")
         png = browser.get_screenshot_as_png()
     finally:
         t.close()
     import cv2
 
     image = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)[:, :, ::-1]
-    if image.shape[1] > 1200:
-        image = cv2.resize(image, (1200, round(image.shape[0] * 1200 / image.shape[1])), interpolation=cv2.INTER_AREA)
+    if image.shape[1] > 1100:
+        image = cv2.resize(image, (1100, round(image.shape[0] * 1100 / image.shape[1])), interpolation=cv2.INTER_AREA)
     ok, data = cv2.imencode(".png", np.ascontiguousarray(image[:, :, ::-1]), [cv2.IMWRITE_PNG_COMPRESSION, 9])
     assert ok and len(data) < 300_000
     Path(target).write_bytes(data.tobytes())

@@ -21,7 +21,7 @@ const state = {
 let inflight = false, pending = false, renders = 0, paints = 0;
 // Input-to-paint times (ms) of the latest changes: the first picture (a proxy or the exact
 // view) and the exact one. Read by the latency benchmark; bounded.
-const latency = { first: [], exact: [] };
+const latency = { first: [], exact: [], proxies: 0 };
 window.tunerLatency = latency;
 const LATENCY_KEEP = 500;
 
@@ -238,6 +238,7 @@ async function pump() {
     if (player.playing) throw new Error("superseded");
     await paint(list, results);
     const first = record("first", since);
+    if (since !== null && results.some((r) => r.proxy)) latency.proxies += 1;
     if (results.some((r) => r.proxy) && !pending) await idle(EXACT_AFTER_MS);
     if (results.some((r) => r.proxy) && !pending) {
       // The exact view of the same frame replaces the proxy, once the slider rests.
@@ -309,7 +310,7 @@ function play() {
   player.shownAt = [];
   restartPlayback();
   document.body.dataset.playing = "1";
-  $("play").innerHTML = "&#x23F8;&#xFE0E;";
+  $("play").textContent = "||";
   $("play").setAttribute("aria-label", "pause");
   requestAnimationFrame(tick);
 }
@@ -422,6 +423,7 @@ function applyLayout() {
   const single = compare || $("layout").value === "single";
   $("single-view").hidden = !single;
   $("layout").hidden = compare;
+  $("layout-label").textContent = compare ? "View" : "Layout";
   $("images").hidden = compare;
   $("compare-images").hidden = !compare;
   $("compare-images").className = $("compare").value === "side" ? "side" : "wipe";
