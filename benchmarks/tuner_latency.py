@@ -8,7 +8,8 @@ the input handler, and again in the ``requestAnimationFrame`` after the new imag
 ``first`` is the first new picture (a proxy where the preview is narrower than the frame;
 ``proxies`` counts them), ``exact`` the exact view that replaces it once the slider rests (80 ms
 after the proxy is painted). Each change is waited for before the next (nothing
-queues), and every value is new (no cached view is reused).
+queues), and every value is new (no cached view is reused). ``cpu/chg`` is the tuner process's
+CPU time per change (user + system), which the machine's load does not inflate.
 
     python -m benchmarks.tuner_latency                      # sample and 1920x1080 EXR, both layouts
     python -m benchmarks.tuner_latency --cases exr --changes 20 --json tuner.json
@@ -87,6 +88,12 @@ class TunerProcess:
             self.close()
             raise SystemExit(f"the tuner did not start: {self.proc.stderr.read()}")
 
+    def cpu_s(self) -> float:
+        """CPU seconds the tuner process has used (user + system, all its threads)."""
+        with open(f"/proc/{self.proc.pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
     def close(self) -> None:
         if self.proc.poll() is None:
             self.proc.terminate()
@@ -135,12 +142,12 @@ def load_state() -> tuple[float, float | None]:
     return os.getloadavg()[0], machine_busy_s()
 
 
-def measure(driver, url: str, layout: str, index: int, param: str, changes: int) -> dict:
+def measure(driver, tuner: TunerProcess, layout: str, index: int, param: str, changes: int) -> dict:
     from selenium.webdriver.common.by import By
     from selenium.webdriver.common.keys import Keys
     from selenium.webdriver.support.ui import Select
 
-    driver.get(url)
+    driver.get(tuner.url)
     wait_for(driver, "document.body.dataset.ready === '1' && Number(document.body.dataset.rendered) > 0")
     if layout == "single":
         count = driver.execute_script("return Number(document.body.dataset.rendered);")
@@ -148,12 +155,15 @@ def measure(driver, url: str, layout: str, index: int, param: str, changes: int)
         wait_for(driver, f"Number(document.body.dataset.rendered) > {count}")
     slider = driver.find_element(By.CSS_SELECTOR, f'.filter[data-index="{index}"] input[type=range][data-param="{param}"]')
     proxies = driver.execute_script("return window.tunerLatency.proxies;")
+    cpu = tuner.cpu_s()
     for _ in range(changes):
         done = driver.execute_script("return window.tunerLatency.exact.length;")
         slider.send_keys(Keys.ARROW_RIGHT)
         wait_for(driver, f"window.tunerLatency.exact.length > {done} && document.body.dataset.busy === '0'")
+    cpu = tuner.cpu_s() - cpu
     got = driver.execute_script("return window.tunerLatency;")
-    return {"first": got["first"][-changes:], "exact": got["exact"][-changes:], "proxies": got["proxies"] - proxies}
+    return {"first": got["first"][-changes:], "exact": got["exact"][-changes:], "proxies": got["proxies"] - proxies,
+            "cpu_s": cpu}
 
 
 def main(argv=None) -> int:
@@ -168,7 +178,7 @@ def main(argv=None) -> int:
     ensure_browser()
     results = []
     print(f"{'case':<8} {'chain':<10} {'layout':<7} {'proxies':>7} {'first p50':>10} {'first p95':>10} "
-          f"{'exact p50':>10} {'exact p95':>10}  machine")
+          f"{'exact p50':>10} {'exact p95':>10} {'cpu/chg':>8}  machine")
     with tempfile.TemporaryDirectory(prefix="bary-tuner-bench-") as work:
         driver = open_browser(os.path.join(work, "profile"))
         try:
@@ -181,7 +191,7 @@ def main(argv=None) -> int:
                         for layout in args.layouts.split(","):
                             load0, busy0 = load_state()
                             t0 = time.monotonic()
-                            got = measure(driver, tuner.url, layout, index, param, args.changes)
+                            got = measure(driver, tuner, layout, index, param, args.changes)
                             wall = time.monotonic() - t0
                             load1, busy1 = load_state()
                             cores = os.cpu_count() or 1
@@ -191,6 +201,8 @@ def main(argv=None) -> int:
                                 "changes": args.changes, "preview_width": args.preview_width, "proxies_first": got["proxies"],
                                 **{f"{k}_p{q}_ms": round(percentile(got[k], q), 1) for k in ("first", "exact")
                                    for q in (50, 95)},
+                                # Load-independent: what the tuner's process computes per change.
+                                "server_cpu_ms_per_change": round(got["cpu_s"] * 1000 / args.changes, 1),
                                 "load_average": [round(load0, 2), round(load1, 2)],
                                 "machine_busy_share": None if busy is None else round(busy, 2),
                                 "first_ms": [round(v, 1) for v in got["first"]],
@@ -199,7 +211,8 @@ def main(argv=None) -> int:
                             results.append(row)
                             print(f"{case:<8} {name:<10} {layout:<7} {got['proxies']:>7} "
                                   f"{row['first_p50_ms']:>10} {row['first_p95_ms']:>10} "
-                                  f"{row['exact_p50_ms']:>10} {row['exact_p95_ms']:>10}  load {load0:.1f}->{load1:.1f}, "
+                                  f"{row['exact_p50_ms']:>10} {row['exact_p95_ms']:>10} {row['server_cpu_ms_per_change']:>8}"
+                                  f"  load {load0:.1f}->{load1:.1f}, "
                                   f"cores busy {'?' if busy is None else f'{busy:.0%}'}", flush=True)
                     finally:
                         tuner.close()
