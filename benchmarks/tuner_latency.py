@@ -13,6 +13,7 @@ CPU time per change (user + system), which the machine's load does not inflate.
 
     python -m benchmarks.tuner_latency                      # sample and 1920x1080 EXR, both layouts
     python -m benchmarks.tuner_latency --cases exr --changes 20 --json tuner.json
+    python -m benchmarks.tuner_latency --changes 0 --playback-s 20     # playback fps only
 
 The 1080p EXR frames come from benchmarks/data.py (8 frames, cached in benchmarks/.data/).
 Chromium and its driver are installed with apt-get when missing and running as root. The load
@@ -166,6 +167,21 @@ def measure(driver, tuner: TunerProcess, layout: str, index: int, param: str, ch
             "cpu_s": cpu}
 
 
+def playback(driver, tuner: TunerProcess, seconds: float) -> dict:
+    """Play from the first frame for ``seconds``: frames shown, dropped and the page's fps."""
+    from selenium.webdriver.common.by import By
+
+    driver.get(tuner.url)
+    wait_for(driver, "document.body.dataset.ready === '1' && Number(document.body.dataset.rendered) > 0")
+    driver.find_element(By.ID, "play").click()
+    wait_for(driver, "Number(document.body.dataset.shown) > 0")  # the clock starts at the first frame
+    time.sleep(seconds)
+    got = driver.execute_script("""const d = document.body.dataset;
+        return {shown: Number(d.shown), dropped: Number(d.dropped), fps: Number(d.fps), sequence_fps: state.fps};""")
+    driver.find_element(By.ID, "play").click()
+    return got
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.tuner_latency", description=__doc__.split("\n\n")[0])
     ap.add_argument("--cases", default="sample,exr", help="comma-separated: sample, exr")
@@ -173,6 +189,8 @@ def main(argv=None) -> int:
     ap.add_argument("--layouts", default=",".join(LAYOUTS), help="comma-separated: single, side")
     ap.add_argument("--changes", type=int, default=50)
     ap.add_argument("--preview-width", type=int, default=960)
+    ap.add_argument("--playback-s", type=float, default=10.0,
+                    help="then play each case for this long with the pointwise chain (0: do not)")
     ap.add_argument("--json", help="write the results here")
     args = ap.parse_args(argv)
     ensure_browser()
@@ -182,7 +200,7 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="bary-tuner-bench-") as work:
         driver = open_browser(os.path.join(work, "profile"))
         try:
-            for case in args.cases.split(","):
+            for case in args.cases.split(",") if args.changes > 0 else ():
                 folders, described = inputs(case)
                 for name in args.chains.split(","):
                     chain, index, param = CHAINS[name]
@@ -216,6 +234,23 @@ def main(argv=None) -> int:
                                   f"cores busy {'?' if busy is None else f'{busy:.0%}'}", flush=True)
                     finally:
                         tuner.close()
+            for case in args.cases.split(",") if args.playback_s > 0 else ():
+                folders, _ = inputs(case)
+                tuner = TunerProcess(folders, CHAINS["pointwise"][0], args.preview_width, work)
+                try:
+                    load0, _ = load_state()
+                    got = playback(driver, tuner, args.playback_s)
+                    load1, _ = load_state()
+                finally:
+                    tuner.close()
+                results.append({"case": case, "playback_s": args.playback_s, **got,
+                                "load_average": [round(load0, 2), round(load1, 2)]})
+                due = got["shown"] + got["dropped"]
+                mean = got["shown"] / due * got["sequence_fps"] if due else 0.0
+                results[-1]["mean_fps"] = round(mean, 2)
+                print(f"{case:<8} playback {args.playback_s:g} s at {got['sequence_fps']:g} fps: {got['shown']} frames "
+                      f"shown, {got['dropped']} dropped ({mean:.1f} fps; {got['fps']:.1f} in the last second)  "
+                      f"load {load0:.1f}->{load1:.1f}", flush=True)
         finally:
             driver.quit()
     if args.json:

@@ -270,7 +270,7 @@ const AHEAD = 8; // frames fetched ahead of the playhead (the page's cache holds
 const PARALLEL = 2; // requests in flight while playing
 const player = {
   playing: false, generation: 0, cache: new Map(), inflight: 0, clock: null, startIndex: 0, lastShown: -1,
-  shownAt: [], shown: 0, dropped: 0, renderMs: 0,
+  lastStep: -1, shownAt: [], shown: 0, dropped: 0, renderMs: 0,
 };
 
 function rangeLength() {
@@ -300,6 +300,7 @@ function restartPlayback() {
   player.startIndex = currentIndex();
   player.clock = null; // starts when the first frame is ready
   player.lastShown = -1;
+  player.lastStep = -1;
 }
 
 function play() {
@@ -363,16 +364,16 @@ async function fetchAhead(index) {
   }
 }
 
-function showEntry(index, entry, now) {
+// Show a fetched frame; ``step`` counts the frame times since the clock started, so the frames
+// the playhead passed without showing are counted as dropped (also across loops).
+function showEntry(index, entry, now, step) {
   const list = slots();
   list.forEach((slot, i) => { showImage(slot.img, entry.results[i], entry.urls[i]); });
   entry.urls = null; // the <img>s own them now
   player.cache.delete(index);
-  if (player.lastShown >= 0) {
-    const gap = (index - player.lastShown + rangeLength()) % rangeLength();
-    if (gap > 1) player.dropped += gap - 1;
-  }
+  if (player.lastStep >= 0 && step > player.lastStep + 1) player.dropped += step - player.lastStep - 1;
   player.lastShown = index;
+  player.lastStep = step;
   player.shown += 1;
   player.shownAt.push(now);
   while (player.shownAt.length && now - player.shownAt[0] > 1000) player.shownAt.shift();
@@ -384,20 +385,21 @@ function showEntry(index, entry, now) {
 
 function tick(now) {
   if (!player.playing) return;
-  let target;
+  let target, step = 0;
   if (player.clock === null) {
     target = player.startIndex;
     const first = player.cache.get(target);
     if (first && first.ready) player.clock = now;
   } else {
-    target = advance(player.startIndex, Math.floor((now - player.clock) * state.fps / 1000));
+    step = Math.floor((now - player.clock) * state.fps / 1000);
+    target = advance(player.startIndex, step);
     if (target < 0) {
       pause();
       return;
     }
   }
   const entry = player.cache.get(target);
-  if (entry && entry.ready && target !== player.lastShown) showEntry(target, entry, now);
+  if (entry && entry.ready && target !== player.lastShown) showEntry(target, entry, now, step);
   // Fetch from the first frame a request can still make in time; forget frames behind.
   const late = player.clock === null ? 0 : Math.min(2 * AHEAD, Math.ceil(player.renderMs * state.fps / 1000));
   const wanted = new Set();
