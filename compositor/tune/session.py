@@ -35,9 +35,8 @@ FORMATS = {"png": "image/png", "jpeg": "image/jpeg"}
 #: The preview widths the page offers besides full resolution (and the --preview-width given).
 PREVIEW_WIDTHS = (480, 960)
 _VIEW_BUDGET = 256 * 2**20  # bytes of finished 8-bit views kept
-#: Bytes of working-space stages kept (inputs, filtered W and composite: about 160 MB for a
-#: 1080p RGBA frame), so that the views of a frame asked for at once, and both sides of an A/B,
-#: share their computations.
+#: Bytes of working-space stages kept (inputs, filtered W and composite: about 125 MB for a
+#: 1080p RGB frame), so that the views of a frame asked for at once share one computation.
 _STAGE_BUDGET = 320 * 2**20
 _RENDERERS = 8  # renderers (and temporal memos) kept: exact and proxy, of A, B and the previous pair
 _PROXY_SIZES = 2  # preview widths whose downscaled inputs are kept
@@ -51,21 +50,6 @@ def _stage_bytes(stages: dict) -> int:
     """Bytes the stages keep alive (inputs shared with the loaders' caches counted too: an
     entry may outlive them there)."""
     return sum(stages[k].nbytes for k in ("t0", "t1", "w", "result", "w_filtered") if stages.get(k) is not None)
-
-
-def _whole_pixels(array: np.ndarray) -> tuple[np.ndarray, int]:
-    """A C-contiguous float32 array whose first channels are ``array``, and their number.
-
-    Stages are often the colour channels of an RGBA buffer (T0 as read, the composite); OpenCV
-    resizes the whole buffer without the copy that making the colour channels contiguous costs
-    (a 1080p frame: about as long as the resize itself)."""
-    base = array.base
-    if (not array.flags.c_contiguous and isinstance(base, np.ndarray) and base.flags.c_contiguous
-            and base.dtype == np.float32 and base.ndim == 3 and base.shape[:2] == array.shape[:2]
-            and base.shape[2] <= 4 and array.strides == base.strides
-            and array.__array_interface__["data"][0] == base.__array_interface__["data"][0]):
-        return base, array.shape[2]
-    return np.ascontiguousarray(array, dtype=np.float32), array.shape[2]
 
 
 class RequestError(Exception):
@@ -209,9 +193,9 @@ class TuneSession:
             import cv2
 
             height = max(1, round(array.shape[0] * width / array.shape[1]))
-            whole, channels = _whole_pixels(array)
-            small = cv2.resize(whole, (width, height), interpolation=cv2.INTER_AREA)
-            array = small.reshape(height, width, whole.shape[2])[:, :, :channels]
+            small = cv2.resize(np.ascontiguousarray(array, dtype=np.float32), (width, height),
+                               interpolation=cv2.INTER_AREA)
+            array = small.reshape(height, width, array.shape[2])
         return display_uint8(renderer, array)
 
     def stages(self, frame: int, chain, width: int, proxy=None) -> tuple[object, dict]:

@@ -186,6 +186,7 @@ def test_a_chain_saved_from_side_b_renders_on_the_command_line_as_shown(browser,
     assert shown.shape == (48, 64, 3)
     assert browser.execute_script("return document.getElementById('img-a').dataset.chain") == "blur"  # sigma_px=2 is the default
 
+    assert not player.save_path.exists()  # nothing is written without Save
     browser.find_element(By.ID, "save").click()
     wait_for(browser, "(document.getElementById('save-status').textContent || '').startsWith('saved B')")
     assert filters.load_chain(player.save_path) == filters.parse(chain_b)
