@@ -238,9 +238,10 @@ async function pump() {
     if (player.playing) throw new Error("superseded");
     await paint(list, results);
     const first = record("first", since);
-    if (since !== null && results.some((r) => r.proxy)) latency.proxies += 1;
-    if (results.some((r) => r.proxy) && !pending) await idle(EXACT_AFTER_MS);
-    if (results.some((r) => r.proxy) && !pending) {
+    const proxied = results.some((r) => r.proxy);
+    if (since !== null && proxied) latency.proxies += 1;
+    if (proxied && !pending) await idle(EXACT_AFTER_MS);
+    if (proxied && !pending) {
       // The exact view of the same frame replaces the proxy, once the slider rests.
       results = await Promise.all(list.map((slot, i) => (results[i].proxy
         ? fetchImage(renderURL(frame, texts[i], slot.view)) : results[i])));
@@ -248,7 +249,9 @@ async function pump() {
     }
     if (!pending && !player.playing) {
       const exact = record("exact", since);
-      $("latency").textContent = `updated in ${Math.round(first)} ms` + (exact !== first ? ` (exact ${Math.round(exact)} ms)` : "");
+      if (since !== null) {
+        $("latency").textContent = `updated in ${Math.round(first)} ms` + (proxied ? ` (exact ${Math.round(exact)} ms)` : "");
+      }
       list.forEach((slot, i) => { state.canonical[slot.side] = results[i].chain; });
       showChain();
       $("full-link").href = renderURL(frame, texts[texts.length - 1], list[list.length - 1].view, { full: true });
