@@ -29,8 +29,9 @@ from ..errors import BaryCompError
 from .cache import ByteLRU
 
 VIEWS = ("composite", "w", "w_filtered", "t0", "t1")
-#: Views that do not depend on the chain: computed once per frame and width for every chain.
-PLAIN_VIEWS = ("t0", "t1", "w")
+#: Views that do not depend on the chain (computed once per frame and width, from the input
+#: they show).
+PLAIN_VIEWS = {"t0": "T0", "t1": "T1", "w": "W"}
 FORMATS = {"png": "image/png", "jpeg": "image/jpeg"}
 #: The preview widths the page offers besides full resolution (and the --preview-width given).
 PREVIEW_WIDTHS = (480, 960)
@@ -217,13 +218,19 @@ class TuneSession:
         full resolution), cached; computed by ``proxy`` (see :meth:`proxy_chain`) when given.
         T0, T1 and W as read are shared by every chain."""
         width = self.plan.width if width is None else width
-        key = (frame, None if view in PLAIN_VIEWS else str(chain), view, width, proxy is not None)
+        if view in PLAIN_VIEWS:
+            # As read: no chain to run, and a proxy would be the same pixels (one area average).
+            def plain():
+                layer = self.loaders[PLAIN_VIEWS[view]].load(frame)
+                return self._shown(self.renderer(chain), layer.colour, width)
+
+            return self._views.get((frame, view, width), plain)
 
         def compute():
             renderer, stages = self.stages(frame, chain, width, proxy)
             return self._shown(renderer, stages[view], width)
 
-        return self._views.get(key, compute)
+        return self._views.get((frame, str(chain), view, width, proxy is not None), compute)
 
     def render(self, frame: int, chain, view: str = "composite", full: bool = False, fmt: str = "png",
                width: int | None = None, proxy: bool = False) -> tuple[bytes, bool]:
@@ -239,7 +246,7 @@ class TuneSession:
         if fmt not in FORMATS:
             raise RequestError(f"format must be png or jpeg, got {fmt!r}")
         width = self.width_of(width, full)
-        by = self.proxy_chain(chain, width) if proxy else None
+        by = self.proxy_chain(chain, width) if proxy and view not in PLAIN_VIEWS else None
         try:
             image = self.view(frame, chain, view, width, by)
         except filters.FilterError as exc:

@@ -199,3 +199,15 @@ def test_a_chain_saved_from_side_b_renders_on_the_command_line_as_shown(browser,
     rendered = read_file(out / "c.0003.png").astype(int)
     assert np.abs(rendered - shown.astype(int)).max() <= 1
     assert not np.array_equal(shown, decode_png(shown_bytes(browser, "a")))
+
+
+def test_a_chain_change_fetches_only_the_views_it_changes(browser, player):
+    browser.get(player.url)
+    settled(browser, 0)
+    before = browser.execute_script("return [document.getElementById('img-w').src, document.getElementById('img-composite').src];")
+    count = renders(browser)
+    browser.execute_script("""const s = document.querySelector('.filter[data-index="0"] input[type=range]');
+        s.value = '3'; s.dispatchEvent(new Event('input'));""")
+    settled(browser, count)
+    after = browser.execute_script("return [document.getElementById('img-w').src, document.getElementById('img-composite').src];")
+    assert after[0] == before[0] and after[1] != before[1]  # W as read stays; the composite is new

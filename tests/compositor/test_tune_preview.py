@@ -124,3 +124,10 @@ def test_rgba_inputs_show_the_colour_the_render_blends(tmp_path):
     w = ref.srgb_decode(ref.gamma(ref.srgb_encode(values["W"][:, :, :3].astype(np.float64)), 1.5))
     want = codes(ref.blend(values["T0"][:, :, :3], values["T1"][:, :, :3], w))
     assert np.abs(decode_png(body) - want).max() <= 0.5 + 1e-3
+
+
+def test_w_as_read_is_the_same_for_every_chain_and_never_a_proxy(tuner):
+    status, headers, body = tuner.get("/render?frame=1002&chain=blur=sigma_px=3&view=w&width=8&proxy=1")
+    assert status == 200 and headers["X-Bary-Proxy"] == "0"
+    assert np.abs(decode_png(body) - codes(halve(stored(tuner.root, 1002)["W"]))).max() <= 0.5 + 1e-3
+    assert tuner.get("/render?frame=1002&chain=invert&view=w&width=8")[2] == body

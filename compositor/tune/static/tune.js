@@ -142,12 +142,25 @@ function proxyHelps() {
   return state.width !== "full" && state.width < state.frameWidth;
 }
 
+// T0, T1 and W as read do not depend on the chain: their URL names none, so a change of the
+// chain finds the one on screen already and fetches nothing.
+const PLAIN = new Set(["t0", "t1", "w"]);
+
 function renderURL(frame, text, view, { full = false, proxy = false } = {}) {
-  const q = new URLSearchParams({ frame: String(frame), chain: text, view });
+  const plain = PLAIN.has(view);
+  const q = new URLSearchParams({ frame: String(frame), chain: plain ? "" : text, view });
   if (full || state.width === "full") q.set("full", "1");
   else q.set("width", String(state.width));
-  if (proxy) q.set("proxy", "1");
+  if (proxy && !plain) q.set("proxy", "1");
   return `/render?${q.toString()}`;
+}
+
+// The image on screen when it is the one ``url`` names; otherwise it is fetched.
+function fetchUnlessShown(img, url) {
+  if (img.dataset.url === url && img.complete && img.naturalWidth > 0) {
+    return Promise.resolve({ url, chain: img.dataset.chain, proxy: img.dataset.proxy === "1", painted: true });
+  }
+  return fetchImage(url);
 }
 
 async function fetchImage(url) {
@@ -234,7 +247,8 @@ async function pump() {
   const texts = list.map((slot) => chainText(slot.side));
   try {
     const proxy = proxyHelps();
-    let results = await Promise.all(list.map((slot, i) => fetchImage(renderURL(frame, texts[i], slot.view, { proxy }))));
+    let results = await Promise.all(list.map((slot, i) => fetchUnlessShown(slot.img, renderURL(frame, texts[i], slot.view,
+                                                                                            { proxy }))));
     if (player.playing) throw new Error("superseded");
     await paint(list, results);
     const first = record("first", since);
@@ -252,7 +266,7 @@ async function pump() {
       if (since !== null) {
         $("latency").textContent = `updated in ${Math.round(first)} ms` + (proxied ? ` (exact ${Math.round(exact)} ms)` : "");
       }
-      list.forEach((slot, i) => { state.canonical[slot.side] = results[i].chain; });
+      list.forEach((slot, i) => { if (!PLAIN.has(slot.view)) state.canonical[slot.side] = results[i].chain; });
       showChain();
       $("full-link").href = renderURL(frame, texts[texts.length - 1], list[list.length - 1].view, { full: true });
       showError("");
@@ -381,7 +395,7 @@ function showEntry(index, entry, now, step) {
   player.shownAt.push(now);
   while (player.shownAt.length && now - player.shownAt[0] > 1000) player.shownAt.shift();
   setIndex(index);
-  list.forEach((slot, i) => { state.canonical[slot.side] = entry.results[i].chain; });
+  list.forEach((slot, i) => { if (!PLAIN.has(slot.view)) state.canonical[slot.side] = entry.results[i].chain; });
   document.body.dataset.shown = String(player.shown);
   document.body.dataset.dropped = String(player.dropped);
 }
