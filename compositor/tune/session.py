@@ -1,12 +1,18 @@
 """The tuner's state: one plan of the inputs, rendered through whatever chain the page asks for.
 
-Why a session object: moving a slider re-filters the same frame many times a second, so the
-decoded inputs are kept (a small per-input cache, shared by every chain), finished views are
-kept (a byte-bounded cache keyed by frame and canonical chain text), and concurrent requests
-for the same view wait for one computation instead of starting their own.
+Why a session object: moving a slider re-filters the same frame many times a second, and
+playback asks for the frames ahead of the playhead while the artist compares two chains. So the
+decoded inputs are kept (a small per-input cache, shared by every chain), one renderer is kept
+per recent chain (a temporal filter's intermediate frames are shared by the frames that follow,
+within a bounded window), a frame's stages are kept briefly (the views of one frame asked for
+at once share them) and finished views are kept, each cache bounded in bytes, so memory does
+not grow with the sequence; concurrent requests for the same value wait for one computation.
 
-Stages are computed at full resolution, exactly as a render would (filters measure sizes in
-pixels), and only then downscaled for the page, so what the page shows is the render.
+Exact views are computed at full resolution, as a render would (filters measure sizes in
+pixels); only the finished stage is downscaled for the page, in the working space (area
+averaging of light) and then converted to display, so a preview pixel is the mean of the light
+of the rendered pixels it covers and a full-resolution view is the render's pixels. Proxies
+(``proxy.py``) run the chain on downscaled inputs instead: the page shows one first.
 """
 
 from __future__ import annotations
@@ -20,11 +26,31 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import BaryCompError
-from ..once import compute_once
+from .cache import ByteLRU
 
 VIEWS = ("composite", "w", "w_filtered", "t0", "t1")
+#: Views that do not depend on the chain (computed once per frame and width, from the input
+#: they show).
+PLAIN_VIEWS = {"t0": "T0", "t1": "T1", "w": "W"}
 FORMATS = {"png": "image/png", "jpeg": "image/jpeg"}
-_VIEW_BUDGET = 512 * 2**20  # bytes of finished views kept
+#: The preview widths the page offers besides full resolution (and the --preview-width given).
+PREVIEW_WIDTHS = (480, 960)
+_VIEW_BUDGET = 256 * 2**20  # bytes of finished 8-bit views kept
+#: Bytes of working-space stages kept (inputs, filtered W and composite: about 125 MB for a
+#: 1080p RGB frame), so that the views of a frame asked for at once share one computation.
+_STAGE_BUDGET = 320 * 2**20
+_RENDERERS = 8  # renderers (and temporal memos) kept: exact and proxy, of A, B and the previous pair
+_PROXY_SIZES = 2  # preview widths whose downscaled inputs are kept
+_PROXY_LOADER_BUDGET = 64 * 2**20  # bytes of downscaled frames kept per input and width
+#: Frames either side of the latest one whose temporal intermediates a renderer keeps: the
+#: page renders a few frames ahead of the playhead, out of order.
+_MEMO_WINDOW = 16
+
+
+def _stage_bytes(stages: dict) -> int:
+    """Bytes the stages keep alive (inputs shared with the loaders' caches counted too: an
+    entry may outlive them there)."""
+    return sum(stages[k].nbytes for k in ("t0", "t1", "w", "result", "w_filtered") if stages.get(k) is not None)
 
 
 class RequestError(Exception):
@@ -53,23 +79,27 @@ class TuneSession:
         import filters
 
         from ..inspect import view_plan
-        from ..preview import cached_loaders
+        from ..loader import InputLoader
+        from ..preview import CachedLoader
 
         # Every frame of the sequence: the page may scrub anywhere and add a temporal filter,
         # so W's frame map must cover the whole timeline.
         self.plan = view_plan(t0, t1, w, dataclasses.replace(options, frames=None))
         chain = self.plan.chain
         self.initial_chain = chain if isinstance(chain, filters.Chain) else filters.Chain([])
-        self.loaders = cached_loaders(self.plan)
+        # The page shows colour only, and a composite's colour does not depend on alpha (each
+        # channel is blended alone): inputs are read without alpha and blended in three channels.
+        self.loaders = {label: CachedLoader(InputLoader(p, self.plan.width, self.plan.height, alpha=False))
+                        for label, p in self.plan.inputs.items()}
         self.save_path = Path(save_path)
         self.preview_width = int(preview_width)
         self.inputs = (t0, t1, w)
         self.command_prefix = command_prefix or f"bary-comp {t0} {t1} {w} -o out.mp4"
-        self._views: OrderedDict = OrderedDict()
-        self._sizes: dict = {}
-        self._bytes = 0
-        self._budget = view_budget
-        self._lock = threading.Lock()
+        self._views = ByteLRU(view_budget, lambda image: image.nbytes)
+        self._stages = ByteLRU(_STAGE_BUDGET, _stage_bytes)
+        self._renderers: OrderedDict = OrderedDict()
+        self._proxy_loaders: OrderedDict = OrderedDict()
+        self._renderers_lock = threading.Lock()
         self._save_lock = threading.Lock()
 
     # -- chains -------------------------------------------------------------------------------
@@ -108,57 +138,127 @@ class TuneSession:
 
     # -- rendering ----------------------------------------------------------------------------
 
-    def renderer(self, chain):
+    def renderer(self, chain, width: int | None = None):
+        """The renderer of ``chain`` (at the proxy ``width``: on downscaled inputs), shared by
+        the requests for its frames."""
         from ..pipeline import FrameRenderer
 
-        return FrameRenderer(dataclasses.replace(self.plan, chain=chain), loaders=self.loaders)
+        key = (str(chain), width)
+        with self._renderers_lock:
+            renderer = self._renderers.get(key)
+            if renderer is None:
+                loaders = self.loaders if width is None else self._proxy_loaders_of(width)
+                renderer = FrameRenderer(dataclasses.replace(self.plan, chain=chain), loaders=loaders)
+                renderer.has_alpha = False  # the loaders hold colour only (see __init__)
+                self._renderers[key] = renderer
+                while len(self._renderers) > _RENDERERS:
+                    self._renderers.popitem(last=False)
+            self._renderers.move_to_end(key)
+        return renderer
 
-    def _compute(self, frame: int, chain) -> dict[str, np.ndarray]:
+    def _proxy_loaders_of(self, width: int) -> dict:
+        from ..preview import CachedLoader
+        from .proxy import ProxyLoader
+
+        loaders = self._proxy_loaders.get(width)
+        if loaders is None:
+            height = max(1, round(self.plan.height * width / self.plan.width))
+            loaders = self._proxy_loaders[width] = {
+                label: CachedLoader(ProxyLoader(loader, width, height), budget=_PROXY_LOADER_BUDGET)
+                for label, loader in self.loaders.items()}
+            while len(self._proxy_loaders) > _PROXY_SIZES:
+                self._proxy_loaders.popitem(last=False)
+        self._proxy_loaders.move_to_end(width)
+        return loaders
+
+    def proxy_chain(self, chain, width: int):
+        """The chain a proxy ``width`` pixels wide runs, or None: no proxy at that width (full
+        resolution, or a pixel size that cannot be scaled)."""
+        from .proxy import proxy_chain
+
+        if width >= self.plan.width:
+            return None
+        return proxy_chain(chain, width / self.plan.width)
+
+    def width_of(self, width: int | None, full: bool = False) -> int:
+        """The width a view is shown at: ``width`` (default: the preview width), never wider
+        than the frame; ``full`` gives the frame's own width."""
+        if full:
+            return self.plan.width
+        return max(1, min(self.plan.width, int(width or self.preview_width)))
+
+    def _shown(self, renderer, array: np.ndarray, width: int) -> np.ndarray:
         from ..preview import display_uint8
 
-        renderer = self.renderer(chain)
-        stages = renderer.stages(frame)
-        return {view: display_uint8(renderer, stages[view]) for view in VIEWS}
+        if width < array.shape[1]:
+            import cv2
 
-    def views(self, frame: int, chain) -> dict[str, np.ndarray]:
-        """Full-resolution 8-bit sRGB views of ``frame`` through ``chain`` (cached)."""
-        key = (frame, str(chain))
-        result, computed = compute_once(self._views, self._lock, key, lambda: self._compute(frame, chain))
-        with self._lock:
-            if not computed:
-                if key in self._views:
-                    self._views.move_to_end(key)
-                return result
-            size = sum(a.nbytes for a in result.values())
-            self._sizes[key] = size
-            self._bytes += size
-            while self._bytes > self._budget and len(self._views) > 1:
-                old, _ = self._views.popitem(last=False)
-                self._bytes -= self._sizes.pop(old, 0)
-        return result
+            height = max(1, round(array.shape[0] * width / array.shape[1]))
+            small = cv2.resize(np.ascontiguousarray(array, dtype=np.float32), (width, height),
+                               interpolation=cv2.INTER_AREA)
+            array = small.reshape(height, width, array.shape[2])
+        return display_uint8(renderer, array)
 
-    def render(self, frame: int, chain, view: str = "composite", full: bool = False, fmt: str = "png") -> bytes:
-        """Encoded image bytes of one view (downscaled to the preview width unless ``full``)."""
+    def stages(self, frame: int, chain, width: int, proxy=None) -> tuple[object, dict]:
+        """The renderer and the stages of ``frame`` through ``chain`` (through ``proxy`` at
+        ``width`` when given), cached."""
+        renderer = self.renderer(chain) if proxy is None else self.renderer(proxy, width)
+
+        def compute():
+            stages = renderer.stages(frame)
+            if renderer.wstage.radius:
+                renderer.wstage.release_outside(frame, _MEMO_WINDOW)
+            return stages
+
+        key = (frame, str(chain), width if proxy is not None else None)
+        return renderer, self._stages.get(key, compute)
+
+    def view(self, frame: int, chain, view: str, width: int | None = None, proxy=None) -> np.ndarray:
+        """One 8-bit sRGB view of ``frame`` through ``chain``, ``width`` pixels wide (default:
+        full resolution), cached; computed by ``proxy`` (see :meth:`proxy_chain`) when given.
+        T0, T1 and W as read are shared by every chain."""
+        width = self.plan.width if width is None else width
+        if view in PLAIN_VIEWS:
+            # As read: no chain to run, and a proxy would be the same pixels (one area average).
+            def plain():
+                layer = self.loaders[PLAIN_VIEWS[view]].load(frame)
+                return self._shown(self.renderer(chain), layer.colour, width)
+
+            return self._views.get((frame, view, width), plain)
+
+        def compute():
+            renderer, stages = self.stages(frame, chain, width, proxy)
+            return self._shown(renderer, stages[view], width)
+
+        return self._views.get((frame, str(chain), view, width, proxy is not None), compute)
+
+    def render(self, frame: int, chain, view: str = "composite", full: bool = False, fmt: str = "png",
+               width: int | None = None, proxy: bool = False) -> tuple[bytes, bool]:
+        """Encoded image bytes of one view, ``width`` pixels wide (default: the preview width;
+        ``full``: full resolution), and whether they are a proxy (asked for with ``proxy``,
+        given where the chain has one at that width)."""
         import filters
 
-        from ..preview import downscale, encode_png
+        from ..images.png import encode_png
 
         if view not in VIEWS:
             raise RequestError(f"view must be one of {', '.join(VIEWS)}, got {view!r}")
         if fmt not in FORMATS:
             raise RequestError(f"format must be png or jpeg, got {fmt!r}")
+        width = self.width_of(width, full)
+        by = self.proxy_chain(chain, width) if proxy and view not in PLAIN_VIEWS else None
         try:
-            image = self.views(frame, chain)[view]
+            image = self.view(frame, chain, view, width, by)
         except filters.FilterError as exc:
             raise RequestError(f"frame {frame}: {exc}") from None
-        if not full:
-            image = downscale(image, self.preview_width)
         if fmt == "png":
-            return encode_png(image, level=1)
+            # The render's own encoder (ISA-L deflate): several times faster than OpenCV's zlib
+            # on a grainy 960 px frame, which is most of a proxy's time.
+            return encode_png(image, level=1), by is not None
         import cv2
 
         ok, data = cv2.imencode(".jpg", np.ascontiguousarray(image[:, :, ::-1]), [cv2.IMWRITE_JPEG_QUALITY, 90])
-        return data.tobytes()
+        return data.tobytes(), by is not None
 
     # -- API ----------------------------------------------------------------------------------
 
@@ -176,6 +276,8 @@ class TuneSession:
             "width": plan.width,
             "height": plan.height,
             "preview_width": self.preview_width,
+            "preview_widths": sorted({*(w for w in PREVIEW_WIDTHS if w < plan.width), self.width_of(None)}),
+            "fps": plan.output.fps,
             "blend_space": plan.options.blend_space,
             "working_space": str(plan.working),
             "chain": str(self.initial_chain),
@@ -205,4 +307,4 @@ class TuneSession:
                 "chain_file_command": f"{self.command_prefix} --chain {shlex.quote(str(self.save_path))}"}
 
 
-__all__ = ["TuneSession", "RequestError", "VIEWS", "FORMATS", "chain_json"]
+__all__ = ["TuneSession", "RequestError", "VIEWS", "FORMATS", "PREVIEW_WIDTHS", "chain_json"]
