@@ -48,7 +48,7 @@ EQUIVALENT = ROOT / "benchmarks" / "mutation_equivalent.toml"
 _COPY_IGNORE = shutil.ignore_patterns(".git", ".venv", ".v", "__pycache__", ".pytest_cache", ".hypothesis",
                                       "*.egg-info", ".data", "docs")
 # A mutant that must be killed: the blend computing T0 - T1 instead of T1 - T0.
-_CANARY = ("compositor/blend.py", "diff = np.subtract(t1, t0)", "diff = np.subtract(t0, t1)")
+_CANARY = ("compositor/pipeline/blend.py", "diff = np.subtract(t1, t0)", "diff = np.subtract(t0, t1)")
 
 
 def _pytest_command(tests: list[str], basetemp: Path) -> list[str]:

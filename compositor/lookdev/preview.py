@@ -24,6 +24,7 @@ from compositor.errors import RenderError, UsageError
 from compositor.io import tempfiles
 from compositor.io.dtype import to_uint
 from compositor.io.output_safety import check_outputs
+from compositor.io.png import encode_png
 from compositor.pipeline.load import InputLoader
 from compositor.pipeline.plan import as_chain, plan_inputs
 from compositor.pipeline.runner import FrameStages
@@ -95,16 +96,6 @@ def downscale(image: np.ndarray, max_width: int | None) -> np.ndarray:
     new_w = max(1, int(max_width))
     new_h = max(1, round(h * new_w / w))
     return cv2.resize(image, (new_w, new_h), interpolation=cv2.INTER_AREA)
-
-
-def encode_png(rgb: np.ndarray, level: int = 1) -> bytes:
-    """PNG bytes of an 8-bit RGB image."""
-    import cv2
-
-    ok, data = cv2.imencode(".png", np.ascontiguousarray(rgb[:, :, ::-1]), [cv2.IMWRITE_PNG_COMPRESSION, level])
-    if not ok:  # pragma: no cover - OpenCV always encodes uint8 RGB
-        raise RenderError("cannot encode the PNG")
-    return data.tobytes()
 
 
 def _fit(text: str, width: int) -> str:

@@ -185,7 +185,7 @@ def plan_output(
             raise UsageError("--bit-depth for ffv1 is 8 or 16")
         if codec.name == "ffv1" and depth == 16:
             codec = Codec("ffv1", "ffv1", "gbrp16le", "gbrap16le", codec.options, None)
-    fps = opts.fps if opts.fps is not None else (_input_fps(inputs) or 24.0)
+    fps = frame_rate(inputs, opts)
     if not (0 < fps <= 1000):
         raise UsageError(f"--fps must be in (0, 1000], got {fps}")
     metadata = (
@@ -232,6 +232,11 @@ def plan_output(
 def _rational(fps: float) -> tuple[int, int]:
     f = fps_fraction(fps)
     return (f.numerator, f.denominator)
+
+
+def frame_rate(inputs: Mapping[str, InputPlan], opts: RenderOptions) -> float:
+    """Frames per second of the output: --fps, else the inputs' own rate, else 24."""
+    return opts.fps if opts.fps is not None else (_input_fps(inputs) or 24.0)
 
 
 def _input_fps(inputs: Mapping[str, InputPlan]) -> float | None:

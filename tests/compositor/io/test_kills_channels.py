@@ -1,5 +1,5 @@
 """Which channels are colour and alpha, for layouts named here (mutants of
-compositor/images/channels.py that survived the rest of the suite: docs/testing.md)."""
+compositor/io/channels.py that survived the rest of the suite: docs/testing.md)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Integer normalisation and quantisation against numpy (mutants of compositor/dtype.py that
+"""Integer normalisation and quantisation against numpy (mutants of compositor/io/dtype.py that
 survived the rest of the suite: docs/testing.md)."""
 
 import numpy as np

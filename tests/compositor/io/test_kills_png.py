@@ -1,5 +1,5 @@
 """Chunks of the PNG writer's files, parsed here with struct and zlib (mutants of
-compositor/images/png.py that survived the rest of the suite: docs/testing.md)."""
+compositor/io/png.py that survived the rest of the suite: docs/testing.md)."""
 
 import struct
 import zlib

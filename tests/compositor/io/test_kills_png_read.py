@@ -1,5 +1,5 @@
 """The PNG decoder without libspng (OpenCV's libpng unfilters instead), against the codes
-written here (mutants of compositor/images/png_read.py that survived the rest of the suite:
+written here (mutants of compositor/io/png_read.py that survived the rest of the suite:
 docs/testing.md)."""
 
 import sys

@@ -1,5 +1,5 @@
 """Pixels of files whose data window is not the display window, placed by numpy here
-(mutants of compositor/images/read.py that survived the rest of the suite: docs/testing.md)."""
+(mutants of compositor/io/read.py that survived the rest of the suite: docs/testing.md)."""
 
 import numpy as np
 import pytest

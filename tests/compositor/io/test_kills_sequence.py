@@ -1,5 +1,5 @@
 """Frame numbers, paths and directory grouping, against names written here (mutants of
-compositor/sequence.py that survived the rest of the suite: docs/testing.md)."""
+compositor/io/sequence.py that survived the rest of the suite: docs/testing.md)."""
 
 import os
 

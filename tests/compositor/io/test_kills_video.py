@@ -1,4 +1,4 @@
-"""Video planes against BT.709 computed here in float64 (mutants of compositor/video.py that
+"""Video planes against BT.709 computed here in float64 (mutants of compositor/io/video_write.py that
 survived the rest of the suite: docs/testing.md).
 
 Y'CbCr is affine in R'G'B', so chroma of an averaged block equals the average of per-pixel

@@ -1,5 +1,5 @@
 """Attributes an image file is written with, read back with OpenImageIO (mutants of
-compositor/images/write.py that survived the rest of the suite: docs/testing.md)."""
+compositor/io/write.py that survived the rest of the suite: docs/testing.md)."""
 
 import numpy as np
 import pytest

@@ -1,7 +1,8 @@
 """``bary-comp tune``: the server renders exactly what a render computes, serves nothing but its
 page, rejects bad requests with a message, stops on Ctrl-C; and in a real headless Chromium
 (Debian's ``chromium`` + ``chromium-driver``, driven by Selenium) moving a slider changes the
-composite and Save writes the chain the page shows.
+composite and Save writes the chain the page shows. Playback, A/B and keys: test_tune_player.py;
+preview widths and proxies: test_tune_preview.py.
 
 The browser is installed with apt when missing and running as root (as in CI); elsewhere the
 browser test is skipped with the reason. Set ``BARY_COMP_TUNER_SCREENSHOT=PATH`` to also write a
@@ -61,12 +62,12 @@ def direct_composite(root, chain_text: str, frame: int, tmp_path) -> np.ndarray:
 
 
 class Tuner:
-    def __init__(self, root, tmp_path, chain="blur=sigma_px=1.0"):
+    def __init__(self, root, tmp_path, chain="blur=sigma_px=1.0", preview_width=640):
         self.root = root
         self.save_path = tmp_path / "look.toml"
         opts = RenderOptions(chain=filters.parse(chain))
         self.session = TuneSession(str(root / "T0"), str(root / "T1"), str(root / "W"), opts,
-                                   save_path=self.save_path, preview_width=640)
+                                   save_path=self.save_path, preview_width=preview_width)
         self.server = make_server(self.session, "127.0.0.1", 0)
         self.url = url_of(self.server)
         self.port = self.server.server_address[1]
@@ -415,17 +416,25 @@ def test_screenshot_for_the_docs(browser, tmp_path, monkeypatch):
     monkeypatch.chdir(samples.parent)  # the page then shows relative input names
     t = Tuner(Path(samples.name), tmp_path, chain="hue=shift_deg=40,saturation=factor=1.6,blur=sigma_px=3")
     try:
-        browser.set_window_size(1500, 720)
+        from selenium.webdriver.common.by import By
+        from selenium.webdriver.support.ui import Select
+
+        browser.set_window_size(1400, 800)
         browser.get(t.url)
         settled(browser, 0)
+        # The A/B wipe: the look (A) against W as rendered (B), split in the middle.
+        count = renders(browser)
+        Select(browser.find_element(By.ID, "compare")).select_by_value("wipe")
+        settled(browser, count)
+        browser.execute_script("state.split = 0.5; applySplit();")
         png = browser.get_screenshot_as_png()
     finally:
         t.close()
     import cv2
 
     image = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)[:, :, ::-1]
-    if image.shape[1] > 1200:
-        image = cv2.resize(image, (1200, round(image.shape[0] * 1200 / image.shape[1])), interpolation=cv2.INTER_AREA)
+    if image.shape[1] > 1100:
+        image = cv2.resize(image, (1100, round(image.shape[0] * 1100 / image.shape[1])), interpolation=cv2.INTER_AREA)
     ok, data = cv2.imencode(".png", np.ascontiguousarray(image[:, :, ::-1]), [cv2.IMWRITE_PNG_COMPRESSION, 9])
     assert ok and len(data) < 300_000
     Path(target).write_bytes(data.tobytes())

@@ -1,5 +1,5 @@
 """What the loader hands the blend, through whole renders against numpy on the stored values
-(mutants of compositor/loader.py that survived the rest of the suite: docs/testing.md)."""
+(mutants of compositor/pipeline/load.py that survived the rest of the suite: docs/testing.md)."""
 
 import numpy as np
 import pytest

@@ -1,5 +1,5 @@
 """The missing-frame policy frame by frame, against numpy on the stored values (mutants of
-compositor/plan.py's frame mapping that survived the rest of the suite: docs/testing.md)."""
+compositor/pipeline/plan.py's frame mapping that survived the rest of the suite: docs/testing.md)."""
 
 import os
 
