@@ -18,7 +18,8 @@ Note: the function twins shadow the submodules of the same name as package attri
 
 from __future__ import annotations
 
-from .base import DEFAULT_CONTEXT, REC709_TO_XYZ, Filter, FrameContext
+from .bands import run_in_bands
+from .base import DEFAULT_CONTEXT, REC709_TO_XYZ, Filter, Footprint, FrameContext
 from .chain import Chain
 from .chainfile import dumps_chain, load_chain, loads_chain, save_chain
 from .errors import FilterError
@@ -75,6 +76,7 @@ __all__ = [
     "Dither",
     "Filter",
     "FilterError",
+    "Footprint",
     "FrameContext",
     "Gamma",
     "Grain",
@@ -120,6 +122,7 @@ __all__ = [
     "preset",
     "ramp",
     "regions",
+    "run_in_bands",
     "saturation",
     "save_chain",
     "temporal",

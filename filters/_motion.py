@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import FrameContext
+from .base import Footprint, FrameContext, whole_frame
 from .errors import FilterError
 from .params import param
 
@@ -49,6 +49,15 @@ def flow_guide_param():
 def motion_radius(filt) -> int:
     """Neighbouring frames a filter with these fields needs on each side."""
     return filt.anchor_frames - 1 if filt.motion == "flow" else 0
+
+
+def motion_footprint(filt, rows: int = 0) -> Footprint:
+    """Footprint of a pattern-drawing filter: ``rows`` of halo, or the whole frame for
+    ``motion=flow`` (the flow is computed on the whole frame, downscaled)."""
+    if filt.motion == "flow":
+        return whole_frame(filt.name, "motion=flow: the pattern is carried along optical flow computed "
+                           "on the whole frame, downscaled")
+    return Footprint(rows=rows)
 
 
 def pattern_time(filt, w: np.ndarray, ctx: FrameContext) -> tuple[int, np.ndarray | None]:

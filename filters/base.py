@@ -12,7 +12,7 @@ Filters never modify ``w`` in place and always return float32 of the same shape.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import ClassVar, Literal, Mapping
 
@@ -55,6 +55,13 @@ class FrameContext:
     neighbour_guides:
         For temporal filters only: offset -> the guides of that frame (as ``guides``, lazily
         loaded), for the same offsets as ``neighbours``.
+    row0:
+        The frame row that row 0 of ``w`` is, when ``w`` is a band of rows of the frame (see
+        ``filters.bands``); ``guides`` and ``neighbours`` then hold the same rows. 0: the top.
+    frame_height:
+        The height in rows of the whole frame; 0 (the default) means ``w`` is the whole frame.
+        Positional and seeded patterns (dither thresholds, halftone screens, grain, paper)
+        are laid on the frame by these two, so a band gets the rows of the frame's pattern.
     """
 
     frame: int = 0
@@ -64,9 +71,65 @@ class FrameContext:
     guides: Mapping[str, np.ndarray] = field(default_factory=lambda: _EMPTY)
     neighbours: Mapping[int, np.ndarray] = field(default_factory=lambda: _EMPTY)
     neighbour_guides: Mapping[int, Mapping[str, np.ndarray]] = field(default_factory=lambda: _EMPTY)
+    row0: int = 0
+    frame_height: int = 0
+
+    def rows_of(self, band_height: int) -> tuple[int, int]:
+        """``(row0, frame height)`` of a ``w`` of ``band_height`` rows under this context."""
+        height = self.frame_height or band_height
+        if self.row0 < 0 or self.row0 + band_height > height:
+            from .errors import FilterError
+
+            raise FilterError(
+                f"a band of {band_height} rows from row {self.row0} does not fit a frame of "
+                f"{height} rows"
+            )
+        return self.row0, height
 
 
 DEFAULT_CONTEXT = FrameContext()
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """Which rows of W a filter reads to write a band of rows (see docs/filters-in-bands.md).
+
+    rows:
+        The halo: rows above and below a band that the filter reads. Applied to rows
+        ``[y0 - rows, y1 + rows)`` (clipped at the frame's edges) and cropped to ``[y0, y1)``,
+        the filter gives its whole-frame result on those rows. 0 for pointwise and positional
+        filters.
+    whole_frame:
+        The filter needs the whole frame (a global statistic, a sequential scan, optical flow
+        on a downscaled frame); ``reason`` says why and ``by`` names the filter.
+    finite_only:
+        The band form holds for frames without NaN/Inf only: a non-finite pixel is filled with
+        its channel's finite mean over the whole frame before its neighbours read it.
+    """
+
+    rows: int = 0
+    whole_frame: bool = False
+    reason: str = ""
+    by: str = ""
+    finite_only: bool = False
+
+    @property
+    def pointwise(self) -> bool:
+        """No halo and no whole frame: a band needs only its own rows."""
+        return self.rows == 0 and not self.whole_frame
+
+    def then(self, other: Footprint) -> Footprint:
+        """The footprint of this filter followed by ``other``: the halos add up; the first
+        whole-frame filter makes (and is named by) the whole-frame footprint."""
+        if self.whole_frame:
+            return replace(self, finite_only=self.finite_only or other.finite_only)
+        if other.whole_frame:
+            return replace(other, finite_only=self.finite_only or other.finite_only)
+        return Footprint(rows=self.rows + other.rows, finite_only=self.finite_only or other.finite_only)
+
+
+def whole_frame(by: str, reason: str) -> Footprint:
+    return Footprint(whole_frame=True, reason=reason, by=by)
 
 
 class Filter:
@@ -85,6 +148,13 @@ class Filter:
     def radius_frames(self) -> int:
         """Neighbouring frames needed on each side (0 for spatial filters)."""
         return 0
+
+    def footprint(self, height: int, width: int) -> Footprint:
+        """Rows this filter reads around a band of frames of ``height x width`` px. Pointwise
+        filters need none; any other filter is whole-frame unless it declares its halo."""
+        if self.pointwise:
+            return Footprint()
+        return whole_frame(self.name, "no band form declared")
 
     def preflight(self, width: int, height: int) -> None:
         """Check what the filter reads besides W (a texture file) for frames of this size, before

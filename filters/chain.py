@@ -7,7 +7,7 @@ from typing import Iterable, Iterator
 
 import numpy as np
 
-from .base import DEFAULT_CONTEXT, Filter, FrameContext
+from .base import DEFAULT_CONTEXT, Filter, Footprint, FrameContext
 from .errors import FilterError
 
 
@@ -76,6 +76,15 @@ class Chain:
     def pointwise(self) -> bool:
         """Whether every filter is pointwise (the chain can run on bands of rows)."""
         return all(f.pointwise for f in self.filters)
+
+    def footprint(self, height: int, width: int) -> Footprint:
+        """The filters' footprints combined: halos add up (each filter's output is exact on
+        fewer rows of the band than its input), and any whole-frame filter makes the chain
+        whole-frame, naming the first such filter in ``by``."""
+        fp = Footprint()
+        for f in self.filters:
+            fp = fp.then(f.footprint(height, width))
+        return fp
 
     def __str__(self) -> str:
         return ",".join(str(f) for f in self.filters)

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import colour
 from ._neighbourhood import as3d, fill_nonfinite, nonfinite_mask, restore_nonfinite
-from .base import FrameContext
+from .base import Footprint, FrameContext, whole_frame
 from .errors import FilterError
 from .params import ParamFilter, param
 from ._flow import flow_of_lumas, flow_size, pixel_grid
@@ -159,6 +159,17 @@ class Denoise(ParamFilter):
     radius_px: int = param(3, "window radius (guided, bilateral); search distance (nlmeans)", unit="px", range=(1, 32))
     noise_value: float = param(0.0, "noise standard deviation of W (0 = estimated per frame)", unit="value", range=(0.0, 1.0))
     edge_value: float = param(0.0, "edge contrast kept by guided and bilateral (0 = from the noise)", unit="value", range=(0.0, 1.0))
+
+    def footprint(self, height: int, width: int) -> Footprint:
+        if self.strength == 0.0:
+            return Footprint()
+        why = {
+            "tv": "total variation is a global minimisation over the frame",
+            "wavelet": "the wavelet shrinkage thresholds come from the whole frame's coefficients",
+        }.get(self.method, "the noise level is estimated on the whole frame")
+        if self.method not in ("tv", "wavelet") and self.noise_value:
+            why = "the result is clipped to the whole frame's finite range"
+        return whole_frame(self.name, why)
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0:
@@ -304,6 +315,12 @@ class DenoiseTemporal(ParamFilter):
     strength: float = param(1.0, "similarity threshold (multiplies the noise level)", unit="x", range=(0.0, 4.0))
     motion: str = param("flow", "motion compensation", choices=("flow", "none"))
     noise_value: float = param(0.0, "noise standard deviation of W (0 = estimated per frame)", unit="value", range=(0.0, 1.0))
+
+    def footprint(self, height: int, width: int) -> Footprint:
+        if self.strength == 0.0 or self.radius_frames == 0:
+            return Footprint()
+        return whole_frame(self.name, "the optical flow is computed on the downscaled whole frame, and "
+                           "the noise level and the clipping range are the whole frame's")
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0 or self.radius_frames == 0:

@@ -10,7 +10,7 @@ import numpy as np
 
 from . import colour
 from ._neighbourhood import as3d, fill_nonfinite, nonfinite_mask, restore_nonfinite
-from .base import FrameContext
+from .base import Footprint, FrameContext
 from .params import ParamFilter, param
 
 
@@ -41,6 +41,13 @@ class DarkenEdges(ParamFilter):
 
     strength: float = param(0.5, "darkening at a step (fraction of W removed)", unit="fraction", range=(0.0, 1.0))
     width_px: float = param(2.0, "rim width (Gaussian sigma)", unit="px", range=(0.25, 32.0))
+
+    def footprint(self, height: int, width: int) -> Footprint:
+        """Halo: the kernel radius ``ceil(4 width_px)``; bit-identical on finite frames (a
+        non-finite pixel is filled with the frame's mean for its neighbours)."""
+        if self.strength == 0.0:
+            return Footprint()
+        return Footprint(rows=edge_radius_px(self.width_px), finite_only=True)
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0:

@@ -8,7 +8,7 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from .base import FrameContext
+from .base import Footprint, FrameContext, whole_frame
 from .errors import FilterError
 from .params import ParamFilter, param
 
@@ -75,6 +75,12 @@ class Regions(ParamFilter):
                                range=(0.01, 100.0))
     guide: str = param("t1", "image whose superpixels are used", choices=("t1", "t0", "w"))
     amount: float = param(1.0, "flattening (0 = W unchanged)", unit="fraction", range=(0.0, 1.0))
+
+    def footprint(self, height: int, width: int) -> Footprint:
+        if self.amount == 0.0:
+            return Footprint()
+        return whole_frame(self.name, "superpixels are found on the whole guide frame, downscaled, "
+                           "and each region's mean is taken over the whole region")
 
     def _guide(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         try:

@@ -8,7 +8,7 @@ from typing import ClassVar
 import numpy as np
 
 from ._flow import flow_field, flow_luma, sample_along
-from .base import FrameContext
+from .base import Footprint, FrameContext, whole_frame
 from .errors import FilterError
 from .params import ParamFilter, param
 
@@ -56,6 +56,16 @@ class Temporal(ParamFilter):
     kind: str = param("gaussian", "temporal kernel", choices=("gaussian", "box", "median"))
     motion: str = param("none", "motion compensation", choices=("none", "flow"))
     sigma_frames: float = param(0.0, "Gaussian sigma (0 = radius_frames/2)", unit="frames", range=(0.0, 24.0))
+
+    def footprint(self, height: int, width: int) -> Footprint:
+        """Pixel by pixel across frames (no halo): bit-identical on finite frames, within
+        float32 rounding (1e-6) where non-finite values elsewhere in the frame change how the
+        weights are normalised. ``motion=flow``: whole-frame (the flow is computed on the
+        downscaled whole frame)."""
+        if self.motion == "flow" and self.radius_frames:
+            return whole_frame(self.name, "motion=flow: the optical flow is computed on the whole "
+                               "frame, downscaled")
+        return Footprint()
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         r = self.radius_frames
