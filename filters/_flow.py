@@ -33,9 +33,10 @@ def dis_engine():
 
 
 @lru_cache(maxsize=4)
-def pixel_grid(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
-    """Read-only x and y pixel coordinates of an ``h x w`` frame (float32)."""
-    gx, gy = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
+def pixel_grid(h: int, w: int, row0: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Read-only x and y pixel coordinates of an ``h x w`` frame (float32), or of its band of
+    ``h`` rows from frame row ``row0``."""
+    gx, gy = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(row0, row0 + h, dtype=np.float32))
     gx.flags.writeable = False
     gy.flags.writeable = False
     return gx, gy

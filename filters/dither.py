@@ -9,9 +9,10 @@ import numpy as np
 from numpy.lib.stride_tricks import as_strided
 
 from . import colour
-from ._motion import anchor_param, boil_param, flow_guide_param, motion_param, motion_radius, pattern_time
-from ._random import frame_rng
-from .base import FrameContext
+from ._motion import (anchor_param, boil_param, flow_guide_param, motion_footprint, motion_param, motion_radius,
+                      pattern_time)
+from ._random import frame_rng, uniform_rows
+from .base import Footprint, FrameContext, whole_frame
 from .params import ParamFilter, param
 
 #: Error-diffusion kernels: (dy, dx, weight); raster order, left to right.
@@ -169,8 +170,18 @@ class Dither(ParamFilter):
     def radius_frames(self) -> int:
         return 0 if self.method in KERNELS else motion_radius(self)
 
+    def footprint(self, height: int, width: int) -> Footprint:
+        """Error diffusion: whole-frame (sequential). Threshold methods: bit-identical with a
+        halo of ``dot_px - 1`` rows (the cells a band touches are whole in it), the pattern laid
+        by absolute frame row; ``motion=flow``: whole-frame."""
+        if self.method in KERNELS:
+            return whole_frame(self.name, f"{self.method} error diffusion is sequential: each pixel "
+                               "depends on every pixel before it in raster order")
+        return motion_footprint(self, rows=self.dot_px - 1)
+
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         h, wd, c = w.shape
+        row0, height = ctx.rows_of(h)
         d = colour.to_display(w, ctx)
         nan = np.isnan(d)
         has_nan = bool(nan.any())
@@ -181,22 +192,39 @@ class Dither(ParamFilter):
         if luma:
             v = colour.luma(v)[:, :, None]
         frame, flow = (0, None) if self.method in KERNELS else pattern_time(self, w, ctx)
+        # Cells are laid from the frame's top row: a band that starts inside a cell holds its
+        # rows above the next cell boundary as a partial cell of their own (halo rows).
+        parts = self._cell_parts(row0, h)
         if flow is not None:
             q = self._carried(np.ascontiguousarray(v, dtype=np.float32), frame, flow)
         else:
-            g = cell_mean(v, self.dot_px) if self.dot_px > 1 else v
-            q = self._quantise(np.ascontiguousarray(g, dtype=np.float32), frame)
+            if self.dot_px > 1:
+                g = np.concatenate([cell_mean(v[a:b], self.dot_px) for a, b in parts])
+            else:
+                g = v
+            cells = -(-height // self.dot_px)
+            q = self._quantise(np.ascontiguousarray(g, dtype=np.float32), frame, row0 // self.dot_px, cells)
         if not colour.is_display(ctx):
             # Only `levels` values occur: decode them once and look them up.
             n = self.levels - 1
             lut = colour.srgb_decode(np.arange(n + 1, dtype=np.float32) / np.float32(n))
             q = lut[np.rint(q * np.float32(n)).astype(np.intp)]
         if self.dot_px > 1 and flow is None:
-            q = cell_repeat(q, self.dot_px, h, wd)
+            if len(parts) == 1:
+                q = cell_repeat(q, self.dot_px, h, wd)
+            else:
+                (a, b), (_, e) = parts
+                q = np.concatenate([cell_repeat(q[:1], self.dot_px, b - a, wd),
+                                    cell_repeat(q[1:], self.dot_px, e - b, wd)])
         out = np.repeat(q, 3, axis=2) if luma else q
         if has_nan:
             out = np.where(nan, np.float32(np.nan), out)
         return out
+
+    def _cell_parts(self, row0: int, h: int) -> list[tuple[int, int]]:
+        """Row spans of a band that hold whole rows of cells: one, or a partial cell above one."""
+        lead = min((-row0) % self.dot_px, h)
+        return [(0, h)] if lead in (0, h) else [(0, lead), (lead, h)]
 
     def _carried(self, v: np.ndarray, frame: int, flow: np.ndarray) -> np.ndarray:
         """Pixels quantised with the cell thresholds of ``frame`` sampled along ``flow``."""
@@ -210,17 +238,20 @@ class Dither(ParamFilter):
         thr = sample_along(np.broadcast_to(thr, (h, wd, thr.shape[2])), flow, nearest=True)
         return self._threshold(v, thr)
 
-    def _thresholds(self, gh: int, gw: int, c: int, frame: int) -> np.ndarray:
+    def _thresholds(self, gh: int, gw: int, c: int, frame: int, cy0: int = 0, cells: int = 0) -> np.ndarray:
+        """Thresholds of the cell rows ``[cy0, cy0 + gh)`` of a frame ``cells`` cell rows high
+        (0: ``gh``)."""
         if self.method == "bayer":
             t = ((bayer_matrix(3) + 0.5) / 64.0).astype(np.float32)
-            return _tile(t, gh, gw)[:, :, None]
+            return _tile(np.roll(t, -cy0, axis=0), gh, gw)[:, :, None]
         if self.method == "random":
-            return frame_rng(self.seed, frame).random((gh, gw, c), dtype=np.float32)
+            return uniform_rows(self.seed, frame, (cells or gh, gw, c), cy0, gh)
         from .bluenoise import blue_noise_mask
 
         mask = blue_noise_mask(64)
         shifts = frame_rng(self.seed, frame).integers(0, 64, size=(c, 2))
-        return np.stack([_tile(np.roll(mask, tuple(s), axis=(0, 1)), gh, gw) for s in shifts], axis=2)
+        return np.stack([_tile(np.roll(mask, (int(s[0]) - cy0, int(s[1])), axis=(0, 1)), gh, gw) for s in shifts],
+                        axis=2)
 
     def _threshold(self, g: np.ndarray, thr: np.ndarray) -> np.ndarray:
         n = self.levels - 1
@@ -231,11 +262,11 @@ class Dither(ParamFilter):
         q *= np.float32(1.0 / n)
         return q
 
-    def _quantise(self, g: np.ndarray, frame: int) -> np.ndarray:
+    def _quantise(self, g: np.ndarray, frame: int, cy0: int, cells: int) -> np.ndarray:
         gh, gw, c = g.shape
         if self.method in KERNELS:
             return error_diffuse(g, self.levels, KERNELS[self.method])
-        return self._threshold(g, self._thresholds(gh, gw, c, frame))
+        return self._threshold(g, self._thresholds(gh, gw, c, frame, cy0, cells))
 
 
 def dither(

@@ -9,9 +9,10 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._motion import anchor_param, boil_param, flow_guide_param, motion_param, motion_radius, pattern_time
+from ._motion import (anchor_param, boil_param, flow_guide_param, motion_footprint, motion_param, motion_radius,
+                      pattern_time)
 from ._random import frame_rng
-from .base import FrameContext
+from .base import Footprint, FrameContext
 from .params import ParamFilter, param
 
 
@@ -73,12 +74,21 @@ class Grain(ParamFilter):
     def radius_frames(self) -> int:
         return motion_radius(self) if self.strength > 0 else 0
 
+    def footprint(self, height: int, width: int) -> Footprint:
+        """No halo, bit-identical: a band takes its rows of the whole frame's texture (which
+        depends on the frame size, seed and pattern frame only, and is made once per pattern
+        frame); ``motion=flow``: whole-frame."""
+        if self.strength == 0.0:
+            return Footprint()
+        return motion_footprint(self)
+
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0:
             return w.copy()
         h, wd = w.shape[:2]
+        row0, height = ctx.rows_of(h)
         frame, flow = pattern_time(self, w, ctx)
-        g = grain_texture(h, wd, self.scale_px, self.seed, frame)
+        g = grain_texture(height, wd, self.scale_px, self.seed, frame)[row0 : row0 + h]
         if flow is not None:
             from ._flow import sample_along
 

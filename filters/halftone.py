@@ -11,9 +11,10 @@ import numpy as np
 
 from . import colour
 from ._flow import pixel_grid
-from ._motion import anchor_param, boil_param, flow_guide_param, motion_param, motion_radius, pattern_time
+from ._motion import (anchor_param, boil_param, flow_guide_param, motion_footprint, motion_param, motion_radius,
+                      pattern_time)
 from ._random import frame_rng
-from .base import FrameContext
+from .base import Footprint, FrameContext
 from .params import ParamFilter, param
 
 SHAPES = ("round", "square", "line")
@@ -29,9 +30,10 @@ def _disc_in_cell(r: np.ndarray) -> np.ndarray:
 
 @lru_cache(maxsize=3)
 def _screen_on_grid(h: int, w: int, period_px: float, angle_deg: float, shape: str,
-                    phase: tuple[float, float]) -> np.ndarray:
-    """:func:`screen_threshold` on the pixel grid (read-only; a fixed screen is made once)."""
-    t = screen_threshold(*pixel_grid(h, w), period_px=period_px, angle_deg=angle_deg, shape=shape, phase=phase)
+                    phase: tuple[float, float], row0: int = 0) -> np.ndarray:
+    """:func:`screen_threshold` on the pixel grid of the rows ``[row0, row0 + h)`` (read-only; a
+    fixed screen is made once)."""
+    t = screen_threshold(*pixel_grid(h, w, row0), period_px=period_px, angle_deg=angle_deg, shape=shape, phase=phase)
     t.flags.writeable = False
     return t
 
@@ -101,8 +103,14 @@ class Halftone(ParamFilter):
     def radius_frames(self) -> int:
         return motion_radius(self)
 
+    def footprint(self, height: int, width: int) -> Footprint:
+        """No halo: the screen is a function of the absolute pixel position, so a band is
+        bit-identical; ``motion=flow``: whole-frame."""
+        return motion_footprint(self)
+
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         h, wd, c = w.shape
+        row0, _ = ctx.rows_of(h)
         d = colour.to_display(w, ctx)
         nan = np.isnan(d)
         v = np.clip(np.where(nan, np.float32(0), d), 0.0, 1.0)
@@ -110,7 +118,7 @@ class Halftone(ParamFilter):
         if luma:
             v = colour.luma(v)[:, :, None]
         frame, flow = pattern_time(self, w, ctx)
-        gx, gy = pixel_grid(h, wd)
+        gx, gy = pixel_grid(h, wd, row0)
         if flow is not None:
             gx, gy = gx + flow[..., 0], gy + flow[..., 1]
         rnd = frame_rng(self.seed, frame).random(2)
@@ -120,7 +128,7 @@ class Halftone(ParamFilter):
         for k in range(v.shape[2]):
             angle = self.angles_deg[k % len(self.angles_deg)]
             if flow is None:
-                t = _screen_on_grid(h, wd, period, angle, self.shape, phase)
+                t = _screen_on_grid(h, wd, period, angle, self.shape, phase, row0)
             else:
                 t = screen_threshold(gx, gy, period_px=period, angle_deg=angle, shape=self.shape, phase=phase)
             vk = v[:, :, k]

@@ -10,9 +10,10 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._motion import anchor_param, boil_param, flow_guide_param, motion_param, motion_radius, pattern_time
+from ._motion import (anchor_param, boil_param, flow_guide_param, motion_footprint, motion_param, motion_radius,
+                      pattern_time)
 from ._random import frame_rng
-from .base import FrameContext
+from .base import Footprint, FrameContext
 from .errors import FilterError
 from .params import ParamFilter, param
 
@@ -133,12 +134,20 @@ class Paper(ParamFilter):
         dy, dx = (int(v) for v in frame_rng(self.seed, frame).integers(0, (h, w)))
         return np.roll(t, (dy, dx), axis=(0, 1))
 
+    def footprint(self, height: int, width: int) -> Footprint:
+        """No halo, bit-identical: a band takes its rows of the whole frame's paper (procedural
+        or scanned, made once per pattern frame); ``motion=flow``: whole-frame."""
+        if self.strength == 0.0:
+            return Footprint()
+        return motion_footprint(self)
+
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0:
             return w.copy()
         h, wd = w.shape[:2]
+        row0, height = ctx.rows_of(h)
         frame, flow = pattern_time(self, w, ctx)
-        p = self._pattern(h, wd, frame)
+        p = self._pattern(height, wd, frame)[row0 : row0 + h]
         if flow is not None:
             from ._flow import sample_along
 
