@@ -11,7 +11,7 @@ import numpy as np
 
 from . import colour
 from ._neighbourhood import as3d, fill_nonfinite, nonfinite_mask, restore_nonfinite
-from .base import FrameContext
+from .base import Footprint, FrameContext, whole_frame
 from .errors import FilterError
 from .params import ParamFilter, param
 
@@ -25,6 +25,9 @@ def box_width(sigma_px: float) -> int:
     """Odd box width whose variance ``(k^2 - 1) / 12`` is closest to ``sigma_px ** 2``."""
     return 2 * int(round((math.sqrt(12.0 * sigma_px * sigma_px + 1.0) - 1.0) / 2.0)) + 1
 
+
+#: The band form of a Gaussian above _DCT_SIGMA truncates its kernel at this many sigmas.
+_BAND_SIGMAS = 6.0
 
 #: DCT coefficients whose Gaussian gain is below this are left out (far under float32 precision).
 _DCT_GAIN_FLOOR = 1e-8
@@ -60,7 +63,13 @@ def _gaussian_dct(x: np.ndarray, sigma: float) -> np.ndarray:
     return (rows.T @ a).reshape(h, w, c)
 
 
-def _linear_filter(kind: str, sigma: float) -> Callable[[np.ndarray], np.ndarray] | None:
+def band_radius_px(sigma: float) -> int:
+    """Halo of the band form of a Gaussian above ``_DCT_SIGMA``: ``ceil(6 sigma)``, where the
+    kernel's tails (2e-9 of its mass) are far under float32 rounding."""
+    return int(math.ceil(_BAND_SIGMAS * sigma))
+
+
+def _linear_filter(kind: str, sigma: float, band: bool = False) -> Callable[[np.ndarray], np.ndarray] | None:
     import cv2
 
     if kind == "box":
@@ -69,7 +78,15 @@ def _linear_filter(kind: str, sigma: float) -> Callable[[np.ndarray], np.ndarray
             return None
         return lambda x: as3d(cv2.blur(x, (k, k), borderType=cv2.BORDER_REFLECT))
     if sigma > _DCT_SIGMA:
-        return lambda x: _gaussian_dct(x, sigma)
+        if not band:
+            return lambda x: _gaussian_dct(x, sigma)
+        # The band form: the sampled Gaussian truncated at band_radius_px, reflected (and
+        # reflected again, as the DCT's even extension is, where a frame is smaller than the
+        # kernel): equal to the DCT path within float32 rounding on the rows the halo covers.
+        band_k = 2 * band_radius_px(sigma) + 1
+        return lambda x: as3d(
+            cv2.GaussianBlur(x, (band_k, band_k), sigma, sigmaY=sigma, borderType=cv2.BORDER_REFLECT)
+        )
     ksize = 2 * int(math.ceil(4.0 * sigma)) + 1
     if ksize == 1:  # pragma: no cover - sigma_px > 0 always gives ksize >= 3
         return None
@@ -116,6 +133,37 @@ class Blur(ParamFilter):
     eps: float = param(1e-3, "guided-filter regulariser (edge threshold squared)", unit="value^2", range=(1e-6, 1.0))
     sigma_value: float = param(0.1, "bilateral value sigma", unit="value", range=(1e-4, 10.0))
 
+    def footprint(self, height: int, width: int) -> Footprint:
+        """Band form (docs/filters-in-bands.md): ``gaussian`` halo ``ceil(4 sigma_px)`` up to
+        sigma 10 px, bit-identical on finite frames, within 1e-6 with NaN/Inf elsewhere in the
+        frame (normalised convolution divides by a kernel sum of about 1); above 10 px the
+        whole frame is blurred untruncated in the DCT domain and a band by the kernel truncated
+        at ``ceil(6 sigma_px)`` (its halo), within 3e-6 (each is within 1e-6 of the exact
+        blur); whole-frame when that halo is over a quarter of the frame height. ``box`` halo ``width // 2``, within 1e-6 (running
+        sums). ``median`` halo ``round(sigma_px)``, bit-identical; ``guided`` halo
+        ``2 round(sigma_px)`` (two box means), within 1e-6; both on finite frames only (a
+        non-finite pixel is filled with the frame's mean for its neighbours). ``bilateral``:
+        whole-frame."""
+        if self.sigma_px == 0.0:
+            return Footprint()
+        if self.kind == "gaussian":
+            if self.sigma_px > _DCT_SIGMA:
+                rows = band_radius_px(self.sigma_px)
+                if 4 * rows > height:
+                    return whole_frame(self.name, f"the band form of a Gaussian of sigma {self.sigma_px:g} px "
+                                       f"reads {rows} rows above and below a band: most of a frame of "
+                                       f"{height} rows, which the DCT path blurs faster whole")
+                return Footprint(rows=rows)
+            return Footprint(rows=int(math.ceil(4.0 * self.sigma_px)))
+        if self.kind == "box":
+            return Footprint(rows=box_width(self.sigma_px) // 2)
+        if self.kind == "median":
+            return Footprint(rows=int(round(self.sigma_px)), finite_only=True)
+        if self.kind == "guided":
+            return Footprint(rows=2 * int(round(self.sigma_px)), finite_only=True)
+        return whole_frame(self.name, "OpenCV's float bilateral filter builds its value-weight table "
+                           "over the whole frame's min..max")
+
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.sigma_px == 0.0:
             return w.copy()
@@ -152,7 +200,8 @@ class Blur(ParamFilter):
         return colour.from_display(restore_nonfinite(out, d, bad), ctx)
 
     def _linear(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
-        run = _linear_filter(self.kind, self.sigma_px)
+        # A band (ctx.frame_height set) of a Gaussian above _DCT_SIGMA takes the band form.
+        run = _linear_filter(self.kind, self.sigma_px, band=bool(ctx.frame_height))
         if run is None:
             return w.copy()
         lin = np.ascontiguousarray(colour.to_linear(w, ctx))
