@@ -138,7 +138,9 @@ class Filter:
     Subclasses set ``name`` (the filtergraph name), implement ``apply`` and, when temporal,
     override ``radius_frames``. ``pointwise`` filters compute each pixel from W at that pixel
     alone (no neighbours, positions, guides or frame number), so the pipeline may run them on
-    bands of rows instead of whole frames.
+    bands of rows instead of whole frames. Other filters declare in :meth:`footprint` the halo
+    of rows a band needs (or that they need the whole frame), and read where a band lies from
+    ``ctx.row0`` and ``ctx.frame_height`` (see docs/filters-in-bands.md).
     """
 
     name: ClassVar[str] = ""
