@@ -257,3 +257,14 @@ def test_band_context_and_run_in_bands_reject_what_does_not_fit():
         run_in_bands(F.Grain(), w, band_rows=0)
     with pytest.raises(F.FilterError, match="whole frame"):
         run_in_bands(F.Grain(), w, FrameContext(frame_height=100))
+
+
+@pytest.mark.parametrize("f", [F.DarkenEdges(), F.Blur(sigma_px=2.0, kind="guided")], ids=str)
+def test_finite_only_filters_need_the_whole_frame_with_nan(f):
+    # The fill value of a non-finite pixel is the frame's finite mean: a band's would differ,
+    # so run_in_bands runs such a frame whole.
+    assert f.footprint(H, W).finite_only
+    w = frame(13, 3, special=True)
+    ctx = context("display", 3)
+    assert not np.array_equal(forced_bands(f, w, ctx, 8, f.footprint(H, W).rows), f(w, ctx), equal_nan=True)
+    np.testing.assert_array_equal(run_in_bands(f, w, ctx, band_rows=8), f(w, ctx))
