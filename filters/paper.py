@@ -10,13 +10,14 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._flow import sample_along
-from ._motion import anchor_param, boil_param, flow_guide_param, motion_param, motion_radius, pattern_time
+from ._motion import (anchor_param, boil_param, flow_guide_param, motion_footprint, motion_param, motion_radius,
+                      pattern_time)
 from ._random import frame_rng
-from ._texture import fitted_texture
-from .base import FrameContext
+from .base import Footprint, FrameContext
 from .errors import FilterError
 from .params import ParamFilter, param
+from ._texture import fitted_texture
+from ._flow import sample_along
 
 #: Fibre directions of the procedural paper (degrees): four, so no direction dominates.
 FIBRE_ANGLES_DEG = (0.0, 45.0, 90.0, 135.0)
@@ -133,12 +134,20 @@ class Paper(ParamFilter):
         dy, dx = (int(v) for v in frame_rng(self.seed, frame).integers(0, (h, w)))
         return np.roll(t, (dy, dx), axis=(0, 1))
 
+    def footprint(self, height: int, width: int) -> Footprint:
+        """No halo, bit-identical: a band takes its rows of the whole frame's paper (procedural
+        or scanned, made once per pattern frame); ``motion=flow``: whole-frame."""
+        if self.strength == 0.0:
+            return Footprint()
+        return motion_footprint(self)
+
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0:
             return w.copy()
         h, wd = w.shape[:2]
+        row0, height = ctx.rows_of(h)
         frame, flow = pattern_time(self, w, ctx)
-        p = self._pattern(h, wd, frame)
+        p = self._pattern(height, wd, frame)[row0 : row0 + h]
         if flow is not None:
             p = sample_along(p, flow)
         mod = np.float32(1.0) + np.float32(self.strength) * p
