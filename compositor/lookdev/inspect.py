@@ -12,9 +12,6 @@ problems (the report is printed in both cases).
 
 from __future__ import annotations
 
-import os
-import tempfile
-import uuid
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
@@ -27,23 +24,14 @@ from compositor.io.sequence import Source, format_frames, parse_frames, resolve_
 from compositor.io.video_probe import VideoProps
 from compositor.pipeline.inputs import Inputs, InputSpec, three_inputs
 from compositor.pipeline.options import RenderOptions
-from compositor.pipeline.plan import make_plan
+from compositor.pipeline.output import frame_rate
+from compositor.pipeline.plan import make_plan, plan_inputs
 from compositor.pipeline.plan_video import read_video_input, video_start
 
 
-def scratch_output() -> str:
-    """An output pattern no file can be at, for plans that are never rendered.
-
-    ``make_plan`` needs an output to check; inspect, preview and tune write none. The folder
-    is never created, so the pre-flight's overwrite and inside-an-input checks always pass.
-    """
-    folder = os.path.join(tempfile.gettempdir(), f"bary-comp-view-{os.getpid()}-{uuid.uuid4().hex}")
-    return os.path.join(folder, "c.####.exr")
-
-
 def view_plan(t0: str, t1: str, w: str, options: RenderOptions, output: str | None = None):
-    """``make_plan`` for the tools that look at inputs without rendering them."""
-    return make_plan(t0, t1, w, output or scratch_output(), options)
+    """The render's plan when an output is given, else the inputs part alone (nothing is written)."""
+    return make_plan(t0, t1, w, output, options) if output is not None else plan_inputs(t0, t1, w, options)
 
 
 def problem_lines(exc: BaryCompError) -> list[str]:
@@ -258,7 +246,7 @@ def _render_summary(plan, output_given: bool) -> dict:
         "w_chain_radius_frames": plan.chain.radius_frames,
         "w_frames_read": format_frames(w_frames) if w_frames else "(still)",
         "missing": opts.missing,
-        "fps": plan.output.fps,
+        "fps": frame_rate(plan.inputs, opts),
         "notes": list(plan.notes),
     }
     if output_given:
@@ -416,4 +404,4 @@ def format_report(report: Report) -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["inspect_inputs", "format_report", "view_plan", "scratch_output", "problem_lines", "Report", "InputReport"]
+__all__ = ["inspect_inputs", "format_report", "view_plan", "problem_lines", "Report", "InputReport"]
