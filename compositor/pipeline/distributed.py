@@ -23,15 +23,13 @@ from compositor.pipeline.runner import FrameRenderer, Progress, RenderSummary, n
 TASKS_PER_WORKER = 4  # enough to balance the load, few enough that each task's pre-flight is cheap
 
 
-def render_chunk(t0: str, t1: str, w: str, output: str, options: RenderOptions, frames: tuple[int, ...],
-                 pix_fmt: str | None) -> list[tuple[int, object, dict]]:
+def render_chunk(t0: str, t1: str, w: str, output: str, options: RenderOptions,
+                 frames: tuple[int, ...]) -> list[tuple[int, object, dict]]:
     """Render ``frames`` on a worker; returns (frame, planes or None, NaN/Inf counts) per frame."""
     # The client checked the outputs already; other workers' finished frames are expected.
     opts = dataclasses.replace(options, frames=frames, overwrite=True, skip_existing=False)
     keep_freed_memory()
     renderer = FrameRenderer(make_plan(t0, t1, w, output, opts))
-    if pix_fmt:
-        renderer.pix_fmt = pix_fmt
     results = []
     for frame in frames:
         result = renderer(frame)
@@ -78,13 +76,12 @@ def run_distributed(plan: Plan, inputs: tuple[str, str, str], *, scheduler: str 
         client.run(_warm_up)
         if out.is_video:
             writer = open_video(plan)
-        pix_fmt = writer.pix_fmt if writer is not None else None
         todo = iter(chunks)
 
         def submit_next() -> None:
             chunk = next(todo, None)
             if chunk is not None:
-                pending.append((chunk, client.submit(render_chunk, *inputs, out.spec, plan.options, chunk, pix_fmt,
+                pending.append((chunk, client.submit(render_chunk, *inputs, out.spec, plan.options, chunk,
                                                      pure=False, retries=0)))
 
         for _ in range(2 * n_workers):

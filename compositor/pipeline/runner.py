@@ -215,7 +215,8 @@ class FrameRenderer(FrameStages):
         if plan.has_alpha and not out.is_video:
             self._names += ("A",)
         self._metadata = out.metadata + (("bary-comp:w_chain", str(plan.chain)),)
-        self.pix_fmt = "yuv420p"  # set by the video writer
+        # The format the video writer encodes (it takes it from the same codec and alpha).
+        self.pix_fmt = out.codec.pixel_format(plan.has_alpha) if out.is_video else None
         self._band_step = self._band_rows()
 
     def video_planes(self, colour: np.ndarray, alpha: np.ndarray | None) -> list[np.ndarray]:
@@ -385,7 +386,6 @@ def run_plan(plan: Plan, *, progress: Progress | None = None, cancel: threading.
     try:
         if out.is_video:
             writer = open_video(plan)
-            renderer.pix_fmt = writer.pix_fmt
         _run_frames(renderer, frames, _workers(plan, renderer), writer, summary, progress, cancel)
         if writer is not None:
             writer.close()
