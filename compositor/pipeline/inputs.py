@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Iterator
 
-from compositor.pipeline.options import RenderOptions
+from compositor.pipeline.options import ChainLike, RenderOptions
 
 
 class Role(StrEnum):
@@ -31,7 +31,7 @@ class InputSpec:
     role: Role
     layer: str | None = None  # EXR part or layer (None: RGB(A) of the first part)
     colorspace: str | None = None  # an OCIO name (None: from metadata or convention)
-    chain: object = None  # weights only: the W filter chain (a filters.Chain, a filtergraph, or None)
+    chain: ChainLike = None  # weights only: the W filter chain
 
     @property
     def colorspace_option(self) -> str:

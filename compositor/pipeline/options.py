@@ -7,6 +7,10 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from compositor.settings import DEFAULT_MAX_PIXELS, BlendSpace, ExrCompression, ExrType, Missing
+from filters import Chain, Filter
+
+#: A W chain as the API takes it (plan.as_chain makes a Chain of it).
+ChainLike = Chain | str | Sequence[Filter] | None
 
 
 @dataclass(frozen=True)
@@ -27,7 +31,7 @@ class RenderOptions:
     clamp_w: bool = True
     display: str | None = None
     view: str | None = None
-    chain: object = None  # a filters.Chain, a filtergraph string, or None
+    chain: ChainLike = None
     exr_type: ExrType | str = ExrType.half
     exr_compression: ExrCompression | str = ExrCompression.zip
     bit_depth: int | None = None  # 8 or 16 for PNG/TIFF/DPX/video; 32 for float TIFF

@@ -23,7 +23,7 @@ from compositor.io.probe import ImageProps, read_props
 from compositor.io.sequence import Source, format_frames, parse_frames, resolve_source
 from compositor.pipeline.input_plan import InputPlan
 from compositor.pipeline.inputs import Role, three_inputs
-from compositor.pipeline.options import RenderOptions
+from compositor.pipeline.options import ChainLike, RenderOptions
 from compositor.pipeline.output import OutputPlan, plan_output
 from compositor.pipeline.plan_video import map_video_frames, number_videos
 from compositor.settings import BlendSpace, Missing, one_of
@@ -43,7 +43,7 @@ class InputsPlan:
     height: int
     working: SpaceChoice
     config: ColourConfig
-    chain: object  # filters.Chain
+    chain: filters.Chain
     options: RenderOptions
     notes: tuple[str, ...] = field(default=())
     origin: tuple[int, int] = (0, 0)  # the display window's top-left pixel, shared by the inputs
@@ -89,7 +89,7 @@ class Problems:
         raise error
 
 
-def as_chain(chain) -> filters.Chain:
+def as_chain(chain: ChainLike) -> filters.Chain:
     """A W chain given in any form (None, a filtergraph, a Chain, a sequence of filters) as a Chain."""
     if chain is None:
         return filters.Chain([])
