@@ -104,7 +104,7 @@ def w_filters(width: int, height: int, repeats: int, log=print) -> dict:
             radius = int(getattr(chain, "radius_frames", 0) or 0)
             neighbours = {k: w for k in range(-radius, radius + 1)} if radius else {}
             ctx = FrameContext(frame=1001, guides={"t0": t0, "t1": t1, "w": w}, neighbours=neighbours)
-            t, calls = best_of(lambda: chain(w, ctx), repeats if repeats < 5 else 5)
+            t, calls = best_of(lambda chain=chain, ctx=ctx: chain(w, ctx), repeats if repeats < 5 else 5)
         except Exception as e:  # noqa: BLE001 - a half-written library must not stop the run
             res[label] = {"error": f"{type(e).__name__}: {e}"}
             log(f"    {label:<30} error: {type(e).__name__}: {str(e)[:100]}")

@@ -15,6 +15,7 @@ reports its clean peak; without GNU time a ``python -S`` launcher does the same 
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import subprocess
@@ -93,7 +94,7 @@ def launcher(argv: list[str], rss_file: str) -> list[str]:
 
 def _read_rss_kib(path: str) -> float | None:
     try:
-        lines = [x for x in open(path).read().split() if x.strip()]
+        lines = [x for x in Path(path).read_text().split() if x.strip()]
         return float(lines[-1]) if lines else None  # GNU time may print a signal note first
     except (OSError, ValueError):
         return None
@@ -127,10 +128,8 @@ def _tree_rss_sampler(pid: int, poll_s: float, result: list, stop: threading.Eve
         except psutil.Error:
             break
         for p in procs:
-            try:
+            with contextlib.suppress(psutil.Error):
                 total += p.memory_info().rss
-            except psutil.Error:
-                pass
         peak = max(peak, total)
         stop.wait(poll_s)
     result.append(peak)

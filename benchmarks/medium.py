@@ -97,9 +97,9 @@ def cost(repeats: int, log=print) -> list[tuple[str, float, float]]:
 
 
 def write_inputs(root: Path, frames: int) -> list[str]:
-    from benchmarks.data import display_frame
-
     import OpenImageIO as oiio
+
+    from benchmarks.data import display_frame
 
     paths = []
     for seq in ("T0", "T1", "W"):

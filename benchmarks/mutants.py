@@ -126,7 +126,7 @@ class Mutant:
 
     def diff(self) -> str:
         return f"-{self.original}\n+{self.replacement}" if "\n" not in self.original else (
-            "\n".join("-" + l for l in self.original.splitlines()) + "\n+" + self.replacement)
+            "\n".join("-" + line for line in self.original.splitlines()) + "\n+" + self.replacement)
 
 
 _ARITH = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div, ast.Div: ast.Mult, ast.Pow: ast.Mult}

@@ -95,8 +95,8 @@ class Copy:
         finally:
             if original is not None:
                 (self.root / path).write_text(original, encoding="utf-8")
-        lines = [l for l in (output or "").splitlines() if l.strip()]
-        failed = next((l for l in lines if l.startswith(("FAILED", "ERROR"))), lines[-1] if lines else "")
+        lines = [line for line in (output or "").splitlines() if line.strip()]
+        failed = next((line for line in lines if line.startswith(("FAILED", "ERROR"))), lines[-1] if lines else "")
         return {"status": status, "seconds": round(time.monotonic() - start, 2), "returncode": proc.returncode,
                 "first_failure": failed[:300], "tail": "\n".join(lines[-15:]) if status != "survived" else ""}
 

@@ -70,7 +70,7 @@ def _section(report: dict) -> str:
         status = "" if s["result"]["status"] == "survived" else f" ({s['result']['status']})"
         why = f"equivalent: {s['equivalent']}" if s["equivalent"] else "**not explained**"
         lines += [f"- `{s['id']}` {s['path']}:{s['line']} `{s['function']}` {s['operator']}{status}; {why}",
-                  "", "  ```diff", *("  " + l for l in s["diff"].splitlines()), "  ```"]
+                  "", "  ```diff", *("  " + line for line in s["diff"].splitlines()), "  ```"]
     return "\n".join(lines) + "\n"
 
 

@@ -34,7 +34,6 @@ if __package__ in (None, ""):  # `python benchmarks/run.py`
 from benchmarks import data, peers  # noqa: E402
 from benchmarks.measure import dir_bytes, machine_busy_s, median, run, warm  # noqa: E402
 
-
 SAME_PICTURE = "bary-comp:ffpic"
 
 

@@ -19,8 +19,8 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from compositor.io.dtype import to_uint  # noqa: E402
 from compositor.pipeline.options import RenderOptions  # noqa: E402
-from compositor.pipeline.runner import FrameRenderer  # noqa: E402
 from compositor.pipeline.plan import make_plan  # noqa: E402
+from compositor.pipeline.runner import FrameRenderer  # noqa: E402
 
 FRAME = 1016
 SAMPLE = "sample_sequences"

@@ -20,26 +20,26 @@ from __future__ import annotations
 
 from .bands import run_in_bands
 from .base import DEFAULT_CONTEXT, REC709_TO_XYZ, Filter, Footprint, FrameContext
-from .chain import Chain
-from .chainfile import dumps_chain, load_chain, loads_chain, save_chain
-from .errors import FilterError
-from .listing import describe, describe_all, describe_presets, format_listing
-from .params import Param, ParamFilter, params_of
-from .parse import parse
-from .presets import PRESETS, preset
-from .registry import FILTER_CLASSES, REGISTRY
 
 # Classes and their function twins last, so the functions win over same-named submodules.
 from .blur import Blur, blur
+from .chain import Chain
+from .chainfile import dumps_chain, load_chain, loads_chain, save_chain
 from .denoise import Denoise, DenoiseTemporal, denoise, denoise_temporal
 from .dither import Dither, dither
 from .edges import DarkenEdges, darken_edges
+from .errors import FilterError
 from .grain import Grain, grain
 from .granulate import Granulate, granulate
 from .halftone import Halftone, halftone
 from .hue import Hue, hue
+from .listing import describe, describe_all, describe_presets, format_listing
 from .paper import Paper, paper
+from .params import Param, ParamFilter, params_of
+from .parse import parse
+from .presets import PRESETS, preset
 from .regions import Regions, regions
+from .registry import FILTER_CLASSES, REGISTRY
 from .saturation import Saturation, saturation
 from .temporal import Temporal, temporal
 from .tone import (

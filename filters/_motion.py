@@ -22,10 +22,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._flow import flow_field
 from .base import Footprint, FrameContext, whole_frame
 from .errors import FilterError
 from .params import param
-from ._flow import flow_field
 
 MOTIONS = ("fixed", "flow", "boil")
 

@@ -10,8 +10,8 @@ docs/filters-in-bands.md).
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
 from dataclasses import replace
-from typing import Iterator, Mapping
 
 import numpy as np
 

@@ -12,13 +12,15 @@ Filters never modify ``w`` in place and always return float32 of the same shape.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
-from typing import ClassVar, Mapping
+from typing import ClassVar
 
 import numpy as np
 
 from compositor.settings import BlendSpace
+
 from .errors import FilterError
 
 #: Linear Rec.709 / sRGB primaries, D65 white: the default working primaries.

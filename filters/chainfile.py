@@ -20,6 +20,7 @@ of numbers). Unknown keys, wrong types and invalid values are FilterErrors namin
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import tempfile
@@ -139,8 +140,6 @@ def save_chain(chain: Chain, path: str | os.PathLike) -> None:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
     except BaseException:
-        try:
+        with contextlib.suppress(OSError):
             os.unlink(tmp)
-        except OSError:
-            pass
         raise

@@ -14,11 +14,11 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
+from ._flow import flow_of_lumas, flow_size, pixel_grid
 from ._neighbourhood import as3d, fill_nonfinite, nonfinite_mask, restore_nonfinite
 from .base import Footprint, FrameContext, whole_frame
 from .errors import FilterError
 from .params import ParamFilter, param
-from ._flow import flow_of_lumas, flow_size, pixel_grid
 
 #: MAD of Gaussian noise over its standard deviation (Donoho's robust estimator).
 _MAD_TO_SIGMA = 0.6744897501960817

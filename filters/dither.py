@@ -9,13 +9,20 @@ import numpy as np
 from numpy.lib.stride_tricks import as_strided
 
 from . import colour
-from ._motion import (anchor_param, boil_param, flow_guide_param, motion_footprint, motion_param, motion_radius,
-                      pattern_time)
+from ._flow import sample_along
+from ._motion import (
+    anchor_param,
+    boil_param,
+    flow_guide_param,
+    motion_footprint,
+    motion_param,
+    motion_radius,
+    pattern_time,
+)
 from ._random import frame_rng, uniform_rows
 from .base import Footprint, FrameContext, whole_frame
-from .params import ParamFilter, param
-from ._flow import sample_along
 from .bluenoise import blue_noise_mask
+from .params import ParamFilter, param
 
 #: Error-diffusion kernels: (dy, dx, weight); raster order, left to right.
 KERNELS = {
@@ -200,10 +207,7 @@ class Dither(ParamFilter):
         if flow is not None:
             q = self._carried(np.ascontiguousarray(v, dtype=np.float32), frame, flow)
         else:
-            if self.dot_px > 1:
-                g = np.concatenate([cell_mean(v[a:b], self.dot_px) for a, b in parts])
-            else:
-                g = v
+            g = np.concatenate([cell_mean(v[a:b], self.dot_px) for a, b in parts]) if self.dot_px > 1 else v
             cells = -(-height // self.dot_px)
             q = self._quantise(np.ascontiguousarray(g, dtype=np.float32), frame, row0 // self.dot_px, cells)
         if not colour.is_display(ctx):

@@ -9,12 +9,19 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._motion import (anchor_param, boil_param, flow_guide_param, motion_footprint, motion_param, motion_radius,
-                      pattern_time)
+from ._flow import sample_along
+from ._motion import (
+    anchor_param,
+    boil_param,
+    flow_guide_param,
+    motion_footprint,
+    motion_param,
+    motion_radius,
+    pattern_time,
+)
 from ._random import frame_rng
 from .base import Footprint, FrameContext
 from .params import ParamFilter, param
-from ._flow import sample_along
 
 
 @lru_cache(maxsize=2)

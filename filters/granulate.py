@@ -8,12 +8,19 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._motion import (anchor_param, boil_param, flow_guide_param, motion_footprint, motion_param, motion_radius,
-                      pattern_time)
-from .base import Footprint, FrameContext
-from .params import ParamFilter, param
-from .grain import grain_texture
 from ._flow import sample_along
+from ._motion import (
+    anchor_param,
+    boil_param,
+    flow_guide_param,
+    motion_footprint,
+    motion_param,
+    motion_radius,
+    pattern_time,
+)
+from .base import Footprint, FrameContext
+from .grain import grain_texture
+from .params import ParamFilter, param
 
 
 @dataclass(frozen=True)

@@ -11,8 +11,15 @@ import numpy as np
 
 from . import colour
 from ._flow import pixel_grid
-from ._motion import (anchor_param, boil_param, flow_guide_param, motion_footprint, motion_param, motion_radius,
-                      pattern_time)
+from ._motion import (
+    anchor_param,
+    boil_param,
+    flow_guide_param,
+    motion_footprint,
+    motion_param,
+    motion_radius,
+    pattern_time,
+)
 from ._random import frame_rng
 from .base import Footprint, FrameContext
 from .params import ParamFilter, param

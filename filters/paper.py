@@ -10,14 +10,21 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._motion import (anchor_param, boil_param, flow_guide_param, motion_footprint, motion_param, motion_radius,
-                      pattern_time)
+from ._flow import sample_along
+from ._motion import (
+    anchor_param,
+    boil_param,
+    flow_guide_param,
+    motion_footprint,
+    motion_param,
+    motion_radius,
+    pattern_time,
+)
 from ._random import frame_rng
+from ._texture import fitted_texture
 from .base import Footprint, FrameContext
 from .errors import FilterError
 from .params import ParamFilter, param
-from ._texture import fitted_texture
-from ._flow import sample_along
 
 #: Fibre directions of the procedural paper (degrees): four, so no direction dominates.
 FIBRE_ANGLES_DEG = (0.0, 45.0, 90.0, 135.0)

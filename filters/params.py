@@ -16,7 +16,7 @@ import math
 import numbers
 import re
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from typing import Any, ClassVar
 
 import numpy as np
@@ -121,7 +121,7 @@ def param(
     return dataclasses.field(default=default, metadata={"param": spec})
 
 
-@lru_cache(maxsize=None)
+@cache
 def params_of(cls: type) -> tuple[Param, ...]:
     """The parameters of a filter class, in field order, with their names filled in."""
     out = []

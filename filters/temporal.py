@@ -12,6 +12,7 @@ from .base import Footprint, FrameContext, whole_frame
 from .errors import FilterError
 from .params import ParamFilter, param
 
+
 def warp_to(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
             current_luma: np.ndarray | None = None) -> np.ndarray:
     """``other`` warped onto ``current`` with DIS optical flow (computed on small 8-bit luma).

@@ -134,10 +134,7 @@ class Posterize(ParamFilter):
         k = np.floor(u)
         f = u - k
         s = np.float32(self.softness)
-        if s > 0:
-            t = np.clip((f - np.float32(0.5) + s / 2) / s, 0, 1)
-        else:
-            t = (f >= 0.5).astype(np.float32)
+        t = np.clip((f - np.float32(0.5) + s / 2) / s, 0, 1) if s > 0 else (f >= 0.5).astype(np.float32)
         return colour.from_display(((k + t) / n).astype(np.float32), ctx)
 
 

@@ -401,10 +401,7 @@ def trace(groups, o, d, tmax=None, skip=None, opaque=False, cands=None):
             if not (opaque and p.cls in THIN):
                 s2 = sel if hitk is None else sel[hitk[:, j]]
                 if s2.size:
-                    if hitk is None:
-                        t = p.intersect(osel, dsel)
-                    else:
-                        t = p.intersect(osel[hitk[:, j]], dsel[hitk[:, j]])
+                    t = p.intersect(osel, dsel) if hitk is None else p.intersect(osel[hitk[:, j]], dsel[hitk[:, j]])
                     if skip is not None:
                         t[skip[s2] == idx] = np.inf
                     better = t < best[s2]

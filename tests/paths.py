@@ -20,7 +20,8 @@ def _forbidden(what):
 
 def render_by(path: str, monkeypatch, t0, t1, w, out, **options):
     from compositor import render
-    from compositor.pipeline import load as loader, runner as pipeline
+    from compositor.pipeline import load as loader
+    from compositor.pipeline import runner as pipeline
 
     monkeypatch.setattr(pipeline, "BAND_ROWS", BAND_ROWS)
     if path == "bands":

@@ -12,7 +12,7 @@ import signal
 import sys
 import threading
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -136,7 +136,7 @@ def render_command(
     t1: T1Arg,
     w: WArg,
     output: Annotated[str, typer.Option("-o", "--output", help="Output: a pattern (out/c.####.exr, .png, .tif, .jpg, .dpx) or a video (.mp4, .mov, .webm, .mkv).", show_default=False)],
-    frames: Annotated[Optional[str], typer.Option(help="Frames to render, a frame set: 1001-1048, 1-100x2, 1,5,9. Default: all.")] = None,
+    frames: Annotated[str | None, typer.Option(help="Frames to render, a frame set: 1001-1048, 1-100x2, 1,5,9. Default: all.")] = None,
     missing: MissingOpt = Missing.error,
     video_start: VideoStartOpt = None,
     video_fps: VideoFpsOpt = None,
@@ -150,23 +150,23 @@ def render_command(
     blend_space: BlendOpt = BlendSpace.linear,
     working_space: WorkingOpt = None,
     clamp_w: ClampOpt = True,
-    display: Annotated[Optional[str], typer.Option(help="OCIO display for display-referred outputs (with --view).")] = None,
-    view: Annotated[Optional[str], typer.Option(help="OCIO view for display-referred outputs (with --display).")] = None,
+    display: Annotated[str | None, typer.Option(help="OCIO display for display-referred outputs (with --view).")] = None,
+    view: Annotated[str | None, typer.Option(help="OCIO view for display-referred outputs (with --display).")] = None,
     w_filter: WFilterOpt = None,
     chain: ChainOpt = None,
-    save_chain: Annotated[Optional[Path], typer.Option(help="Write the W chain of this run to a TOML file.")] = None,
+    save_chain: Annotated[Path | None, typer.Option(help="Write the W chain of this run to a TOML file.")] = None,
     preset: PresetOpt = None,
     exr_type: Annotated[ExrType, typer.Option(help="EXR pixel type.")] = ExrType.half,
     exr_compression: Annotated[ExrCompression, typer.Option(help="EXR compression.")] = ExrCompression.zip,
-    bit_depth: Annotated[Optional[int], typer.Option(help="Bits per channel: PNG 8|16, TIFF 8|16|32 (float, linear), DPX 8|10|12|16, FFV1 8|16.")] = None,
+    bit_depth: Annotated[int | None, typer.Option(help="Bits per channel: PNG 8|16, TIFF 8|16|32 (float, linear), DPX 8|10|12|16, FFV1 8|16.")] = None,
     png_compression: Annotated[int, typer.Option(min=0, max=9, help="PNG deflate level with SUB prediction: 0-3 ISA-L (fast), 4-9 zlib (smaller files).")] = 1,
     jpeg_quality: Annotated[int, typer.Option(min=1, max=100, help="JPEG quality.")] = 95,
-    fps: Annotated[Optional[float], typer.Option(help="Video frame rate (default: input metadata, else 24).")] = None,
+    fps: Annotated[float | None, typer.Option(help="Video frame rate (default: input metadata, else 24).")] = None,
     crf: Annotated[int, typer.Option(min=0, max=63, help="Constant quality for H.264/H.265/VP9.")] = 18,
-    codec: Annotated[Optional[CodecName], typer.Option(help="Video codec (default by container: mp4 h264, mov prores, webm vp9, mkv ffv1).")] = None,
+    codec: Annotated[CodecName | None, typer.Option(help="Video codec (default by container: mp4 h264, mov prores, webm vp9, mkv ffv1).")] = None,
     encoder_preset: Annotated[str, typer.Option(help="x264/x265 preset.")] = "medium",
     jobs: Annotated[int, typer.Option("-j", "--jobs", min=0, help="Frames in parallel (0: one per core, one more for image files streamed in bands).")] = 0,
-    scheduler: Annotated[Optional[str], typer.Option(help="Render on a Dask cluster: its scheduler address, e.g. tcp://HOST:8786.")] = None,
+    scheduler: Annotated[str | None, typer.Option(help="Render on a Dask cluster: its scheduler address, e.g. tcp://HOST:8786.")] = None,
     use_dask: Annotated[bool, typer.Option("--dask", help="Render on Dask: $DASK_SCHEDULER_ADDRESS if set, else a local cluster of --jobs worker processes.")] = False,
     overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,
     skip_existing: Annotated[bool, typer.Option("--skip-existing", "--resume", help="Keep existing output frames and render the rest.")] = False,

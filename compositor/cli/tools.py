@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import shlex
 from pathlib import Path
-from typing import Annotated, List, Optional
+from typing import Annotated
 
 import typer
 
@@ -87,7 +87,7 @@ def inspect_command(
     t0: T0Arg,
     t1: T1Arg,
     w: WArg,
-    frames: Annotated[Optional[str], typer.Option(help="Frames a render would do, a frame set: 1001-1048, 1,5,9. Default: all.")] = None,
+    frames: Annotated[str | None, typer.Option(help="Frames a render would do, a frame set: 1001-1048, 1,5,9. Default: all.")] = None,
     missing: MissingOpt = Missing.error,
     video_start: VideoStartOpt = None,
     video_fps: VideoFpsOpt = None,
@@ -100,12 +100,12 @@ def inspect_command(
     ocio: OcioOpt = None,
     blend_space: BlendOpt = BlendSpace.linear,
     working_space: WorkingOpt = None,
-    display: Annotated[Optional[str], typer.Option(help="OCIO display for display-referred outputs (with --view).")] = None,
-    view: Annotated[Optional[str], typer.Option(help="OCIO view for display-referred outputs (with --display).")] = None,
+    display: Annotated[str | None, typer.Option(help="OCIO display for display-referred outputs (with --view).")] = None,
+    view: Annotated[str | None, typer.Option(help="OCIO view for display-referred outputs (with --display).")] = None,
     w_filter: WFilterOpt = None,
     chain: ChainOpt = None,
     preset: PresetOpt = None,
-    output: Annotated[Optional[str], typer.Option("-o", "--output", help="Also check this output as a render would (exists? inside an input?).")] = None,
+    output: Annotated[str | None, typer.Option("-o", "--output", help="Also check this output as a render would (exists? inside an input?).")] = None,
     max_pixels: MaxPixelsOpt = DEFAULT_MAX_PIXELS,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
 ) -> None:
@@ -137,8 +137,8 @@ def preview_command(
     t1: T1Arg,
     w: WArg,
     output: Annotated[str, typer.Option("-o", "--output", help="The contact sheet to write (.png).", show_default=False)],
-    frame: Annotated[List[int], typer.Option("--frame", help="Frame to show (repeatable: one row per frame).", show_default=False)],
-    compare: Annotated[Optional[str], typer.Option(help="A second W chain (filtergraph) shown beside the first, for a before/after.")] = None,
+    frame: Annotated[list[int], typer.Option("--frame", help="Frame to show (repeatable: one row per frame).", show_default=False)],
+    compare: Annotated[str | None, typer.Option(help="A second W chain (filtergraph) shown beside the first, for a before/after.")] = None,
     missing: MissingOpt = Missing.error,
     video_start: VideoStartOpt = None,
     video_fps: VideoFpsOpt = None,
@@ -205,13 +205,13 @@ def tune_command(
     working_space: WorkingOpt = None,
     clamp_w: ClampOpt = True,
     w_filter: WFilterOpt = None,
-    chain: Annotated[Optional[Path], typer.Option(help="W chain file to start from and to save to (created on Save if missing).")] = None,
+    chain: Annotated[Path | None, typer.Option(help="W chain file to start from and to save to (created on Save if missing).")] = None,
     preset: PresetOpt = None,
-    save: Annotated[Optional[Path], typer.Option(help="Where Save writes the chain (default: the --chain file, else ./look.toml).")] = None,
+    save: Annotated[Path | None, typer.Option(help="Where Save writes the chain (default: the --chain file, else ./look.toml).")] = None,
     port: Annotated[int, typer.Option(min=0, max=65535, help="Port to listen on (0: a free one).")] = 0,
     host: Annotated[str, typer.Option(help="Address to listen on; keep the loopback default unless you trust the network.")] = "127.0.0.1",
     preview_width: Annotated[int, typer.Option(min=16, help="Width the page's images start at (the page offers 480, 960 and full as well).")] = 960,
-    fps: Annotated[Optional[float], typer.Option(help="Playback frame rate (default: input metadata, else 24).")] = None,
+    fps: Annotated[float | None, typer.Option(help="Playback frame rate (default: input metadata, else 24).")] = None,
     no_browser: Annotated[bool, typer.Option("--no-browser", help="Do not open a web browser.")] = False,
     max_pixels: MaxPixelsOpt = DEFAULT_MAX_PIXELS,
 ) -> None:

@@ -8,8 +8,8 @@ the nearest linear OCIO space. Alpha is never converted: callers pass colour cha
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 

@@ -17,8 +17,8 @@ the config's ``scene_linear`` role unless asked for with ``--working-space``.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 from compositor.colour.config import LINEAR_REC709, SRGB, ColourConfig
 from compositor.colour.file_primaries import METHOD, FilePrimaries, check

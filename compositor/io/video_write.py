@@ -8,6 +8,7 @@ sizes: an odd width or height is padded by repeating the last column or row.
 
 from __future__ import annotations
 
+import contextlib
 import os
 from dataclasses import dataclass
 from fractions import Fraction
@@ -262,13 +263,11 @@ class VideoWriter:
 
     def discard(self) -> None:
         """Close the file and remove it: nothing half-written stays."""
-        try:
+        with contextlib.suppress(Exception):  # the file is removed whatever state the muxer is in
             self._container.close()
-        except Exception:  # noqa: BLE001 - the file is removed whatever state the muxer is in
-            pass
         done(self._tmp)
 
-    def __enter__(self) -> "VideoWriter":
+    def __enter__(self) -> VideoWriter:
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:

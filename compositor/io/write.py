@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 from dataclasses import dataclass, field
 
@@ -42,7 +43,7 @@ class ImageWriter:
             if self._png:
                 settings = dict(fmt.attributes)
                 text = tuple((n, str(v)) for n, v in metadata if isinstance(v, (str, int, float)))
-                self._file = open(self._tmp, "wb")
+                self._file = open(self._tmp, "wb")  # noqa: SIM115 - the writer owns it until close() or abort()
                 self._out = PngStream(self._file, width, height, len(channels), 16 if dtype == np.uint16 else 8,
                                       level=int(settings.get("png:compressionLevel", 1)),
                                       srgb=bool(settings.get("png:sRGB", 0)), text=text)
@@ -106,13 +107,11 @@ class ImageWriter:
             done(self._tmp)
 
     def abort(self) -> None:
-        try:
+        with contextlib.suppress(Exception):  # the file is removed whatever state its writer is in
             (self._file if self._png else self._out).close()
-        except Exception:  # noqa: BLE001 - the file is removed whatever state its writer is in
-            pass
         done(self._tmp)
 
-    def __enter__(self) -> "ImageWriter":
+    def __enter__(self) -> ImageWriter:
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:

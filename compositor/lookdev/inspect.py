@@ -12,6 +12,7 @@ problems (the report is printed in both cases).
 
 from __future__ import annotations
 
+import contextlib
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
@@ -265,10 +266,8 @@ def inspect_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOpti
     """Describe the inputs, then run the render's pre-flight and collect its problems."""
     problems: list[str] = []
     cfg = None
-    try:
+    with contextlib.suppress(BaryCompError):  # the pre-flight reports it
         cfg = load_config(options.ocio)
-    except BaryCompError:
-        pass  # the pre-flight reports it
     specs = three_inputs(t0, t1, w, options)
     start = _video_start(specs, options)
     inputs = {spec.label: describe_input(spec, options, cfg, start) for spec in specs}
@@ -290,10 +289,8 @@ def _video_start(specs: Inputs, options: RenderOptions) -> int:
     """The videos' first frame number as the pre-flight sets it (from the inputs that resolve)."""
     sources = {}
     for spec in specs:
-        try:
+        with contextlib.suppress(BaryCompError):
             sources[spec.label] = resolve_source(spec.label, spec.path)
-        except BaryCompError:
-            pass
     return video_start(sources, options)
 
 

@@ -16,7 +16,7 @@ import dataclasses
 import os
 import threading
 from collections import OrderedDict
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

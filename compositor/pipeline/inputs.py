@@ -8,9 +8,9 @@ weight. Several paintings (and several lights' weights) add entries to ``paintin
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import Iterator
 
 from compositor.pipeline.options import ChainLike, RenderOptions
 

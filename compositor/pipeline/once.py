@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable, MutableMapping
 from concurrent.futures import Future
-from typing import Callable, MutableMapping, TypeVar
+from typing import TypeVar
 
 T = TypeVar("T")
 

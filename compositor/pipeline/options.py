@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 from compositor.settings import DEFAULT_MAX_PIXELS, BlendSpace, ExrCompression, ExrType, Missing
 from filters import Chain, Filter

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import bisect
 import os
+from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, fields
-from typing import Mapping
 
 import filters
 from compositor.colour.config import ColourConfig, load_config

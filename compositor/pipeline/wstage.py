@@ -9,9 +9,9 @@ the frames being rendered, so a chunk of a sequence renders exactly as in a full
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Future
 from types import MappingProxyType
-from typing import Callable, Mapping, Sequence
 
 import numpy as np
 

@@ -109,7 +109,7 @@ def test_alpha_of_every_input_kind(tmp_path, kind, route):
     rng = np.random.default_rng(len(kind))
     t0 = make(tmp_path / f"t0.{ext}", rng)
     t1 = make(tmp_path / f"t1.{ext}", rng)
-    assert 0 < t0[1].min() and t0[1].max() < 1 and 0 < t1[1].min() and t1[1].max() < 1
+    assert t0[1].min() > 0 and t0[1].max() < 1 and t1[1].min() > 0 and t1[1].max() < 1
     if ext == "png":  # the route the reader takes is the one this case is about
         assert (png_read.decode((tmp_path / "t0.png").read_bytes()) is not None) == fast
     w = _weights(tmp_path / "w.exr", 5)

@@ -12,11 +12,22 @@ import OpenImageIO as oiio
 import pytest
 from typer.testing import CliRunner
 
-from compositor.colour.config import LINEAR_REC709
 from compositor.cli.tools import tools_app
+from compositor.colour.config import LINEAR_REC709
 from tests.imagefiles import write_file
-from tests.values_refs import (blend, codes, ocio_convert, ocio_display, read_back, read_codes, render, smooth, spec_of,
-                               srgb_decode, srgb_encode)
+from tests.values_refs import (
+    blend,
+    codes,
+    ocio_convert,
+    ocio_display,
+    read_back,
+    read_codes,
+    render,
+    smooth,
+    spec_of,
+    srgb_decode,
+    srgb_encode,
+)
 
 SIZE = (12, 10)
 REC709 = (0.64, 0.33, 0.30, 0.60, 0.15, 0.06, 0.3127, 0.3290)

@@ -11,8 +11,18 @@ import pytest
 
 from compositor.colour.config import LINEAR_REC709, SRGB
 from tests.imagefiles import write_file
-from tests.values_refs import (blend, codes, ocio_convert, ocio_display, read_back, read_codes, render, smooth,
-                               spec_of, srgb_decode)
+from tests.values_refs import (
+    blend,
+    codes,
+    ocio_convert,
+    ocio_display,
+    read_back,
+    read_codes,
+    render,
+    smooth,
+    spec_of,
+    srgb_decode,
+)
 
 SIZE = (16, 20)
 DISPLAY = "sRGB - Display"

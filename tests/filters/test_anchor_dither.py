@@ -50,7 +50,7 @@ def test_random_dither_composite(tmp_path, seed, dot_px):
     stored = random_inputs(tmp_path, np.random.default_rng(1632), size=SIZE, frames=(3, 4))
     got = render(tmp_path, "-w", f"dither=method=random:levels=3:seed={seed}:dot_px={dot_px}")
     for frame in (3, 4):
-        def quantise(g):
+        def quantise(g, frame=frame):
             thr = np.random.default_rng([seed, frame]).random(g.shape, dtype=np.float32)
             return ref.ordered_dither(g, 3, thr.astype(np.float64))
         assert_composite(got, stored, frame, dithered_w(stored["W"][frame], quantise, dot_px=dot_px))

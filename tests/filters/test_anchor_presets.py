@@ -43,4 +43,4 @@ def test_pointillist(tmp_path):
     cells = w.reshape(64, 4, 64, 4, 3)
     assert (cells == cells[:, :1, :, :1]).all()  # constant 4 x 4 dots
     assert list(cells[:, 0, :, 0].sum(axis=(0, 1))) == list(on_cells)
-    assert 0 < on_cells.min() and on_cells.max() < 4096
+    assert on_cells.min() > 0 and on_cells.max() < 4096

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.filters.helpers import smooth
 
 from filters import Blur, FilterError, FrameContext, colour
 from filters.blur import box_width
+from tests.filters.helpers import smooth
 
 KINDS = ("gaussian", "box", "median", "bilateral", "guided")
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.filters.helpers import smooth
 
 from filters import Blur, Chain, FilterError, FrameContext, Hue, Invert, Temporal, parse
+from tests.filters.helpers import smooth
 
 
 def test_construction_and_operators():

@@ -6,10 +6,10 @@ import os
 
 import pytest
 from hypothesis import HealthCheck, given, settings
-from tests.filters.strategies import chains
 
 import filters as F
 from filters import Blur, Chain, FilterError, Hue, Ramp, dumps_chain, load_chain, loads_chain, save_chain
+from tests.filters.strategies import chains
 
 
 def test_format_and_round_trip(tmp_path):

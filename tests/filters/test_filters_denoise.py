@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.filters.helpers import smooth
 
 import filters as F
 from filters import FilterError, FrameContext
 from filters.denoise import noise_sigma
+from tests.filters.helpers import smooth
 
 METHODS = ("guided", "bilateral", "nlmeans", "tv", "wavelet")
 H, W = 40, 48

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.filters.helpers import box_mean, smooth
 
 from filters import Dither, FrameContext, colour
 from filters.bluenoise import blue_noise_mask
 from filters.dither import KERNELS, bayer_matrix, error_diffuse
+from tests.filters.helpers import box_mean, smooth
 
 METHODS = ("bayer", "floyd-steinberg", "atkinson", "blue-noise", "random")
 

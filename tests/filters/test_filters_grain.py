@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-from tests.filters.helpers import smooth
 
 from filters import FrameContext, Grain
 from filters.grain import grain_texture
+from tests.filters.helpers import smooth
 
 
 def test_determinism_and_frames_differ(rng):

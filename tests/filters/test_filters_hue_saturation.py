@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.filters.helpers import smooth
 
 from filters import REC709_TO_XYZ, FrameContext, Hue, Saturation, colour
+from tests.filters.helpers import smooth
 
 # Display P3 (D65) primaries, to check that ctx.rgb_to_xyz is honoured.
 P3_TO_XYZ = np.array(

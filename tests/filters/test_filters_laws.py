@@ -7,10 +7,10 @@ import inspect
 
 import numpy as np
 import pytest
-from tests.filters.helpers import EXAMPLES, IDENTITIES, POINTWISE, all_examples, all_identities, smooth
 
 import filters as F
 from filters import FilterError, FrameContext
+from tests.filters.helpers import EXAMPLES, IDENTITIES, POINTWISE, all_examples, all_identities, smooth
 
 
 def test_every_filter_has_examples_and_metadata():

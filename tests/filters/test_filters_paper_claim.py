@@ -8,10 +8,10 @@ premultiplied layer T1 * W (and blurring the composite itself) loses that edge e
 from __future__ import annotations
 
 import numpy as np
-from tests.filters.helpers import box_mean
 
 from compositor.pipeline.blend import composite
 from filters import Blur
+from tests.filters.helpers import box_mean
 
 
 def edge_energy(img: np.ndarray) -> float:

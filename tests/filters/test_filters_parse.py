@@ -7,10 +7,10 @@ import math
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from tests.filters.strategies import chains, filters_
 
 import filters as F
 from filters import Blur, Chain, Dither, FilterError, Hue, Invert, Ramp, parse
+from tests.filters.strategies import chains, filters_
 
 
 def test_basic_syntax():

@@ -6,10 +6,10 @@ import json
 
 import numpy as np
 import pytest
-from tests.filters.helpers import smooth
 
 import filters as F
 from filters import FilterError, FrameContext, parse
+from tests.filters.helpers import smooth
 
 
 def test_the_presets():

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.filters.helpers import smooth
 
 from filters import Chain, FilterError, FrameContext, Temporal
 from filters.temporal import warp_to
+from tests.filters.helpers import smooth
 
 
 def run_sequence(f, seq, blend_space="linear"):

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from tests.filters.helpers import smooth
 
 from compositor.pipeline.blend import composite
 from filters import (
@@ -19,6 +18,7 @@ from filters import (
     Ramp,
     colour,
 )
+from tests.filters.helpers import smooth
 
 DISPLAY = FrameContext(blend_space="display")
 

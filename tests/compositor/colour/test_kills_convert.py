@@ -5,8 +5,8 @@ docs/testing.md)."""
 import numpy as np
 
 from compositor.pipeline.options import RenderOptions
-from compositor.pipeline.runner import run_plan
 from compositor.pipeline.plan import make_plan
+from compositor.pipeline.runner import run_plan
 from tests.imagefiles import read_file, write_sequence
 
 LINEAR = "Linear Rec.709 (sRGB)"

@@ -5,8 +5,8 @@ import warnings
 import numpy as np
 import pytest
 
-from compositor.io.dtype import to_float32, to_half
 from compositor.io.channels import select_channels
+from compositor.io.dtype import to_float32, to_half
 from compositor.io.probe import read_props
 from compositor.io.read import read_pixels
 from tests.imagefiles import write_file

@@ -4,7 +4,7 @@ import numpy as np
 from typer.testing import CliRunner
 
 from compositor.cli.app import render_app
-from compositor.io.video_write import encoded_size, CODECS, to_planes
+from compositor.io.video_write import CODECS, encoded_size, to_planes
 from tests.imagefiles import read_file, srgb_decode, srgb_encode, write_sequence
 
 runner = CliRunner()

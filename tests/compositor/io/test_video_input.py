@@ -7,9 +7,9 @@ import pytest
 from typer.testing import CliRunner
 
 from compositor.cli.app import render_app
+from compositor.cli.tools import tools_app
 from compositor.io.video_probe import read_video_props
 from compositor.io.video_read import VideoDecoder
-from compositor.cli.tools import tools_app
 from tests.imagefiles import read_file, srgb_decode, write_sequence
 from tests.videofiles import decoded_planes, reference_rgb, write_video
 
@@ -313,8 +313,8 @@ def test_bad_videos_fail_before_frame_one(tmp_path, damage):
 
 
 def test_preview_and_tune_take_the_video_options(tmp_path):
-    from compositor.pipeline.options import RenderOptions
     from compositor.cli.tools import _render_args
+    from compositor.pipeline.options import RenderOptions
 
     t1 = write_video(tmp_path / "t1.mov", "prores_ks", "yuv422p10le", frames=4)
     _pngs(tmp_path, "W", 4, 2, first=1)

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from compositor.lookdev.preview import _GAP, _LABEL_H
 from compositor.cli.tools import tools_app
+from compositor.lookdev.preview import _GAP, _LABEL_H
 from tests.imagefiles import read_file, srgb_decode, srgb_encode, write_file
 
 runner = CliRunner()

@@ -27,11 +27,11 @@ import pytest
 
 import filters
 from compositor.io.dtype import to_uint
-from compositor.pipeline.options import RenderOptions
-from compositor.pipeline.runner import FrameRenderer
-from compositor.pipeline.plan import make_plan
 from compositor.lookdev.tune import TuneSession, make_server
 from compositor.lookdev.tune.server import url_of
+from compositor.pipeline.options import RenderOptions
+from compositor.pipeline.plan import make_plan
+from compositor.pipeline.runner import FrameRenderer
 from tests.environment import unavailable
 from tests.filters import references as ref
 

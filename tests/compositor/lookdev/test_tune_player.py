@@ -13,7 +13,15 @@ import pytest
 
 import filters
 from tests.compositor.lookdev.test_tune import (  # noqa: F401 - browser and chromium are fixtures
-    SAFETY_NET_S, Tuner, browser, chromium, decode_png, renders, settled, shown_bytes, wait_for,
+    SAFETY_NET_S,
+    Tuner,
+    browser,
+    chromium,
+    decode_png,
+    renders,
+    settled,
+    shown_bytes,
+    wait_for,
 )
 from tests.imagefiles import read_file, write_sequence
 

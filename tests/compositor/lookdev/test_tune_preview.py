@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import filters
-from compositor.pipeline.options import RenderOptions
 from compositor.lookdev.tune import TuneSession
 from compositor.lookdev.tune.proxy import proxy_chain
+from compositor.pipeline.options import RenderOptions
 from tests.compositor.lookdev.test_tune import Tuner, decode_png
 from tests.filters import references as ref
 from tests.imagefiles import write_sequence
@@ -97,7 +97,7 @@ def test_playing_a_long_sequence_keeps_the_caches_bounded(long_sequence):
     session = TuneSession(str(root / "T0"), str(root / "T1"), str(root / "W"), RenderOptions(),
                           view_budget=20_000)
     chain = filters.parse("temporal=radius_frames=2,blur")
-    for loop in range(2):
+    for _loop in range(2):
         for frame in range(1, 61):
             session.render(frame, chain, width=16)
     one_frame = 5 * 12 * 16 * 3

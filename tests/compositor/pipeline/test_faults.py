@@ -12,8 +12,8 @@ import pytest
 
 from compositor.errors import BaryCompError
 from compositor.pipeline.options import RenderOptions
-from compositor.pipeline.runner import run_plan
 from compositor.pipeline.plan import make_plan
+from compositor.pipeline.runner import run_plan
 from tests.environment import unavailable
 from tests.filters import references
 from tests.imagefiles import read_file, write_sequence
@@ -235,7 +235,7 @@ def test_deterministic_across_jobs_and_chunks(tmp_path, jobs):
 
         for f in range(1001, 1011):
             window_mean = references.temporal(w_all, f, 2)
-            want = reference_frame(tmp_path, f, [lambda _: window_mean, diffuse, grain(0.2, 1.5, 9, f)])
+            want = reference_frame(tmp_path, f, [lambda _, mean=window_mean: mean, diffuse, grain(0.2, 1.5, 9, f)])
             np.testing.assert_allclose(read_file(outs["chunks"] / f"c.{f}.exr"), want, rtol=1e-3, atol=1e-4)
     if jobs > 1:
         plan = make_plan(*inputs, str(tmp_path / "one" / "c.####.exr"), RenderOptions(chain=chain, jobs=1))

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from compositor.pipeline.options import RenderOptions
-from compositor.pipeline.runner import run_plan
 from compositor.pipeline.plan import make_plan
+from compositor.pipeline.runner import run_plan
 from tests.imagefiles import read_file, write_sequence
 
 

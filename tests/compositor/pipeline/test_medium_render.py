@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from compositor.pipeline.options import RenderOptions
-from compositor.pipeline.runner import run_plan
 from compositor.pipeline.plan import make_plan
+from compositor.pipeline.runner import run_plan
 from tests.compositor.cli.test_cli import run as cli_run
 from tests.compositor.pipeline.test_faults import make_inputs, reference_frame
 from tests.filters import references

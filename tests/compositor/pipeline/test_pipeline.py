@@ -7,8 +7,8 @@ import pytest
 
 from compositor.pipeline import runner as pipeline
 from compositor.pipeline.options import RenderOptions
-from compositor.pipeline.runner import FrameRenderer, run_plan
 from compositor.pipeline.plan import make_plan
+from compositor.pipeline.runner import FrameRenderer, run_plan
 from tests.imagefiles import read_file, write_file, write_sequence
 
 
