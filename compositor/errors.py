@@ -14,6 +14,7 @@ class BaryCompError(Exception):
     """Base of every error bary-comp reports to a user."""
 
     exit_code = 1
+    problems: list[BaryCompError]  # set on a pre-flight error that joins several problems
 
     def __init__(self, message: str, *, path: str | os.PathLike | None = None, frame: int | None = None):
         super().__init__(message)

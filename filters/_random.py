@@ -25,7 +25,9 @@ def uniform_rows(seed: int, frame: int, shape: tuple[int, ...], row0: int, rows:
         per_row *= int(n)
     skip = int(row0) * per_row
     if skip:
-        rng.bit_generator.advance(skip // 2)
+        bits = rng.bit_generator
+        assert isinstance(bits, np.random.PCG64), "default_rng's generator, which can advance"
+        bits.advance(skip // 2)
         if skip % 2:
             rng.random(1, dtype=np.float32)
     return rng.random((int(rows), *shape[1:]), dtype=np.float32)

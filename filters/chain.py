@@ -19,7 +19,7 @@ def _as_filters(items: object, what: str) -> tuple[Filter, ...]:
         return (items,)
     if isinstance(items, (str, bytes)) or not isinstance(items, Iterable):
         raise FilterError(f"{what} must be filters, got {type(items).__name__}")
-    out = []
+    out: list[Filter] = []
     for f in items:
         if isinstance(f, Chain):
             out.extend(f.filters)
@@ -30,7 +30,7 @@ def _as_filters(items: object, what: str) -> tuple[Filter, ...]:
     return tuple(out)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Chain:
     """Filters applied in order: ``Chain([hue, blur])(w, ctx)``.
 
@@ -44,8 +44,9 @@ class Chain:
 
     filters: tuple[Filter, ...] = ()
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "filters", _as_filters(self.filters, "a chain"))
+    # takes any iterable of filters and chains, or one filter; always stores a tuple
+    def __init__(self, filters: Iterable[Filter | Chain] | Filter = ()) -> None:
+        object.__setattr__(self, "filters", _as_filters(filters, "a chain"))
 
     def __iter__(self) -> Iterator[Filter]:
         return iter(self.filters)

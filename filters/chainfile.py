@@ -26,6 +26,7 @@ import os
 import tempfile
 from pathlib import Path
 
+from .base import Filter
 from .chain import Chain
 from .errors import FilterError
 from .params import param_map, params_of
@@ -75,7 +76,7 @@ def loads_chain(text: str, source: str = "<string>") -> Chain:
     tables = data.get("filter", [])
     if not isinstance(tables, list):
         raise FilterError(f"{source}: 'filter' must be an array of tables ([[filter]]), got {type(tables).__name__}")
-    filters = []
+    filters: list[Filter] = []
     for i, table in enumerate(tables, 1):
         where = f"{source}: filter #{i}"
         if not isinstance(table, dict):

@@ -256,13 +256,16 @@ def _prefilter(d: np.ndarray) -> np.ndarray:
     return as3d(cv2.GaussianBlur(d, (0, 0), _PREFILTER_PX, borderType=cv2.BORDER_REFLECT))
 
 
-def _flow_lumas(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, ...]:
+def _flow_lumas(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Luma of two prefiltered display-encoded frames at the flow size."""
     import cv2
 
     size = flow_size(*a.shape[:2])
-    return tuple(colour.luma(as3d(cv2.resize(x, size, interpolation=cv2.INTER_AREA))
-                             if size != (x.shape[1], x.shape[0]) else x) for x in (a, b))
+
+    def small(x: np.ndarray) -> np.ndarray:
+        return colour.luma(as3d(cv2.resize(x, size, interpolation=cv2.INTER_AREA)) if size != (x.shape[1], x.shape[0]) else x)
+
+    return small(a), small(b)
 
 
 def _warp(x: np.ndarray, maps: tuple[np.ndarray, np.ndarray]) -> np.ndarray:

@@ -15,6 +15,7 @@ import dataclasses
 import math
 import numbers
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 from typing import Any, ClassVar
@@ -62,10 +63,10 @@ class Param:
         if self.type == "path":
             return "a file name without ',', ':' or '=' (empty: none)"
         if self.type == "floats":
-            lo, hi = self.length or (1, 64)
+            nlo, nhi = self.length or (1, 64)
             rlo, rhi = self.range or (-math.inf, math.inf)
             return (
-                f"{lo} to {hi} finite numbers in [{rlo!r}, {rhi!r}]{unit} separated by "
+                f"{nlo} to {nhi} finite numbers in [{rlo!r}, {rhi!r}]{unit} separated by "
                 f"'{LIST_SEP}'"
             )
         lo, hi = self.range or (-math.inf, math.inf)
@@ -121,8 +122,7 @@ def param(
     return dataclasses.field(default=default, metadata={"param": spec})
 
 
-@cache
-def params_of(cls: type) -> tuple[Param, ...]:
+def _params_of(cls: type) -> tuple[Param, ...]:
     """The parameters of a filter class, in field order, with their names filled in."""
     out = []
     for f in dataclasses.fields(cls):
@@ -130,6 +130,10 @@ def params_of(cls: type) -> tuple[Param, ...]:
         if spec is not None:
             out.append(dataclasses.replace(spec, name=f.name))
     return tuple(out)
+
+
+# Typed as a plain callable: mypy takes a frozen dataclass's class object for unhashable.
+params_of: Callable[[type], tuple[Param, ...]] = cache(_params_of)
 
 
 def param_map(cls: type) -> dict[str, Param]:

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
 from compositor.settings import BlendSpace, Missing
 
-APP_SETTINGS = dict(
+APP_SETTINGS: dict[str, Any] = dict(
     add_completion=False,
     rich_markup_mode=None,
     pretty_exceptions_enable=False,

@@ -120,7 +120,7 @@ def matrix_note(conv: Conversion) -> str | None:
     return f"{conv.src} -> {conv.dst}: {METHOD}, in linear light [{rows}]"
 
 
-def display_view_kernel(cfg: ColourConfig, src: str, display: str, view: str) -> Kernel:
+def display_view_kernel(cfg: ColourConfig, src: str, display: str, view: str | None) -> Kernel:
     """An OCIO display/view transform from the scene-linear ``src``."""
     import OpenImageIO as oiio
 

@@ -49,6 +49,7 @@ def detect_input_space(props: ImageProps, cfg: ColourConfig, override: str | Non
     if isinstance(props, VideoProps):
         if props.colour_problem:
             raise InputError(f"{props.colour_problem}; give its colour space with {option}", path=props.path)
+        assert props.colorspace is not None, "a video's colour space is known unless it has a colour problem"
         return SpaceChoice(props.colorspace, "video " + props.colour_notes[-1])  # the transfer's note
     if props.colorspace:
         names = cfg.names()
@@ -94,7 +95,7 @@ def srgb_counterpart(name: str, cfg: ColourConfig) -> str:
 def choose_working_space(
     inputs: Mapping[str, SpaceChoice],
     cfg: ColourConfig,
-    blend_space: BlendSpace,
+    blend_space: BlendSpace | str,  # compared by value: a StrEnum member or its name
     override: str | None,
 ) -> SpaceChoice:
     if override:

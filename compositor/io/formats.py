@@ -34,7 +34,7 @@ def extension_of(path: str) -> str:
 @lru_cache(maxsize=1)
 def formats_by_extension() -> dict[str, str]:
     """Extension (with the dot) -> OpenImageIO format name."""
-    table = {}
+    table: dict[str, str] = {}
     for entry in oiio.get_string_attribute("extension_list").split(";"):
         fmt, _, names = entry.partition(":")
         for n in names.split(","):

@@ -17,6 +17,7 @@ reads another way (OpenImageIO, with libpng's own tolerance).
 from __future__ import annotations
 
 import struct
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -30,7 +31,7 @@ class PngError(ValueError):
     """The file is not a valid PNG (the message says what is wrong)."""
 
 
-def _chunks(data: bytes):
+def _chunks(data: bytes) -> Iterator[tuple[bytes, memoryview]]:
     """(type, body) of each chunk up to IEND, with the CRCs of IHDR and IDAT checked."""
     from isal import isal_zlib
 
@@ -53,12 +54,12 @@ def _chunks(data: bytes):
     raise PngError("the file ends before its IEND chunk (truncated file)")
 
 
-def _stored_stream(raw: bytes) -> list:
+def _stored_stream(raw: bytes) -> list[bytes | memoryview]:
     """``raw`` as a zlib stream of stored (uncompressed) blocks, as a list of byte pieces."""
     from isal import isal_zlib
 
     view, size = memoryview(raw), len(raw)
-    pieces = [b"\x78\x01"]
+    pieces: list[bytes | memoryview] = [b"\x78\x01"]
     for start in range(0, size, _STORED_BLOCK):
         n = min(_STORED_BLOCK, size - start)
         pieces.append(struct.pack("<BHH", start + n >= size, n, n ^ 0xFFFF))
@@ -76,7 +77,7 @@ def decode(data: bytes) -> np.ndarray | None:
     if not data.startswith(SIGNATURE):
         raise PngError("not a PNG file (bad signature)")
     chunks = _chunks(data)
-    kind, ihdr = next(chunks, (None, None))
+    kind, ihdr = next(chunks, (None, b""))
     if kind != b"IHDR" or len(ihdr) != 13:
         raise PngError("the file does not start with a valid IHDR chunk")
     width, height, bits, colour_type, _, _, interlace = struct.unpack(">IIBBBBB", ihdr)
@@ -93,7 +94,7 @@ def decode(data: bytes) -> np.ndarray | None:
     inflater = isal_zlib.decompressobj()
     try:
         raw = inflater.decompress(b"".join(idat))
-    except isal_zlib.error as exc:
+    except isal_zlib.error as exc:  # type: ignore[misc]  # isal's stub types error as an instance, not a class
         raise PngError(f"the image data is damaged ({exc})") from None
     if len(raw) < expected:
         raise PngError(f"the image data holds {len(raw)} bytes, not the {expected} its header says (truncated file)")

@@ -67,8 +67,9 @@ def _fps(value) -> float | None:
 def _levels(inp, index: int, exr_levels: tuple[str | None, ...]) -> str:
     """How a tiled part stores its levels: from the EXR header, else (TIFF) whether a second
     MIP level exists. Pixels are always read from level 0, the image itself."""
-    if index < len(exr_levels) and exr_levels[index]:
-        return exr_levels[index]
+    stored = exr_levels[index] if index < len(exr_levels) else None
+    if stored:
+        return stored
     return "mip-mapped" if inp.seek_subimage(index, 1) else "one level"
 
 

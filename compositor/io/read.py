@@ -44,7 +44,8 @@ def _pixel_format(selection: Selection, part: Part):
         return oiio.UINT32
     if only == "half":
         return oiio.HALF
-    return {8: oiio.UINT8, 16: oiio.UINT16}.get(_NATIVE_INT.get(only), oiio.FLOAT)
+    native = _NATIVE_INT.get(only) if only is not None else None
+    return {8: oiio.UINT8, 16: oiio.UINT16}.get(native, oiio.FLOAT) if native is not None else oiio.FLOAT
 
 
 def _select(pixels, selection: Selection, first: int) -> np.ndarray:
@@ -139,6 +140,7 @@ class RowReader:
 
     def _data_rows(self, r0: int, r1: int) -> np.ndarray:
         """Absolute rows ``r0 .. r1`` of the data window, its whole width, selected channels."""
+        assert self._inp is not None, "rows are read from the file only when the frame was not decoded whole"
         if self._tiles is not None:
             pixels = self._tiles.rows(r0, r1)
         else:

@@ -62,7 +62,7 @@ def _alive(pid: int) -> bool:
 
 def remove_stale(folder: str) -> list[str]:
     """Remove temporary folders of runs that no longer exist (killed with -9, power loss)."""
-    removed = []
+    removed: list[str] = []
     try:
         names = os.listdir(folder)
     except OSError:

@@ -30,6 +30,7 @@ class TileRows:
         shared = self._kept is not None and self._top <= r0 < self._end
         # Tile rows start at the data window's top; the last one may be short.
         x, y, w, h = self._part.data_window
+        assert self._part.tile_size is not None, "a tiled part"
         tile_h = self._part.tile_size[1]
         begin = self._end if shared else y + (r0 - y) // tile_h * tile_h
         end = min(y + h, y + -(-(r1 - y) // tile_h) * tile_h)
@@ -40,7 +41,7 @@ class TileRows:
         fresh = np.asarray(fresh)
         if fresh.ndim == 2:
             fresh = fresh[:, :, None]
-        if shared:
+        if shared and self._kept is not None:
             pixels = np.concatenate([self._kept[r0 - self._top :], fresh[: r1 - begin]])
         else:
             pixels = fresh[r0 - begin : r1 - begin]

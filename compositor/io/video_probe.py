@@ -88,7 +88,8 @@ def _packets(path: str, container, stream) -> tuple[list[int], set[int]]:
     """Timestamps of the stream's packets, and those of its key frames."""
     import av
 
-    pts, keys = [], set()
+    pts: list[int] = []
+    keys: set[int] = set()
     try:
         for packet in container.demux(stream):
             if packet.size == 0 or packet.is_discard:

@@ -18,12 +18,18 @@ from __future__ import annotations
 import bisect
 import threading
 from collections import OrderedDict
+from collections.abc import Iterator
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from compositor.errors import ImageReadError
 from compositor.io.video_probe import VideoProps, av_error_text
 from compositor.io.yuv import Planes, planes_of, planes_to_rgb
+
+if TYPE_CHECKING:
+    from av import VideoFrame, VideoStream
+    from av.container import InputContainer
 
 
 class VideoDecoder:
@@ -33,9 +39,9 @@ class VideoDecoder:
         self._lock = threading.Lock()
         self._cache: OrderedDict[int, Planes] = OrderedDict()
         self._index = {pts: i for i, pts in enumerate(props.frame_pts)}
-        self._container = None
-        self._stream = None
-        self._frames = None  # the decoder's output, a generator
+        self._container: InputContainer | None = None
+        self._stream: VideoStream | None = None
+        self._frames: Iterator[VideoFrame] | None = None  # the decoder's output, a generator
         self._next: int | None = None  # index of the frame it yields next, when known
 
     def read(self, index: int, channels: int) -> np.ndarray:
@@ -74,11 +80,13 @@ class VideoDecoder:
 
         path = self.props.path
         try:
-            self._container = av.open(path)
+            container = self._container = av.open(path)
         except (av.FFmpegError, OSError) as exc:
             raise ImageReadError(f"cannot open the video ({av_error_text(exc)})", path=path) from None
-        self._stream = self._container.streams[self.props.stream_index]
-        self._stream.thread_type = "AUTO"  # FFmpeg's frame threads: the decoder is the serial part
+        stream = container.streams[self.props.stream_index]
+        assert isinstance(stream, av.VideoStream), "the probe chose a video stream"
+        self._stream = stream
+        stream.thread_type = "AUTO"  # FFmpeg's frame threads: the decoder is the serial part
 
     def _seek_to(self, index: int) -> Planes:
         """Seek to the key frame at or before ``index`` and decode forward to it. A decoder may
@@ -91,6 +99,7 @@ class VideoDecoder:
             start = max(0, index - back)
             keys = self.props.key_frames
             key = keys[max(0, bisect.bisect_right(keys, start) - 1)] if keys else 0
+            assert self._container is not None and self._stream is not None, "opened before seeking"
             try:
                 self._container.seek(self.props.frame_pts[key], stream=self._stream, backward=True, any_frame=False)
             except av.FFmpegError as exc:
@@ -110,6 +119,7 @@ class VideoDecoder:
         import av
 
         path = self.props.path
+        assert self._frames is not None, "a seek starts the decoder"
         while True:
             try:
                 frame = next(self._frames, None)
@@ -117,7 +127,8 @@ class VideoDecoder:
                 raise ImageReadError(f"cannot decode frame {self._position(index)} of the video ({av_error_text(exc)})", path=path) from None
             if frame is None:
                 raise ImageReadError(f"the video ends before its frame {index + 1} (it was read to the end)", path=path)
-            found = self._index.get(frame.pts if frame.pts is not None else frame.best_effort_timestamp)
+            stamp = frame.pts if frame.pts is not None else frame.best_effort_timestamp
+            found = self._index.get(stamp) if stamp is not None else None
             if found is None:
                 continue  # a frame outside the stream's list (a discarded lead-in)
             self._next = found + 1

@@ -207,6 +207,8 @@ class VideoWriter:
             if preset and codec.encoder in ("libx264", "libx265"):
                 options["preset"] = preset
             stream = self._container.add_stream(codec.encoder, rate=fps_fraction(fps), options=options)
+            if not isinstance(stream, av.VideoStream):
+                raise TypeError(f"{codec.encoder} is not a video encoder")
             stream.width, stream.height = self.width, self.height
             stream.pix_fmt = self.pix_fmt
             if codec.encoder == "libx265" and path.lower().endswith((".mp4", ".mov")):
@@ -232,7 +234,9 @@ class VideoWriter:
         frame = av.VideoFrame(self.width, self.height, self.pix_fmt)
         for plane, data in zip(frame.planes, planes):
             itemsize = data.dtype.itemsize
-            view = np.frombuffer(plane, dtype=data.dtype).reshape(-1, plane.line_size // itemsize)
+            # VideoPlane has the buffer protocol; its stub does not say so
+            buffer = np.frombuffer(plane, dtype=data.dtype)  # type: ignore[call-overload]
+            view = buffer.reshape(-1, plane.line_size // itemsize)
             view[: data.shape[0], : data.shape[1]] = data
         frame.pts = self.frames_written
         frame.time_base = self._time_base

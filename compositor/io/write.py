@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import os
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, SupportsInt, cast
 
 import numpy as np
 
@@ -12,6 +13,9 @@ from compositor.errors import RenderError
 from compositor.io.oiio_errors import error_text
 from compositor.io.png import PngStream
 from compositor.io.tempfiles import done, temp_path_for
+
+if TYPE_CHECKING:
+    import OpenImageIO as oiio
 
 _TYPES = {np.dtype(np.uint8): "uint8", np.dtype(np.uint16): "uint16", np.dtype(np.float16): "half",
           np.dtype(np.float32): "float"}
@@ -39,13 +43,14 @@ class ImageWriter:
         self._top = origin[1]
         self._tmp = temp_path_for(path)
         self._png = path.lower().endswith(".png")
+        self._out: PngStream | oiio.ImageOutput
         try:
             if self._png:
                 settings = dict(fmt.attributes)
                 text = tuple((n, str(v)) for n, v in metadata if isinstance(v, (str, int, float)))
                 self._file = open(self._tmp, "wb")  # noqa: SIM115 - the writer owns it until close() or abort()
                 self._out = PngStream(self._file, width, height, len(channels), 16 if dtype == np.uint16 else 8,
-                                      level=int(settings.get("png:compressionLevel", 1)),
+                                      level=int(cast(SupportsInt, settings.get("png:compressionLevel", 1))),
                                       srgb=bool(settings.get("png:sRGB", 0)), text=text)
             else:
                 self._out = self._open_oiio(width, height, channels, fmt, metadata, origin)
@@ -57,7 +62,7 @@ class ImageWriter:
                 raise RenderError(f"cannot create the file ({exc.strerror or exc})", path=path) from None
             raise
 
-    def _open_oiio(self, width, height, channels, fmt, metadata, origin):
+    def _open_oiio(self, width, height, channels, fmt, metadata, origin) -> oiio.ImageOutput:
         import OpenImageIO as oiio
 
         spec = oiio.ImageSpec(width, height, len(channels), oiio.TypeDesc(fmt.pixel_type))
@@ -81,25 +86,27 @@ class ImageWriter:
         """Write rows ``y .. y + len(pixels)`` (bands must come in order)."""
         if pixels.dtype not in _TYPES:
             raise TypeError(f"cannot write pixels of dtype {pixels.dtype}")
+        out = self._out
         try:
-            if self._png:
-                self._out.write_rows(pixels)
-            elif not self._out.write_scanlines(self._top + y, self._top + y + pixels.shape[0], 0,
-                                               np.ascontiguousarray(pixels)):
-                raise RenderError(f"writing failed ({error_text(self._out)})", path=self.path)
+            if isinstance(out, PngStream):
+                out.write_rows(pixels)
+            elif not out.write_scanlines(self._top + y, self._top + y + pixels.shape[0], 0,
+                                         np.ascontiguousarray(pixels)):
+                raise RenderError(f"writing failed ({error_text(out)})", path=self.path)
         except OSError as exc:
             raise RenderError(f"writing failed ({exc.strerror or exc})", path=self.path) from None
 
     def close(self) -> None:
+        out = self._out
         try:
-            if self._png:
-                self._out.finish()
+            if isinstance(out, PngStream):
+                out.finish()
                 self._file.close()
             else:
-                closed = self._out.close()
+                closed = out.close()
                 # Some writers report success and leave a short write (disk full) only in has_error.
-                if not closed or self._out.has_error:
-                    raise RenderError(f"writing failed ({error_text(self._out)})", path=self.path)
+                if not closed or out.has_error:
+                    raise RenderError(f"writing failed ({error_text(out)})", path=self.path)
             os.replace(self._tmp, self.path)
         except OSError as exc:
             raise RenderError(f"writing failed ({exc.strerror or exc})", path=self.path) from None
@@ -108,7 +115,7 @@ class ImageWriter:
 
     def abort(self) -> None:
         with contextlib.suppress(Exception):  # the file is removed whatever state its writer is in
-            (self._file if self._png else self._out).close()
+            (self._file if isinstance(self._out, PngStream) else self._out).close()
         done(self._tmp)
 
     def __enter__(self) -> ImageWriter:

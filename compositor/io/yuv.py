@@ -77,10 +77,10 @@ def planes_of(frame) -> Planes:
         return Planes(tuple(np.array(pixels[:, :, i]) for i in order), 8, True, frame.width, frame.height)
     bits = max(c.bits for c in fmt.components)
     dtype = np.dtype("<u2") if bits > 8 else np.dtype(np.uint8)
-    planes = []
+    planes: list[np.ndarray] = []
     for plane in frame.planes:
-        rows = np.frombuffer(plane, dtype=dtype).reshape(plane.height, plane.line_size // dtype.itemsize)
-        planes.append(np.array(rows[:, : plane.width]))
+        stored = np.frombuffer(plane, dtype=dtype).reshape(plane.height, plane.line_size // dtype.itemsize)
+        planes.append(np.array(stored[:, : plane.width]))
     return Planes(tuple(planes), bits, fmt.name.startswith("gbr"), frame.width, frame.height)
 
 

@@ -15,12 +15,13 @@ from __future__ import annotations
 import contextlib
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from typing import Any
 
 from compositor.colour.config import SRGB, load_config
-from compositor.colour.spaces import detect_input_space, linear_counterpart
+from compositor.colour.spaces import SpaceChoice, detect_input_space, linear_counterpart
 from compositor.errors import BaryCompError
-from compositor.io.channels import layers_of, select_channels
-from compositor.io.probe import read_props
+from compositor.io.channels import Selection, layers_of, select_channels
+from compositor.io.probe import ImageProps, read_props
 from compositor.io.sequence import Source, format_frames, parse_frames, resolve_source
 from compositor.io.video_probe import VideoProps
 from compositor.pipeline.inputs import Inputs, InputSpec, three_inputs
@@ -52,15 +53,15 @@ class InputReport:
     gaps: tuple[int, ...] = ()
     headers_read: int = 0
     resolutions: list[tuple[tuple[int, int], tuple[int, ...]]] = field(default_factory=list)
-    header: object = None  # ImageProps of the first frame read
+    header: ImageProps | None = None  # of the first frame read
     layers: list[str] = field(default_factory=list)
-    selection: object = None
-    space: object = None  # SpaceChoice
+    selection: Selection | None = None
+    space: SpaceChoice | None = None
     errors: list[str] = field(default_factory=list)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         props = self.header
-        out = {
+        out: dict[str, Any] = {
             "spec": self.spec,
             "kind": self.kind,
             "pattern": self.pattern,

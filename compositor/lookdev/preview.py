@@ -188,7 +188,7 @@ def sheet_rows(plan, frames: Sequence[int], chains: Sequence, tile_width: int | 
 
 def _input_files(plan) -> set[str]:
     """Every file of the three inputs, not only the frames shown (a sheet must not replace any)."""
-    files = set()
+    files: set[str] = set()
     for ip in plan.inputs.values():
         src = ip.source
         paths = [src.still_path] if src.is_still else [src.path(f) for f in src.frames]

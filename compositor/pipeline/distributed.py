@@ -30,7 +30,7 @@ def render_chunk(t0: str, t1: str, w: str, output: str, options: RenderOptions,
     opts = dataclasses.replace(options, frames=frames, overwrite=True, skip_existing=False)
     keep_freed_memory()
     renderer = FrameRenderer(make_plan(t0, t1, w, output, opts))
-    results = []
+    results: list[tuple[int, object, dict]] = []
     for frame in frames:
         result = renderer(frame)
         results.append((result.frame, result.planes, result.nonfinite))

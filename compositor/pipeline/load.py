@@ -17,6 +17,7 @@ from compositor.colour.transfer import decode_lut
 from compositor.errors import BaryCompError
 from compositor.io.dtype import codes_to_float32, to_float32
 from compositor.io.read import RowReader, read_pixels
+from compositor.io.video_probe import VideoProps
 from compositor.io.video_read import VideoDecoder
 from compositor.pipeline.input_plan import InputPlan
 
@@ -162,6 +163,7 @@ def _video_decoder(plan: InputPlan):
     props = next(iter(plan.props.values()), None)
     if props is None:
         return None  # every frame black
+    assert isinstance(props, VideoProps), "a video input's headers"
     return VideoDecoder(props, cache_frames=2 * (os.cpu_count() or 1) + 4)
 
 
@@ -173,8 +175,8 @@ class Bands:
     def __init__(self, loader: InputLoader, frame: int):
         self._loader, self._frame = loader, frame
         self.nonfinite = 0
-        self._reader = None
-        self._whole = None
+        self._reader: RowReader | None = None
+        self._whole: DecodedFrame | None = None
         plan = loader.plan
         source_frame = plan.source_frame(frame)
         part = None
@@ -182,7 +184,7 @@ class Bands:
             props = plan.props[source_frame]
             selection = plan.selection[source_frame]
             part = props.parts[selection.part]
-        if part is None:
+        if part is None or source_frame is None:
             self._whole = loader.load(frame)
             self.nonfinite = self._whole.nonfinite
             return
@@ -197,6 +199,7 @@ class Bands:
         channels = self._loader.plan.colour_channels
         if self._whole is not None:
             return DecodedFrame(self._whole.pixels[y0:y1], channels, 0, shared=True, bounded=self._whole.bounded)
+        assert self._reader is not None, "a frame not decoded whole is read by rows"
         try:
             raw = self._reader.rows(y0, y1)
         except BaryCompError as exc:

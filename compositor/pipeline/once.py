@@ -16,10 +16,11 @@ def compute_once(memo: MutableMapping, lock: threading.Lock, key, compute: Calla
     reaches every waiter and is forgotten, so a later call tries again. Returns the value and
     whether this call computed it."""
     with lock:
-        future = memo.get(key)
-        owner = future is None
+        found = memo.get(key)
+        owner = found is None
+        future: Future = Future() if found is None else found
         if owner:
-            future = memo[key] = Future()
+            memo[key] = future
     if not owner:
         return future.result(), False
     try:

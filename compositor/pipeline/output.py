@@ -188,7 +188,7 @@ def plan_output(
     fps = frame_rate(inputs, opts)
     if not (0 < fps <= 1000):
         raise UsageError(f"--fps must be in (0, 1000], got {fps}")
-    metadata = (
+    metadata: tuple[tuple[str, object], ...] = (
         ("Software", f"bary-comp {__version__}"),
         ("bary-comp:version", __version__),
         ("bary-comp:T0", inputs["T0"].source.describe()),

@@ -226,7 +226,7 @@ def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions
     w_needed = frames
     if radius:
         index = {f: i for i, f in enumerate(timeline)}
-        wanted = set()
+        wanted: set[int] = set()
         for f in frames:
             i = index[f]
             wanted.update(timeline[max(0, i - radius) : i + radius + 1])
@@ -253,14 +253,14 @@ def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions
             frame_map = _map_frames(src, needed, opts.missing, problems)
             paths = {sf: src.path(sf) for sf in set(frame_map.values()) if sf is not None}
         if src.is_video:  # one header (read by number_videos) for every frame
-            props = {sf: video_props[label] for sf in set(frame_map.values()) if sf is not None}
+            headers: dict[int, ImageProps] = {sf: video_props[label] for sf in set(frame_map.values()) if sf is not None}
         else:
-            props = _read_headers(paths, opts.max_pixels, problems)
-        plans[label] = {"source": src, "frame_map": frame_map, "props": props}
+            headers = _read_headers(paths, opts.max_pixels, problems)
+        plans[label] = {"source": src, "frame_map": frame_map, "props": headers}
     problems.raise_if_any()
 
     # Sizes, channels and colour.
-    sizes: dict[tuple[int, int], dict[str, None]] = {}  # window -> inputs' files (in order, once each)
+    sizes: dict[tuple[int, int, int, int], dict[str, None]] = {}  # window -> inputs' files (in order, once each)
     inputs: dict[str, InputPlan] = {}
     spaces: dict[str, SpaceChoice] = {}
     for label, info in plans.items():

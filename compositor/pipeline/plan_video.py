@@ -37,6 +37,7 @@ def number_videos(sources: dict[str, Source], options, problems) -> dict[str, Vi
 
 def read_video_input(src: Source, options) -> VideoProps:
     """A video input's header; its errors name the input (``T1: ...``)."""
+    assert src.video_path is not None, "a video input"
     try:
         return read_video_props(src.video_path, max_pixels=options.max_pixels, video_fps=options.video_fps)
     except BaryCompError as exc:

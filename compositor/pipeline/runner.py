@@ -11,9 +11,10 @@ import os
 import threading
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from typing import Any, Protocol, SupportsInt, cast
 
 import numpy as np
 
@@ -28,7 +29,7 @@ from compositor.io.dtype import to_half, to_uint
 from compositor.io.video_write import CODE_FORMATS, VideoWriter, planes_from_codes, to_planes
 from compositor.io.write import ImageWriter, write_image
 from compositor.pipeline.blend import blend_weights, composite
-from compositor.pipeline.load import Bands, InputLoader
+from compositor.pipeline.load import Bands, DecodedFrame, InputLoader
 from compositor.pipeline.malloc import keep_freed_memory
 from compositor.pipeline.output import carried_metadata
 from compositor.pipeline.plan import InputsPlan, Plan
@@ -95,6 +96,12 @@ class RenderSummary:
         return text
 
 
+class FrameLoader(Protocol):
+    """What the stages read an input through: an InputLoader, or the tuner's cache around one."""
+
+    def load(self, frame: int) -> DecodedFrame: ...
+
+
 @dataclass(frozen=True)
 class _Result:
     frame: int
@@ -110,12 +117,12 @@ class FrameStages:
     would drop alpha (the renderer decides), else the inputs'.
     """
 
-    def __init__(self, plan: InputsPlan, loaders: dict[str, InputLoader] | None = None, *,
+    def __init__(self, plan: InputsPlan, loaders: Mapping[str, FrameLoader] | None = None, *,
                  has_alpha: bool | None = None):
         self.plan = plan
         self.has_alpha = plan.has_alpha if has_alpha is None else has_alpha
         # Loaders may be shared by renderers of one plan with different chains (the tuner).
-        self.loaders = loaders or {label: InputLoader(p, plan.width, plan.height, alpha=self.has_alpha)
+        self.loaders: Mapping[str, FrameLoader] = loaders or {label: InputLoader(p, plan.width, plan.height, alpha=self.has_alpha)
                                    for label, p in plan.inputs.items()}
         chroma = plan.config.chromaticities(plan.working.name)
         self._rgb_to_xyz = rgb_to_xyz(chroma) if chroma else None
@@ -141,7 +148,7 @@ class FrameStages:
             kwargs["rgb_to_xyz"] = self._rgb_to_xyz
         return FrameContext(**kwargs)
 
-    def stages(self, frame: int, *, keep_inputs: bool = True) -> dict[str, np.ndarray | dict | None]:
+    def stages(self, frame: int, *, keep_inputs: bool = True) -> dict[str, Any]:
         """Every stage of one frame in the working space: ``t0``, ``t1``, ``w`` (as read),
         ``w_filtered`` (after the chain and the clamp), ``composite``, ``alpha`` (or None) and
         ``nonfinite`` (NaN/Inf counts per input). ``composite`` and ``alpha`` are views of one
@@ -205,27 +212,29 @@ class FrameRenderer(FrameStages):
     """
 
     plan: Plan
+    loaders: Mapping[str, InputLoader]  # read by bands, which needs the loader itself
 
     def __init__(self, plan: Plan, loaders: dict[str, InputLoader] | None = None):
         out = plan.output
         # Alpha is read and blended only when the output stores it (not for 4:2:0 video).
         super().__init__(plan, loaders,
-                         has_alpha=out.codec.keeps_alpha(plan.has_alpha) if out.is_video else plan.has_alpha)
+                         has_alpha=out.codec.keeps_alpha(plan.has_alpha) if out.codec else plan.has_alpha)
         self._names = plan.colour_names
         if plan.has_alpha and not out.is_video:
             self._names += ("A",)
         self._metadata = out.metadata + (("bary-comp:w_chain", str(plan.chain)),)
         # The format the video writer encodes (it takes it from the same codec and alpha).
-        self.pix_fmt = out.codec.pixel_format(plan.has_alpha) if out.is_video else None
+        self.pix_fmt = out.codec.pixel_format(plan.has_alpha) if out.codec else None
         self._band_step = self._band_rows()
 
     def video_planes(self, colour: np.ndarray, alpha: np.ndarray | None) -> list[np.ndarray]:
         """The planes of one video frame in the writer's pixel format."""
-        if self.pix_fmt in CODE_FORMATS:
-            return planes_from_codes(self._display_codes(colour), None if alpha is None else to_uint(alpha, 8),
-                                     self.pix_fmt)
+        pix_fmt = self.pix_fmt
+        assert pix_fmt is not None, "a video output has a pixel format"
+        if pix_fmt in CODE_FORMATS:
+            return planes_from_codes(self._display_codes(colour), None if alpha is None else to_uint(alpha, 8), pix_fmt)
         colour = np.repeat(colour, 3, axis=2) if colour.shape[2] == 1 else np.ascontiguousarray(colour)
-        return to_planes(self.plan.output.from_working(colour), alpha, self.pix_fmt)
+        return to_planes(self.plan.output.from_working(colour), alpha, pix_fmt)
 
     def _display_codes(self, colour: np.ndarray) -> np.ndarray:
         """8-bit sRGB (or display/view) RGB codes of working-space colour, for video."""
@@ -244,6 +253,7 @@ class FrameRenderer(FrameStages):
                 pixels = out.from_working(np.ascontiguousarray(colour))
                 pixels = pixels if alpha is None else np.concatenate([pixels, alpha], axis=2)
             # Half files get half pixels: the writer then stores them as they are.
+            assert out.file_format is not None, "an image output has a file format"
             return to_half(pixels) if out.file_format.pixel_type == "half" else pixels
         bits = out.bit_depth  # 8, 10, 12 (DPX) or 16
         if out.fast_srgb8:
@@ -269,7 +279,8 @@ class FrameRenderer(FrameStages):
         chunk = 1
         for plan in self.plan.inputs.values():
             for props in list(plan.props.values())[:1]:
-                chunk = max(chunk, int(dict(props.attributes).get("oiio:RowsPerChunk", 1) or 1))
+                rows = cast(SupportsInt, dict(props.attributes).get("oiio:RowsPerChunk", 1))  # an int attribute
+                chunk = max(chunk, int(rows or 1))
         return -(-BAND_ROWS // chunk) * chunk
 
     def _render_banded(self, frame: int) -> _Result:
@@ -286,7 +297,8 @@ class FrameRenderer(FrameStages):
                 if self.has_alpha:
                     alpha = np.empty((height, width, 1), np.uint8)
             else:
-                dtype = np.float32 if out.linear else (np.uint8 if out.bit_depth == 8 else np.uint16)
+                assert out.file_format is not None, "an image output has a file format"
+                dtype: type[np.generic] = np.float32 if out.linear else (np.uint8 if out.bit_depth == 8 else np.uint16)
                 if out.linear and out.file_format.pixel_type == "half":
                     dtype = np.float16
                 writer = ImageWriter(out.path(frame), width, height, self._names, out.file_format,
@@ -300,7 +312,7 @@ class FrameRenderer(FrameStages):
                     codes[y0:y1] = self._display_codes(band["composite"])
                     if alpha is not None:
                         alpha[y0:y1] = to_uint(band["alpha"], 8)
-                else:
+                elif writer is not None:
                     writer.write_rows(y0, self.encode(band))
             if writer is not None:
                 writer.close()
@@ -314,11 +326,13 @@ class FrameRenderer(FrameStages):
         if codes is None:
             return _Result(frame, None, counts)
 
+        assert self.pix_fmt is not None, "a video output has a pixel format"
         return _Result(frame, planes_from_codes(codes, alpha, self.pix_fmt), counts)
 
     def _frame_metadata(self, frame: int) -> tuple:
         t1 = self.plan.inputs["T1"]
-        t1_props = t1.props[t1.source_frame(frame)] if t1.source_frame(frame) is not None else None
+        source = t1.source_frame(frame)
+        t1_props = t1.props[source] if source is not None else None
         return (carried_metadata(t1_props) if t1_props else ()) + self._metadata
 
     def __call__(self, frame: int) -> _Result:
@@ -330,6 +344,7 @@ class FrameRenderer(FrameStages):
         if out.is_video:
             return _Result(frame, self.video_planes(stages["composite"], stages["alpha"]), counts)
         pixels = self.encode(stages)
+        assert out.file_format is not None, "an image output has a file format"
         del stages  # the inputs' buffers go before the (slow) write, not after it
         write_image(out.path(frame), pixels, out.file_format, self._names, self._frame_metadata(frame),
                     origin=out.origin)
@@ -368,6 +383,7 @@ def new_summary(plan: Plan) -> tuple[RenderSummary, list[int]]:
 def open_video(plan: Plan):
     """The video writer of a plan whose output is a video."""
     out = plan.output
+    assert out.codec is not None, "a video output has a codec"
     return VideoWriter(
         out.spec, width=plan.width, height=plan.height, fps=out.fps, codec=out.codec,
         crf=plan.options.crf, preset=plan.options.encoder_preset, has_alpha=plan.has_alpha,

@@ -12,20 +12,22 @@ import threading
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Future
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
 from compositor.pipeline.once import compute_once
+from filters.base import Filter, FrameContext
 
 Loader = Callable[[int], np.ndarray]
-ContextFactory = Callable[..., object]
+ContextFactory = Callable[..., FrameContext]
 
 
 class LazyImages(Mapping):
     """Images by key (guides by name, neighbours by offset), loaded on first access: most
     filters never look at the guides, and a carried pattern needs one neighbour of its window."""
 
-    def __init__(self, loaders: Mapping[object, Callable[[], np.ndarray]]):
+    def __init__(self, loaders: Mapping[Any, Callable[[], np.ndarray]]):
         self._loaders = dict(loaders)
         self._values: dict = {}
 
@@ -61,7 +63,7 @@ class WStage:
         self._guides_for = guides_for
         # Segments: the spatial filters before the first temporal one, then each temporal
         # filter with the spatial filters that follow it.
-        self._segments: list[tuple[object | None, tuple]] = [(None, ())]
+        self._segments: list[tuple[Filter | None, tuple[Filter, ...]]] = [(None, ())]
         for filt in chain:
             if filt.radius_frames > 0:
                 self._segments.append((filt, ()))

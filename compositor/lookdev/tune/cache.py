@@ -10,7 +10,7 @@ from __future__ import annotations
 import threading
 from collections import OrderedDict
 from collections.abc import Callable, Hashable
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from compositor.pipeline.once import compute_once
 
@@ -21,7 +21,7 @@ class ByteLRU:
     """Values by key, least recently used dropped first once they hold more than ``budget`` bytes
     (the newest value is always kept, whatever its size)."""
 
-    def __init__(self, budget: int, size_of: Callable[[object], int]):
+    def __init__(self, budget: int, size_of: Callable[[Any], int]):
         self._budget = int(budget)
         self._size_of = size_of
         self._items: OrderedDict = OrderedDict()  # key -> Future (see compute_once)

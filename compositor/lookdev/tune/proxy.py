@@ -15,6 +15,7 @@ half-pixel version): the page then shows the exact view only.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -37,7 +38,7 @@ def proxy_chain(chain, scale: float):
             value = getattr(f, p.name) * scale
             if p.type == "int":
                 value = int(round(value))
-            lo, hi = p.range
+            lo, hi = p.range or (-math.inf, math.inf)
             if not lo <= value <= hi:
                 return None
             changes[p.name] = value

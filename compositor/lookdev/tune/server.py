@@ -60,6 +60,7 @@ class TuneServer(ThreadingHTTPServer):
         self.quiet = quiet
         super().__init__(address, TuneHandler)
         host, port = self.server_address[:2]
+        assert isinstance(host, str), "an IP address (AF_INET or AF_INET6)"
         names = {host, *(_LOOPBACK if host in _LOOPBACK or host.startswith("127.") else ())}
         self.allowed_hosts = {f"{n}:{port}" for n in names} | {f"[{n}]:{port}" for n in names if ":" in n}
 
@@ -220,6 +221,7 @@ def make_server(session: TuneSession, host: str = "127.0.0.1", port: int = 0, qu
 
 def url_of(server: TuneServer) -> str:
     host, port = server.server_address[:2]
+    assert isinstance(host, str), "an IP address (AF_INET or AF_INET6)"
     shown = f"[{host}]" if ":" in host else host
     return f"http://{shown}:{port}/"
 
