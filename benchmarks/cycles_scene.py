@@ -98,8 +98,12 @@ def build(scene, pass_name: str) -> None:
     sphere.keyframe_insert("location", frame=1)
     sphere.location.x = 1.0
     sphere.keyframe_insert("location", frame=FRAMES)
-    colours = {"floor": (0.9, 0.75, 0.4), "box": (0.8, 0.2, 0.15), "sphere": (0.2, 0.6, 0.3),
-               "cylinder": (0.3, 0.35, 0.85)}
+    colours = {
+        "floor": (0.9, 0.75, 0.4),
+        "box": (0.8, 0.2, 0.15),
+        "sphere": (0.2, 0.6, 0.3),
+        "cylinder": (0.3, 0.35, 0.85),
+    }
     for name, obj, pattern in objs:
         if pass_name == "W":
             grey = 0.5 if name == "floor" else 0.8

@@ -108,7 +108,9 @@ def run_chain(text: str, ws, t0s, t1s) -> tuple[list[np.ndarray], float]:
     chain = filters.parse(text)
     index = range(len(ws))
     stage = WStage(
-        chain, list(index), lambda i: ws[i],
+        chain,
+        list(index),
+        lambda i: ws[i],
         lambda i, guides, nbs: FrameContext(frame=i, guides=guides, neighbours=nbs),
         lambda i: {"t0": t0s[i], "t1": t1s[i], "w": ws[i]},
     )
@@ -193,8 +195,7 @@ def main(argv=None) -> int:
     ap.add_argument("--sheet", type=Path, help="write a PNG of frame 5: W and composite per method")
     args = ap.parse_args(argv)
 
-    data = {k: read_sequence(args.data / d) for k, d in
-            (("w", "W16"), ("w_ref", "W1024"), ("t0", "T0"), ("t1", "T1"))}
+    data = {k: read_sequence(args.data / d) for k, d in (("w", "W16"), ("w_ref", "W1024"), ("t0", "T0"), ("t1", "T1"))}
     data["w_ref"] = [np.clip(w, 0.0, 1.0) for w in data["w_ref"]]
     data["c_ref"] = [composite(a, b, w) for a, b, w in zip(data["t0"], data["t1"], data["w_ref"])]
     data["masks"] = static_masks(data["c_ref"])
@@ -219,22 +220,36 @@ def main(argv=None) -> int:
             if row["chain"] and "best strength" not in row["method"]:  # same cost as strength 1
                 row["ms_1080p"] = cost_1080p(row["chain"], args.cost_width, args.cost_height) * 1e3
 
-    print(f"data: {args.data} ({len(data['w'])} frames {data['w'][0].shape[1]}x{data['w'][0].shape[0]}); "
-          f"static share {static_share:.0%}; reference flicker {ref_flicker:.3f}")
+    print(
+        f"data: {args.data} ({len(data['w'])} frames {data['w'][0].shape[1]}x{data['w'][0].shape[0]}); "
+        f"static share {static_share:.0%}; reference flicker {ref_flicker:.3f}"
+    )
     print(f"{'method':<92} {'W dB':>6} {'C dB':>6} {'flicker':>7} {'ms':>7} {'ms 1080p':>9}")
     for r in rows:
         cost = f"{r['ms_1080p']:9.0f}" if "ms_1080p" in r else " " * 9
-        print(f"{r['method']:<92} {r['w_psnr_db']:6.2f} {r['c_psnr_db']:6.2f} {r['flicker']:7.3f} "
-              f"{r['ms_small']:7.1f} {cost}")
+        print(
+            f"{r['method']:<92} {r['w_psnr_db']:6.2f} {r['c_psnr_db']:6.2f} {r['flicker']:7.3f} "
+            f"{r['ms_small']:7.1f} {cost}"
+        )
     if args.sheet:
         best_gauss = max(gauss, key=lambda r: r["w_psnr_db"])["chain"]
-        write_sheet(args.sheet, data, {"16 spp": "@w", "Gaussian " + best_gauss.split("=")[-1] + " px": best_gauss,
-                                       "denoise tv": "denoise=method=tv", "denoise nlmeans": "denoise=method=nlmeans",
-                                       "denoise bilateral": "denoise",
-                                       "temporal+bilateral": "denoise_temporal,denoise", "1024 spp": "@w_ref"})
+        write_sheet(
+            args.sheet,
+            data,
+            {
+                "16 spp": "@w",
+                "Gaussian " + best_gauss.split("=")[-1] + " px": best_gauss,
+                "denoise tv": "denoise=method=tv",
+                "denoise nlmeans": "denoise=method=nlmeans",
+                "denoise bilateral": "denoise",
+                "temporal+bilateral": "denoise_temporal,denoise",
+                "1024 spp": "@w_ref",
+            },
+        )
     if args.json:
-        args.json.write_text(json.dumps({"reference_flicker": ref_flicker, "static_share": static_share,
-                                         "rows": rows}, indent=2))
+        args.json.write_text(
+            json.dumps({"reference_flicker": ref_flicker, "static_share": static_share, "rows": rows}, indent=2)
+        )
     return 0
 
 

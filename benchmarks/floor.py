@@ -84,7 +84,9 @@ def main(argv=None) -> int:
     ap.add_argument("--oiio-threads", type=int, default=None, help="OIIO's own thread count (default: OIIO's)")
     ap.add_argument("--exr-compression", default="zip")
     ap.add_argument("--png-level", type=int, default=1, help="zlib level 0-9 (default 1, as bary-comp)")
-    ap.add_argument("--png-filter", type=int, default=16, help="png:filter, libpng flags (default 16 = SUB, as bary-comp)")
+    ap.add_argument(
+        "--png-filter", type=int, default=16, help="png:filter, libpng flags (default 16 = SUB, as bary-comp)"
+    )
     ap.add_argument("--crf", default="18")
     ap.add_argument("--preset", default="medium")
     ap.add_argument("--fps", type=int, default=24)

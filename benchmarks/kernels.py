@@ -72,8 +72,10 @@ def blend(width: int, height: int, repeats: int, log=print) -> dict:
     cases["composite(out=t0c) in place"] = lambda: composite(t0c, t1, w, out=t0c)
     w1 = np.ascontiguousarray(w[:, :, :1])
     cases["composite(w 1-channel)"] = lambda: composite(t0, t1, w1, out=out)
-    log(f"  blend {width}x{height}x3 float32 ({frame_bytes / 2**20:.1f} MiB a frame); "
-        f"floor np.copyto of 2 frames: {t_floor * 1e3:.2f} ms = {4 * frame_bytes / t_floor / 1e9:.1f} GB/s")
+    log(
+        f"  blend {width}x{height}x3 float32 ({frame_bytes / 2**20:.1f} MiB a frame); "
+        f"floor np.copyto of 2 frames: {t_floor * 1e3:.2f} ms = {4 * frame_bytes / t_floor / 1e9:.1f} GB/s"
+    )
     for name, fn in cases.items():
         t, _ = best_of(fn, repeats)
         res[name] = {"ms": t * 1e3, "x_floor": t / t_floor, "gb_s": 4 * frame_bytes / t / 1e9}

@@ -150,7 +150,9 @@ def run(
         busy0 = machine_busy_s()
         t0 = time.perf_counter()
         try:
-            p = subprocess.Popen(launcher(list(argv), rss.name), stdout=subprocess.DEVNULL, stderr=err, env=env, cwd=cwd)
+            p = subprocess.Popen(
+                launcher(list(argv), rss.name), stdout=subprocess.DEVNULL, stderr=err, env=env, cwd=cwd
+            )
         except OSError as e:
             return Run(list(argv), 127, 0.0, 0.0, 0.0, 0.0, stderr_tail=f"cannot start: {e}")
         sampled: list = []
@@ -185,7 +187,9 @@ def run(
         tree_rss_mb=(sampled[0] / 2**20) if sampled else None,
         stderr_tail=tail,
         # the harness's own sampler thread counts as "other"; it is small
-        other_cpu_s=max(0.0, busy1 - busy0 - ru.ru_utime - ru.ru_stime) if busy0 is not None and busy1 is not None else None,
+        other_cpu_s=max(0.0, busy1 - busy0 - ru.ru_utime - ru.ru_stime)
+        if busy0 is not None and busy1 is not None
+        else None,
     )
 
 

@@ -57,8 +57,10 @@ CASES = (
     "ink",
     "watercolour",
 )
-MEMORY_CHAIN = ("regions,darken_edges,granulate=motion=flow,halftone=motion=flow:anchor_frames=8,"
-                "paper=motion=flow:anchor_frames=4,grain=motion=flow:anchor_frames=4")
+MEMORY_CHAIN = (
+    "regions,darken_edges,granulate=motion=flow,halftone=motion=flow:anchor_frames=8,"
+    "paper=motion=flow:anchor_frames=4,grain=motion=flow:anchor_frames=4"
+)
 
 
 def frame(seq: str, f: int, width: int = 1920, height: int = 1080) -> np.ndarray:
@@ -131,8 +133,21 @@ def memory(lengths: list[int], log=print) -> list[tuple[int, float, float]]:
         inputs = write_inputs(Path(tmp) / "in", max(lengths))
         for n in lengths:
             out = Path(tmp) / f"out{n}" / "c.####.exr"
-            mb, s = peak_rss_mb([sys.executable, "-m", "compositor", *inputs, "-o", str(out), "-q",
-                                 "--frames", f"1001-{1000 + n}", "-w", MEMORY_CHAIN])
+            mb, s = peak_rss_mb(
+                [
+                    sys.executable,
+                    "-m",
+                    "compositor",
+                    *inputs,
+                    "-o",
+                    str(out),
+                    "-q",
+                    "--frames",
+                    f"1001-{1000 + n}",
+                    "-w",
+                    MEMORY_CHAIN,
+                ]
+            )
             rows.append((n, mb, s))
             log(f"  {n:4d} frames: peak RSS {mb:6.0f} MB, {s:6.1f} s")
     return rows
@@ -146,7 +161,9 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-cost", action="store_true")
     a = ap.parse_args(argv)
     if not a.skip_cost:
-        print(f"cost per 1920x1080 frame (best of {a.repeats}):\n| filter | CPU, one thread | wall |\n| --- | --- | --- |")
+        print(
+            f"cost per 1920x1080 frame (best of {a.repeats}):\n| filter | CPU, one thread | wall |\n| --- | --- | --- |"
+        )
         cost(a.repeats)
     if not a.skip_memory:
         print(f"memory, 960x540 PNG -> EXR, -w {MEMORY_CHAIN}:")

@@ -109,8 +109,12 @@ def measure(text: str | None, frames: int, flat: bool = False) -> tuple[float, f
     out = {}
     for f in range(1, frames + 1):
         offsets = [o for o in range(-r, r + 1) if f + o in cache]
-        ctx = FrameContext(frame=f, guides={"t1": t1[f]}, neighbours={o: cache[f + o] for o in offsets},
-                           neighbour_guides={o: {"t1": t1[f + o]} for o in offsets})
+        ctx = FrameContext(
+            frame=f,
+            guides={"t1": t1[f]},
+            neighbours={o: cache[f + o] for o in offsets},
+            neighbour_guides={o: {"t1": t1[f + o]} for o in offsets},
+        )
         out[f] = composite(chain(cache[f], ctx), t1[f])
     flicker, ghost = [], []
     for f in range(2, frames + 1):
@@ -150,8 +154,11 @@ def flat_table(a) -> int:
     rows = ["| filter | motion | flicker (static) | ghosting (moving) |", "| --- | --- | --- | --- |"]
     f0, g0 = measure(None, a.frames, flat=True)
     rows.append(f"| none | | {f0:.4f} | {g0:.4f} |")
-    modes = {"fixed": "motion=fixed", "flow of W": "motion=flow:anchor_frames=8",
-             "flow of T1": "motion=flow:anchor_frames=8:flow_guide=t1"}
+    modes = {
+        "fixed": "motion=fixed",
+        "flow of W": "motion=flow:anchor_frames=8",
+        "flow of T1": "motion=flow:anchor_frames=8:flow_guide=t1",
+    }
     for name, text in FILTERS.items():
         for mode, opts in modes.items():
             f, g = measure(f"{text}:{opts}", a.frames, flat=True)

@@ -65,46 +65,107 @@ def _tests(key: str, *own: str) -> tuple[str, ...]:
 
 
 TARGETS = (
-    Target("blend", "compositor/pipeline/blend.py", ("composite", "_strips", "_blend_rows", "blend_weights"),
-           _tests("blend", "test_blend.py")),
-    Target("dtype", "compositor/io/dtype.py", ("to_float32", "to_half", "_half_cast", "to_uint", "codes_to_float32"),
-           _tests("dtype", "test_dtype.py", "test_images.py", "test_png_read.py")),
-    Target("loader", "compositor/pipeline/load.py",
-           ("DecodedFrame.colour", "DecodedFrame.alpha", "_sanitise", "InputLoader.__init__", "InputLoader.load",
-            "InputLoader._decode", "InputLoader.selection", "InputLoader.to_frame", "InputLoader._decode_tables",
-            "Bands.rows"),
-           _tests("loader", "test_images.py", "test_faults.py::test_nan_and_inf_policy", "test_kills_plan.py")),
-    Target("transfer", "compositor/colour/transfer.py",
-           ("_decode", "_encode", "decode_lut", "linear_to_srgb_uint8", "_by_strips"),
-           _tests("transfer", "test_colour.py")),
-    Target("convert", "compositor/colour/convert.py",
-           ("_through_imagebuf", "Conversion.__call__", "Conversion.decode_lut", "conversion"),
-           _tests("convert", "test_colour.py", "test_inspect.py", "test_kills_loader.py")),
-    Target("spaces", "compositor/colour/spaces.py",
-           ("detect_input_space", "linear_counterpart", "srgb_counterpart", "choose_working_space"),
-           _tests("spaces", "test_colour.py", "test_inspect.py", "test_kills_convert.py")),
-    Target("read", "compositor/io/read.py",
-           ("_pixel_format", "_select", "read_pixels", "RowReader.__init__", "RowReader.rows",
-            "_place_in_display_window"),
-           _tests("read", "test_images.py", "test_png_read.py")),
-    Target("png_read", "compositor/io/png_read.py", ("decode", "_unfilter", "_stored_stream"),
-           _tests("png_read", "test_png_read.py", "test_images.py")),
-    Target("channels", "compositor/io/channels.py", ("Selection.indices", "_pick", "select_channels"),
-           _tests("channels", "test_images.py", "test_inspect.py")),
-    Target("sequence", "compositor/io/sequence.py",
-           ("parse_frames", "FramePattern.path", "FramePattern.matches_digits", "FramePattern.scan",
-            "_group_directory"),
-           _tests("sequence", "test_sequence.py", "test_inspect.py")),
-    Target("plan", "compositor/pipeline/plan.py", ("_timeline", "_map_frames"),
-           _tests("plan", "test_sequence.py", "test_inspect.py")),
-    Target("input_plan", "compositor/pipeline/input_plan.py", ("InputPlan.source_frame",),
-           _tests("plan", "test_sequence.py", "test_inspect.py")),
-    Target("write", "compositor/io/write.py", ("ImageWriter._open_oiio", "_set_attribute"),
-           _tests("write", "test_images.py")),
-    Target("png", "compositor/io/png.py", ("sub_filtered", "_header", "_text_chunk", "PngStream.write_rows"),
-           _tests("png", "test_png.py", "test_images.py")),
-    Target("video", "compositor/io/video_write.py", ("_pad_even", "encoded_size", "to_planes", "planes_from_codes"),
-           _tests("video", "test_video.py")),
+    Target(
+        "blend",
+        "compositor/pipeline/blend.py",
+        ("composite", "_strips", "_blend_rows", "blend_weights"),
+        _tests("blend", "test_blend.py"),
+    ),
+    Target(
+        "dtype",
+        "compositor/io/dtype.py",
+        ("to_float32", "to_half", "_half_cast", "to_uint", "codes_to_float32"),
+        _tests("dtype", "test_dtype.py", "test_images.py", "test_png_read.py"),
+    ),
+    Target(
+        "loader",
+        "compositor/pipeline/load.py",
+        (
+            "DecodedFrame.colour",
+            "DecodedFrame.alpha",
+            "_sanitise",
+            "InputLoader.__init__",
+            "InputLoader.load",
+            "InputLoader._decode",
+            "InputLoader.selection",
+            "InputLoader.to_frame",
+            "InputLoader._decode_tables",
+            "Bands.rows",
+        ),
+        _tests("loader", "test_images.py", "test_faults.py::test_nan_and_inf_policy", "test_kills_plan.py"),
+    ),
+    Target(
+        "transfer",
+        "compositor/colour/transfer.py",
+        ("_decode", "_encode", "decode_lut", "linear_to_srgb_uint8", "_by_strips"),
+        _tests("transfer", "test_colour.py"),
+    ),
+    Target(
+        "convert",
+        "compositor/colour/convert.py",
+        ("_through_imagebuf", "Conversion.__call__", "Conversion.decode_lut", "conversion"),
+        _tests("convert", "test_colour.py", "test_inspect.py", "test_kills_loader.py"),
+    ),
+    Target(
+        "spaces",
+        "compositor/colour/spaces.py",
+        ("detect_input_space", "linear_counterpart", "srgb_counterpart", "choose_working_space"),
+        _tests("spaces", "test_colour.py", "test_inspect.py", "test_kills_convert.py"),
+    ),
+    Target(
+        "read",
+        "compositor/io/read.py",
+        ("_pixel_format", "_select", "read_pixels", "RowReader.__init__", "RowReader.rows", "_place_in_display_window"),
+        _tests("read", "test_images.py", "test_png_read.py"),
+    ),
+    Target(
+        "png_read",
+        "compositor/io/png_read.py",
+        ("decode", "_unfilter", "_stored_stream"),
+        _tests("png_read", "test_png_read.py", "test_images.py"),
+    ),
+    Target(
+        "channels",
+        "compositor/io/channels.py",
+        ("Selection.indices", "_pick", "select_channels"),
+        _tests("channels", "test_images.py", "test_inspect.py"),
+    ),
+    Target(
+        "sequence",
+        "compositor/io/sequence.py",
+        ("parse_frames", "FramePattern.path", "FramePattern.matches_digits", "FramePattern.scan", "_group_directory"),
+        _tests("sequence", "test_sequence.py", "test_inspect.py"),
+    ),
+    Target(
+        "plan",
+        "compositor/pipeline/plan.py",
+        ("_timeline", "_map_frames"),
+        _tests("plan", "test_sequence.py", "test_inspect.py"),
+    ),
+    Target(
+        "input_plan",
+        "compositor/pipeline/input_plan.py",
+        ("InputPlan.source_frame",),
+        _tests("plan", "test_sequence.py", "test_inspect.py"),
+    ),
+    Target(
+        "write",
+        "compositor/io/write.py",
+        ("ImageWriter._open_oiio", "_set_attribute"),
+        _tests("write", "test_images.py"),
+    ),
+    Target(
+        "png",
+        "compositor/io/png.py",
+        ("sub_filtered", "_header", "_text_chunk", "PngStream.write_rows"),
+        _tests("png", "test_png.py", "test_images.py"),
+    ),
+    Target(
+        "video",
+        "compositor/io/video_write.py",
+        ("_pad_even", "encoded_size", "to_planes", "planes_from_codes"),
+        _tests("video", "test_video.py"),
+    ),
 )
 
 
@@ -125,18 +186,50 @@ class Mutant:
         return source[: self.start] + self.replacement + source[self.end :]
 
     def diff(self) -> str:
-        return f"-{self.original}\n+{self.replacement}" if "\n" not in self.original else (
-            "\n".join("-" + line for line in self.original.splitlines()) + "\n+" + self.replacement)
+        return (
+            f"-{self.original}\n+{self.replacement}"
+            if "\n" not in self.original
+            else ("\n".join("-" + line for line in self.original.splitlines()) + "\n+" + self.replacement)
+        )
 
 
 _ARITH = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div, ast.Div: ast.Mult, ast.Pow: ast.Mult}
-_COMPARE = {ast.Lt: ast.LtE, ast.LtE: ast.Lt, ast.Gt: ast.GtE, ast.GtE: ast.Gt, ast.Eq: ast.NotEq,
-            ast.NotEq: ast.Eq, ast.In: ast.NotIn, ast.NotIn: ast.In, ast.Is: ast.IsNot, ast.IsNot: ast.Is}
+_COMPARE = {
+    ast.Lt: ast.LtE,
+    ast.LtE: ast.Lt,
+    ast.Gt: ast.GtE,
+    ast.GtE: ast.Gt,
+    ast.Eq: ast.NotEq,
+    ast.NotEq: ast.Eq,
+    ast.In: ast.NotIn,
+    ast.NotIn: ast.In,
+    ast.Is: ast.IsNot,
+    ast.IsNot: ast.Is,
+}
 _CLAMPS = {"clip", "fmax", "fmin", "maximum", "minimum", "nan_to_num", "max", "min"}
 _NOT_NUMERIC = (ast.JoinedStr, ast.Tuple, ast.List, ast.Dict, ast.Set)
 # Swapping the arguments of these changes nothing (or only fails loudly): not worth a run.
-_COMMUTATIVE = {"add", "multiply", "fmax", "fmin", "maximum", "minimum", "max", "min", "isinstance", "getattr",
-                "setattr", "hasattr", "replace", "get", "setdefault", "attribute", "join", "pack", "unpack_from"}
+_COMMUTATIVE = {
+    "add",
+    "multiply",
+    "fmax",
+    "fmin",
+    "maximum",
+    "minimum",
+    "max",
+    "min",
+    "isinstance",
+    "getattr",
+    "setattr",
+    "hasattr",
+    "replace",
+    "get",
+    "setdefault",
+    "attribute",
+    "join",
+    "pack",
+    "unpack_from",
+}
 
 
 def _callee(call: ast.Call) -> str:
@@ -181,9 +274,13 @@ def _expression_mutants(node: ast.AST, index: bool):
         yield "bool", node.operand
     elif isinstance(node, ast.Call) and not any(isinstance(a, ast.Starred) for a in node.args):
         first, second = node.args[:2] if len(node.args) >= 2 else (None, None)
-        if (first is not None and _array_library(node) and ast.dump(first) != ast.dump(second)
-                and _callee(node) not in _COMMUTATIVE
-                and not any(isinstance(a, (ast.Constant, *_NOT_NUMERIC)) for a in (first, second))):
+        if (
+            first is not None
+            and _array_library(node)
+            and ast.dump(first) != ast.dump(second)
+            and _callee(node) not in _COMMUTATIVE
+            and not any(isinstance(a, (ast.Constant, *_NOT_NUMERIC)) for a in (first, second))
+        ):
             args = [node.args[1], node.args[0], *node.args[2:]]
             yield "swap", ast.Call(node.func, args, node.keywords)
         if _callee(node) in _CLAMPS and (len(node.args) >= 2 or _array_library(node)):
@@ -287,8 +384,20 @@ def mutants_of(target: Target, root: Path = ROOT) -> list[Mutant]:
                 key = (target.path, name, operator, original, text)
                 seen[key] = seen.get(key, 0) + 1
                 digest = hashlib.sha1(repr(key + (seen[key],)).encode()).hexdigest()[:8]
-                found.append(Mutant(f"{target.key}.{digest}", target.key, target.path, name, operator,
-                                    node.lineno, original, text, start, end))
+                found.append(
+                    Mutant(
+                        f"{target.key}.{digest}",
+                        target.key,
+                        target.path,
+                        name,
+                        operator,
+                        node.lineno,
+                        original,
+                        text,
+                        start,
+                        end,
+                    )
+                )
     found.sort(key=lambda m: (m.start, m.end, m.operator, m.replacement))
     # A long formula gives a dozen mutants on one line; the first of the kind most likely to
     # give wrong values without an exception says as much, and keeps the run short.

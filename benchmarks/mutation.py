@@ -45,8 +45,9 @@ from benchmarks.mutants import ROOT, TARGETS, Mutant, all_mutants, target  # noq
 DATA = ROOT / "benchmarks" / ".data"
 DOC = ROOT / "docs" / "testing.md"
 EQUIVALENT = ROOT / "benchmarks" / "mutation_equivalent.toml"
-_COPY_IGNORE = shutil.ignore_patterns(".git", ".venv", ".v", "__pycache__", ".pytest_cache", ".hypothesis",
-                                      "*.egg-info", ".data", "docs")
+_COPY_IGNORE = shutil.ignore_patterns(
+    ".git", ".venv", ".v", "__pycache__", ".pytest_cache", ".hypothesis", "*.egg-info", ".data", "docs"
+)
 # A mutant that must be killed: the blend computing T0 - T1 instead of T1 - T0.
 _CANARY = ("compositor/pipeline/blend.py", "diff = np.subtract(t1, t0)", "diff = np.subtract(t0, t1)")
 
@@ -54,8 +55,18 @@ _CANARY = ("compositor/pipeline/blend.py", "diff = np.subtract(t1, t0)", "diff =
 def _pytest_command(tests: list[str], basetemp: Path) -> list[str]:
     # A fixed Hypothesis seed: a mutant is killed or not on every run alike. A private basetemp:
     # pytest runs elsewhere on the machine never clean up this run's temporary files.
-    return [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--hypothesis-seed=0",
-            f"--basetemp={basetemp}", *tests]
+    return [
+        sys.executable,
+        "-m",
+        "pytest",
+        "-x",
+        "-q",
+        "-p",
+        "no:cacheprovider",
+        "--hypothesis-seed=0",
+        f"--basetemp={basetemp}",
+        *tests,
+    ]
 
 
 class Copy:
@@ -70,8 +81,13 @@ class Copy:
         self.env.pop("OCIO", None)
 
     def imports_itself(self) -> bool:
-        out = subprocess.run([sys.executable, "-c", "import compositor; print(compositor.__file__)"],
-                             cwd=self.root, env=self.env, capture_output=True, text=True)
+        out = subprocess.run(
+            [sys.executable, "-c", "import compositor; print(compositor.__file__)"],
+            cwd=self.root,
+            env=self.env,
+            capture_output=True,
+            text=True,
+        )
         return out.stdout.strip().startswith(str(self.root))
 
     def run(self, tests: list[str], timeout_s: float, path: str | None = None, text: str | None = None) -> dict:
@@ -83,8 +99,15 @@ class Copy:
             file.write_text(text, encoding="utf-8")
         shutil.rmtree(self.root / ".hypothesis", ignore_errors=True)
         start = time.monotonic()
-        proc = subprocess.Popen(_pytest_command(tests, self.root.parent / f"{self.root.name}-tmp"), cwd=self.root, env=self.env, stdout=subprocess.PIPE,
-                                stderr=subprocess.STDOUT, text=True, start_new_session=True)
+        proc = subprocess.Popen(
+            _pytest_command(tests, self.root.parent / f"{self.root.name}-tmp"),
+            cwd=self.root,
+            env=self.env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            start_new_session=True,
+        )
         try:
             output, _ = proc.communicate(timeout=timeout_s)
             status = "survived" if proc.returncode == 0 else ("no tests" if proc.returncode == 5 else "killed")
@@ -97,8 +120,13 @@ class Copy:
                 (self.root / path).write_text(original, encoding="utf-8")
         lines = [line for line in (output or "").splitlines() if line.strip()]
         failed = next((line for line in lines if line.startswith(("FAILED", "ERROR"))), lines[-1] if lines else "")
-        return {"status": status, "seconds": round(time.monotonic() - start, 2), "returncode": proc.returncode,
-                "first_failure": failed[:300], "tail": "\n".join(lines[-15:]) if status != "survived" else ""}
+        return {
+            "status": status,
+            "seconds": round(time.monotonic() - start, 2),
+            "returncode": proc.returncode,
+            "first_failure": failed[:300],
+            "tail": "\n".join(lines[-15:]) if status != "survived" else "",
+        }
 
 
 def _tests_for(module: str, full: bool, copy: Copy) -> list[str]:
@@ -150,18 +178,28 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.mutation", description=__doc__.splitlines()[0])
     parser.add_argument("--module", help="comma-separated modules: " + ",".join(t.key for t in TARGETS))
     parser.add_argument("--only", help="comma-separated mutant ids to run (no docs section is written)")
-    parser.add_argument("--survivors-of", metavar="JSON",
-                        help="run again only the survivors of an earlier run (its other mutants keep their "
-                             "results: tests are only ever added) and report the merged score")
+    parser.add_argument(
+        "--survivors-of",
+        metavar="JSON",
+        help="run again only the survivors of an earlier run (its other mutants keep their "
+        "results: tests are only ever added) and report the merged score",
+    )
     parser.add_argument("--list", action="store_true", help="print the mutants and stop")
     parser.add_argument("--show", action="store_true", help="print each mutant's diff as it runs")
     parser.add_argument("--jobs", type=int, default=1, choices=(1, 2), help="mutants in parallel (default 1)")
-    parser.add_argument("--timeout-factor", type=float, default=4.0,
-                        help="timeout per mutant: this times the unmutated run of its tests, at least 60 s")
+    parser.add_argument(
+        "--timeout-factor",
+        type=float,
+        default=4.0,
+        help="timeout per mutant: this times the unmutated run of its tests, at least 60 s",
+    )
     parser.add_argument("--full-suite", action="store_true", help="run the whole suite for every mutant")
-    parser.add_argument("--without", metavar="GLOB",
-                        help="test files left out of the copy, e.g. 'tests/compositor/**/test_kills_*.py' for the "
-                             "score before those tests")
+    parser.add_argument(
+        "--without",
+        metavar="GLOB",
+        help="test files left out of the copy, e.g. 'tests/compositor/**/test_kills_*.py' for the "
+        "score before those tests",
+    )
     parser.add_argument("--json", default=str(DATA / "mutation.json"), help="machine-readable results")
     parser.add_argument("--no-docs", action="store_true", help="do not add a section to docs/testing.md")
     args = parser.parse_args(argv)
@@ -180,8 +218,9 @@ def main(argv: list[str] | None = None) -> int:
         mutants = [m for m in mutants if m.id in earlier]
         gone = set(earlier) - {m.id for m in mutants}
         if gone:
-            raise SystemExit(f"mutation: {len(gone)} mutants of that run no longer exist (the code changed); "
-                             "run them all again")
+            raise SystemExit(
+                f"mutation: {len(gone)} mutants of that run no longer exist (the code changed); run them all again"
+            )
     if args.list:
         for m in mutants:
             print(f"{m.id}  {m.path}:{m.line}  {m.function}  {m.operator}: {m.original!r} -> {m.replacement!r}")
@@ -203,14 +242,18 @@ def main(argv: list[str] | None = None) -> int:
             copy = free.pop()
             try:
                 timeout = max(60.0, args.timeout_factor * baseline[m.module])
-                results[m.id] = copy.run(_tests_for(m.module, args.full_suite, copy), timeout, m.path,
-                                         m.apply(sources[m.path]))
+                results[m.id] = copy.run(
+                    _tests_for(m.module, args.full_suite, copy), timeout, m.path, m.apply(sources[m.path])
+                )
             finally:
                 free.append(copy)
             r = results[m.id]
             _write_partial(args.json, results)
-            print(f"{len(results):4d}/{len(mutants)} {m.id:18s} {r['status']:9s} {r['seconds']:6.1f} s  "
-                  f"{m.path}:{m.line} {m.operator}", flush=True)
+            print(
+                f"{len(results):4d}/{len(mutants)} {m.id:18s} {r['status']:9s} {r['seconds']:6.1f} s  "
+                f"{m.path}:{m.line} {m.operator}",
+                flush=True,
+            )
             if args.show:
                 print(m.diff())
                 print("  " + r["first_failure"])
@@ -221,8 +264,10 @@ def main(argv: list[str] | None = None) -> int:
     report = _report(mutants, results, baseline, command, wall_s, args)
     DATA.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(report, indent=1), encoding="utf-8")
-    print(f"score {report['killed']}/{report['total']} killed ({report['score']:.1%}), "
-          f"{len(report['survivors'])} survived, wall {wall_s / 60:.1f} min; JSON: {args.json}")
+    print(
+        f"score {report['killed']}/{report['total']} killed ({report['score']:.1%}), "
+        f"{len(report['survivors'])} survived, wall {wall_s / 60:.1f} min; JSON: {args.json}"
+    )
     if not args.only and not args.no_docs:
         from benchmarks.mutation_report import add_section
 
@@ -243,8 +288,11 @@ def _report(mutants, results, baseline, command, wall_s, args) -> dict:
         elif m.id in equivalent:
             row["equivalent"] += 1
     killed = sum(r["killed"] for r in per_module.values())
-    survivors = [dict(asdict(m), diff=m.diff(), result=results[m.id], equivalent=equivalent.get(m.id))
-                 for m in mutants if results[m.id]["status"] not in ("killed", "timeout")]
+    survivors = [
+        dict(asdict(m), diff=m.diff(), result=results[m.id], equivalent=equivalent.get(m.id))
+        for m in mutants
+        if results[m.id]["status"] not in ("killed", "timeout")
+    ]
     return {
         "command": command,
         "date_utc": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),

@@ -62,20 +62,27 @@ def _section(report: dict) -> str:
         "| --- | ---: | ---: | ---: | ---: |",
     ]
     for module, row in report["per_module"].items():
-        lines.append(f"| {module} | {row['total']} | {row['killed']} | {row['killed'] / row['total']:.0%} | "
-                     f"{row['equivalent']} |")
+        lines.append(
+            f"| {module} | {row['total']} | {row['killed']} | {row['killed'] / row['total']:.0%} | "
+            f"{row['equivalent']} |"
+        )
     if report["survivors"]:
         lines += ["", "Surviving mutants:", ""]
     for s in report["survivors"]:
         status = "" if s["result"]["status"] == "survived" else f" ({s['result']['status']})"
         why = f"equivalent: {s['equivalent']}" if s["equivalent"] else "**not explained**"
-        lines += [f"- `{s['id']}` {s['path']}:{s['line']} `{s['function']}` {s['operator']}{status}; {why}",
-                  "", "  ```diff", *("  " + line for line in s["diff"].splitlines()), "  ```"]
+        lines += [
+            f"- `{s['id']}` {s['path']}:{s['line']} `{s['function']}` {s['operator']}{status}; {why}",
+            "",
+            "  ```diff",
+            *("  " + line for line in s["diff"].splitlines()),
+            "  ```",
+        ]
     return "\n".join(lines) + "\n"
 
 
 def add_section(doc: Path, report: dict) -> None:
     text = doc.read_text(encoding="utf-8") if doc.exists() else _HEAD
     if _MARK not in text:
-        text = text.rstrip("\n") + "\n\n" + _HEAD[_HEAD.index("## Mutation testing"):]
+        text = text.rstrip("\n") + "\n\n" + _HEAD[_HEAD.index("## Mutation testing") :]
     doc.write_text(text.rstrip("\n") + "\n\n" + _section(report), encoding="utf-8")

@@ -36,7 +36,18 @@ X264 = {"crf": "18", "preset": "medium", "pix_fmt": "yuv420p"}
 # PNG_FILTER_SUB = 16, passed as OIIO's "png:filter"). Every tool writes PNG with these by default.
 BARY_PNG_LEVEL = 1
 BARY_PNG_FILTER = 16
-FFMPEG_PRED = {0: "none", 8: "none", 1: "sub", 16: "sub", 2: "up", 32: "up", 3: "avg", 64: "avg", 4: "paeth", 128: "paeth"}
+FFMPEG_PRED = {
+    0: "none",
+    8: "none",
+    1: "sub",
+    16: "sub",
+    2: "up",
+    32: "up",
+    3: "avg",
+    64: "avg",
+    4: "paeth",
+    128: "paeth",
+}
 
 
 @dataclass

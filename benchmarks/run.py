@@ -145,7 +145,7 @@ def run_jobs(args, sets, vs, work: Path, log) -> dict:
         for slot in by_tool.values():
             summarise(slot, sets[peers.split_job(job)[0]].frames)
         for label, slot in by_tool.items():
-            suffix = label[label.index(":z"):] if ":z" in label else ""  # :zN against :zN
+            suffix = label[label.index(":z") :] if ":z" in label else ""  # :zN against :zN
             for ref in ("floor", "ffmpeg"):
                 m, b = slot.get("median"), (by_tool.get(ref + suffix) or {}).get("median")
                 slot[f"x_{ref}"] = m["wall_s"] / b["wall_s"] if m and b and b["wall_s"] > 0 else None
@@ -186,7 +186,11 @@ def print_tables(results, sets, args, log) -> None:
                 continue
             m = slot.get("median")
             if not m:
-                tail = (slot["runs"][-1]["stderr_tail"].strip().splitlines() or ["(no stderr)"])[-1] if slot.get("runs") else ""
+                tail = (
+                    (slot["runs"][-1]["stderr_tail"].strip().splitlines() or ["(no stderr)"])[-1]
+                    if slot.get("runs")
+                    else ""
+                )
                 log(f"  {label:<16} failed: {tail[:110]}")
                 continue
             row = f"  {label:<16} {m['wall_s']:8.2f} {fmt(m['fps'], '7.2f')} {m['cpu_s']:8.2f}"
@@ -290,9 +294,12 @@ def memory_check(args, sets, work: Path, log) -> dict:
             r = run(cmd.argv, tree_rss=args.tree_rss, timeout_s=args.timeout)
             shutil.rmtree(outdir, ignore_errors=True)
             res["tools"][tool][n] = r.as_dict()
-            log(f"  memory {tool:<10} {n:5d} frames: maxRSS {r.maxrss_mb:7.0f} MB"
+            log(
+                f"  memory {tool:<10} {n:5d} frames: maxRSS {r.maxrss_mb:7.0f} MB"
                 + (f", tree {r.tree_rss_mb:7.0f} MB" if r.tree_rss_mb else "")
-                + f", {r.wall_s:7.1f} s" + ("" if r.ok else f"  FAILED rc={r.rc}: {r.stderr_tail.strip()[-200:]}"))
+                + f", {r.wall_s:7.1f} s"
+                + ("" if r.ok else f"  FAILED rc={r.rc}: {r.stderr_tail.strip()[-200:]}")
+            )
         a, b = (res["tools"][tool].get(n) for n in lengths)
         if a and b and a["rc"] == 0 and b["rc"] == 0:
             ratio = b["maxrss_mb"] / a["maxrss_mb"]
@@ -305,8 +312,11 @@ def memory_check(args, sets, work: Path, log) -> dict:
 
 
 def parse(argv):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter,
-                                 epilog="jobs: " + ", ".join(peers.JOBS))
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="jobs: " + ", ".join(peers.JOBS),
+    )
     ap.add_argument("--frames", type=int, default=48)
     ap.add_argument("--width", type=int, default=1920)
     ap.add_argument("--height", type=int, default=1080)
@@ -317,21 +327,37 @@ def parse(argv):
     ap.add_argument("--quick", action="store_true", help="smoke run: 640x360, 8 frames, 1 repeat")
     ap.add_argument("--json", type=Path, help="write machine-readable results here")
     ap.add_argument("--data", type=Path, default=data.DEFAULT_ROOT, help="cache of test sequences and outputs")
-    ap.add_argument("--png-level", type=int, default=peers.BARY_PNG_LEVEL,
-                    help="zlib level of PNG output, every tool (default: bary-comp's, %(default)s)")
-    ap.add_argument("--png-filter", type=int, default=peers.BARY_PNG_FILTER,
-                    help="libpng filter flags for floor/ffmpeg/oiiotool (default: bary-comp's SUB, %(default)s)")
+    ap.add_argument(
+        "--png-level",
+        type=int,
+        default=peers.BARY_PNG_LEVEL,
+        help="zlib level of PNG output, every tool (default: bary-comp's, %(default)s)",
+    )
+    ap.add_argument(
+        "--png-filter",
+        type=int,
+        default=peers.BARY_PNG_FILTER,
+        help="libpng filter flags for floor/ffmpeg/oiiotool (default: bary-comp's SUB, %(default)s)",
+    )
     ap.add_argument("--png-alt-level", type=int, help="add a column per tool with this zlib level (:zN), *-png jobs")
     ap.add_argument("--jobs", type=int, help="bary-comp --jobs N (default: the tool's)")
     ap.add_argument("--bary-jobs", default="", help="extra bary-comp columns with --jobs N, e.g. 1,2")
-    ap.add_argument("--same-picture", action="store_true",
-                    help=f"add a {SAME_PICTURE} column for PNG inputs: bary-comp making ffmpeg's picture "
-                         "(--blend-space display --w-colorspace Raw)")
+    ap.add_argument(
+        "--same-picture",
+        action="store_true",
+        help=f"add a {SAME_PICTURE} column for PNG inputs: bary-comp making ffmpeg's picture "
+        "(--blend-space display --w-colorspace Raw)",
+    )
     ap.add_argument("--bary-args", default="", help="extra arguments for bary-comp, e.g. '--blend-space display'")
     ap.add_argument("--floor-threads", type=int, default=2)
     ap.add_argument("--tree-rss", action="store_true", help="also sample the summed RSS of the process tree (psutil)")
-    ap.add_argument("--wait-quiet", type=float, default=0, metavar="S",
-                    help="before each run wait up to S seconds for the machine to be idle (shared machines)")
+    ap.add_argument(
+        "--wait-quiet",
+        type=float,
+        default=0,
+        metavar="S",
+        help="before each run wait up to S seconds for the machine to be idle (shared machines)",
+    )
     ap.add_argument("--timeout", type=float, default=1800, help="kill a run after this many seconds")
     ap.add_argument("--no-verify", action="store_true", help="skip checking the peers against numpy first")
     ap.add_argument("--no-startup", action="store_true")
@@ -342,11 +368,17 @@ def parse(argv):
     ap.add_argument("--memory-short", type=int, default=50)
     ap.add_argument("--memory-job", default="exr-exr")
     ap.add_argument("--memory-tools", default="bary-comp,floor")
-    ap.add_argument("--filters", action="store_true",
-                    help="W filter cost: each preset and -w temporal=motion=flow against no filters, whole process")
+    ap.add_argument(
+        "--filters",
+        action="store_true",
+        help="W filter cost: each preset and -w temporal=motion=flow against no filters, whole process",
+    )
     ap.add_argument("--filters-job", default="exr-exr")
-    ap.add_argument("--video-input", action="store_true",
-                    help="a video input job: ProRes T1 + PNG T0 and W -> mp4, bary-comp against ffmpeg")
+    ap.add_argument(
+        "--video-input",
+        action="store_true",
+        help="a video input job: ProRes T1 + PNG T0 and W -> mp4, bary-comp against ffmpeg",
+    )
     ap.add_argument("--scheduler", help="Dask hook: add a bary-comp column run with --scheduler ADDR")
     a = ap.parse_args(argv)
     if a.quick:
@@ -374,9 +406,12 @@ def main(argv=None) -> int:
     }
     jobs = args.only.split(",")
     extra_inputs = ({peers.split_job(args.memory_job)[0]} if args.memory else set()) | (
-        {peers.split_job(args.filters_job)[0]} if args.filters else set())
+        {peers.split_job(args.filters_job)[0]} if args.filters else set()
+    )
     needed = sorted({peers.split_job(j)[0] for j in jobs} | extra_inputs)
-    sets = data.ensure(needed, width=args.width, height=args.height, frames=args.frames, seed=args.seed, root=args.data, log=log)
+    sets = data.ensure(
+        needed, width=args.width, height=args.height, frames=args.frames, seed=args.seed, root=args.data, log=log
+    )
     work = Path(tempfile.mkdtemp(prefix="run-", dir=args.data))
     rc = 0
     try:

@@ -59,8 +59,11 @@ def ensure_browser(log=print) -> None:
     log("installing chromium and chromium-driver with apt-get ...")
     env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
     subprocess.run(["apt-get", "update", "-qq"], env=env, check=False)
-    subprocess.run(["apt-get", "install", "-y", "-qq", "--no-install-recommends", "chromium", "chromium-driver"],
-                   env=env, check=False)
+    subprocess.run(
+        ["apt-get", "install", "-y", "-qq", "--no-install-recommends", "chromium", "chromium-driver"],
+        env=env,
+        check=False,
+    )
     if not _have_browser():
         sys.exit("apt-get did not install chromium and chromium-driver")
 
@@ -81,8 +84,20 @@ class TunerProcess:
     """``bary-comp tune`` in its own process, as a user runs it."""
 
     def __init__(self, folders: list[str], chain: str, preview_width: int, workdir: str):
-        cmd = [sys.executable, "-m", "compositor", "tune", *folders, "--no-browser", "-w", chain,
-               "--preview-width", str(preview_width), "--save", os.path.join(workdir, "look.toml")]
+        cmd = [
+            sys.executable,
+            "-m",
+            "compositor",
+            "tune",
+            *folders,
+            "--no-browser",
+            "-w",
+            chain,
+            "--preview-width",
+            str(preview_width),
+            "--save",
+            os.path.join(workdir, "look.toml"),
+        ]
         self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=workdir)
         self.url = self.proc.stdout.readline().strip()
         if not self.url.startswith("http://"):
@@ -111,9 +126,18 @@ def open_browser(profile: str):
 
     options = webdriver.ChromeOptions()
     options.binary_location = CHROMIUM
-    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage",
-                 f"--user-data-dir={profile}", "--window-size=1600,1000"):
+    for flag in (
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--disable-dev-shm-usage",
+        f"--user-data-dir={profile}",
+        "--window-size=1600,1000",
+    ):
         options.add_argument(flag)
     driver = webdriver.Chrome(service=Service(executable_path=CHROMEDRIVER), options=options)
     driver.set_script_timeout(SAFETY_NET_S)
@@ -154,7 +178,9 @@ def measure(driver, tuner: TunerProcess, layout: str, index: int, param: str, ch
         count = driver.execute_script("return Number(document.body.dataset.rendered);")
         Select(driver.find_element(By.ID, "layout")).select_by_value("single")
         wait_for(driver, f"Number(document.body.dataset.rendered) > {count}")
-    slider = driver.find_element(By.CSS_SELECTOR, f'.filter[data-index="{index}"] input[type=range][data-param="{param}"]')
+    slider = driver.find_element(
+        By.CSS_SELECTOR, f'.filter[data-index="{index}"] input[type=range][data-param="{param}"]'
+    )
     proxies = driver.execute_script("return window.tunerLatency.proxies;")
     cpu = tuner.cpu_s()
     for _ in range(changes):
@@ -163,8 +189,12 @@ def measure(driver, tuner: TunerProcess, layout: str, index: int, param: str, ch
         wait_for(driver, f"window.tunerLatency.exact.length > {done} && document.body.dataset.busy === '0'")
     cpu = tuner.cpu_s() - cpu
     got = driver.execute_script("return window.tunerLatency;")
-    return {"first": got["first"][-changes:], "exact": got["exact"][-changes:], "proxies": got["proxies"] - proxies,
-            "cpu_s": cpu}
+    return {
+        "first": got["first"][-changes:],
+        "exact": got["exact"][-changes:],
+        "proxies": got["proxies"] - proxies,
+        "cpu_s": cpu,
+    }
 
 
 def playback(driver, tuner: TunerProcess, seconds: float) -> dict:
@@ -189,14 +219,20 @@ def main(argv=None) -> int:
     ap.add_argument("--layouts", default=",".join(LAYOUTS), help="comma-separated: single, side")
     ap.add_argument("--changes", type=int, default=50)
     ap.add_argument("--preview-width", type=int, default=960)
-    ap.add_argument("--playback-s", type=float, default=10.0,
-                    help="then play each case for this long with the pointwise chain (0: do not)")
+    ap.add_argument(
+        "--playback-s",
+        type=float,
+        default=10.0,
+        help="then play each case for this long with the pointwise chain (0: do not)",
+    )
     ap.add_argument("--json", help="write the results here")
     args = ap.parse_args(argv)
     ensure_browser()
     results = []
-    print(f"{'case':<8} {'chain':<10} {'layout':<7} {'proxies':>7} {'first p50':>10} {'first p95':>10} "
-          f"{'exact p50':>10} {'exact p95':>10} {'cpu/chg':>8}  machine")
+    print(
+        f"{'case':<8} {'chain':<10} {'layout':<7} {'proxies':>7} {'first p50':>10} {'first p95':>10} "
+        f"{'exact p50':>10} {'exact p95':>10} {'cpu/chg':>8}  machine"
+    )
     with tempfile.TemporaryDirectory(prefix="bary-tuner-bench-") as work:
         driver = open_browser(os.path.join(work, "profile"))
         try:
@@ -215,10 +251,19 @@ def main(argv=None) -> int:
                             cores = os.cpu_count() or 1
                             busy = None if busy0 is None else (busy1 - busy0) / (wall * cores)
                             row = {
-                                "case": case, "inputs": described, "chain": chain, "moved": param, "layout": layout,
-                                "changes": args.changes, "preview_width": args.preview_width, "proxies_first": got["proxies"],
-                                **{f"{k}_p{q}_ms": round(percentile(got[k], q), 1) for k in ("first", "exact")
-                                   for q in (50, 95)},
+                                "case": case,
+                                "inputs": described,
+                                "chain": chain,
+                                "moved": param,
+                                "layout": layout,
+                                "changes": args.changes,
+                                "preview_width": args.preview_width,
+                                "proxies_first": got["proxies"],
+                                **{
+                                    f"{k}_p{q}_ms": round(percentile(got[k], q), 1)
+                                    for k in ("first", "exact")
+                                    for q in (50, 95)
+                                },
                                 # Load-independent: what the tuner's process computes per change.
                                 "server_cpu_ms_per_change": round(got["cpu_s"] * 1000 / args.changes, 1),
                                 "load_average": [round(load0, 2), round(load1, 2)],
@@ -227,11 +272,14 @@ def main(argv=None) -> int:
                                 "exact_ms": [round(v, 1) for v in got["exact"]],
                             }
                             results.append(row)
-                            print(f"{case:<8} {name:<10} {layout:<7} {got['proxies']:>7} "
-                                  f"{row['first_p50_ms']:>10} {row['first_p95_ms']:>10} "
-                                  f"{row['exact_p50_ms']:>10} {row['exact_p95_ms']:>10} {row['server_cpu_ms_per_change']:>8}"
-                                  f"  load {load0:.1f}->{load1:.1f}, "
-                                  f"cores busy {'?' if busy is None else f'{busy:.0%}'}", flush=True)
+                            print(
+                                f"{case:<8} {name:<10} {layout:<7} {got['proxies']:>7} "
+                                f"{row['first_p50_ms']:>10} {row['first_p95_ms']:>10} "
+                                f"{row['exact_p50_ms']:>10} {row['exact_p95_ms']:>10} {row['server_cpu_ms_per_change']:>8}"
+                                f"  load {load0:.1f}->{load1:.1f}, "
+                                f"cores busy {'?' if busy is None else f'{busy:.0%}'}",
+                                flush=True,
+                            )
                     finally:
                         tuner.close()
             for case in args.cases.split(",") if args.playback_s > 0 else ():
@@ -243,19 +291,37 @@ def main(argv=None) -> int:
                     load1, _ = load_state()
                 finally:
                     tuner.close()
-                results.append({"case": case, "playback_s": args.playback_s, **got,
-                                "load_average": [round(load0, 2), round(load1, 2)]})
+                results.append(
+                    {
+                        "case": case,
+                        "playback_s": args.playback_s,
+                        **got,
+                        "load_average": [round(load0, 2), round(load1, 2)],
+                    }
+                )
                 due = got["shown"] + got["dropped"]
                 mean = got["shown"] / due * got["sequence_fps"] if due else 0.0
                 results[-1]["mean_fps"] = round(mean, 2)
-                print(f"{case:<8} playback {args.playback_s:g} s at {got['sequence_fps']:g} fps: {got['shown']} frames "
-                      f"shown, {got['dropped']} dropped ({mean:.1f} fps; {got['fps']:.1f} in the last second)  "
-                      f"load {load0:.1f}->{load1:.1f}", flush=True)
+                print(
+                    f"{case:<8} playback {args.playback_s:g} s at {got['sequence_fps']:g} fps: {got['shown']} frames "
+                    f"shown, {got['dropped']} dropped ({mean:.1f} fps; {got['fps']:.1f} in the last second)  "
+                    f"load {load0:.1f}->{load1:.1f}",
+                    flush=True,
+                )
         finally:
             driver.quit()
     if args.json:
-        Path(args.json).write_text(json.dumps({"time_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                                               "cores": os.cpu_count(), "results": results}, indent=2) + "\n")
+        Path(args.json).write_text(
+            json.dumps(
+                {
+                    "time_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                    "cores": os.cpu_count(),
+                    "results": results,
+                },
+                indent=2,
+            )
+            + "\n"
+        )
     return 0
 
 

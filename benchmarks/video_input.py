@@ -63,18 +63,47 @@ def command(column: str, s: data.SeqSet, mov: Path, outdir: Path) -> list[str]:
         return argv + (["--blend-space", "display", "--w-colorspace", "Raw"] if column.endswith(":ffpic") else [])
     exe = shutil.which("ffmpeg")
     start = ["-start_number", str(s.frame_range[0]), "-framerate", str(peers.FPS)]
-    graph = ("[0]format=gbrp[a];[1]format=gbrp[b];[2]format=gbrp[m];[a][b][m]maskedmerge,"
-             "scale=out_color_matrix=bt709:out_range=tv,format=yuv420p")
-    return [exe, "-hide_banner", "-nostdin", "-loglevel", "error", "-y", *start, "-i", s.printf("T0"), "-i", str(mov),
-            *start, "-i", s.printf("W"), "-filter_complex", graph, "-c:v", "libx264", "-crf", peers.X264["crf"],
-            "-preset", peers.X264["preset"], "-pix_fmt", "yuv420p", "-colorspace", "bt709", out]
+    graph = (
+        "[0]format=gbrp[a];[1]format=gbrp[b];[2]format=gbrp[m];[a][b][m]maskedmerge,"
+        "scale=out_color_matrix=bt709:out_range=tv,format=yuv420p"
+    )
+    return [
+        exe,
+        "-hide_banner",
+        "-nostdin",
+        "-loglevel",
+        "error",
+        "-y",
+        *start,
+        "-i",
+        s.printf("T0"),
+        "-i",
+        str(mov),
+        *start,
+        "-i",
+        s.printf("W"),
+        "-filter_complex",
+        graph,
+        "-c:v",
+        "libx264",
+        "-crf",
+        peers.X264["crf"],
+        "-preset",
+        peers.X264["preset"],
+        "-pix_fmt",
+        "yuv420p",
+        "-colorspace",
+        "bt709",
+        out,
+    ]
 
 
 def run_video_input(args, work: Path, log) -> dict:
     from benchmarks.run import summarise
 
-    sets = data.ensure(["png"], width=args.width, height=args.height, frames=args.frames, seed=args.seed,
-                       root=args.data, log=log)
+    sets = data.ensure(
+        ["png"], width=args.width, height=args.height, frames=args.frames, seed=args.seed, root=args.data, log=log
+    )
     s = sets["png"]
     mov = prores_t1(s, log)
     columns = [c for c in COLUMNS if c != "ffmpeg" or shutil.which("ffmpeg")]
@@ -91,21 +120,29 @@ def run_video_input(args, work: Path, log) -> dict:
             res.output_bytes = dir_bytes(outdir)
             shutil.rmtree(outdir, ignore_errors=True)
             results[column]["runs"].append(res.as_dict())
-            log(f"  [{r + 1}/{args.repeats}] prores+png-mp4 {column:<16} {res.wall_s:7.2f} s  "
-                + ("ok" if res.ok else f"FAILED rc={res.rc}: {res.stderr_tail.strip()[-300:]}"))
+            log(
+                f"  [{r + 1}/{args.repeats}] prores+png-mp4 {column:<16} {res.wall_s:7.2f} s  "
+                + ("ok" if res.ok else f"FAILED rc={res.rc}: {res.stderr_tail.strip()[-300:]}")
+            )
     for slot in results.values():
         summarise(slot, s.frames)
     ref = (results.get("ffmpeg") or {}).get("median")
-    log(f"\nprores+png-mp4: {s.frames} frames {s.width}x{s.height}, median of {args.repeats} "
-        f"({time.strftime('%Y-%m-%d')})")
-    log(f"  {'tool':<16} {'wall s':>8} {'fps':>7} {'cpu s':>8} {'maxRSS MB':>9} {'out MB':>8} {'x ffmpeg':>8} {'others':>6}")
+    log(
+        f"\nprores+png-mp4: {s.frames} frames {s.width}x{s.height}, median of {args.repeats} "
+        f"({time.strftime('%Y-%m-%d')})"
+    )
+    log(
+        f"  {'tool':<16} {'wall s':>8} {'fps':>7} {'cpu s':>8} {'maxRSS MB':>9} {'out MB':>8} {'x ffmpeg':>8} {'others':>6}"
+    )
     for column, slot in results.items():
         m = slot.get("median")
         if not m:
             log(f"  {column:<16} failed")
             continue
         ratio = m["wall_s"] / ref["wall_s"] if ref and ref["wall_s"] > 0 else None
-        log(f"  {column:<16} {m['wall_s']:8.2f} {m['fps']:7.2f} {m['cpu_s']:8.2f} {m['maxrss_mb']:9.0f} "
-            f"{m['output_mb']:8.1f} {'-' if ratio is None else format(ratio, '8.2f'):>8} {m['other_cores']:6.2f}")
+        log(
+            f"  {column:<16} {m['wall_s']:8.2f} {m['fps']:7.2f} {m['cpu_s']:8.2f} {m['maxrss_mb']:9.0f} "
+            f"{m['output_mb']:8.1f} {'-' if ratio is None else format(ratio, '8.2f'):>8} {m['other_cores']:6.2f}"
+        )
         slot["x_ffmpeg"] = ratio
     return results

@@ -49,7 +49,6 @@ FILTER_EXAMPLES = {
     "grain": "grain=strength=0.2:scale_px=2.5",
     "denoise": "denoise=strength=2.0",
     "denoise_temporal": "denoise_temporal=radius_frames=2",
-
     "halftone": "halftone=dots_per_100px=14.0",
     "paper": "paper",
     "granulate": "granulate=strength=0.4:scale_px=2.5",
@@ -101,7 +100,7 @@ def synthetic_frames(n: int = 9, h: int = 270, w: int = 480):
         cx = 120 + 30 * f
         r = np.hypot(xx - cx, yy - 135) / 110
         base = np.clip(1.2 - r, 0, 1)
-        ws[1001 + f] = np.stack([base, base ** 1.5, base ** 0.7], axis=2).astype(np.float32)
+        ws[1001 + f] = np.stack([base, base**1.5, base**0.7], axis=2).astype(np.float32)
     return {"T0": {f: t0 for f in ws}, "T1": {f: t1 for f in ws}, "W": ws}, "synthetic frame"
 
 
@@ -198,8 +197,12 @@ def main(argv=None) -> int:
     t0, t1, w = get("T0", frame), get("T1", frame), get("W", frame)
     base = sheet(
         f"inputs: {source}, unfiltered composite",
-        [to_panel(t0, a.scale, "T0"), to_panel(t1, a.scale, "T1"), to_panel(w, a.scale, "W"),
-         to_panel(composite(t0, t1, np.clip(w, 0, 1)), a.scale, "composite")],
+        [
+            to_panel(t0, a.scale, "T0"),
+            to_panel(t1, a.scale, "T1"),
+            to_panel(w, a.scale, "W"),
+            to_panel(composite(t0, t1, np.clip(w, 0, 1)), a.scale, "composite"),
+        ],
     )
     write_png(os.path.join(gallery, "inputs.png"), base)
     entries.append(("inputs", "(none)", "inputs.png", "T0, T1, W and their composite, W unfiltered."))
@@ -211,8 +214,11 @@ def main(argv=None) -> int:
         chain = filters.parse(text)
         t0, t1, w, w_after = render_chain(chain, get, frames, frame)
         c = composite(t0, t1, w_after)
-        panels = [to_panel(w, a.scale, "W before"), to_panel(w_after, a.scale, "W after"),
-                  to_panel(c, a.scale, "composite T0+W(T1-T0)")]
+        panels = [
+            to_panel(w, a.scale, "W before"),
+            to_panel(w_after, a.scale, "W after"),
+            to_panel(c, a.scale, "composite T0+W(T1-T0)"),
+        ]
         if name in ("blur", "soft"):
             panels.append(to_panel(t1 * w_after, a.scale, "classical T1*W"))
         title = f"{kind} {name}: {text}" if kind == "preset" else text

@@ -44,9 +44,15 @@ def main() -> None:
     os.makedirs(OUT, exist_ok=True)
     linear = renderer("linear")
     stages = linear.stages(FRAME)
-    tiles = [labelled(linear.to_display(stages[k]), name) for k, name in
-             (("t0", "T0: shadow painting"), ("t1", "T1: lit painting"), ("w", "W: weights render"),
-              ("composite", "C = T1*W + T0*(1-W)"))]
+    tiles = [
+        labelled(linear.to_display(stages[k]), name)
+        for k, name in (
+            ("t0", "T0: shadow painting"),
+            ("t1", "T1: lit painting"),
+            ("w", "W: weights render"),
+            ("composite", "C = T1*W + T0*(1-W)"),
+        )
+    ]
     gap = np.full((tiles[0].shape[0], 6, 3), 255, np.uint8)
     row = np.hstack([t for tile in tiles for t in (tile, gap)][:-1])
     cv2.imwrite(os.path.join(OUT, "sample_frame.png"), row)

@@ -71,7 +71,6 @@ __all__ = [
     "Contrast",
     "Denoise",
     "DenoiseTemporal",
-
     "DarkenEdges",
     "Dither",
     "Filter",
@@ -98,7 +97,6 @@ __all__ = [
     "contrast",
     "denoise",
     "denoise_temporal",
-
     "darken_edges",
     "describe",
     "describe_all",

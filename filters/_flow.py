@@ -82,8 +82,9 @@ def flow_of_lumas(a: np.ndarray, b: np.ndarray, h: int, w: int) -> np.ndarray | 
     return cv2.resize(flow, (w, h), interpolation=cv2.INTER_LINEAR)
 
 
-def flow_field(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
-               current_luma: np.ndarray | None = None) -> np.ndarray | None:
+def flow_field(
+    current: np.ndarray, other: np.ndarray, ctx: FrameContext, *, current_luma: np.ndarray | None = None
+) -> np.ndarray | None:
     """Full-resolution flow ``F`` (``H x W x 2`` float32, x then y) with ``current(p) ~ other(p + F(p))``.
 
     DIS optical flow on :func:`flow_luma` of both frames (``current_luma`` when the caller has
@@ -103,6 +104,5 @@ def sample_along(image: np.ndarray, flow: np.ndarray, *, nearest: bool = False) 
     map_x = gx + flow[..., 0]
     map_y = gy + flow[..., 1]
     mode = cv2.INTER_NEAREST if nearest else cv2.INTER_LINEAR
-    out = cv2.remap(np.ascontiguousarray(image, dtype=np.float32), map_x, map_y, mode,
-                    borderMode=cv2.BORDER_REPLICATE)
+    out = cv2.remap(np.ascontiguousarray(image, dtype=np.float32), map_x, map_y, mode, borderMode=cv2.BORDER_REPLICATE)
     return out[:, :, None] if out.ndim == 2 and image.ndim == 3 else out

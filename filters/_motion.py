@@ -31,8 +31,7 @@ MOTIONS = ("fixed", "flow", "boil")
 
 
 def motion_param(default: str):
-    return param(default, "pattern in time: fixed to the screen, carried by the flow of W, or redrawn",
-                 choices=MOTIONS)
+    return param(default, "pattern in time: fixed to the screen, carried by the flow of W, or redrawn", choices=MOTIONS)
 
 
 def boil_param():
@@ -56,8 +55,9 @@ def motion_footprint(filt, rows: int = 0) -> Footprint:
     """Footprint of a pattern-drawing filter: ``rows`` of halo, or the whole frame for
     ``motion=flow`` (the flow is computed on the whole frame, downscaled)."""
     if filt.motion == "flow":
-        return whole_frame(filt.name, "motion=flow: the pattern is carried along optical flow computed "
-                           "on the whole frame, downscaled")
+        return whole_frame(
+            filt.name, "motion=flow: the pattern is carried along optical flow computed on the whole frame, downscaled"
+        )
     return Footprint(rows=rows)
 
 

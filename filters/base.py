@@ -82,8 +82,7 @@ class FrameContext:
         height = self.frame_height or band_height
         if self.row0 < 0 or self.row0 + band_height > height:
             raise FilterError(
-                f"a band of {band_height} rows from row {self.row0} does not fit a frame of "
-                f"{height} rows"
+                f"a band of {band_height} rows from row {self.row0} does not fit a frame of {height} rows"
             )
         return self.row0, height
 

@@ -85,15 +85,11 @@ def _linear_filter(kind: str, sigma: float, band: bool = False) -> Callable[[np.
         # reflected again, as the DCT's even extension is, where a frame is smaller than the
         # kernel): equal to the DCT path within float32 rounding on the rows the halo covers.
         band_k = 2 * band_radius_px(sigma) + 1
-        return lambda x: as3d(
-            cv2.GaussianBlur(x, (band_k, band_k), sigma, sigmaY=sigma, borderType=cv2.BORDER_REFLECT)
-        )
+        return lambda x: as3d(cv2.GaussianBlur(x, (band_k, band_k), sigma, sigmaY=sigma, borderType=cv2.BORDER_REFLECT))
     ksize = 2 * int(math.ceil(4.0 * sigma)) + 1
     if ksize == 1:  # pragma: no cover - sigma_px > 0 always gives ksize >= 3
         return None
-    return lambda x: as3d(
-        cv2.GaussianBlur(x, (ksize, ksize), sigma, sigmaY=sigma, borderType=cv2.BORDER_REFLECT)
-    )
+    return lambda x: as3d(cv2.GaussianBlur(x, (ksize, ksize), sigma, sigmaY=sigma, borderType=cv2.BORDER_REFLECT))
 
 
 @dataclass(frozen=True)
@@ -151,9 +147,12 @@ class Blur(ParamFilter):
             if self.sigma_px > _DCT_SIGMA:
                 rows = band_radius_px(self.sigma_px)
                 if 4 * rows > height:
-                    return whole_frame(self.name, f"the band form of a Gaussian of sigma {self.sigma_px:g} px "
-                                       f"reads {rows} rows above and below a band: most of a frame of "
-                                       f"{height} rows, which the DCT path blurs faster whole")
+                    return whole_frame(
+                        self.name,
+                        f"the band form of a Gaussian of sigma {self.sigma_px:g} px "
+                        f"reads {rows} rows above and below a band: most of a frame of "
+                        f"{height} rows, which the DCT path blurs faster whole",
+                    )
                 return Footprint(rows=rows)
             return Footprint(rows=int(math.ceil(4.0 * self.sigma_px)))
         if self.kind == "box":
@@ -162,8 +161,9 @@ class Blur(ParamFilter):
             return Footprint(rows=int(round(self.sigma_px)), finite_only=True)
         if self.kind == "guided":
             return Footprint(rows=2 * int(round(self.sigma_px)), finite_only=True)
-        return whole_frame(self.name, "OpenCV's float bilateral filter builds its value-weight table "
-                           "over the whole frame's min..max")
+        return whole_frame(
+            self.name, "OpenCV's float bilateral filter builds its value-weight table over the whole frame's min..max"
+        )
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.sigma_px == 0.0:
@@ -189,9 +189,7 @@ class Blur(ParamFilter):
             if radius == 0:
                 return w.copy()
             out = as3d(
-                cv2.bilateralFilter(
-                    src, 2 * radius + 1, self.sigma_value, self.sigma_px, borderType=cv2.BORDER_REFLECT
-                )
+                cv2.bilateralFilter(src, 2 * radius + 1, self.sigma_value, self.sigma_px, borderType=cv2.BORDER_REFLECT)
             )
         else:
             radius = int(round(self.sigma_px))

@@ -83,7 +83,7 @@ def loads_chain(text: str, source: str = "<string>") -> Chain:
             raise FilterError(f"{where}: must be a table ([[filter]]), got {type(table).__name__}")
         name = table.get("name")
         if not isinstance(name, str):
-            raise FilterError(f"{where}: needs name = \"<filter or preset>\", got {name!r}")
+            raise FilterError(f'{where}: needs name = "<filter or preset>", got {name!r}')
         if name in PRESETS:
             others = sorted(k for k in table if k != "name")
             if others:

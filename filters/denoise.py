@@ -157,8 +157,12 @@ class Denoise(ParamFilter):
     method: str = param("bilateral", "denoiser", choices=("guided", "bilateral", "nlmeans", "tv", "wavelet"))
     guide: str = param("w", "edge image of guided and bilateral", choices=("w", "t1", "t0"))
     radius_px: int = param(3, "window radius (guided, bilateral); search distance (nlmeans)", unit="px", range=(1, 32))
-    noise_value: float = param(0.0, "noise standard deviation of W (0 = estimated per frame)", unit="value", range=(0.0, 1.0))
-    edge_value: float = param(0.0, "edge contrast kept by guided and bilateral (0 = from the noise)", unit="value", range=(0.0, 1.0))
+    noise_value: float = param(
+        0.0, "noise standard deviation of W (0 = estimated per frame)", unit="value", range=(0.0, 1.0)
+    )
+    edge_value: float = param(
+        0.0, "edge contrast kept by guided and bilateral (0 = from the noise)", unit="value", range=(0.0, 1.0)
+    )
 
     def footprint(self, height: int, width: int) -> Footprint:
         if self.strength == 0.0:
@@ -224,14 +228,25 @@ class Denoise(ParamFilter):
 
         if self.method == "nlmeans":
             return restoration.denoise_nl_means(
-                d, h=level, sigma=sigma, patch_size=5,
-                patch_distance=self.radius_px, fast_mode=True, channel_axis=-1,
+                d,
+                h=level,
+                sigma=sigma,
+                patch_size=5,
+                patch_distance=self.radius_px,
+                fast_mode=True,
+                channel_axis=-1,
             )
         if self.method == "tv":
             return restoration.denoise_tv_chambolle(d, weight=level, channel_axis=-1)
         return restoration.denoise_wavelet(
-            d, sigma=level, wavelet="db1", mode="soft", method="BayesShrink",
-            channel_axis=-1, convert2ycbcr=False, rescale_sigma=True,
+            d,
+            sigma=level,
+            wavelet="db1",
+            mode="soft",
+            method="BayesShrink",
+            channel_axis=-1,
+            convert2ycbcr=False,
+            rescale_sigma=True,
         )
 
 
@@ -263,7 +278,9 @@ def _flow_lumas(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     size = flow_size(*a.shape[:2])
 
     def small(x: np.ndarray) -> np.ndarray:
-        return colour.luma(as3d(cv2.resize(x, size, interpolation=cv2.INTER_AREA)) if size != (x.shape[1], x.shape[0]) else x)
+        return colour.luma(
+            as3d(cv2.resize(x, size, interpolation=cv2.INTER_AREA)) if size != (x.shape[1], x.shape[0]) else x
+        )
 
     return small(a), small(b)
 
@@ -317,13 +334,18 @@ class DenoiseTemporal(ParamFilter):
     radius_frames: int = param(2, "frames on each side of the current one", unit="frames", range=(0, 8))
     strength: float = param(1.0, "similarity threshold (multiplies the noise level)", unit="x", range=(0.0, 4.0))
     motion: str = param("flow", "motion compensation", choices=("flow", "none"))
-    noise_value: float = param(0.0, "noise standard deviation of W (0 = estimated per frame)", unit="value", range=(0.0, 1.0))
+    noise_value: float = param(
+        0.0, "noise standard deviation of W (0 = estimated per frame)", unit="value", range=(0.0, 1.0)
+    )
 
     def footprint(self, height: int, width: int) -> Footprint:
         if self.strength == 0.0 or self.radius_frames == 0:
             return Footprint()
-        return whole_frame(self.name, "the optical flow is computed on the downscaled whole frame, and "
-                           "the noise level and the clipping range are the whole frame's")
+        return whole_frame(
+            self.name,
+            "the optical flow is computed on the downscaled whole frame, and "
+            "the noise level and the clipping range are the whole frame's",
+        )
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0 or self.radius_frames == 0:

@@ -184,8 +184,11 @@ class Dither(ParamFilter):
         halo of ``dot_px - 1`` rows (the cells a band touches are whole in it), the pattern laid
         by absolute frame row; ``motion=flow``: whole-frame."""
         if self.method in KERNELS:
-            return whole_frame(self.name, f"{self.method} error diffusion is sequential: each pixel "
-                               "depends on every pixel before it in raster order")
+            return whole_frame(
+                self.name,
+                f"{self.method} error diffusion is sequential: each pixel "
+                "depends on every pixel before it in raster order",
+            )
         return motion_footprint(self, rows=self.dot_px - 1)
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
@@ -220,8 +223,9 @@ class Dither(ParamFilter):
                 q = cell_repeat(q, self.dot_px, h, wd)
             else:
                 (a, b), (_, e) = parts
-                q = np.concatenate([cell_repeat(q[:1], self.dot_px, b - a, wd),
-                                    cell_repeat(q[1:], self.dot_px, e - b, wd)])
+                q = np.concatenate(
+                    [cell_repeat(q[:1], self.dot_px, b - a, wd), cell_repeat(q[1:], self.dot_px, e - b, wd)]
+                )
         out = np.repeat(q, 3, axis=2) if luma else q
         if has_nan:
             out = np.where(nan, np.float32(np.nan), out)
@@ -253,8 +257,9 @@ class Dither(ParamFilter):
 
         mask = blue_noise_mask(64)
         shifts = frame_rng(self.seed, frame).integers(0, 64, size=(c, 2))
-        return np.stack([_tile(np.roll(mask, (int(s[0]) - cy0, int(s[1])), axis=(0, 1)), gh, gw) for s in shifts],
-                        axis=2)
+        return np.stack(
+            [_tile(np.roll(mask, (int(s[0]) - cy0, int(s[1])), axis=(0, 1)), gh, gw) for s in shifts], axis=2
+        )
 
     def _threshold(self, g: np.ndarray, thr: np.ndarray) -> np.ndarray:
         n = self.levels - 1

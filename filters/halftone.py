@@ -36,8 +36,9 @@ def _disc_in_cell(r: np.ndarray) -> np.ndarray:
 
 
 @lru_cache(maxsize=3)
-def _screen_on_grid(h: int, w: int, period_px: float, angle_deg: float, shape: str,
-                    phase: tuple[float, float], row0: int = 0) -> np.ndarray:
+def _screen_on_grid(
+    h: int, w: int, period_px: float, angle_deg: float, shape: str, phase: tuple[float, float], row0: int = 0
+) -> np.ndarray:
     """:func:`screen_threshold` on the pixel grid of the rows ``[row0, row0 + h)`` (read-only; a
     fixed screen is made once)."""
     t = screen_threshold(*pixel_grid(h, w, row0), period_px=period_px, angle_deg=angle_deg, shape=shape, phase=phase)
@@ -45,8 +46,9 @@ def _screen_on_grid(h: int, w: int, period_px: float, angle_deg: float, shape: s
     return t
 
 
-def screen_threshold(x: np.ndarray, y: np.ndarray, *, period_px: float, angle_deg: float, shape: str,
-                     phase: tuple[float, float]) -> np.ndarray:
+def screen_threshold(
+    x: np.ndarray, y: np.ndarray, *, period_px: float, angle_deg: float, shape: str, phase: tuple[float, float]
+) -> np.ndarray:
     """Threshold ``t`` in [0, 1] of a halftone screen at pixel positions ``(x, y)``.
 
     The screen's cells are ``period_px`` squares rotated by ``angle_deg`` (clockwise as seen on
@@ -97,8 +99,13 @@ class Halftone(ParamFilter):
 
     shape: str = param("round", "dot shape", choices=SHAPES)
     dots_per_100px: float = param(12.0, "screen frequency: cells per 100 px", unit="dots/100px", range=(0.5, 50.0))
-    angles_deg: tuple = param((15.0, 75.0, 0.0), "screen angle per channel (one value: all alike)", unit="deg",
-                              range=(-360.0, 360.0), length=(1, 3))
+    angles_deg: tuple = param(
+        (15.0, 75.0, 0.0),
+        "screen angle per channel (one value: all alike)",
+        unit="deg",
+        range=(-360.0, 360.0),
+        length=(1, 3),
+    )
     mode: str = param("rgb", "one screen per channel, or the luma", choices=("rgb", "luma"))
     seed: int = param(0, "random seed (screen phase)", range=(0, 2**32 - 1))
     motion: str = motion_param("fixed")
@@ -160,5 +167,6 @@ def halftone(
     ctx: FrameContext | None = None,
 ) -> np.ndarray:
     """Function form of :class:`Halftone`."""
-    return Halftone(shape, dots_per_100px, angles_deg, mode, seed, motion, boil_frames, anchor_frames,
-                    flow_guide)(w, ctx)
+    return Halftone(shape, dots_per_100px, angles_deg, mode, seed, motion, boil_frames, anchor_frames, flow_guide)(
+        w, ctx
+    )

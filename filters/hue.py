@@ -49,8 +49,6 @@ class Hue(ParamFilter):
         return colour.from_linear(lin, ctx)
 
 
-def hue(
-    w: np.ndarray, shift_deg: float = 30.0, space: str = "oklch", *, ctx: FrameContext | None = None
-) -> np.ndarray:
+def hue(w: np.ndarray, shift_deg: float = 30.0, space: str = "oklch", *, ctx: FrameContext | None = None) -> np.ndarray:
     """Function form of :class:`Hue`."""
     return Hue(shift_deg, space)(w, ctx)

@@ -37,8 +37,7 @@ def describe() -> list[dict]:
 
 def describe_presets() -> list[dict]:
     return [
-        {"name": name, "summary": PRESET_DOCS.get(name, ""), "chain": str(chain)}
-        for name, chain in PRESETS.items()
+        {"name": name, "summary": PRESET_DOCS.get(name, ""), "chain": str(chain)} for name, chain in PRESETS.items()
     ]
 
 

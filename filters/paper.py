@@ -67,8 +67,11 @@ def paper_texture(h: int, w: int, scale_px: float, fibres: float, seed: int, fra
 
     rng = frame_rng(seed, frame)
     s = 4.0 * scale_px
-    cloud = _unit(cv2.GaussianBlur(rng.standard_normal((h, w), dtype=np.float32), (0, 0), s, sigmaY=s,
-                                   borderType=cv2.BORDER_REFLECT))
+    cloud = _unit(
+        cv2.GaussianBlur(
+            rng.standard_normal((h, w), dtype=np.float32), (0, 0), s, sigmaY=s, borderType=cv2.BORDER_REFLECT
+        )
+    )
     length = max(3, 2 * int(round(3.0 * scale_px)) + 1)
     fib = np.zeros((h, w), np.float32)
     for angle in FIBRE_ANGLES_DEG:
@@ -177,5 +180,4 @@ def paper(
     ctx: FrameContext | None = None,
 ) -> np.ndarray:
     """Function form of :class:`Paper`."""
-    return Paper(strength, scale_px, fibres, texture, fit, seed, motion, boil_frames, anchor_frames,
-                 flow_guide)(w, ctx)
+    return Paper(strength, scale_px, fibres, texture, fit, seed, motion, boil_frames, anchor_frames, flow_guide)(w, ctx)

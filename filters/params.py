@@ -65,10 +65,7 @@ class Param:
         if self.type == "floats":
             nlo, nhi = self.length or (1, 64)
             rlo, rhi = self.range or (-math.inf, math.inf)
-            return (
-                f"{nlo} to {nhi} finite numbers in [{rlo!r}, {rhi!r}]{unit} separated by "
-                f"'{LIST_SEP}'"
-            )
+            return f"{nlo} to {nhi} finite numbers in [{rlo!r}, {rhi!r}]{unit} separated by '{LIST_SEP}'"
         lo, hi = self.range or (-math.inf, math.inf)
         kind = "an integer" if self.type == "int" else "a finite number"
         return f"{kind} in [{lo!r}, {hi!r}]{unit}"
@@ -255,9 +252,7 @@ def prepare_w(fname: str, w: Any) -> np.ndarray:
     if not isinstance(w, np.ndarray):
         raise FilterError(f"{fname}: W must be a numpy array, got {type(w).__name__}")
     if w.dtype.kind != "f":
-        raise FilterError(
-            f"{fname}: W must be a floating-point array (float32 preferred), got {w.dtype}"
-        )
+        raise FilterError(f"{fname}: W must be a floating-point array (float32 preferred), got {w.dtype}")
     if w.ndim != 3 or w.shape[2] not in (1, 3) or w.shape[0] < 1 or w.shape[1] < 1:
         raise FilterError(f"{fname}: W must be H x W x C with C in (1, 3), got shape {w.shape}")
     out = w.astype(np.float32, copy=False).view()

@@ -62,8 +62,7 @@ def parse_filter(part: str, position: int = 1) -> list:
                     )
                 if i >= len(ps):
                     raise FilterError(
-                        f"{name}: too many positional values ({_short(item)} is number {i + 1}); "
-                        f"options: {valid}"
+                        f"{name}: too many positional values ({_short(item)} is number {i + 1}); options: {valid}"
                     )
                 p, value = ps[i], key
             if p.name in kwargs:

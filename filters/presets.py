@@ -31,21 +31,25 @@ PRESETS: Mapping[str, Chain] = MappingProxyType(
         "pointillist": Chain([Saturation(factor=1.3), Dither(method="blue-noise", levels=2, dot_px=4)]),
         # Ink on rice paper: grey ink in a few soft tones, dark rims where a stroke ends, and a
         # fibrous paper that the ink soaks into.
-        "ink": Chain([
-            Saturation(factor=0.0),
-            Posterize(bands=4, softness=0.4),
-            DarkenEdges(strength=0.6, width_px=1.5),
-            Paper(strength=0.12, scale_px=1.5, fibres=0.9),
-        ]),
+        "ink": Chain(
+            [
+                Saturation(factor=0.0),
+                Posterize(bands=4, softness=0.4),
+                DarkenEdges(strength=0.6, width_px=1.5),
+                Paper(strength=0.12, scale_px=1.5, fibres=0.9),
+            ]
+        ),
         # Watercolour: flat washes over T1's strokes, soft edges with darkened rims, pigment
         # granulation and a cloudy cold-press paper.
-        "watercolour": Chain([
-            Regions(regions=600, amount=0.85),
-            Blur(sigma_px=2.0),
-            DarkenEdges(strength=0.35, width_px=3.0),
-            Granulate(strength=0.1, scale_px=2.5),
-            Paper(strength=0.08, scale_px=3.0, fibres=0.3),
-        ]),
+        "watercolour": Chain(
+            [
+                Regions(regions=600, amount=0.85),
+                Blur(sigma_px=2.0),
+                DarkenEdges(strength=0.35, width_px=3.0),
+                Granulate(strength=0.1, scale_px=2.5),
+                Paper(strength=0.08, scale_px=3.0, fibres=0.3),
+            ]
+        ),
     }
 )
 

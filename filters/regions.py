@@ -38,12 +38,22 @@ def region_labels(guide: np.ndarray, method: str, regions: int, compactness: flo
         small = small[:, :, None] if small.ndim == 2 else small
     small = np.ascontiguousarray(small, dtype=np.float64)
     if method == "slic":
-        labels = segmentation.slic(small, n_segments=regions, compactness=compactness, start_label=0,
-                                   channel_axis=-1, convert2lab=small.shape[2] == 3)
+        labels = segmentation.slic(
+            small,
+            n_segments=regions,
+            compactness=compactness,
+            start_label=0,
+            channel_axis=-1,
+            convert2lab=small.shape[2] == 3,
+        )
     else:
-        labels = segmentation.felzenszwalb(small, scale=100.0 * compactness, sigma=0.5,
-                                           min_size=max(1, small.shape[0] * small.shape[1] // (2 * regions)),
-                                           channel_axis=-1)
+        labels = segmentation.felzenszwalb(
+            small,
+            scale=100.0 * compactness,
+            sigma=0.5,
+            min_size=max(1, small.shape[0] * small.shape[1] // (2 * regions)),
+            channel_axis=-1,
+        )
     labels = labels.astype(np.int32)
     if labels.shape != (h, w):
         labels = cv2.resize(labels, (w, h), interpolation=cv2.INTER_NEAREST_EXACT)
@@ -71,16 +81,18 @@ class Regions(ParamFilter):
 
     method: str = param("slic", "superpixel method (scikit-image)", choices=("slic", "felzenszwalb"))
     regions: int = param(400, "number of regions sought", unit="regions", range=(2, 10000))
-    compactness: float = param(10.0, "slic: shape regularity; felzenszwalb: scale / 100", unit="x",
-                               range=(0.01, 100.0))
+    compactness: float = param(10.0, "slic: shape regularity; felzenszwalb: scale / 100", unit="x", range=(0.01, 100.0))
     guide: str = param("t1", "image whose superpixels are used", choices=("t1", "t0", "w"))
     amount: float = param(1.0, "flattening (0 = W unchanged)", unit="fraction", range=(0.0, 1.0))
 
     def footprint(self, height: int, width: int) -> Footprint:
         if self.amount == 0.0:
             return Footprint()
-        return whole_frame(self.name, "superpixels are found on the whole guide frame, downscaled, "
-                           "and each region's mean is taken over the whole region")
+        return whole_frame(
+            self.name,
+            "superpixels are found on the whole guide frame, downscaled, "
+            "and each region's mean is taken over the whole region",
+        )
 
     def _guide(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         try:
@@ -95,8 +107,10 @@ class Regions(ParamFilter):
         g = np.asarray(g)
         g = g[:, :, None] if g.ndim == 2 else g
         if g.ndim != 3 or g.shape[:2] != w.shape[:2] or g.dtype.kind != "f":
-            raise FilterError(f"regions: guide {self.guide!r} must be a float image of W's size {w.shape[:2]}, "
-                              f"got shape {g.shape} and dtype {g.dtype}")
+            raise FilterError(
+                f"regions: guide {self.guide!r} must be a float image of W's size {w.shape[:2]}, "
+                f"got shape {g.shape} and dtype {g.dtype}"
+            )
         g = g[:, :, :3] if g.shape[2] >= 3 else g[:, :, :1]
         d = colour.to_display(g.astype(np.float32, copy=False), ctx)
         return np.clip(np.nan_to_num(d, nan=0.0, posinf=1.0, neginf=0.0), 0.0, 1.0)

@@ -36,7 +36,6 @@ FILTER_CLASSES: tuple[type[ParamFilter], ...] = (
     Grain,
     Denoise,
     DenoiseTemporal,
-
     Halftone,
     Paper,
     Granulate,

@@ -13,8 +13,9 @@ from .errors import FilterError
 from .params import ParamFilter, param
 
 
-def warp_to(current: np.ndarray, other: np.ndarray, ctx: FrameContext, *,
-            current_luma: np.ndarray | None = None) -> np.ndarray:
+def warp_to(
+    current: np.ndarray, other: np.ndarray, ctx: FrameContext, *, current_luma: np.ndarray | None = None
+) -> np.ndarray:
     """``other`` warped onto ``current`` with DIS optical flow (computed on small 8-bit luma).
 
     The flow goes from the current frame to the other one, so that ``current(x)`` matches
@@ -64,8 +65,7 @@ class Temporal(ParamFilter):
         weights are normalised. ``motion=flow``: whole-frame (the flow is computed on the
         downscaled whole frame)."""
         if self.motion == "flow" and self.radius_frames:
-            return whole_frame(self.name, "motion=flow: the optical flow is computed on the whole "
-                               "frame, downscaled")
+            return whole_frame(self.name, "motion=flow: the optical flow is computed on the whole frame, downscaled")
         return Footprint()
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
@@ -91,9 +91,7 @@ class Temporal(ParamFilter):
             return w.copy()
         cur_ok = np.isfinite(w)
         if self.kind == "median":
-            stack = np.stack(
-                [np.where(np.isfinite(s), s, w) if o else s for o, s in samples], axis=0
-            )
+            stack = np.stack([np.where(np.isfinite(s), s, w) if o else s for o, s in samples], axis=0)
             out = np.median(stack, axis=0)
             return np.where(cur_ok, out, w)
         sigma = self.sigma_frames or r / 2.0

@@ -124,7 +124,9 @@ class Posterize(ParamFilter):
     identity: ClassVar[str] = "softness=1"
 
     bands: int = param(4, "number of output levels", unit="levels", range=(2, 256))
-    softness: float = param(0.0, "width of the transition between bands (1 = no posterisation)", unit="band", range=(0.0, 1.0))
+    softness: float = param(
+        0.0, "width of the transition between bands (1 = no posterisation)", unit="band", range=(0.0, 1.0)
+    )
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.softness == 1.0:
@@ -154,8 +156,12 @@ class Ramp(ParamFilter):
     colour_space: ClassVar[str] = _DISPLAY
     identity: ClassVar[str] = "stops=0.0/1.0:values=0.0/1.0 (the default), for W in [0, 1]"
 
-    stops: tuple[float, ...] = param((0.0, 1.0), "input positions, non-decreasing", unit="value", range=(0.0, 1.0), length=(2, 32))
-    values: tuple[float, ...] = param((0.0, 1.0), "output value at each stop", unit="value", range=(-1.0, 2.0), length=(2, 32))
+    stops: tuple[float, ...] = param(
+        (0.0, 1.0), "input positions, non-decreasing", unit="value", range=(0.0, 1.0), length=(2, 32)
+    )
+    values: tuple[float, ...] = param(
+        (0.0, 1.0), "output value at each stop", unit="value", range=(-1.0, 2.0), length=(2, 32)
+    )
 
     def _check(self) -> None:
         if len(self.values) != len(self.stops):
@@ -232,16 +238,12 @@ def gamma(w: np.ndarray, gamma: float = 1.0, *, ctx: FrameContext | None = None)
     return Gamma(gamma)(w, ctx)
 
 
-def contrast(
-    w: np.ndarray, factor: float = 1.0, pivot: float = 0.5, *, ctx: FrameContext | None = None
-) -> np.ndarray:
+def contrast(w: np.ndarray, factor: float = 1.0, pivot: float = 0.5, *, ctx: FrameContext | None = None) -> np.ndarray:
     """Function form of :class:`Contrast`."""
     return Contrast(factor, pivot)(w, ctx)
 
 
-def posterize(
-    w: np.ndarray, bands: int = 4, softness: float = 0.0, *, ctx: FrameContext | None = None
-) -> np.ndarray:
+def posterize(w: np.ndarray, bands: int = 4, softness: float = 0.0, *, ctx: FrameContext | None = None) -> np.ndarray:
     """Function form of :class:`Posterize`."""
     return Posterize(bands, softness)(w, ctx)
 

@@ -60,6 +60,7 @@ ALBEDO = {
 # Colour and small numerical helpers
 # --------------------------------------------------------------------------------------------
 
+
 def srgb_encode(x: np.ndarray) -> np.ndarray:
     """Linear -> sRGB-encoded (the sRGB OETF), clipped to [0, 1]."""
     x = np.clip(x, 0.0, 1.0)
@@ -118,6 +119,7 @@ def gaussian_blur(img: np.ndarray, sigma: float) -> np.ndarray:
 # Procedural noise (hash-based value noise; deterministic across platforms)
 # --------------------------------------------------------------------------------------------
 
+
 def _hash01(ix: np.ndarray, iy: np.ndarray, seed: int) -> np.ndarray:
     h = ix.astype(np.int64).astype(np.uint32) * np.uint32(0x8DA6B343)
     h ^= iy.astype(np.int64).astype(np.uint32) * np.uint32(0xD8163841)
@@ -151,8 +153,7 @@ def fbm(x, y, seed: int, octaves: int = 4, gain: float = 0.5) -> np.ndarray:
     for o in range(octaves):
         # Rotate each octave a little so lattice artefacts do not line up.
         c, s = np.cos(0.5 * o), np.sin(0.5 * o)
-        total += amp * value_noise(f * (c * x - s * y) + 17.1 * o, f * (s * x + c * y) - 9.3 * o,
-                                   seed + 101 * o)
+        total += amp * value_noise(f * (c * x - s * y) + 17.1 * o, f * (s * x + c * y) - 9.3 * o, seed + 101 * o)
         norm += amp
         amp *= gain
         f *= 2.03
@@ -163,6 +164,7 @@ def fbm(x, y, seed: int, octaves: int = 4, gain: float = 0.5) -> np.ndarray:
 # Scene: a pond (plane y = 0), lily pads (notched discs), flowers (ellipsoid petals),
 # a stone and reeds (ellipsoids)
 # --------------------------------------------------------------------------------------------
+
 
 @dataclass
 class Disc:
@@ -260,8 +262,7 @@ class Group:
         lo = np.min([p.bound()[0] - p.bound()[1] for p in self.prims], axis=0)
         hi = np.max([p.bound()[0] + p.bound()[1] for p in self.prims], axis=0)
         self.center = 0.5 * (lo + hi)
-        self.radius = float(max(np.linalg.norm(p.bound()[0] - self.center) + p.bound()[1]
-                                for p in self.prims))
+        self.radius = float(max(np.linalg.norm(p.bound()[0] - self.center) + p.bound()[1] for p in self.prims))
         self.pc = np.array([p.bound()[0] for p in self.prims], dtype=F64)
         self.pr = np.array([p.bound()[1] for p in self.prims], dtype=F64)
         self.pc2 = np.einsum("ij,ij->i", self.pc, self.pc)
@@ -299,8 +300,9 @@ def flower(inst, x, z, y, size, openness, rng):
             axes = np.array([ln, size * 0.085 * (1.0 - 0.12 * ring), size * 0.018])
             prims.append(Ellipsoid(PETAL, inst, ctr, axes, rot, part))
             part += 1
-    heart = Ellipsoid(HEART, inst, base + np.array([0, 0.045 * size, 0]),
-                      np.array([0.06, 0.045, 0.06]) * size, np.eye(3), part)
+    heart = Ellipsoid(
+        HEART, inst, base + np.array([0, 0.045 * size, 0]), np.array([0.06, 0.045, 0.06]) * size, np.eye(3), part
+    )
     prims.append(heart)
     return prims
 
@@ -327,8 +329,15 @@ def build_scene():
     inst = 0
     for i, (x, z, r) in enumerate(PADS):
         y = 0.014 + 0.0035 * i
-        disc = Disc(PAD, inst, np.array([x, y, z]), r, rng.uniform(0, 2 * np.pi),
-                    np.radians(rng.uniform(9, 14)), rng.uniform(0, 2 * np.pi))
+        disc = Disc(
+            PAD,
+            inst,
+            np.array([x, y, z]),
+            r,
+            rng.uniform(0, 2 * np.pi),
+            np.radians(rng.uniform(9, 14)),
+            rng.uniform(0, 2 * np.pi),
+        )
         groups.append(Group([disc]))
         inst += 1
     # Two flowers: a big open one on the big pad, a smaller half-closed one on the left pad.
@@ -337,23 +346,33 @@ def build_scene():
     groups.append(Group(flower(WHITE_FLOWER, -0.70, 0.32, 0.03, 0.95, 0.45, rng)))
     inst += 2
     # A stone half out of the water, back left.
-    groups.append(Group([Ellipsoid(STONE, inst, np.array([-2.05, -0.07, -2.35]),
-                                   np.array([0.55, 0.36, 0.30]), _frame([1.0, 0.08, 0.35]))]))
+    groups.append(
+        Group(
+            [
+                Ellipsoid(
+                    STONE,
+                    inst,
+                    np.array([-2.05, -0.07, -2.35]),
+                    np.array([0.55, 0.36, 0.30]),
+                    _frame([1.0, 0.08, 0.35]),
+                )
+            ]
+        )
+    )
     inst += 1
     # Reeds on the right; one carries a cattail head.
     reeds = []
-    for k, (x, z, h, lean) in enumerate([(1.25, 0.65, 0.80, 0.10), (1.42, 0.52, 1.10, -0.06),
-                                         (1.10, 0.42, 0.62, 0.22)]):
+    for k, (x, z, h, lean) in enumerate(
+        [(1.25, 0.65, 0.80, 0.10), (1.42, 0.52, 1.10, -0.06), (1.10, 0.42, 0.62, 0.22)]
+    ):
         top = np.array([x + lean * h * 0.6, h, z - 0.06 * h])
         bot = np.array([x, -0.2, z])
         axis = top - bot
         ln = np.linalg.norm(axis)
-        reeds.append(Ellipsoid(REED, inst, 0.5 * (top + bot), np.array([ln / 2, 0.018, 0.018]),
-                               _frame(axis), k))
+        reeds.append(Ellipsoid(REED, inst, 0.5 * (top + bot), np.array([ln / 2, 0.018, 0.018]), _frame(axis), k))
         if k == 0:
             ctr = bot + axis * 0.8
-            reeds.append(Ellipsoid(CATTAIL, inst, ctr, np.array([0.12, 0.034, 0.034]),
-                                   _frame(axis), 9))
+            reeds.append(Ellipsoid(CATTAIL, inst, ctr, np.array([0.12, 0.034, 0.034]), _frame(axis), 9))
     groups.append(Group(reeds))
     return groups
 
@@ -377,7 +396,7 @@ def trace(groups, o, d, tmax=None, skip=None, opaque=False, cands=None):
         oo, dd = (o, d) if pre is None else (o[pre], d[pre])
         oc = oo - g.center
         b = np.einsum("ij,ij->i", oc, dd)
-        c = np.einsum("ij,ij->i", oc, oc) - g.radius ** 2
+        c = np.einsum("ij,ij->i", oc, oc) - g.radius**2
         disc = b * b - c  # d is unit length
         far = -b + np.sqrt(np.maximum(disc, 0.0))
         near = -b - np.sqrt(np.maximum(disc, 0.0))
@@ -393,8 +412,7 @@ def trace(groups, o, d, tmax=None, skip=None, opaque=False, cands=None):
         if len(g.prims) > 1:
             # The bounding spheres of all members at once: (rays x members) via matrix products.
             b = np.einsum("ij,ij->i", osel, dsel)[:, None] - dsel @ g.pc.T
-            c = (np.einsum("ij,ij->i", osel, osel)[:, None] - 2.0 * (osel @ g.pc.T)
-                 + g.pc2 - g.pr ** 2)
+            c = np.einsum("ij,ij->i", osel, osel)[:, None] - 2.0 * (osel @ g.pc.T) + g.pc2 - g.pr**2
             disc = b * b - c
             hitk = (disc > 0) & (np.sqrt(np.maximum(disc, 0.0)) > b)
         for j, p in enumerate(g.prims):
@@ -464,14 +482,14 @@ def sky(d, sun):
     col = horizon + (zenith - horizon) * np.sqrt(up)
     cosg = np.clip(d @ sun, -1.0, 1.0)
     g = np.arccos(cosg)
-    glow = (9.0 * np.exp(-(g / 0.035) ** 2) + 0.9 * np.exp(-(g / 0.14) ** 2)
-            + 0.15 * np.exp(-(g / 0.4) ** 2))
+    glow = 9.0 * np.exp(-((g / 0.035) ** 2)) + 0.9 * np.exp(-((g / 0.14) ** 2)) + 0.15 * np.exp(-((g / 0.4) ** 2))
     return col + glow[:, None] * np.array([1.0, 0.9, 0.7])
 
 
 # --------------------------------------------------------------------------------------------
 # Geometry pass (static: the camera and the objects do not move)
 # --------------------------------------------------------------------------------------------
+
 
 @dataclass
 class Hits:
@@ -487,8 +505,7 @@ class Hits:
     prim: np.ndarray  # index of the primitive (-1: water or nothing)
 
     def subset(self, sel):
-        return Hits(*(a[sel] for a in (self.cls, self.inst, self.part, self.pos, self.nrm,
-                                       self.u, self.v, self.prim)))
+        return Hits(*(a[sel] for a in (self.cls, self.inst, self.part, self.pos, self.nrm, self.u, self.v, self.prim)))
 
 
 def resolve(o, d, t, who, prims, water=True):
@@ -545,6 +562,7 @@ def geometry(width, height, ss):
 # W: the lit render
 # --------------------------------------------------------------------------------------------
 
+
 def light(groups, hits, sun, sub, nsamp):
     """Sun + ambient irradiance at the hit points, with soft shadows."""
     n = len(hits.cls)
@@ -576,8 +594,7 @@ def light(groups, hits, sun, sub, nsamp):
             through = np.isin(who, [i for i, p in enumerate(prims) if p.cls in THIN])
             through = np.nonzero(through)[0]
             if through.size:
-                t2, _, _ = trace(groups, org[through], dd[through], skip=skip[through],
-                                 opaque=True)
+                t2, _, _ = trace(groups, org[through], dd[through], skip=skip[through], opaque=True)
                 v[through] = PETAL_TRANSMIT * ~np.isfinite(t2)
             vis[todo] += v
         vis /= nsamp
@@ -619,6 +636,7 @@ def downsample(img, ss):
 # T0 and T1: the paintings (static; projected from the camera onto the same geometry)
 # --------------------------------------------------------------------------------------------
 
+
 def paint_objects(hits, lit):
     """Painted colour (linear) of object points for the lit (T1) or the ink (T0) painting."""
     n = len(hits.cls)
@@ -632,7 +650,7 @@ def paint_objects(hits, lit):
         ins = inst[s].astype(F64)
         strokes = fbm(a * 5.0 + ins * 3.1, r * 2.2 + ins, seed + 1, 3)
         blot = fbm(r * np.cos(a) * 2.0 + ins * 5, r * np.sin(a) * 2.0, seed + 2, 3)
-        vein = np.exp(-(((a * 9 / np.pi) % 1 - 0.5) / 0.09) ** 2) * smoothstep(0.15, 0.5, r)
+        vein = np.exp(-((((a * 9 / np.pi) % 1 - 0.5) / 0.09) ** 2)) * smoothstep(0.15, 0.5, r)
         if lit:
             deep, light_, rim = rgb(0.30, 0.56, 0.12), rgb(0.66, 0.82, 0.26), rgb(0.86, 0.72, 0.25)
             c = mix(deep, light_, 0.3 + 0.6 * strokes)
@@ -665,8 +683,11 @@ def paint_objects(hits, lit):
     s = cls == HEART
     if s.any():
         n_ = fbm(u[s] * 3, v[s] * 3, seed + 4, 2)
-        col[s] = mix(rgb(0.96, 0.62, 0.10), rgb(1.0, 0.90, 0.35), n_) if lit else \
-            mix(rgb(0.30, 0.28, 0.22), rgb(0.42, 0.40, 0.33), n_)
+        col[s] = (
+            mix(rgb(0.96, 0.62, 0.10), rgb(1.0, 0.90, 0.35), n_)
+            if lit
+            else mix(rgb(0.30, 0.28, 0.22), rgb(0.42, 0.40, 0.33), n_)
+        )
     s = cls == STONE
     if s.any():
         lu = np.stack([u[s], v[s]], axis=1)
@@ -680,13 +701,19 @@ def paint_objects(hits, lit):
     s = cls == REED
     if s.any():
         t = smoothstep(-1.0, 1.0, u[s])
-        col[s] = mix(rgb(0.40, 0.55, 0.16), rgb(0.82, 0.80, 0.34), t) if lit else \
-            mix(rgb(0.10, 0.13, 0.12), rgb(0.22, 0.25, 0.25), t)
+        col[s] = (
+            mix(rgb(0.40, 0.55, 0.16), rgb(0.82, 0.80, 0.34), t)
+            if lit
+            else mix(rgb(0.10, 0.13, 0.12), rgb(0.22, 0.25, 0.25), t)
+        )
     s = cls == CATTAIL
     if s.any():
         n_ = fbm(u[s] * 2, v[s] * 2, seed + 6, 2)
-        col[s] = mix(rgb(0.48, 0.24, 0.10), rgb(0.70, 0.40, 0.16), n_) if lit else \
-            mix(rgb(0.11, 0.10, 0.11), rgb(0.19, 0.17, 0.18), n_)
+        col[s] = (
+            mix(rgb(0.48, 0.24, 0.10), rgb(0.70, 0.40, 0.16), n_)
+            if lit
+            else mix(rgb(0.11, 0.10, 0.11), rgb(0.19, 0.17, 0.18), n_)
+        )
     return col
 
 
@@ -779,6 +806,7 @@ def paint(geo, width, height, ss, lit):
 # Output
 # --------------------------------------------------------------------------------------------
 
+
 def write_image(path, img, fmt, png_filter=0x10):
     import OpenImageIO as oiio
 
@@ -814,10 +842,12 @@ def parse_args(argv):
     p.add_argument("--frames", type=int, default=24)
     p.add_argument("--start", type=int, default=1001)
     p.add_argument("--format", choices=("png", "exr"), default="png")
-    p.add_argument("--out", default=os.path.dirname(os.path.abspath(__file__)),
-                   help="output folder (default: this script's folder)")
-    p.add_argument("--supersample", type=int, default=2,
-                   help="rays per pixel along each axis (default 2)")
+    p.add_argument(
+        "--out",
+        default=os.path.dirname(os.path.abspath(__file__)),
+        help="output folder (default: this script's folder)",
+    )
+    p.add_argument("--supersample", type=int, default=2, help="rays per pixel along each axis (default 2)")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
     if a.width < 1 or a.height < 1 or a.frames < 1 or a.supersample < 1:
@@ -845,8 +875,7 @@ def main(argv=None) -> int:
         if not a.quiet:
             print(f"frame {frame}", file=sys.stderr)
     if not a.quiet:
-        print(f"wrote {a.frames} frames x 3 to {a.out} in {time.perf_counter() - t_start:.1f} s",
-              file=sys.stderr)
+        print(f"wrote {a.frames} frames x 3 to {a.out} in {time.perf_counter() - t_start:.1f} s", file=sys.stderr)
     return 0
 
 

@@ -11,8 +11,21 @@ import numpy as np
 DATA = Path(__file__).resolve().parent / "data"
 
 
-def write_exr(path, pixels: np.ndarray, *, channels=None, pixel_type="half", compression="zip", tile=None,
-              mip=False, line_order=None, origin=(0, 0), display=None, attrs=(), channel_types=None) -> Path:
+def write_exr(
+    path,
+    pixels: np.ndarray,
+    *,
+    channels=None,
+    pixel_type="half",
+    compression="zip",
+    tile=None,
+    mip=False,
+    line_order=None,
+    origin=(0, 0),
+    display=None,
+    attrs=(),
+    channel_types=None,
+) -> Path:
     """One part: ``pixels`` is the data window (``H x W x C``) at ``origin``; ``display`` is the
     display window ``(x, y, w, h)`` (default: the data window); ``tile`` ``(w, h)`` writes tiles,
     ``mip`` every MIP level down to 1x1, each filled with 7.0 so that reading any level but 0

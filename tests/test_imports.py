@@ -124,8 +124,10 @@ def test_project_imports_are_at_the_top_of_modules():
 
 @pytest.mark.parametrize("argv", [["--help"], ["inspect", "--help"], ["--version"]])
 def test_help_loads_no_heavy_library(argv):
-    code = ("import sys\nfrom compositor.cli.app import main\n"
-            f"try:\n    main({argv!r})\nexcept SystemExit as exc:\n    assert exc.code in (0, None), exc.code\n"
-            f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))")
+    code = (
+        "import sys\nfrom compositor.cli.app import main\n"
+        f"try:\n    main({argv!r})\nexcept SystemExit as exc:\n    assert exc.code in (0, None), exc.code\n"
+        f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))"
+    )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, check=True)
     assert result.stdout.strip().splitlines()[-1] == "[]", result.stdout

@@ -13,12 +13,28 @@ from fractions import Fraction
 import numpy as np
 
 KR_KB = {"bt709": (0.2126, 0.0722), "bt601": (0.299, 0.114)}
-TAGS = {"bt709": dict(colorspace=1, color_primaries=1, color_trc=1), "bt601": dict(colorspace=6, color_primaries=6, color_trc=6)}
+TAGS = {
+    "bt709": dict(colorspace=1, color_primaries=1, color_trc=1),
+    "bt601": dict(colorspace=6, color_primaries=6, color_trc=6),
+}
 
 
-def write_video(path, encoder: str, pix_fmt: str, *, frames: int = 12, size=(64, 48), matrix: str | None = "bt709",
-                full_range: bool | None = False, options: dict | None = None, rate: int = 24, pts=None, seed: int = 0,
-                trc: int | None = None, container_options: dict | None = None):
+def write_video(
+    path,
+    encoder: str,
+    pix_fmt: str,
+    *,
+    frames: int = 12,
+    size=(64, 48),
+    matrix: str | None = "bt709",
+    full_range: bool | None = False,
+    options: dict | None = None,
+    rate: int = 24,
+    pts=None,
+    seed: int = 0,
+    trc: int | None = None,
+    container_options: dict | None = None,
+):
     """A video of ``frames`` random-code frames; ``matrix``/``full_range`` None leaves a tag out.
     ``pts`` gives each frame's timestamp in milliseconds (a variable rate)."""
     import av
@@ -106,9 +122,13 @@ def reference_rgb(decoded, matrix: str | None, full_range: bool) -> np.ndarray:
             ypbpr = np.stack([(y / s - 16) / 219, (cb / s - 128) / 224, (cr / s - 128) / 224], axis=2)
         kr, kb = KR_KB[matrix]
         kg = 1 - kr - kb
-        to_ypbpr = np.array([[kr, kg, kb],
-                             [-kr / (2 * (1 - kb)), -kg / (2 * (1 - kb)), 0.5],
-                             [0.5, -kg / (2 * (1 - kr)), -kb / (2 * (1 - kr))]])
+        to_ypbpr = np.array(
+            [
+                [kr, kg, kb],
+                [-kr / (2 * (1 - kb)), -kg / (2 * (1 - kb)), 0.5],
+                [0.5, -kg / (2 * (1 - kr)), -kb / (2 * (1 - kr))],
+            ]
+        )
         rgb = ypbpr @ np.linalg.inv(to_ypbpr).T
     if len(planes) > 3:
         rgb = np.concatenate([rgb, planes[3][:, :, None] / top], axis=2)

@@ -88,8 +88,13 @@ class _Progress:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
         self.bar = Progress(
-            TextColumn("[bold]bary-comp"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[fps]}"),
-            TimeRemainingColumn(), console=Console(stderr=True), transient=True,
+            TextColumn("[bold]bary-comp"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[fps]}"),
+            TimeRemainingColumn(),
+            console=Console(stderr=True),
+            transient=True,
         )
         self.task = self.bar.add_task("render", total=total, fps="")
         self.bar.start()
@@ -135,8 +140,18 @@ def render_command(
     t0: T0Arg,
     t1: T1Arg,
     w: WArg,
-    output: Annotated[str, typer.Option("-o", "--output", help="Output: a pattern (out/c.####.exr, .png, .tif, .jpg, .dpx) or a video (.mp4, .mov, .webm, .mkv).", show_default=False)],
-    frames: Annotated[str | None, typer.Option(help="Frames to render, a frame set: 1001-1048, 1-100x2, 1,5,9. Default: all.")] = None,
+    output: Annotated[
+        str,
+        typer.Option(
+            "-o",
+            "--output",
+            help="Output: a pattern (out/c.####.exr, .png, .tif, .jpg, .dpx) or a video (.mp4, .mov, .webm, .mkv).",
+            show_default=False,
+        ),
+    ],
+    frames: Annotated[
+        str | None, typer.Option(help="Frames to render, a frame set: 1001-1048, 1-100x2, 1,5,9. Default: all.")
+    ] = None,
     missing: MissingOpt = Missing.error,
     video_start: VideoStartOpt = None,
     video_fps: VideoFpsOpt = None,
@@ -150,7 +165,9 @@ def render_command(
     blend_space: BlendOpt = BlendSpace.linear,
     working_space: WorkingOpt = None,
     clamp_w: ClampOpt = True,
-    display: Annotated[str | None, typer.Option(help="OCIO display for display-referred outputs (with --view).")] = None,
+    display: Annotated[
+        str | None, typer.Option(help="OCIO display for display-referred outputs (with --view).")
+    ] = None,
     view: Annotated[str | None, typer.Option(help="OCIO view for display-referred outputs (with --display).")] = None,
     w_filter: WFilterOpt = None,
     chain: ChainOpt = None,
@@ -158,23 +175,62 @@ def render_command(
     preset: PresetOpt = None,
     exr_type: Annotated[ExrType, typer.Option(help="EXR pixel type.")] = ExrType.half,
     exr_compression: Annotated[ExrCompression, typer.Option(help="EXR compression.")] = ExrCompression.zip,
-    bit_depth: Annotated[int | None, typer.Option(help="Bits per channel: PNG 8|16, TIFF 8|16|32 (float, linear), DPX 8|10|12|16, FFV1 8|16.")] = None,
-    png_compression: Annotated[int, typer.Option(min=0, max=9, help="PNG deflate level with SUB prediction: 0-3 ISA-L (fast), 4-9 zlib (smaller files).")] = 1,
+    bit_depth: Annotated[
+        int | None,
+        typer.Option(help="Bits per channel: PNG 8|16, TIFF 8|16|32 (float, linear), DPX 8|10|12|16, FFV1 8|16."),
+    ] = None,
+    png_compression: Annotated[
+        int,
+        typer.Option(
+            min=0, max=9, help="PNG deflate level with SUB prediction: 0-3 ISA-L (fast), 4-9 zlib (smaller files)."
+        ),
+    ] = 1,
     jpeg_quality: Annotated[int, typer.Option(min=1, max=100, help="JPEG quality.")] = 95,
     fps: Annotated[float | None, typer.Option(help="Video frame rate (default: input metadata, else 24).")] = None,
     crf: Annotated[int, typer.Option(min=0, max=63, help="Constant quality for H.264/H.265/VP9.")] = 18,
-    codec: Annotated[CodecName | None, typer.Option(help="Video codec (default by container: mp4 h264, mov prores, webm vp9, mkv ffv1).")] = None,
+    codec: Annotated[
+        CodecName | None,
+        typer.Option(help="Video codec (default by container: mp4 h264, mov prores, webm vp9, mkv ffv1)."),
+    ] = None,
     encoder_preset: Annotated[str, typer.Option(help="x264/x265 preset.")] = "medium",
-    jobs: Annotated[int, typer.Option("-j", "--jobs", min=0, help="Frames in parallel (0: one per core, one more for image files streamed in bands).")] = 0,
-    scheduler: Annotated[str | None, typer.Option(help="Render on a Dask cluster: its scheduler address, e.g. tcp://HOST:8786.")] = None,
-    use_dask: Annotated[bool, typer.Option("--dask", help="Render on Dask: $DASK_SCHEDULER_ADDRESS if set, else a local cluster of --jobs worker processes.")] = False,
+    jobs: Annotated[
+        int,
+        typer.Option(
+            "-j",
+            "--jobs",
+            min=0,
+            help="Frames in parallel (0: one per core, one more for image files streamed in bands).",
+        ),
+    ] = 0,
+    scheduler: Annotated[
+        str | None, typer.Option(help="Render on a Dask cluster: its scheduler address, e.g. tcp://HOST:8786.")
+    ] = None,
+    use_dask: Annotated[
+        bool,
+        typer.Option(
+            "--dask",
+            help="Render on Dask: $DASK_SCHEDULER_ADDRESS if set, else a local cluster of --jobs worker processes.",
+        ),
+    ] = False,
     overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,
-    skip_existing: Annotated[bool, typer.Option("--skip-existing", "--resume", help="Keep existing output frames and render the rest.")] = False,
+    skip_existing: Annotated[
+        bool, typer.Option("--skip-existing", "--resume", help="Keep existing output frames and render the rest.")
+    ] = False,
     max_pixels: MaxPixelsOpt = DEFAULT_MAX_PIXELS,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No progress bar and no summary line.")] = False,
     json_summary: Annotated[bool, typer.Option("--json", help="Print a JSON summary on stdout.")] = False,
-    list_filters: Annotated[bool, typer.Option("--list-filters", callback=_list_filters, is_eager=True, help="List every W filter with its parameters and exit.")] = False,
-    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version and exit.")] = False,
+    list_filters: Annotated[
+        bool,
+        typer.Option(
+            "--list-filters",
+            callback=_list_filters,
+            is_eager=True,
+            help="List every W filter with its parameters and exit.",
+        ),
+    ] = False,
+    version: Annotated[
+        bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version and exit.")
+    ] = False,
 ) -> None:
     """Composite C = T1*W + T0*(1-W) per pixel, per channel, per frame."""
     from compositor.errors import BaryCompError
@@ -184,14 +240,36 @@ def render_command(
 
     w_chain = build_chain(w_filter or [], chain, preset or [])
     options = RenderOptions(
-        frames=frames, missing=missing.value, t0_layer=t0_layer, t1_layer=t1_layer, w_layer=w_layer,
-        t0_colorspace=t0_colorspace, t1_colorspace=t1_colorspace, w_colorspace=w_colorspace,
-        ocio=str(ocio) if ocio else None, blend_space=blend_space.value, working_space=working_space,
-        clamp_w=clamp_w, display=display, view=view, chain=w_chain, exr_type=exr_type.value,
-        exr_compression=exr_compression.value, bit_depth=bit_depth, png_compression=png_compression,
-        jpeg_quality=jpeg_quality, fps=fps, crf=crf, codec=codec.value if codec else None,
-        encoder_preset=encoder_preset, jobs=jobs, overwrite=overwrite, skip_existing=skip_existing,
-        max_pixels=max_pixels, video_start=video_start, video_fps=video_fps,
+        frames=frames,
+        missing=missing.value,
+        t0_layer=t0_layer,
+        t1_layer=t1_layer,
+        w_layer=w_layer,
+        t0_colorspace=t0_colorspace,
+        t1_colorspace=t1_colorspace,
+        w_colorspace=w_colorspace,
+        ocio=str(ocio) if ocio else None,
+        blend_space=blend_space.value,
+        working_space=working_space,
+        clamp_w=clamp_w,
+        display=display,
+        view=view,
+        chain=w_chain,
+        exr_type=exr_type.value,
+        exr_compression=exr_compression.value,
+        bit_depth=bit_depth,
+        png_compression=png_compression,
+        jpeg_quality=jpeg_quality,
+        fps=fps,
+        crf=crf,
+        codec=codec.value if codec else None,
+        encoder_preset=encoder_preset,
+        jobs=jobs,
+        overwrite=overwrite,
+        skip_existing=skip_existing,
+        max_pixels=max_pixels,
+        video_start=video_start,
+        video_fps=video_fps,
     )
     try:
         plan = make_plan(t0, t1, w, output, options)
@@ -251,5 +329,7 @@ def main(argv: list[str] | None = None) -> None:
     except Exception as exc:  # noqa: BLE001 - a user sees one line, a developer can ask for more
         if os.environ.get("BARY_COMP_DEBUG"):
             raise
-        typer.echo(f"bary-comp: internal error: {type(exc).__name__}: {exc} (BARY_COMP_DEBUG=1 shows the traceback)", err=True)
+        typer.echo(
+            f"bary-comp: internal error: {type(exc).__name__}: {exc} (BARY_COMP_DEBUG=1 shows the traceback)", err=True
+        )
         sys.exit(1)

@@ -18,26 +18,62 @@ APP_SETTINGS: dict[str, Any] = dict(
 
 
 # Arguments and options shared by the render command and the tools.
-T0Arg = Annotated[str, typer.Argument(help="T0, the shadow-type painting: a directory, a sequence pattern or a still image.", show_default=False)]
+T0Arg = Annotated[
+    str,
+    typer.Argument(
+        help="T0, the shadow-type painting: a directory, a sequence pattern or a still image.", show_default=False
+    ),
+]
 T1Arg = Annotated[str, typer.Argument(help="T1, the lit painting (same forms as T0).", show_default=False)]
 WArg = Annotated[str, typer.Argument(help="W, the weights render (same forms as T0).", show_default=False)]
 MissingOpt = Annotated[Missing, typer.Option(help="Gaps inside a sequence: error, hold the previous frame, or black.")]
 T0Layer = Annotated[str | None, typer.Option(help="EXR part or layer of T0 (default: RGB(A) of the first part).")]
 T1Layer = Annotated[str | None, typer.Option(help="EXR part or layer of T1.")]
 WLayer = Annotated[str | None, typer.Option(help="EXR part or layer of W, e.g. diffuse.")]
-T0Space = Annotated[str | None, typer.Option(help="Colour space of T0 (an OCIO name); default from metadata or convention.")]
+T0Space = Annotated[
+    str | None, typer.Option(help="Colour space of T0 (an OCIO name); default from metadata or convention.")
+]
 T1Space = Annotated[str | None, typer.Option(help="Colour space of T1.")]
 WSpace = Annotated[str | None, typer.Option(help="Colour space of W (Raw: take the values as they are).")]
 OcioOpt = Annotated[Path | None, typer.Option(help="OCIO config file (default: $OCIO, else OIIO's built-in config).")]
-BlendOpt = Annotated[BlendSpace, typer.Option(help="Blend scene-linear values (as Nuke, Blender) or sRGB-encoded values (as a plain After Effects project).")]
-WorkingOpt = Annotated[str | None, typer.Option(help="OCIO colour space to blend in (default: the inputs' own primaries).")]
-ClampOpt = Annotated[bool, typer.Option("--clamp-w/--no-clamp-w", help="Clamp W to [0, 1] per channel after the filters.")]
+BlendOpt = Annotated[
+    BlendSpace,
+    typer.Option(
+        help="Blend scene-linear values (as Nuke, Blender) or sRGB-encoded values (as a plain After Effects project)."
+    ),
+]
+WorkingOpt = Annotated[
+    str | None, typer.Option(help="OCIO colour space to blend in (default: the inputs' own primaries).")
+]
+ClampOpt = Annotated[
+    bool, typer.Option("--clamp-w/--no-clamp-w", help="Clamp W to [0, 1] per channel after the filters.")
+]
 MaxPixelsOpt = Annotated[int, typer.Option(min=1, help="Refuse images larger than this many pixels.")]
-WFilterOpt = Annotated[list[str] | None, typer.Option("-w", "--w-filter", help="W filter chain in FFmpeg syntax, e.g. hue=shift_deg=30,blur=sigma_px=2 (repeatable, applied in order).")]
+WFilterOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "-w",
+        "--w-filter",
+        help="W filter chain in FFmpeg syntax, e.g. hue=shift_deg=30,blur=sigma_px=2 (repeatable, applied in order).",
+    ),
+]
 ChainOpt = Annotated[Path | None, typer.Option(help="Load a W chain from a TOML file (applied first).")]
-VideoStartOpt = Annotated[int | None, typer.Option(help="Frame number of a video input's first frame (default: the first frame of the image-sequence inputs, else 1).")]
-VideoFpsOpt = Annotated[float | None, typer.Option(help="A fixed frame rate for video inputs: numbers a variable-rate video's frames in order (default: the video's own constant rate).")]
-PresetOpt = Annotated[list[str] | None, typer.Option(help="A W preset: greenish, vivid, soft, pointillist, ink, watercolour (repeatable).")]
+VideoStartOpt = Annotated[
+    int | None,
+    typer.Option(
+        help="Frame number of a video input's first frame (default: the first frame of the image-sequence inputs, else 1)."
+    ),
+]
+VideoFpsOpt = Annotated[
+    float | None,
+    typer.Option(
+        help="A fixed frame rate for video inputs: numbers a variable-rate video's frames in order (default: the video's own constant rate)."
+    ),
+]
+PresetOpt = Annotated[
+    list[str] | None,
+    typer.Option(help="A W preset: greenish, vivid, soft, pointillist, ink, watercolour (repeatable)."),
+]
 
 
 def fail(message: str, code: int) -> None:

@@ -70,7 +70,9 @@ class ColourConfig:
             return False
         return bool(self.cfg.equivalent(a, b))
 
-    def space_with(self, chromaticities: tuple[float, ...], *, linear: bool, prefer: tuple[str, ...] = ()) -> str | None:
+    def space_with(
+        self, chromaticities: tuple[float, ...], *, linear: bool, prefer: tuple[str, ...] = ()
+    ) -> str | None:
         """A colour space with these primaries and white, linear or sRGB-encoded."""
         target = tuple(round(c, 4) for c in chromaticities)
         candidates = [n for n in (*prefer, *self.names()) if n in self.names()]
@@ -101,5 +103,7 @@ def load_config(path: str | None = None) -> ColourConfig:
         raise UsageError(f"{source}: OCIO config not found: {chosen}")
     cfg = oiio.ColorConfig(chosen)
     if cfg.getNumColorSpaces() == 0:
-        raise UsageError(f"OCIO config {chosen or 'built-in'} could not be loaded: {cfg.geterror() or 'no colour spaces'}")
+        raise UsageError(
+            f"OCIO config {chosen or 'built-in'} could not be loaded: {cfg.geterror() or 'no colour spaces'}"
+        )
     return ColourConfig(path=chosen, _cfg=cfg)

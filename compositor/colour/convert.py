@@ -103,6 +103,7 @@ def _matrix_conversion(cfg: ColourConfig, src: str, dst: str) -> Conversion:
     apply = matrix_kernel(matrix)
     before = conversion(cfg, src, src_lin) if src_lin != src else None
     after = conversion(cfg, dst_lin, dst) if dst_lin != dst else None
+
     def chained(array: np.ndarray) -> np.ndarray:
         array = before(array) if before is not None else array
         array = apply(array)

@@ -20,9 +20,7 @@ import numpy as np
 METHOD = "colour-science matrix from the file's chromaticities, Bradford adaptation"
 
 _PREFIX = "Linear (EXR chromaticities "
-_NAME = re.compile(
-    r"Linear \(EXR chromaticities r=(\S+),(\S+) g=(\S+),(\S+) b=(\S+),(\S+) w=(\S+),(\S+)\)"
-)
+_NAME = re.compile(r"Linear \(EXR chromaticities r=(\S+),(\S+) g=(\S+),(\S+) b=(\S+),(\S+) w=(\S+),(\S+)\)")
 
 
 def _text(value: float) -> str:
@@ -63,8 +61,9 @@ def _colour():
 def _colourspace(colour, chromaticities: tuple[float, ...]):
     primaries = np.array(chromaticities[:6], dtype=np.float64).reshape(3, 2)
     white = np.array(chromaticities[6:], dtype=np.float64)
-    return colour.RGB_Colourspace("file", primaries, white, use_derived_matrix_RGB_to_XYZ=True,
-                                  use_derived_matrix_XYZ_to_RGB=True)
+    return colour.RGB_Colourspace(
+        "file", primaries, white, use_derived_matrix_RGB_to_XYZ=True, use_derived_matrix_XYZ_to_RGB=True
+    )
 
 
 @lru_cache(maxsize=32)
@@ -77,8 +76,9 @@ def rgb_to_rgb(src: tuple[float, ...], dst: tuple[float, ...]) -> np.ndarray:
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a degenerate set is refused below, not warned about
         try:
-            matrix = colour.matrix_RGB_to_RGB(_colourspace(colour, src), _colourspace(colour, dst),
-                                              chromatic_adaptation_transform="Bradford")
+            matrix = colour.matrix_RGB_to_RGB(
+                _colourspace(colour, src), _colourspace(colour, dst), chromatic_adaptation_transform="Bradford"
+            )
         except (np.linalg.LinAlgError, ZeroDivisionError, ValueError) as exc:
             raise ValueError(f"no RGB-to-XYZ matrix for these primaries ({exc})") from None
     matrix = np.asarray(matrix, dtype=np.float64)

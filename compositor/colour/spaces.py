@@ -62,8 +62,11 @@ def detect_input_space(props: ImageProps, cfg: ColourConfig, override: str | Non
             return SpaceChoice(found, "metadata EXR chromaticities")
         problem = check(props.chromaticities)
         if problem:
-            raise InputError(f"its EXR chromaticities {props.chromaticities} are no usable primaries ({problem}); "
-                             f"give its colour space with {option}", path=props.path)
+            raise InputError(
+                f"its EXR chromaticities {props.chromaticities} are no usable primaries ({problem}); "
+                f"give its colour space with {option}",
+                path=props.path,
+            )
         own = FilePrimaries(props.chromaticities)
         return SpaceChoice(own.name, f"metadata EXR chromaticities, which no space of the OCIO config has: {METHOD}")
     is_float = any(t in ("half", "float", "double") for t in props.parts[0].channel_types)

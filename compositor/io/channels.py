@@ -58,7 +58,7 @@ def _pick(part: Part, prefix: str) -> tuple[tuple[int, ...], int | None] | None:
     for index, channel in enumerate(part.channels):
         if prefix and not channel.startswith(prefix):
             continue
-        rest = channel[len(prefix):]
+        rest = channel[len(prefix) :]
         if "." in rest:
             continue
         by_name.setdefault(rest.upper(), index)
@@ -80,12 +80,18 @@ def _pick(part: Part, prefix: str) -> tuple[tuple[int, ...], int | None] | None:
 
 def select_channels(props: ImageProps, layer: str | None, *, label: str) -> Selection:
     if any(p.deep for p in props.parts):
-        raise InputError(f"{label}: deep images are not supported; flatten it first (e.g. oiiotool --flatten)", path=props.path)
+        raise InputError(
+            f"{label}: deep images are not supported; flatten it first (e.g. oiiotool --flatten)", path=props.path
+        )
     choices: list[tuple[Part, str]] = []
     if layer:
         named = [p for p in props.parts if p.name == layer]
         choices = [(p, prefix) for p in named for prefix in (layer + ".", "")]
-        choices += [(p, layer + ".") for p in props.parts if p not in named and any(c.startswith(layer + ".") for c in p.channels)]
+        choices += [
+            (p, layer + ".")
+            for p in props.parts
+            if p not in named and any(c.startswith(layer + ".") for c in p.channels)
+        ]
         if not choices:
             return _one_channel(props, layer, label)
     else:

@@ -16,8 +16,15 @@ def _identity(path: str) -> tuple[int, int] | None:
     return (st.st_dev, st.st_ino)
 
 
-def check_outputs(paths: Sequence[str], input_files: Iterable[str], input_dirs: Iterable[str], *, replace: bool,
-                  example: str, keep_option: bool = False) -> None:
+def check_outputs(
+    paths: Sequence[str],
+    input_files: Iterable[str],
+    input_dirs: Iterable[str],
+    *,
+    replace: bool,
+    example: str,
+    keep_option: bool = False,
+) -> None:
     """Refuse an output that is an input file (by path, link or hard link), sits in an input
     directory (the next scan would take it for an input frame), is a directory (``example`` names
     a file to give instead), or exists when ``replace`` is false (``keep_option``: the render's

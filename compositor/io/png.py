@@ -72,8 +72,18 @@ def _header(width: int, height: int, channels: int, bits: int, srgb: bool, text)
 class PngStream:
     """Writes a PNG to a binary file object band by band (one IDAT chunk per band)."""
 
-    def __init__(self, handle, width: int, height: int, channels: int, bits: int, *, level: int = 1,
-                 srgb: bool = True, text: tuple[tuple[str, str], ...] = ()):
+    def __init__(
+        self,
+        handle,
+        width: int,
+        height: int,
+        channels: int,
+        bits: int,
+        *,
+        level: int = 1,
+        srgb: bool = True,
+        text: tuple[tuple[str, str], ...] = (),
+    ):
         if channels not in _COLOUR_TYPE or bits not in (8, 16):
             raise ValueError(f"PNG takes 1-4 channels of 8 or 16 bits, got {channels} of {bits}")
         self._handle = handle
@@ -109,8 +119,9 @@ class PngStream:
             del self._pending[:_IDAT_BYTES]
 
 
-def encode_png(pixels: np.ndarray, *, level: int = 1, srgb: bool = True,
-               text: tuple[tuple[str, str], ...] = ()) -> bytes:
+def encode_png(
+    pixels: np.ndarray, *, level: int = 1, srgb: bool = True, text: tuple[tuple[str, str], ...] = ()
+) -> bytes:
     """PNG file bytes of ``pixels`` (``H x W x C`` uint8 or uint16, C = 1..4)."""
     if pixels.dtype not in (np.uint8, np.uint16) or pixels.ndim != 3 or pixels.shape[2] not in _COLOUR_TYPE:
         raise ValueError(f"PNG takes H x W x 1-4 uint8/uint16 pixels, got {pixels.shape} {pixels.dtype}")

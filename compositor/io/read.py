@@ -147,7 +147,9 @@ class RowReader:
             pixels = self._inp.read_scanlines(self._part.index, 0, r0, r1, 0, self._first, self._last, self._format)
         if pixels is None or self._inp.has_error:
             what = "tiles" if self._tiles is not None else "scanlines"
-            raise ImageReadError(f"cannot read the {what} of rows {r0}-{r1 - 1} ({error_text(self._inp)})", path=self.path)
+            raise ImageReadError(
+                f"cannot read the {what} of rows {r0}-{r1 - 1} ({error_text(self._inp)})", path=self.path
+            )
         return _select(pixels, self._selection, self._first)
 
     def close(self) -> None:

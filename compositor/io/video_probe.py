@@ -32,15 +32,48 @@ from compositor.io.yuv import supported
 
 #: File extensions read as video inputs.
 # FFmpeg's enum values (libavutil/pixfmt.h) and their names.
-_MATRIX_NAMES = {0: "rgb", 1: "bt709", 2: "unspecified", 4: "fcc", 5: "bt470bg", 6: "smpte170m", 7: "smpte240m",
-                 8: "ycgco", 9: "bt2020nc", 10: "bt2020c", 11: "smpte2085", 14: "ictcp"}
+_MATRIX_NAMES = {
+    0: "rgb",
+    1: "bt709",
+    2: "unspecified",
+    4: "fcc",
+    5: "bt470bg",
+    6: "smpte170m",
+    7: "smpte240m",
+    8: "ycgco",
+    9: "bt2020nc",
+    10: "bt2020c",
+    11: "smpte2085",
+    14: "ictcp",
+}
 _MATRIX_KIND = {1: "bt709", 4: "fcc", 5: "bt601", 6: "bt601", 7: "smpte240m", 9: "bt2020nc"}
-_TRC_NAMES = {1: "bt709", 2: "unspecified", 4: "gamma22", 5: "gamma28", 6: "smpte170m", 7: "smpte240m", 8: "linear",
-              13: "iec61966-2-1 (sRGB)", 14: "bt2020-10", 15: "bt2020-12", 16: "smpte2084 (PQ)", 18: "arib-std-b67 (HLG)"}
+_TRC_NAMES = {
+    1: "bt709",
+    2: "unspecified",
+    4: "gamma22",
+    5: "gamma28",
+    6: "smpte170m",
+    7: "smpte240m",
+    8: "linear",
+    13: "iec61966-2-1 (sRGB)",
+    14: "bt2020-10",
+    15: "bt2020-12",
+    16: "smpte2084 (PQ)",
+    18: "arib-std-b67 (HLG)",
+}
 _TRC_DISPLAY = {1, 6, 13, 14, 15}  # the sRGB and BT.709 curves: the display-referred path
 _TRC_LINEAR = 8
-_PRIMARY_NAMES = {1: "bt709", 2: "unspecified", 4: "bt470m", 5: "bt470bg", 6: "smpte170m", 7: "smpte240m",
-                  9: "bt2020", 11: "smpte431 (DCI-P3)", 12: "smpte432 (Display P3)"}
+_PRIMARY_NAMES = {
+    1: "bt709",
+    2: "unspecified",
+    4: "bt470m",
+    5: "bt470bg",
+    6: "smpte170m",
+    7: "smpte240m",
+    9: "bt2020",
+    11: "smpte431 (DCI-P3)",
+    12: "smpte432 (Display P3)",
+}
 _PRIMARIES_709 = {1, 5, 6}
 _RANGE_LIMITED, _RANGE_FULL = 1, 2
 
@@ -95,8 +128,10 @@ def _packets(path: str, container, stream) -> tuple[list[int], set[int]]:
             if packet.size == 0 or packet.is_discard:
                 continue
             if packet.pts is None:
-                raise InputError(f"packet {len(pts)} of the video has no timestamp; remux it (e.g. ffmpeg -i IN -c copy OUT.mkv)",
-                                 path=path)
+                raise InputError(
+                    f"packet {len(pts)} of the video has no timestamp; remux it (e.g. ffmpeg -i IN -c copy OUT.mkv)",
+                    path=path,
+                )
             pts.append(packet.pts)
             if packet.is_keyframe:
                 keys.add(packet.pts)
@@ -152,8 +187,9 @@ def _tag(frame_value, stream_value) -> int:
     return 2
 
 
-def _colour(path: str, frame, ctx, rgb_format: bool, jpeg_format: bool,
-            grey: bool) -> tuple[str, bool, str | None, tuple[str, ...], str | None]:
+def _colour(
+    path: str, frame, ctx, rgb_format: bool, jpeg_format: bool, grey: bool
+) -> tuple[str, bool, str | None, tuple[str, ...], str | None]:
     """(matrix, full range, OCIO space, notes, problem) from the decoded frame's tags."""
     notes = []
     if rgb_format:
@@ -178,8 +214,10 @@ def _colour(path: str, frame, ctx, rgb_format: bool, jpeg_format: bool,
             notes.append(f"range {'full' if full else 'limited'} (tagged)")
         else:
             full = jpeg_format
-            notes.append(f"range {'full' if full else 'limited'} (untagged: FFmpeg's default for "
-                         f"{'its yuvj formats' if full else 'Y′CbCr'})")
+            notes.append(
+                f"range {'full' if full else 'limited'} (untagged: FFmpeg's default for "
+                f"{'its yuvj formats' if full else 'Y′CbCr'})"
+            )
     trc = _tag(frame.color_trc, ctx.color_trc)
     primaries = _tag(frame.color_primaries, ctx.color_primaries)
     problem = None
@@ -206,13 +244,17 @@ def _truncated(path: str, stream, container, pts: list[int], fps: float | None) 
     Matroska/WebM: a duration)."""
     stated = int(stream.frames or 0)
     if stated and stated != len(pts):
-        raise InputError(f"the video is truncated or damaged: its header says {stated} frames, "
-                         f"{len(pts)} can be read", path=path)
+        raise InputError(
+            f"the video is truncated or damaged: its header says {stated} frames, {len(pts)} can be read", path=path
+        )
     if not stated and container.duration and fps:
         expected = container.duration / 1_000_000 * fps
         if len(pts) + 1.5 < expected:
-            raise InputError(f"the video is truncated or damaged: its header says {container.duration / 1e6:.3f} s "
-                             f"(about {round(expected)} frames), {len(pts)} frames can be read", path=path)
+            raise InputError(
+                f"the video is truncated or damaged: its header says {container.duration / 1e6:.3f} s "
+                f"(about {round(expected)} frames), {len(pts)} frames can be read",
+                path=path,
+            )
 
 
 def read_video_props(path: str, *, max_pixels: int, video_fps: float | None = None) -> VideoProps:
@@ -229,8 +271,9 @@ def read_video_props(path: str, *, max_pixels: int, video_fps: float | None = No
         if width <= 0 or height <= 0:
             raise InputError(f"the video's codec {ctx.name or 'unknown'} cannot be read (no picture size)", path=path)
         if width * height > max_pixels:
-            raise InputError(f"video of {width}x{height} pixels is over the limit of {max_pixels} pixels (--max-pixels)",
-                             path=path)
+            raise InputError(
+                f"video of {width}x{height} pixels is over the limit of {max_pixels} pixels (--max-pixels)", path=path
+            )
         time_base = Fraction(stream.time_base.numerator, stream.time_base.denominator)
         pts, keys = _packets(path, container, stream)
         if not pts:
@@ -240,8 +283,9 @@ def read_video_props(path: str, *, max_pixels: int, video_fps: float | None = No
         if not supported(fmt):
             raise InputError(f"the video's pixel format {fmt} is not supported", path=path)
         if (frame.width, frame.height) != (width, height):
-            raise InputError(f"the video's frames are {frame.width}x{frame.height}, its header says {width}x{height}",
-                             path=path)
+            raise InputError(
+                f"the video's frames are {frame.width}x{frame.height}, its header says {width}x{height}", path=path
+            )
         order = sorted(pts)
         if len(set(order)) != len(order):
             raise InputError("two frames of the video have the same timestamp; remux it", path=path)
@@ -249,8 +293,9 @@ def read_video_props(path: str, *, max_pixels: int, video_fps: float | None = No
         if video_fps is None:
             _truncated(path, stream, container, order, fps)
         grey = len(frame.format.components) == 1
-        matrix, full, space, notes, problem = _colour(path, frame, ctx, fmt.startswith("gbr") or frame.format.is_rgb,
-                                                      fmt.startswith("yuvj"), grey)
+        matrix, full, space, notes, problem = _colour(
+            path, frame, ctx, fmt.startswith("gbr") or frame.format.is_rgb, fmt.startswith("yuvj"), grey
+        )
         bits = max(c.bits for c in frame.format.components)
         alpha = any(c.is_alpha for c in frame.format.components)
         channels = ("Y",) if grey else ("R", "G", "B", "A") if alpha else ("R", "G", "B")

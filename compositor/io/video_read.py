@@ -124,7 +124,9 @@ class VideoDecoder:
             try:
                 frame = next(self._frames, None)
             except av.FFmpegError as exc:
-                raise ImageReadError(f"cannot decode frame {self._position(index)} of the video ({av_error_text(exc)})", path=path) from None
+                raise ImageReadError(
+                    f"cannot decode frame {self._position(index)} of the video ({av_error_text(exc)})", path=path
+                ) from None
             if frame is None:
                 raise ImageReadError(f"the video ends before its frame {index + 1} (it was read to the end)", path=path)
             stamp = frame.pts if frame.pts is not None else frame.best_effort_timestamp

@@ -56,7 +56,11 @@ _SPACE_RGB, _SPACE_BT709 = 0, 1
 _RANGE_TV, _RANGE_PC = 1, 2
 
 #: Transfer tag for the display an OCIO view encodes for; plain outputs are sRGB-encoded.
-DISPLAY_TRANSFER = {"sRGB - Display": _TRC_SRGB, "Rec.1886 Rec.709 - Display": _TRC_BT709, "Gamma 2.2 Rec.709 - Display": _TRC_GAMMA22}
+DISPLAY_TRANSFER = {
+    "sRGB - Display": _TRC_SRGB,
+    "Rec.1886 Rec.709 - Display": _TRC_BT709,
+    "Gamma 2.2 Rec.709 - Display": _TRC_GAMMA22,
+}
 
 _KR, _KB = 0.2126, 0.0722
 _KG = 1.0 - _KR - _KB
@@ -138,10 +142,12 @@ def to_planes(rgb: np.ndarray, alpha: np.ndarray | None, pix_fmt: str) -> list[n
 #: Pixel formats for which 8-bit sRGB codes go straight to planes (OpenCV, no float pass).
 CODE_FORMATS = frozenset({"yuv420p", "bgr0", "bgra"})
 _Y_ROW = np.array([[_KR, _KG, _KB, 0.0]]) * (219.0 / 255.0) + np.array([[0, 0, 0, 16.0]])
-_CBCR_ROWS = np.array([
-    [-_KR / (2 * (1 - _KB)), -_KG / (2 * (1 - _KB)), 0.5, 0.0],
-    [0.5, -_KG / (2 * (1 - _KR)), -_KB / (2 * (1 - _KR)), 0.0],
-]) * (224.0 / 255.0) + np.array([[0, 0, 0, 128.0], [0, 0, 0, 128.0]])
+_CBCR_ROWS = np.array(
+    [
+        [-_KR / (2 * (1 - _KB)), -_KG / (2 * (1 - _KB)), 0.5, 0.0],
+        [0.5, -_KG / (2 * (1 - _KR)), -_KB / (2 * (1 - _KR)), 0.0],
+    ]
+) * (224.0 / 255.0) + np.array([[0, 0, 0, 128.0], [0, 0, 0, 128.0]])
 
 
 def planes_from_codes(codes: np.ndarray, alpha: np.ndarray | None, pix_fmt: str) -> list[np.ndarray]:

@@ -17,8 +17,12 @@ from compositor.io.tempfiles import done, temp_path_for
 if TYPE_CHECKING:
     import OpenImageIO as oiio
 
-_TYPES = {np.dtype(np.uint8): "uint8", np.dtype(np.uint16): "uint16", np.dtype(np.float16): "half",
-          np.dtype(np.float32): "float"}
+_TYPES = {
+    np.dtype(np.uint8): "uint8",
+    np.dtype(np.uint16): "uint16",
+    np.dtype(np.float16): "half",
+    np.dtype(np.float32): "float",
+}
 
 
 @dataclass(frozen=True)
@@ -36,9 +40,18 @@ class ImageWriter:
     ``origin`` is the top-left pixel's absolute position, for formats that store one (EXR): the
     data window and the display window are both ``width x height`` at ``origin``."""
 
-    def __init__(self, path: str, width: int, height: int, channels: tuple[str, ...], fmt: FileFormat,
-                 metadata: tuple[tuple[str, object], ...] = (), *, dtype=np.uint8,
-                 origin: tuple[int, int] = (0, 0)):
+    def __init__(
+        self,
+        path: str,
+        width: int,
+        height: int,
+        channels: tuple[str, ...],
+        fmt: FileFormat,
+        metadata: tuple[tuple[str, object], ...] = (),
+        *,
+        dtype=np.uint8,
+        origin: tuple[int, int] = (0, 0),
+    ):
         self.path = path
         self._top = origin[1]
         self._tmp = temp_path_for(path)
@@ -49,9 +62,16 @@ class ImageWriter:
                 settings = dict(fmt.attributes)
                 text = tuple((n, str(v)) for n, v in metadata if isinstance(v, (str, int, float)))
                 self._file = open(self._tmp, "wb")  # noqa: SIM115 - the writer owns it until close() or abort()
-                self._out = PngStream(self._file, width, height, len(channels), 16 if dtype == np.uint16 else 8,
-                                      level=int(cast(SupportsInt, settings.get("png:compressionLevel", 1))),
-                                      srgb=bool(settings.get("png:sRGB", 0)), text=text)
+                self._out = PngStream(
+                    self._file,
+                    width,
+                    height,
+                    len(channels),
+                    16 if dtype == np.uint16 else 8,
+                    level=int(cast(SupportsInt, settings.get("png:compressionLevel", 1))),
+                    srgb=bool(settings.get("png:sRGB", 0)),
+                    text=text,
+                )
             else:
                 self._out = self._open_oiio(width, height, channels, fmt, metadata, origin)
         except BaseException as exc:
@@ -90,8 +110,9 @@ class ImageWriter:
         try:
             if isinstance(out, PngStream):
                 out.write_rows(pixels)
-            elif not out.write_scanlines(self._top + y, self._top + y + pixels.shape[0], 0,
-                                         np.ascontiguousarray(pixels)):
+            elif not out.write_scanlines(
+                self._top + y, self._top + y + pixels.shape[0], 0, np.ascontiguousarray(pixels)
+            ):
                 raise RenderError(f"writing failed ({error_text(out)})", path=self.path)
         except OSError as exc:
             raise RenderError(f"writing failed ({exc.strerror or exc})", path=self.path) from None
@@ -128,8 +149,15 @@ class ImageWriter:
             self.abort()
 
 
-def write_image(path: str, pixels: np.ndarray, fmt: FileFormat, channels: tuple[str, ...],
-                metadata: tuple[tuple[str, object], ...] = (), *, origin: tuple[int, int] = (0, 0)) -> None:
+def write_image(
+    path: str,
+    pixels: np.ndarray,
+    fmt: FileFormat,
+    channels: tuple[str, ...],
+    metadata: tuple[tuple[str, object], ...] = (),
+    *,
+    origin: tuple[int, int] = (0, 0),
+) -> None:
     """Write ``pixels`` (``H x W x C``) to ``path`` under a temporary name, then rename."""
     if pixels.dtype not in _TYPES:
         raise TypeError(f"cannot write pixels of dtype {pixels.dtype}")
@@ -152,4 +180,3 @@ def _set_attribute(spec, name: str, value) -> None:
 
         spec.attribute(name, oiio.TypeDesc(f"float[{len(value)}]"), value)
     # Other attribute types (matrices, rationals, byte blobs) are format-specific; skipped.
-

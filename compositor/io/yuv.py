@@ -61,8 +61,14 @@ def supported(format_name: str) -> bool:
 
 
 # Packed 8-bit RGB (FFV1 writes bgr0/bgra): bytes per pixel and the byte of R, G, B (and A).
-_PACKED_RGB = {"bgr0": (4, 2, 1, 0, None), "bgra": (4, 2, 1, 0, 3), "rgb0": (4, 0, 1, 2, None),
-               "rgba": (4, 0, 1, 2, 3), "rgb24": (3, 0, 1, 2, None), "bgr24": (3, 2, 1, 0, None)}
+_PACKED_RGB = {
+    "bgr0": (4, 2, 1, 0, None),
+    "bgra": (4, 2, 1, 0, 3),
+    "rgb0": (4, 0, 1, 2, None),
+    "rgba": (4, 0, 1, 2, 3),
+    "rgb24": (3, 0, 1, 2, None),
+    "bgr24": (3, 2, 1, 0, None),
+}
 
 
 def planes_of(frame) -> Planes:
@@ -101,7 +107,9 @@ def planes_to_rgb(frame: Planes, matrix: str, full_range: bool) -> np.ndarray:
     height, width = frame.height, frame.width
     top = float(2**frame.bits - 1)
     if len(frame.planes) == 1:
-        offset, gain = (0.0, 1.0 / top) if full_range else (16.0 * 2 ** (frame.bits - 8), 1.0 / (219.0 * 2 ** (frame.bits - 8)))
+        offset, gain = (
+            (0.0, 1.0 / top) if full_range else (16.0 * 2 ** (frame.bits - 8), 1.0 / (219.0 * 2 ** (frame.bits - 8)))
+        )
         grey = (frame.planes[0].astype(np.float32) - np.float32(offset)) * np.float32(gain)
         return np.clip(grey, 0.0, 1.0, out=grey)[:, :, None]
     alpha = frame.planes[3] if len(frame.planes) > 3 else None
@@ -117,7 +125,12 @@ def planes_to_rgb(frame: Planes, matrix: str, full_range: bool) -> np.ndarray:
         if full_range:
             y_offset, y_gain, c_offset, c_gain = 0.0, 1.0 / top, 2.0 ** (frame.bits - 1), 1.0 / top
         else:
-            y_offset, y_gain, c_offset, c_gain = 16.0 * scale, 1.0 / (219.0 * scale), 128.0 * scale, 1.0 / (224.0 * scale)
+            y_offset, y_gain, c_offset, c_gain = (
+                16.0 * scale,
+                1.0 / (219.0 * scale),
+                128.0 * scale,
+                1.0 / (224.0 * scale),
+            )
         y = frame.planes[0].astype(np.float32)
         y -= np.float32(y_offset)
         y *= np.float32(y_gain)
@@ -129,9 +142,11 @@ def planes_to_rgb(frame: Planes, matrix: str, full_range: bool) -> np.ndarray:
         # for 4:2:0), then repeated over the pixels they cover and added to Y'.
         # R = Y' + 2(1-Kr) Cr', B = Y' + 2(1-Kb) Cb', G from Y' = Kr R + Kg G + Kb B.
         cr_r, cb_b = 2.0 * (1.0 - kr), 2.0 * (1.0 - kb)
-        terms = (cr * np.float32(cr_r),
-                 cr * np.float32(-kr * cr_r / kg) + cb * np.float32(-kb * cb_b / kg),
-                 cb * np.float32(cb_b))
+        terms = (
+            cr * np.float32(cr_r),
+            cr * np.float32(-kr * cr_r / kg) + cb * np.float32(-kb * cb_b / kg),
+            cb * np.float32(cb_b),
+        )
         for channel, term in enumerate(terms):
             np.add(y, _full_size(term, height, width), out=out[:, :, channel])
     if alpha is not None:

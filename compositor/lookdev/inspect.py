@@ -72,8 +72,10 @@ class InputReport:
             "gaps": format_frames(self.gaps) if self.gaps else "",
             "gap_count": len(self.gaps),
             "headers_read": self.headers_read,
-            "resolutions": [{"width": s[0], "height": s[1], "frames": format_frames(f) if f != (0,) else ""}
-                            for s, f in self.resolutions],
+            "resolutions": [
+                {"width": s[0], "height": s[1], "frames": format_frames(f) if f != (0,) else ""}
+                for s, f in self.resolutions
+            ],
             "file": None,
             "errors": list(self.errors),
         }
@@ -88,23 +90,42 @@ class InputReport:
                 "metadata_colorspace": props.colorspace,
                 "chromaticities": list(props.chromaticities) if props.chromaticities else None,
                 "parts": [
-                    {"index": p.index, "name": p.name, "channels": list(p.channels), "types": list(p.channel_types),
-                     "deep": p.deep, "data_window": list(p.data_window), "display_window": list(p.display_window),
-                     "tiles": list(p.tile_size) if p.tile_size else None,
-                     "levels": p.levels if p.tile_size else None, "line_order": p.line_order or None}
+                    {
+                        "index": p.index,
+                        "name": p.name,
+                        "channels": list(p.channels),
+                        "types": list(p.channel_types),
+                        "deep": p.deep,
+                        "data_window": list(p.data_window),
+                        "display_window": list(p.display_window),
+                        "tiles": list(p.tile_size) if p.tile_size else None,
+                        "levels": p.levels if p.tile_size else None,
+                        "line_order": p.line_order or None,
+                    }
                     for p in props.parts
                 ],
                 "layers": list(self.layers),
             }
             if isinstance(props, VideoProps):
-                out["file"]["video"] = {"codec": props.codec, "pixel_format": props.pixel_format,
-                                        "frame_count": props.frame_count, "key_frames": len(props.key_frames),
-                                        "rate": props.rate_note, "matrix": props.matrix, "full_range": props.full_range,
-                                        "colour_tags": list(props.colour_notes), "colour_problem": props.colour_problem}
+                out["file"]["video"] = {
+                    "codec": props.codec,
+                    "pixel_format": props.pixel_format,
+                    "frame_count": props.frame_count,
+                    "key_frames": len(props.key_frames),
+                    "rate": props.rate_note,
+                    "matrix": props.matrix,
+                    "full_range": props.full_range,
+                    "colour_tags": list(props.colour_notes),
+                    "colour_problem": props.colour_problem,
+                }
         if self.selection is not None:
             sel = self.selection
-            out["selection"] = {"part": sel.part, "channels": list(sel.names), "colour_channels": len(sel.colour),
-                                "alpha": sel.alpha is not None}
+            out["selection"] = {
+                "part": sel.part,
+                "channels": list(sel.names),
+                "colour_channels": len(sel.colour),
+                "alpha": sel.alpha is not None,
+            }
         else:
             out["selection"] = None
         out["colour_space"] = None if self.space is None else {"name": self.space.name, "reason": self.space.reason}
@@ -207,8 +228,9 @@ def describe_input(spec: InputSpec, options: RenderOptions, cfg, video_start: in
     return report
 
 
-def _describe_video(report: InputReport, src: Source, spec: InputSpec, options: RenderOptions, cfg,
-                    start: int) -> InputReport:
+def _describe_video(
+    report: InputReport, src: Source, spec: InputSpec, options: RenderOptions, cfg, start: int
+) -> InputReport:
     report.kind, report.pattern = "video", src.video_path
     try:
         props = read_video_input(src, options)
@@ -241,9 +263,14 @@ def _render_summary(plan, output_given: bool) -> dict:
         "alpha": plan.has_alpha,
         "blend_space": opts.blend_space,
         "working_space": {"name": plan.working.name, "reason": plan.working.reason},
-        "input_spaces": {k: {"name": v.space.name, "reason": v.space.reason,
-                             "matrix": [list(r) for r in v.to_working.matrix] if v.to_working.matrix else None}
-                         for k, v in plan.inputs.items()},
+        "input_spaces": {
+            k: {
+                "name": v.space.name,
+                "reason": v.space.reason,
+                "matrix": [list(r) for r in v.to_working.matrix] if v.to_working.matrix else None,
+            }
+            for k, v in plan.inputs.items()
+        },
         "w_chain": str(plan.chain),
         "w_chain_radius_frames": plan.chain.radius_frames,
         "w_frames_read": format_frames(w_frames) if w_frames else "(still)",
@@ -252,8 +279,12 @@ def _render_summary(plan, output_given: bool) -> dict:
         "notes": list(plan.notes),
     }
     if output_given:
-        out["output"] = {"spec": plan.output.spec, "colour": plan.output.space, "linear": plan.output.linear,
-                         "existing": len(plan.output.existing)}
+        out["output"] = {
+            "spec": plan.output.spec,
+            "colour": plan.output.space,
+            "linear": plan.output.linear,
+            "existing": len(plan.output.existing),
+        }
     else:
         out["output"] = {
             "colour_linear_outputs": linear_counterpart(plan.working.name, plan.config),
@@ -262,8 +293,9 @@ def _render_summary(plan, output_given: bool) -> dict:
     return out
 
 
-def inspect_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions(),
-                   output: str | None = None) -> Report:
+def inspect_inputs(
+    t0: str, t1: str, w: str, options: RenderOptions = RenderOptions(), output: str | None = None
+) -> Report:
     """Describe the inputs, then run the render's pre-flight and collect its problems."""
     problems: list[str] = []
     cfg = None
@@ -325,8 +357,10 @@ def format_report(report: Report) -> str:
         elif r.kind == "video":
             lines.append(f"  video    {r.pattern}")
             if r.frames:
-                lines.append(f"  frames   {format_frames(r.frames)} ({len(r.frames)} in the video, its first frame is "
-                             f"frame {r.frames[0]})")
+                lines.append(
+                    f"  frames   {format_frames(r.frames)} ({len(r.frames)} in the video, its first frame is "
+                    f"frame {r.frames[0]})"
+                )
         else:
             lines.append(f"  sequence {r.pattern}")
             count = len(r.frames)
@@ -357,14 +391,22 @@ def format_report(report: Report) -> str:
                 lines.append(f"  layers   {', '.join(r.layers)}")
             if r.selection is not None:
                 alpha = " + alpha" if r.selection.alpha is not None else ""
-                lines.append(f"  uses     {','.join(r.selection.names)} ({len(r.selection.colour)} colour channel(s){alpha})")
+                lines.append(
+                    f"  uses     {','.join(r.selection.names)} ({len(r.selection.colour)} colour channel(s){alpha})"
+                )
             if isinstance(props, VideoProps):
-                lines.append(f"  stream   {props.codec}, {props.pixel_format}, {len(props.key_frames)} key frame(s), "
-                             f"{props.rate_note}")
-                kind = ("RGB" if props.matrix == "rgb" else "grey" if props.parts[0].channels == ("Y",)
-                        else props.matrix + " matrix")
-                lines.append(f"  decode   {kind}, "
-                             f"{'full' if props.full_range else 'limited'} range")
+                lines.append(
+                    f"  stream   {props.codec}, {props.pixel_format}, {len(props.key_frames)} key frame(s), "
+                    f"{props.rate_note}"
+                )
+                kind = (
+                    "RGB"
+                    if props.matrix == "rgb"
+                    else "grey"
+                    if props.parts[0].channels == ("Y",)
+                    else props.matrix + " matrix"
+                )
+                lines.append(f"  decode   {kind}, {'full' if props.full_range else 'limited'} range")
                 for note in props.colour_notes:
                     lines.append(f"  tag      {note}")
             if r.space is not None:
@@ -376,18 +418,28 @@ def format_report(report: Report) -> str:
         lines.append("render")
         lines.append(f"  frames   {rd['frames']} ({rd['frame_count']})")
         origin = " at ({},{})".format(*rd["origin"]) if any(rd["origin"]) else ""
-        lines.append(f"  size     {rd['size'][0]}x{rd['size'][1]}{origin}, {rd['channels']} colour channel(s)"
-                     + (" + alpha" if rd["alpha"] else ""))
-        lines.append(f"  blend    {rd['blend_space']} in {rd['working_space']['name']} ({rd['working_space']['reason']})")
+        lines.append(
+            f"  size     {rd['size'][0]}x{rd['size'][1]}{origin}, {rd['channels']} colour channel(s)"
+            + (" + alpha" if rd["alpha"] else "")
+        )
+        lines.append(
+            f"  blend    {rd['blend_space']} in {rd['working_space']['name']} ({rd['working_space']['reason']})"
+        )
         chain = rd["w_chain"] or "(none)"
-        lines.append(f"  W chain  {chain}" + (f" (reads W frames {rd['w_frames_read']})" if rd["w_chain_radius_frames"] else ""))
+        lines.append(
+            f"  W chain  {chain}" + (f" (reads W frames {rd['w_frames_read']})" if rd["w_chain_radius_frames"] else "")
+        )
         out = rd["output"]
         if "spec" in out:
-            lines.append(f"  output   {out['spec']} in {out['colour']}"
-                         + (f" ({out['existing']} existing)" if out["existing"] else ""))
+            lines.append(
+                f"  output   {out['spec']} in {out['colour']}"
+                + (f" ({out['existing']} existing)" if out["existing"] else "")
+            )
         else:
-            lines.append(f"  output   EXR/HDR/float TIFF in {out['colour_linear_outputs']}; "
-                         f"PNG/JPEG/TIFF/DPX/video in {out['colour_display_outputs']}")
+            lines.append(
+                f"  output   EXR/HDR/float TIFF in {out['colour_linear_outputs']}; "
+                f"PNG/JPEG/TIFF/DPX/video in {out['colour_display_outputs']}"
+            )
         lines.append(f"  fps      {rd['fps']:g}")
         for note in rd["notes"]:
             lines.append(f"  note     {note}")

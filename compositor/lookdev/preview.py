@@ -200,8 +200,9 @@ def check_sheet_path(path: str, plan, t_specs: Sequence[str], overwrite: bool) -
     """Refuse a sheet path that is not .png, then what every output refuses (check_outputs)."""
     if os.path.splitext(path)[1].lower() != ".png":
         raise UsageError(f"-o: the contact sheet is a PNG; give a name ending in .png, not {path}")
-    check_outputs([path], _input_files(plan), [s for s in t_specs if os.path.isdir(s)], replace=overwrite,
-                  example="sheet.png")
+    check_outputs(
+        [path], _input_files(plan), [s for s in t_specs if os.path.isdir(s)], replace=overwrite, example="sheet.png"
+    )
 
 
 def write_atomic(path: str, data: bytes) -> None:
@@ -214,8 +215,18 @@ def write_atomic(path: str, data: bytes) -> None:
     tempfiles.write_atomic(path, data)
 
 
-def make_preview(t0: str, t1: str, w: str, output: str, frames: Sequence[int], options, *,
-                 compare=None, tile_width: int | None = 640, overwrite: bool = False) -> dict:
+def make_preview(
+    t0: str,
+    t1: str,
+    w: str,
+    output: str,
+    frames: Sequence[int],
+    options,
+    *,
+    compare=None,
+    tile_width: int | None = 640,
+    overwrite: bool = False,
+) -> dict:
     """Write the contact sheet; return a summary (path, frames, chains, size)."""
     frames = list(dict.fromkeys(int(f) for f in frames))
     if not frames:
@@ -235,5 +246,10 @@ def make_preview(t0: str, t1: str, w: str, output: str, frames: Sequence[int], o
     footer.append(f"blend {plan.options.blend_space} in {plan.working.name}; shown in sRGB")
     sheet = compose_sheet(rows, footer)
     write_atomic(output, encode_png(sheet, level=6))
-    return {"output": output, "frames": frames, "chains": [str(c) for c in chains],
-            "width": int(sheet.shape[1]), "height": int(sheet.shape[0])}
+    return {
+        "output": output,
+        "frames": frames,
+        "chains": [str(c) for c in chains],
+        "width": int(sheet.shape[1]),
+        "height": int(sheet.shape[0]),
+    }

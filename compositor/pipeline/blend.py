@@ -5,9 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def composite(
-    t0: np.ndarray, t1: np.ndarray, w: np.ndarray, *, out: np.ndarray | None = None
-) -> np.ndarray:
+def composite(t0: np.ndarray, t1: np.ndarray, w: np.ndarray, *, out: np.ndarray | None = None) -> np.ndarray:
     """Blend two images with per-pixel, per-channel weights.
 
     Parameters
@@ -60,8 +58,9 @@ def _blend_rows(t0: np.ndarray, t1: np.ndarray, w: np.ndarray, out: np.ndarray) 
     np.add(t0, diff, out=out)
 
 
-def blend_weights(w: np.ndarray, *, clamp: bool, alpha_weight: bool, finite: bool = False,
-                  bounded: bool = False) -> np.ndarray:
+def blend_weights(
+    w: np.ndarray, *, clamp: bool, alpha_weight: bool, finite: bool = False, bounded: bool = False
+) -> np.ndarray:
     """The weights the pipeline blends with: W clamped to [0, 1] (NaN as 0, +/-Inf to the
     bounds) unless ``clamp`` is False, plus, with ``alpha_weight``, a last channel holding the
     mean of W's channels (the weight of alpha). ``finite`` promises that W holds no NaN/Inf

@@ -23,8 +23,9 @@ from compositor.pipeline.runner import FrameRenderer, Progress, RenderSummary, n
 TASKS_PER_WORKER = 4  # enough to balance the load, few enough that each task's pre-flight is cheap
 
 
-def render_chunk(t0: str, t1: str, w: str, output: str, options: RenderOptions,
-                 frames: tuple[int, ...]) -> list[tuple[int, object, dict]]:
+def render_chunk(
+    t0: str, t1: str, w: str, output: str, options: RenderOptions, frames: tuple[int, ...]
+) -> list[tuple[int, object, dict]]:
     """Render ``frames`` on a worker; returns (frame, planes or None, NaN/Inf counts) per frame."""
     # The client checked the outputs already; other workers' finished frames are expected.
     opts = dataclasses.replace(options, frames=frames, overwrite=True, skip_existing=False)
@@ -55,13 +56,20 @@ def _client(scheduler: str | None, workers: int):
             return Client(scheduler, timeout="10s"), None
         except (OSError, TimeoutError) as exc:
             raise UsageError(f"--scheduler: cannot reach the Dask scheduler at {scheduler} ({exc})") from None
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None)
+    cluster = LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+    )
     return Client(cluster), cluster
 
 
-def run_distributed(plan: Plan, inputs: tuple[str, str, str], *, scheduler: str | None,
-                    progress: Progress | None = None, cancel: threading.Event | None = None) -> RenderSummary:
+def run_distributed(
+    plan: Plan,
+    inputs: tuple[str, str, str],
+    *,
+    scheduler: str | None,
+    progress: Progress | None = None,
+    cancel: threading.Event | None = None,
+) -> RenderSummary:
     """Render ``plan`` (made by the client from ``inputs``) on a Dask cluster."""
     out = plan.output
     summary, frames = new_summary(plan)
@@ -81,8 +89,9 @@ def run_distributed(plan: Plan, inputs: tuple[str, str, str], *, scheduler: str 
         def submit_next() -> None:
             chunk = next(todo, None)
             if chunk is not None:
-                pending.append((chunk, client.submit(render_chunk, *inputs, out.spec, plan.options, chunk,
-                                                     pure=False, retries=0)))
+                pending.append(
+                    (chunk, client.submit(render_chunk, *inputs, out.spec, plan.options, chunk, pure=False, retries=0))
+                )
 
         for _ in range(2 * n_workers):
             submit_next()
@@ -93,7 +102,9 @@ def run_distributed(plan: Plan, inputs: tuple[str, str, str], *, scheduler: str 
             except BaryCompError:
                 raise
             except Exception as exc:  # noqa: BLE001 - a worker's failure is one line naming the frames
-                raise RenderError(f"a Dask worker failed on frames {chunk[0]}-{chunk[-1]}: {type(exc).__name__}: {exc}") from None
+                raise RenderError(
+                    f"a Dask worker failed on frames {chunk[0]}-{chunk[-1]}: {type(exc).__name__}: {exc}"
+                ) from None
             for frame, planes, counts in results:
                 if writer is not None:
                     writer.write_planes(planes)
@@ -103,8 +114,10 @@ def run_distributed(plan: Plan, inputs: tuple[str, str, str], *, scheduler: str 
                 if progress is not None:
                     progress(summary.frames_rendered, len(frames), frame)
             if cancel is not None and cancel.is_set():
-                raise Interrupted(f"stopped after {summary.frames_rendered} of {len(frames)} frames",
-                                  signum=int(getattr(cancel, "signum", 2)))
+                raise Interrupted(
+                    f"stopped after {summary.frames_rendered} of {len(frames)} frames",
+                    signum=int(getattr(cancel, "signum", 2)),
+                )
             submit_next()
         if writer is not None:
             writer.close()

@@ -10,9 +10,18 @@ from compositor.pipeline.plan import make_plan
 from compositor.pipeline.runner import Progress, RenderSummary, run_plan
 
 
-def render(t0: str, t1: str, w: str, output: str, *, progress: Progress | None = None,
-           cancel: threading.Event | None = None, scheduler: str | None = None, dask: bool = False,
-           **options) -> RenderSummary:
+def render(
+    t0: str,
+    t1: str,
+    w: str,
+    output: str,
+    *,
+    progress: Progress | None = None,
+    cancel: threading.Event | None = None,
+    scheduler: str | None = None,
+    dask: bool = False,
+    **options,
+) -> RenderSummary:
     """Render ``output`` from the three inputs; ``options`` are those of :class:`RenderOptions`
     (the command line's, by their Python names). ``scheduler`` (a Dask address) or ``dask=True``
     (a local Dask cluster) render on Dask instead of this process's threads."""

@@ -33,14 +33,43 @@ from compositor.version import __version__
 _LINEAR_FORMATS = {".exr", ".hdr"}
 _IMAGE_FORMATS = {".exr", ".hdr", ".png", ".tif", ".tiff", ".jpg", ".jpeg", ".dpx"}
 # T1 metadata not carried over: it describes T1's file, not the composite.
-_DROP_PREFIXES = ("oiio:", "openexr:", "png:", "tiff:", "jpeg:", "dpx:", "exif:", "Exif:", "IPTC:", "ICCProfile",
-                  "cryptomatte/")  # Cryptomatte's manifests describe channels the composite does not have
-_DROP_NAMES = {"compression", "planarconfig", "Orientation", "chromaticities", "name", "FramesPerSecond",
-               "XResolution", "YResolution", "ResolutionUnit", "DateTime", "Software", "ImageDescription",
-               "screenWindowCenter", "screenWindowWidth", "PixelAspectRatio", "worldToCamera", "worldToNDC",
-               # A tiled texture's ("Plain Texture" makes OIIO write MIP levels); Blender's mark of a
-               # multilayer file, which the composite's one layer is not.
-               "textureformat", "wrapmodes", "BlenderMultiChannel"}
+_DROP_PREFIXES = (
+    "oiio:",
+    "openexr:",
+    "png:",
+    "tiff:",
+    "jpeg:",
+    "dpx:",
+    "exif:",
+    "Exif:",
+    "IPTC:",
+    "ICCProfile",
+    "cryptomatte/",
+)  # Cryptomatte's manifests describe channels the composite does not have
+_DROP_NAMES = {
+    "compression",
+    "planarconfig",
+    "Orientation",
+    "chromaticities",
+    "name",
+    "FramesPerSecond",
+    "XResolution",
+    "YResolution",
+    "ResolutionUnit",
+    "DateTime",
+    "Software",
+    "ImageDescription",
+    "screenWindowCenter",
+    "screenWindowWidth",
+    "PixelAspectRatio",
+    "worldToCamera",
+    "worldToNDC",
+    # A tiled texture's ("Plain Texture" makes OIIO write MIP levels); Blender's mark of a
+    # multilayer file, which the composite's one layer is not.
+    "textureformat",
+    "wrapmodes",
+    "BlenderMultiChannel",
+}
 
 
 # Colour is stored as computed: OIIO must not un-premultiply it on write.
@@ -80,8 +109,14 @@ def _bit_depth(ext: str, opts: RenderOptions) -> int:
         if depth is not None:
             raise UsageError(f"--bit-depth does not apply to {ext} (use --exr-type for EXR)")
         return 32
-    allowed = {".png": (8, 16), ".tif": (8, 16, 32), ".tiff": (8, 16, 32), ".jpg": (8,), ".jpeg": (8,),
-               ".dpx": (8, 10, 12, 16)}.get(ext, (8, 16))
+    allowed = {
+        ".png": (8, 16),
+        ".tif": (8, 16, 32),
+        ".tiff": (8, 16, 32),
+        ".jpg": (8,),
+        ".jpeg": (8,),
+        ".dpx": (8, 10, 12, 16),
+    }.get(ext, (8, 16))
     default = 10 if ext == ".dpx" else 8
     if depth is None:
         return default
@@ -101,8 +136,10 @@ def _file_format(ext: str, depth: int, opts: RenderOptions, srgb: bool) -> FileF
         if not 0 <= opts.png_compression <= 9:
             raise UsageError(f"--png-compression must be 0-9, got {opts.png_compression}")
         # SUB prediction and a low deflate level (ISA-L): a tenth of the CPU of libpng at zlib 6.
-        return FileFormat("uint8" if depth == 8 else "uint16",
-                          (("png:compressionLevel", opts.png_compression), ("png:sRGB", int(srgb))))
+        return FileFormat(
+            "uint8" if depth == 8 else "uint16",
+            (("png:compressionLevel", opts.png_compression), ("png:sRGB", int(srgb))),
+        )
     if ext in (".tif", ".tiff"):
         pixel = {8: "uint8", 16: "uint16", 32: "float"}[depth]
         # OIIO writes an Exif directory, which libtiff fails to write empty: only sRGB outputs
@@ -206,8 +243,14 @@ def plan_output(
         if primaries is not None and tuple(round(c, 4) for c in primaries) != rec709:
             metadata += (("chromaticities", primaries),)
     paths = [spec] if pattern is None else [pattern.path(f) for f in frames]
-    check_outputs(paths, input_paths, directory_inputs, replace=opts.overwrite or opts.skip_existing,
-                  example="c.####.exr", keep_option=True)
+    check_outputs(
+        paths,
+        input_paths,
+        directory_inputs,
+        replace=opts.overwrite or opts.skip_existing,
+        example="c.####.exr",
+        keep_option=True,
+    )
     existing = tuple(p for p in paths if os.path.lexists(p))
     return OutputPlan(
         spec=spec,

@@ -186,8 +186,19 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
     inputs = plan_inputs(t0, t1, w, options)
     input_paths = _input_files(inputs.inputs)
     directory_inputs = [os.path.realpath(s) for s in (t0, t1, w) if os.path.isdir(s)]
-    out = plan_output(output, inputs.frames, inputs.width, inputs.height, inputs.inputs, inputs.working,
-                      inputs.config, inputs.options, input_paths, directory_inputs, origin=inputs.origin)
+    out = plan_output(
+        output,
+        inputs.frames,
+        inputs.width,
+        inputs.height,
+        inputs.inputs,
+        inputs.working,
+        inputs.config,
+        inputs.options,
+        input_paths,
+        directory_inputs,
+        origin=inputs.origin,
+    )
     note = matrix_note(out.from_working) if isinstance(out.from_working, Conversion) else None
     notes = inputs.notes + ((f"the working space to the output: {note}",) if note else ())
     parts = {f.name: getattr(inputs, f.name) for f in fields(InputsPlan)}
@@ -253,7 +264,9 @@ def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions
             frame_map = _map_frames(src, needed, opts.missing, problems)
             paths = {sf: src.path(sf) for sf in set(frame_map.values()) if sf is not None}
         if src.is_video:  # one header (read by number_videos) for every frame
-            headers: dict[int, ImageProps] = {sf: video_props[label] for sf in set(frame_map.values()) if sf is not None}
+            headers: dict[int, ImageProps] = {
+                sf: video_props[label] for sf in set(frame_map.values()) if sf is not None
+            }
         else:
             headers = _read_headers(paths, opts.max_pixels, problems)
         plans[label] = {"source": src, "frame_map": frame_map, "props": headers}
@@ -280,18 +293,25 @@ def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions
             window = props.parts[sel.part].display_window
             sizes.setdefault(window, {})[f"{label} {props.path}"] = None
         if len(layouts) > 1:
-            described = ", ".join(f"{c} colour channel(s){' + alpha' if a else ''} from frame {f}" for (c, a), f in layouts.items())
+            described = ", ".join(
+                f"{c} colour channel(s){' + alpha' if a else ''} from frame {f}" for (c, a), f in layouts.items()
+            )
             problems.add(InputError(f"{label}: frames differ in channel layout: {described}", path=info["source"].spec))
         if len(tags) > 1 and not specs[label].colorspace:
             described = ", ".join(f"{cs or chroma or 'none'} from frame {f}" for (cs, chroma), f in tags.items())
-            problems.add(InputError(
-                f"{label}: frames disagree on their colour space ({described}); set {specs[label].colorspace_option}",
-                path=info["source"].spec))
+            problems.add(
+                InputError(
+                    f"{label}: frames disagree on their colour space ({described}); set {specs[label].colorspace_option}",
+                    path=info["source"].spec,
+                )
+            )
         first_props = next(iter(sorted(info["props"].items())), (None, None))[1]
         if first_props is None or not selections:
             continue
         try:
-            spaces[label] = detect_input_space(first_props, cfg, specs[label].colorspace, specs[label].colorspace_option)
+            spaces[label] = detect_input_space(
+                first_props, cfg, specs[label].colorspace, specs[label].colorspace_option
+            )
         except BaryCompError as exc:
             problems.add(exc)
             continue

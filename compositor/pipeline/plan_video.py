@@ -70,9 +70,11 @@ def map_video_frames(src: Source, needed: tuple[int, ...], missing: str, problem
         else:
             mapping[frame] = None
     if outside:
-        problems.add(InputError(
-            f"{src.label}: the video's {len(src.frames)} frames are frames {format_frames(src.frames)}; it lacks frames "
-            f"{format_frames(outside)} (set --video-start, or --missing hold or --missing black)",
-            path=src.video_path,
-        ))
+        problems.add(
+            InputError(
+                f"{src.label}: the video's {len(src.frames)} frames are frames {format_frames(src.frames)}; it lacks frames "
+                f"{format_frames(outside)} (set --video-start, or --missing hold or --missing black)",
+                path=src.video_path,
+            )
+        )
     return mapping

@@ -92,7 +92,9 @@ class RenderSummary:
             text += f"; kept {self.frames_skipped} existing frame(s)"
         if self.nonfinite:
             frames = sorted(self.nonfinite)
-            text += f"; NaN/Inf replaced in {len(frames)} frame(s) (first: frame {frames[0]} {self.nonfinite[frames[0]]})"
+            text += (
+                f"; NaN/Inf replaced in {len(frames)} frame(s) (first: frame {frames[0]} {self.nonfinite[frames[0]]})"
+            )
         return text
 
 
@@ -117,13 +119,15 @@ class FrameStages:
     would drop alpha (the renderer decides), else the inputs'.
     """
 
-    def __init__(self, plan: InputsPlan, loaders: Mapping[str, FrameLoader] | None = None, *,
-                 has_alpha: bool | None = None):
+    def __init__(
+        self, plan: InputsPlan, loaders: Mapping[str, FrameLoader] | None = None, *, has_alpha: bool | None = None
+    ):
         self.plan = plan
         self.has_alpha = plan.has_alpha if has_alpha is None else has_alpha
         # Loaders may be shared by renderers of one plan with different chains (the tuner).
-        self.loaders: Mapping[str, FrameLoader] = loaders or {label: InputLoader(p, plan.width, plan.height, alpha=self.has_alpha)
-                                   for label, p in plan.inputs.items()}
+        self.loaders: Mapping[str, FrameLoader] = loaders or {
+            label: InputLoader(p, plan.width, plan.height, alpha=self.has_alpha) for label, p in plan.inputs.items()
+        }
         chroma = plan.config.chromaticities(plan.working.name)
         self._rgb_to_xyz = rgb_to_xyz(chroma) if chroma else None
         self._blend_space = plan.options.blend_space
@@ -134,11 +138,13 @@ class FrameStages:
         return self.loaders["W"].load(frame).colour
 
     def _guides(self, frame: int) -> LazyImages:
-        return LazyImages({
-            "t0": lambda: np.ascontiguousarray(self.loaders["T0"].load(frame).colour),
-            "t1": lambda: np.ascontiguousarray(self.loaders["T1"].load(frame).colour),
-            "w": lambda: self._load_w(frame),
-        })
+        return LazyImages(
+            {
+                "t0": lambda: np.ascontiguousarray(self.loaders["T0"].load(frame).colour),
+                "t1": lambda: np.ascontiguousarray(self.loaders["T1"].load(frame).colour),
+                "w": lambda: self._load_w(frame),
+            }
+        )
 
     def _context(self, frame, guides, neighbours, neighbour_guides=None):
         kwargs = dict(frame=frame, blend_space=self._blend_space, guides=guides, neighbours=neighbours)
@@ -157,11 +163,13 @@ class FrameStages:
         t0 = self.loaders["T0"].load(frame)
         t1 = self.loaders["T1"].load(frame)
         w_decoded = self.loaders["W"].load(frame)
-        guides = LazyImages({
-            "t0": lambda: np.ascontiguousarray(t0.colour),
-            "t1": lambda: np.ascontiguousarray(t1.colour),
-            "w": lambda: w_decoded.pixels,
-        })
+        guides = LazyImages(
+            {
+                "t0": lambda: np.ascontiguousarray(t0.colour),
+                "t1": lambda: np.ascontiguousarray(t1.colour),
+                "w": lambda: w_decoded.pixels,
+            }
+        )
         stages = self._blend(frame, t0, t1, w_decoded, guides, keep_inputs=keep_inputs)
         counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", w_decoded.nonfinite)) if v}
         stages.update(t0=t0.colour, t1=t1.colour, w=w_decoded.pixels, nonfinite=counts)
@@ -184,8 +192,12 @@ class FrameStages:
         base = self._operand(t0, channels, has_alpha)
         reusable = not keep_inputs and (base is not t0.pixels or not t0.shared)
         result = composite(base, self._operand(t1, channels, has_alpha), weights, out=base if reusable else None)
-        return {"w_filtered": weights[:, :, : w.shape[2]], "composite": result[:, :, :channels],
-                "alpha": result[:, :, channels:] if has_alpha else None, "result": result}
+        return {
+            "w_filtered": weights[:, :, : w.shape[2]],
+            "composite": result[:, :, :channels],
+            "alpha": result[:, :, channels:] if has_alpha else None,
+            "result": result,
+        }
 
     @staticmethod
     def _operand(layer, channels: int, has_alpha: bool) -> np.ndarray:
@@ -217,8 +229,9 @@ class FrameRenderer(FrameStages):
     def __init__(self, plan: Plan, loaders: dict[str, InputLoader] | None = None):
         out = plan.output
         # Alpha is read and blended only when the output stores it (not for 4:2:0 video).
-        super().__init__(plan, loaders,
-                         has_alpha=out.codec.keeps_alpha(plan.has_alpha) if out.codec else plan.has_alpha)
+        super().__init__(
+            plan, loaders, has_alpha=out.codec.keeps_alpha(plan.has_alpha) if out.codec else plan.has_alpha
+        )
         self._names = plan.colour_names
         if plan.has_alpha and not out.is_video:
             self._names += ("A",)
@@ -301,8 +314,16 @@ class FrameRenderer(FrameStages):
                 dtype: type[np.generic] = np.float32 if out.linear else (np.uint8 if out.bit_depth == 8 else np.uint16)
                 if out.linear and out.file_format.pixel_type == "half":
                     dtype = np.float16
-                writer = ImageWriter(out.path(frame), width, height, self._names, out.file_format,
-                                     self._frame_metadata(frame), dtype=dtype, origin=out.origin)
+                writer = ImageWriter(
+                    out.path(frame),
+                    width,
+                    height,
+                    self._names,
+                    out.file_format,
+                    self._frame_metadata(frame),
+                    dtype=dtype,
+                    origin=out.origin,
+                )
             for y0 in range(0, height, self._band_step):
                 y1 = min(height, y0 + self._band_step)
                 t0, t1, w = (sources[label].rows(y0, y1) for label in ("T0", "T1", "W"))
@@ -346,8 +367,9 @@ class FrameRenderer(FrameStages):
         pixels = self.encode(stages)
         assert out.file_format is not None, "an image output has a file format"
         del stages  # the inputs' buffers go before the (slow) write, not after it
-        write_image(out.path(frame), pixels, out.file_format, self._names, self._frame_metadata(frame),
-                    origin=out.origin)
+        write_image(
+            out.path(frame), pixels, out.file_format, self._names, self._frame_metadata(frame), origin=out.origin
+        )
         return _Result(frame, None, counts)
 
 
@@ -385,9 +407,16 @@ def open_video(plan: Plan):
     out = plan.output
     assert out.codec is not None, "a video output has a codec"
     return VideoWriter(
-        out.spec, width=plan.width, height=plan.height, fps=out.fps, codec=out.codec,
-        crf=plan.options.crf, preset=plan.options.encoder_preset, has_alpha=plan.has_alpha,
-        transfer=out.transfer, metadata={"comment": f"bary-comp {plan.chain}".strip()},
+        out.spec,
+        width=plan.width,
+        height=plan.height,
+        fps=out.fps,
+        codec=out.codec,
+        crf=plan.options.crf,
+        preset=plan.options.encoder_preset,
+        has_alpha=plan.has_alpha,
+        transfer=out.transfer,
+        metadata={"comment": f"bary-comp {plan.chain}".strip()},
     )
 
 
@@ -427,8 +456,15 @@ def _workers(plan: Plan, renderer: FrameRenderer) -> int:
     return cores + 1 if renderer._banded() and not plan.output.is_video else cores
 
 
-def _run_frames(renderer: FrameRenderer, frames: list[int], workers: int, writer, summary: RenderSummary,
-                progress: Progress | None, cancel: threading.Event | None) -> None:
+def _run_frames(
+    renderer: FrameRenderer,
+    frames: list[int],
+    workers: int,
+    writer,
+    summary: RenderSummary,
+    progress: Progress | None,
+    cancel: threading.Event | None,
+) -> None:
     total = len(frames)
     pending: deque = deque()
     todo = iter(frames)

@@ -54,8 +54,14 @@ class WStage:
     guide images of a frame.
     """
 
-    def __init__(self, chain, timeline: Sequence[int], load_w: Loader, make_context: ContextFactory,
-                 guides_for: Callable[[int], Mapping[str, np.ndarray]]):
+    def __init__(
+        self,
+        chain,
+        timeline: Sequence[int],
+        load_w: Loader,
+        make_context: ContextFactory,
+        guides_for: Callable[[int], Mapping[str, np.ndarray]],
+    ):
         self._timeline = tuple(timeline)
         self._index = {f: i for i, f in enumerate(self._timeline)}
         self._load_w = load_w
@@ -74,8 +80,9 @@ class WStage:
         self._memo: dict[tuple[int, int], Future] = {}
         self._lock = threading.Lock()
 
-    def __call__(self, frame: int, guides: Mapping[str, np.ndarray] | None = None,
-                 w: np.ndarray | None = None) -> np.ndarray:
+    def __call__(
+        self, frame: int, guides: Mapping[str, np.ndarray] | None = None, w: np.ndarray | None = None
+    ) -> np.ndarray:
         """W of ``frame`` after the chain; ``w`` is the frame's raw W when the caller has it."""
         return self._value(len(self._segments) - 1, frame, guides, w)
 
@@ -103,8 +110,9 @@ class WStage:
         if segment == len(self._segments) - 1:
             # The final output is not shared: only the inputs of temporal filters are memoised.
             return self._compute(segment, frame, guides, w)
-        value, _ = compute_once(self._memo, self._lock, (segment, frame),
-                                lambda: self._compute(segment, frame, guides, w))
+        value, _ = compute_once(
+            self._memo, self._lock, (segment, frame), lambda: self._compute(segment, frame, guides, w)
+        )
         return value
 
     def _compute(self, segment: int, frame: int, guides, w=None) -> np.ndarray:
@@ -119,12 +127,15 @@ class WStage:
             loaders, neighbour_guides = {}, {}
             for g in window:
                 own = g == frame
-                loaders[self._index[g] - i] = (lambda g=g, own=own, raw=w: self._value(
-                    segment - 1, g, guides if own else None, raw if own else None))
+                loaders[self._index[g] - i] = lambda g=g, own=own, raw=w: self._value(
+                    segment - 1, g, guides if own else None, raw if own else None
+                )
                 neighbour_guides[self._index[g] - i] = frame_guides if own else self._guides_for(g)
             neighbours = LazyImages(loaders)
             w = neighbours[0]
-            ctx = self._make_context(frame, frame_guides, neighbours, neighbour_guides=MappingProxyType(neighbour_guides))
+            ctx = self._make_context(
+                frame, frame_guides, neighbours, neighbour_guides=MappingProxyType(neighbour_guides)
+            )
             w = temporal(w, ctx)
         if spatial:
             ctx = self._make_context(frame, frame_guides, MappingProxyType({}))

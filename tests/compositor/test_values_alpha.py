@@ -28,8 +28,9 @@ def _alpha_codes(rng, top, shape):
 def _png_rgba(path, rng, bits, interlace):
     top = 2**bits - 1
     dtype = np.uint8 if bits == 8 else np.uint16
-    samples = np.concatenate([np.rint(smooth((*SIZE, 3), int(rng.integers(99))) * top),
-                              _alpha_codes(rng, top, (*SIZE, 1))], axis=2).astype(dtype)
+    samples = np.concatenate(
+        [np.rint(smooth((*SIZE, 3), int(rng.integers(99))) * top), _alpha_codes(rng, top, (*SIZE, 1))], axis=2
+    ).astype(dtype)
     write_png(path, samples, color_type=6, interlace=interlace)
     return srgb_decode(samples[..., :3] / top), samples[..., 3:] / top
 
@@ -37,8 +38,9 @@ def _png_rgba(path, rng, bits, interlace):
 def _png_grey_alpha(path, rng, bits):
     top = 2**bits - 1
     dtype = np.uint8 if bits == 8 else np.uint16
-    samples = np.concatenate([np.rint(smooth((*SIZE, 1), int(rng.integers(99))) * top),
-                              _alpha_codes(rng, top, (*SIZE, 1))], axis=2).astype(dtype)
+    samples = np.concatenate(
+        [np.rint(smooth((*SIZE, 1), int(rng.integers(99))) * top), _alpha_codes(rng, top, (*SIZE, 1))], axis=2
+    ).astype(dtype)
     write_png(path, samples, color_type=4)
     return srgb_decode(samples[..., :1] / top), samples[..., 1:] / top
 
@@ -54,16 +56,18 @@ def _png_palette(path, rng):
 def _tiff_rgba(path, rng, bits):
     top = 2**bits - 1
     dtype = np.uint8 if bits == 8 else np.uint16
-    samples = np.concatenate([np.rint(smooth((*SIZE, 3), int(rng.integers(99))) * top),
-                              _alpha_codes(rng, top, (*SIZE, 1))], axis=2).astype(dtype)
+    samples = np.concatenate(
+        [np.rint(smooth((*SIZE, 3), int(rng.integers(99))) * top), _alpha_codes(rng, top, (*SIZE, 1))], axis=2
+    ).astype(dtype)
     # Written as unassociated alpha (TIFF ExtraSamples = 2): the colour stored is straight.
     write_file(path, samples, channels=["R", "G", "B", "A"], attrs=[("oiio:UnassociatedAlpha", 1)])
     return srgb_decode(samples[..., :3] / top), samples[..., 3:] / top
 
 
 def _exr_rgba(path, rng, pixel_type):
-    values = np.concatenate([smooth((*SIZE, 3), int(rng.integers(99)), high=3.0),
-                             rng.uniform(0.02, 0.98, (*SIZE, 1))], axis=2).astype(np.float32)
+    values = np.concatenate(
+        [smooth((*SIZE, 3), int(rng.integers(99)), high=3.0), rng.uniform(0.02, 0.98, (*SIZE, 1))], axis=2
+    ).astype(np.float32)
     if pixel_type == "half":
         values = values.astype(np.float16).astype(np.float32)  # exactly what the file stores
     write_file(path, values, pixel_type=pixel_type, channels=["R", "G", "B", "A"])
@@ -88,8 +92,14 @@ KINDS = {
 
 def _weights(path, seed):
     """A float EXR W whose three channels differ everywhere (one channel's mean is not another's)."""
-    w = np.stack([smooth((*SIZE, 1), seed)[..., 0], 1 - smooth((*SIZE, 1), seed + 1)[..., 0],
-                  np.linspace(0.1, 0.9, SIZE[1])[None, :].repeat(SIZE[0], 0)], axis=2).astype(np.float32)
+    w = np.stack(
+        [
+            smooth((*SIZE, 1), seed)[..., 0],
+            1 - smooth((*SIZE, 1), seed + 1)[..., 0],
+            np.linspace(0.1, 0.9, SIZE[1])[None, :].repeat(SIZE[0], 0),
+        ],
+        axis=2,
+    ).astype(np.float32)
     assert min(np.abs(w[..., a] - w[..., b]).mean() for a, b in ((0, 1), (1, 2), (0, 2))) > 0.1
     write_file(path, w, pixel_type="float")
     return w.astype(np.float64)
@@ -114,8 +124,16 @@ def test_alpha_of_every_input_kind(tmp_path, kind, route):
         assert (png_read.decode((tmp_path / "t0.png").read_bytes()) is not None) == fast
     w = _weights(tmp_path / "w.exr", 5)
     filters = ["-w", "blur=sigma_px=0"] if route == "whole-frame" else []
-    render(tmp_path / f"t0.{ext}", tmp_path / f"t1.{ext}", tmp_path / "w.exr", "-o", tmp_path / "c.exr",
-           "--exr-type", "float", *filters)
+    render(
+        tmp_path / f"t0.{ext}",
+        tmp_path / f"t1.{ext}",
+        tmp_path / "w.exr",
+        "-o",
+        tmp_path / "c.exr",
+        "--exr-type",
+        "float",
+        *filters,
+    )
     got = read_back(tmp_path / "c.exr")
     colour, alpha = _expected(t0, t1, w)
     assert got.shape == (*SIZE, 4)
@@ -135,7 +153,9 @@ def test_alpha_rule_uses_the_mean_of_a_coloured_w(tmp_path):
     w[:, 16:, 2] = 0.3
     w[::2] += np.float32(0.05)
     write_file(tmp_path / "w.exr", w, pixel_type="float")
-    render(tmp_path / "t0.exr", tmp_path / "t1.exr", tmp_path / "w.exr", "-o", tmp_path / "c.exr", "--exr-type", "float")
+    render(
+        tmp_path / "t0.exr", tmp_path / "t1.exr", tmp_path / "w.exr", "-o", tmp_path / "c.exr", "--exr-type", "float"
+    )
     got = read_back(tmp_path / "c.exr")
     colour, alpha = _expected(t0, t1, w.astype(np.float64))
     np.testing.assert_allclose(got[..., :3], colour, rtol=0, atol=1e-5)
@@ -152,7 +172,9 @@ def test_input_without_alpha_counts_as_opaque(tmp_path):
     write_file(tmp_path / "t0.exr", c0, pixel_type="float")
     t1 = _exr_rgba(tmp_path / "t1.exr", rng, "float")
     w = _weights(tmp_path / "w.exr", 6)
-    render(tmp_path / "t0.exr", tmp_path / "t1.exr", tmp_path / "w.exr", "-o", tmp_path / "c.exr", "--exr-type", "float")
+    render(
+        tmp_path / "t0.exr", tmp_path / "t1.exr", tmp_path / "w.exr", "-o", tmp_path / "c.exr", "--exr-type", "float"
+    )
     got = read_back(tmp_path / "c.exr")
     colour, alpha = _expected((c0.astype(np.float64), np.ones((*SIZE, 1))), t1, w)
     np.testing.assert_allclose(got[..., :3], colour, rtol=0, atol=1e-5)

@@ -80,8 +80,11 @@ def _write(root, name, values, chroma=None):
 
 
 def _inputs(root, t0_chroma=None, t1_chroma=None):
-    values = {"t0": smooth((*SIZE, 3), 40, high=2.0), "t1": smooth((*SIZE, 3), 41, high=3.0),
-              "w": smooth((*SIZE, 3), 42)}
+    values = {
+        "t0": smooth((*SIZE, 3), 40, high=2.0),
+        "t1": smooth((*SIZE, 3), 41, high=3.0),
+        "w": smooth((*SIZE, 3), 42),
+    }
     values = {k: v.astype(np.float32) for k, v in values.items()}
     _write(root, "t0", values["t0"], t0_chroma)
     _write(root, "t1", values["t1"], t1_chroma)
@@ -90,7 +93,7 @@ def _inputs(root, t0_chroma=None, t1_chroma=None):
 
 
 def _summary(output: str) -> dict:
-    return json.JSONDecoder().raw_decode(output[output.index("{"):])[0]  # the summary line follows
+    return json.JSONDecoder().raw_decode(output[output.index("{") :])[0]  # the summary line follows
 
 
 def _args(root):
@@ -144,8 +147,9 @@ def test_inputs_that_share_unmatched_primaries_are_not_converted(tmp_path):
         _write(tmp_path, k, x, chroma)
     render(*_args(tmp_path), "-o", tmp_path / "c.exr", "--exr-type", "float")
     # Only the float32 blend's rounding: any matrix would move values by far more.
-    np.testing.assert_allclose(read_back(tmp_path / "c.exr"), blend(values["t0"], values["t1"], values["w"]),
-                               rtol=1e-6, atol=1e-7)
+    np.testing.assert_allclose(
+        read_back(tmp_path / "c.exr"), blend(values["t0"], values["t1"], values["w"]), rtol=1e-6, atol=1e-7
+    )
     assert spec_of(tmp_path / "c.exr").getattribute("chromaticities") is not None
 
 
@@ -181,8 +185,9 @@ def test_display_blend_of_unmatched_primaries(tmp_path):
     in sRGB (Rec.709), as for any other primaries without one; T1 reaches it through the matrix."""
     chroma = UNMATCHED["made up"]
     v = _inputs(tmp_path, t1_chroma=chroma)
-    out = render(*_args(tmp_path), "-o", tmp_path / "c.exr", "--exr-type", "float", "--blend-space", "display",
-                 "--json")
+    out = render(
+        *_args(tmp_path), "-o", tmp_path / "c.exr", "--exr-type", "float", "--blend-space", "display", "--json"
+    )
     # The matrix takes some of T1 out of the Rec.709 gamut: the sRGB curve extended to negatives
     # by odd symmetry, as the compositor's is.
     encode = lambda x: np.sign(x) * srgb_encode(np.abs(x))  # noqa: E731

@@ -49,8 +49,16 @@ def test_codes_to_values(tmp_path, route, bits):
     t0, t1, w = _codes(1, bits, 4), _codes(2, bits, 4), _codes(3, bits, 3)
     for name, samples in (("t0", t0), ("t1", t1), ("w", w)):
         write_png(tmp_path / f"{name}.png", samples, color_type=6 if samples.shape[2] == 4 else 2)
-    render(tmp_path / "t0.png", tmp_path / "t1.png", tmp_path / "w.png", "-o", tmp_path / "c.exr",
-           "--exr-type", "float", *ROUTES[route])
+    render(
+        tmp_path / "t0.png",
+        tmp_path / "t1.png",
+        tmp_path / "w.png",
+        "-o",
+        tmp_path / "c.exr",
+        "--exr-type",
+        "float",
+        *ROUTES[route],
+    )
     got = read_back(tmp_path / "c.exr")
     top = 2**bits - 1
     weights = np.clip(_decode(w, route), 0, 1)
@@ -66,8 +74,16 @@ def test_16_bit_tiff_codes(tmp_path, route):
     samples = {name: _codes(seed, 16, 3) for seed, name in enumerate(("t0", "t1", "w"))}
     for name, s in samples.items():
         write_file(tmp_path / f"{name}.tif", s)
-    render(tmp_path / "t0.tif", tmp_path / "t1.tif", tmp_path / "w.tif", "-o", tmp_path / "c.exr",
-           "--exr-type", "float", *ROUTES[route])
+    render(
+        tmp_path / "t0.tif",
+        tmp_path / "t1.tif",
+        tmp_path / "w.tif",
+        "-o",
+        tmp_path / "c.exr",
+        "--exr-type",
+        "float",
+        *ROUTES[route],
+    )
     weights = np.clip(_decode(samples["w"], route), 0, 1)
     colour = blend(_decode(samples["t0"], route), _decode(samples["t1"], route), weights)
     np.testing.assert_allclose(read_back(tmp_path / "c.exr"), colour, rtol=0, atol=2e-6)

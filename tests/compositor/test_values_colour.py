@@ -34,8 +34,14 @@ def _exr_inputs(root):
     values = {
         "t0": smooth((*SIZE, 3), 30, high=2.0),
         "t1": smooth((*SIZE, 3), 31, high=3.0),
-        "w": np.stack([smooth((*SIZE, 1), 32)[..., 0], 1 - smooth((*SIZE, 1), 33)[..., 0],
-                       np.linspace(0.05, 0.95, SIZE[1])[None, :].repeat(SIZE[0], 0)], axis=2),
+        "w": np.stack(
+            [
+                smooth((*SIZE, 1), 32)[..., 0],
+                1 - smooth((*SIZE, 1), 33)[..., 0],
+                np.linspace(0.05, 0.95, SIZE[1])[None, :].repeat(SIZE[0], 0),
+            ],
+            axis=2,
+        ),
     }
     for name, v in values.items():
         values[name] = v.astype(np.float32)
@@ -84,8 +90,20 @@ def test_input_colour_spaces_that_disagree(tmp_path):
     """T0 declared ACEScg, T1 linear Rec.709, W raw numbers: the blend is in T1's primaries, T0
     converted by OCIO, W taken as stored (not converted, channels that differ kept apart)."""
     v = _exr_inputs(tmp_path)
-    out = render(*_args(tmp_path), "-o", tmp_path / "c.exr", "--exr-type", "float", "--json",
-                 "--t0-colorspace", "ACEScg", "--t1-colorspace", LINEAR_REC709, "--w-colorspace", "Raw")
+    out = render(
+        *_args(tmp_path),
+        "-o",
+        tmp_path / "c.exr",
+        "--exr-type",
+        "float",
+        "--json",
+        "--t0-colorspace",
+        "ACEScg",
+        "--t1-colorspace",
+        LINEAR_REC709,
+        "--w-colorspace",
+        "Raw",
+    )
     assert "Linear Rec.709" in out
     expected = blend(ocio_convert(v["t0"], "ACEScg", LINEAR_REC709), v["t1"], v["w"])
     np.testing.assert_allclose(read_back(tmp_path / "c.exr"), expected, rtol=1e-5, atol=1e-6)
@@ -108,16 +126,32 @@ def test_png_input_declared_in_another_space(tmp_path):
         stored[name] = rng.integers(0, 256, size=(*SIZE, 3)).astype(np.uint8)
         write_file(tmp_path / f"{name}.png", stored[name])
     ap1 = "sRGB Encoded AP1"
-    render(*_args(tmp_path, "png"), "-o", tmp_path / "c.exr", "--exr-type", "float",
-           "--t0-colorspace", ap1, "--t1-colorspace", ap1, "--w-colorspace", ap1)
+    render(
+        *_args(tmp_path, "png"),
+        "-o",
+        tmp_path / "c.exr",
+        "--exr-type",
+        "float",
+        "--t0-colorspace",
+        ap1,
+        "--t1-colorspace",
+        ap1,
+        "--w-colorspace",
+        ap1,
+    )
     lin = {k: ocio_convert(x / 255.0, ap1, "ACEScg") for k, x in stored.items()}
     expected = blend(lin["t0"], lin["t1"], np.clip(lin["w"], 0, 1))
     np.testing.assert_allclose(read_back(tmp_path / "c.exr"), expected, rtol=1e-5, atol=1e-6)
 
 
-@pytest.mark.parametrize("name, options, bits", [
-    ("c.png", [], 8), ("c.png", ["--bit-depth", "16"], 16), ("c.tif", ["--bit-depth", "16"], 16),
-])
+@pytest.mark.parametrize(
+    "name, options, bits",
+    [
+        ("c.png", [], 8),
+        ("c.png", ["--bit-depth", "16"], 16),
+        ("c.tif", ["--bit-depth", "16"], 16),
+    ],
+)
 def test_display_view(tmp_path, name, options, bits):
     """``--display/--view``: OCIO's display/view transform of the linear composite, to codes."""
     v = _exr_inputs(tmp_path)
@@ -134,7 +168,9 @@ def test_display_view(tmp_path, name, options, bits):
 def test_display_view_from_another_working_space(tmp_path):
     """With ``--working-space ACEScg`` the view starts from the ACEScg composite."""
     v = _exr_inputs(tmp_path)
-    render(*_args(tmp_path), "-o", tmp_path / "c.png", "--working-space", "ACEScg", "--display", DISPLAY, "--view", VIEW)
+    render(
+        *_args(tmp_path), "-o", tmp_path / "c.png", "--working-space", "ACEScg", "--display", DISPLAY, "--view", VIEW
+    )
     to_ap1 = {k: ocio_convert(x, LINEAR_REC709, "ACEScg") for k, x in v.items()}
     composite = blend(to_ap1["t0"], to_ap1["t1"], np.clip(to_ap1["w"], 0, 1))
     expected = codes(ocio_display(composite, "ACEScg", DISPLAY, VIEW), 8)

@@ -23,7 +23,9 @@ def _inputs(root, *, compression="none", pixel_type="float"):
         "w": smooth((*SIZE, 3), 52, noise=0.01),
     }
     for name, v in values.items():
-        write_file(root / f"{name}.exr", v.astype(np.float32), pixel_type=pixel_type, attrs=[("compression", compression)])
+        write_file(
+            root / f"{name}.exr", v.astype(np.float32), pixel_type=pixel_type, attrs=[("compression", compression)]
+        )
     return values
 
 
@@ -32,8 +34,17 @@ def _inputs(root, *, compression="none", pixel_type="float"):
 def test_read_uses_the_decoded_values(tmp_path, compression, pixel_type):
     _inputs(tmp_path, compression=compression, pixel_type=pixel_type)
     stored = {name: read_back(tmp_path / f"{name}.exr") for name in ("t0", "t1", "w")}
-    render(tmp_path / "t0.exr", tmp_path / "t1.exr", tmp_path / "w.exr", "-o", tmp_path / "c.exr",
-           "--exr-type", "float", "--exr-compression", "none")
+    render(
+        tmp_path / "t0.exr",
+        tmp_path / "t1.exr",
+        tmp_path / "w.exr",
+        "-o",
+        tmp_path / "c.exr",
+        "--exr-type",
+        "float",
+        "--exr-compression",
+        "none",
+    )
     expected = blend(stored["t0"], stored["t1"], np.clip(stored["w"], 0, 1))
     np.testing.assert_allclose(read_back(tmp_path / "c.exr"), expected, rtol=0, atol=2e-6 * 4)
 
@@ -58,8 +69,17 @@ BOUNDS = {
 @pytest.mark.parametrize("pixel_type, compression", list(BOUNDS))
 def test_written_values_within_the_bound(tmp_path, pixel_type, compression):
     v = _inputs(tmp_path)
-    render(tmp_path / "t0.exr", tmp_path / "t1.exr", tmp_path / "w.exr", "-o", tmp_path / "c.exr",
-           "--exr-type", pixel_type, "--exr-compression", compression)
+    render(
+        tmp_path / "t0.exr",
+        tmp_path / "t1.exr",
+        tmp_path / "w.exr",
+        "-o",
+        tmp_path / "c.exr",
+        "--exr-type",
+        pixel_type,
+        "--exr-compression",
+        compression,
+    )
     spec = spec_of(tmp_path / "c.exr")
     assert (str(spec.format), spec.getattribute("compression")) == (pixel_type, compression)
     expected = blend(v["t0"].astype(np.float32), v["t1"].astype(np.float32), v["w"].astype(np.float32))

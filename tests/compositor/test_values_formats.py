@@ -30,8 +30,14 @@ INPUTS = {
 
 
 def _weights(path):
-    w = np.stack([smooth((*SIZE, 1), 40)[..., 0], 1 - smooth((*SIZE, 1), 41)[..., 0],
-                  np.linspace(0.05, 0.95, SIZE[1])[None, :].repeat(SIZE[0], 0)], axis=2).astype(np.float32)
+    w = np.stack(
+        [
+            smooth((*SIZE, 1), 40)[..., 0],
+            1 - smooth((*SIZE, 1), 41)[..., 0],
+            np.linspace(0.05, 0.95, SIZE[1])[None, :].repeat(SIZE[0], 0),
+        ],
+        axis=2,
+    ).astype(np.float32)
     write_file(path, w, pixel_type="float")
     return w.astype(np.float64)
 
@@ -47,8 +53,15 @@ def test_input_format_values(tmp_path, kind):
         decoded = read_back(path)  # what the file holds, as OpenImageIO decodes it
         stored[name] = decoded if linear else srgb_decode(decoded)
     w = _weights(tmp_path / "w.exr")
-    render(tmp_path / f"t0.{ext}", tmp_path / f"t1.{ext}", tmp_path / "w.exr", "-o", tmp_path / "c.exr",
-           "--exr-type", "float")
+    render(
+        tmp_path / f"t0.{ext}",
+        tmp_path / f"t1.{ext}",
+        tmp_path / "w.exr",
+        "-o",
+        tmp_path / "c.exr",
+        "--exr-type",
+        "float",
+    )
     expected = blend(stored["t0"], stored["t1"], w)
     np.testing.assert_allclose(read_back(tmp_path / "c.exr"), expected, rtol=0, atol=2e-6 * max(1, expected.max()))
 
@@ -96,10 +109,13 @@ def test_integer_output_values(tmp_path, kind):
     assert np.mean(got == expected) > 0.99
 
 
-@pytest.mark.parametrize("name, options, bound", [
-    ("c.tif", ["--bit-depth", "32"], 2e-6),  # float32 stored as computed
-    ("c.hdr", [], 2.0**-7),  # RGBE: the largest channel's 8-bit mantissa, truncated (up to 2**-7 of it)
-])
+@pytest.mark.parametrize(
+    "name, options, bound",
+    [
+        ("c.tif", ["--bit-depth", "32"], 2e-6),  # float32 stored as computed
+        ("c.hdr", [], 2.0**-7),  # RGBE: the largest channel's 8-bit mantissa, truncated (up to 2**-7 of it)
+    ],
+)
 def test_float_output_values(tmp_path, name, options, bound):
     """Float outputs hold the linear composite; the bound is relative to each pixel's largest channel."""
     composite = _float_inputs(tmp_path)
@@ -117,7 +133,14 @@ def test_jpeg_output_values(tmp_path, quality, max_codes, mean_codes):
     for the decoded file against the exact sRGB codes of the composite."""
     # Without single-pixel edges or noise, which JPEG's 4:2:0 chroma (OIIO's default) cannot hold.
     composite = _float_inputs(tmp_path, extremes=False, noise=0.0)
-    render(tmp_path / "t0.exr", tmp_path / "t1.exr", tmp_path / "w.exr", "-o", tmp_path / "c.jpg",
-           "--jpeg-quality", quality)
+    render(
+        tmp_path / "t0.exr",
+        tmp_path / "t1.exr",
+        tmp_path / "w.exr",
+        "-o",
+        tmp_path / "c.jpg",
+        "--jpeg-quality",
+        quality,
+    )
     error = np.abs(read_back(tmp_path / "c.jpg") * 255 - codes(srgb_encode(composite), 8))
     assert error.max() <= max_codes and error.mean() <= mean_codes, (error.max(), error.mean())

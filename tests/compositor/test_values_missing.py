@@ -67,7 +67,9 @@ def test_held_frames_differ_from_their_neighbours(tmp_path):
         assert np.abs(_expected(values, f, held=wrong) - _expected(values, f)).max() > 0.05
 
 
-@pytest.mark.parametrize("chunks", [("1001-1003", "1004-1006", "1007-1008"), ("1005-1008", "1001-1004"), ("1002", "1006", "1007")])
+@pytest.mark.parametrize(
+    "chunks", [("1001-1003", "1004-1006", "1007-1008"), ("1005-1008", "1001-1004"), ("1002", "1006", "1007")]
+)
 def test_chunks_hold_frames_outside_the_chunk(tmp_path, chunks):
     """A chunk that starts inside a gap holds the frame before the gap, outside the chunk."""
     values = _sequences(tmp_path)
@@ -88,13 +90,26 @@ def test_hold_with_one_worker_and_a_still(tmp_path):
     values = _sequences(tmp_path, gaps={"T1": GAPS["T1"], "W": GAPS["W"]})
     still = tmp_path / "T0" / "x.1003.png"
     os.rename(still, tmp_path / "still.png")
-    render(tmp_path / "still.png", tmp_path / "T1", tmp_path / "W", "-o", tmp_path / "o" / "c.####.exr",
-           "--exr-type", "float", "--missing", "hold", "-j", "1")
+    render(
+        tmp_path / "still.png",
+        tmp_path / "T1",
+        tmp_path / "W",
+        "-o",
+        tmp_path / "o" / "c.####.exr",
+        "--exr-type",
+        "float",
+        "--missing",
+        "hold",
+        "-j",
+        "1",
+    )
     for f in FRAMES:
         t1 = values["T1", HELD["T1"].get(f, f)]
         w = values["W", HELD["W"].get(f, f)]
         expected = blend(values["T0", 1003], t1, w)
-        np.testing.assert_allclose(read_back(tmp_path / "o" / f"c.{f}.exr"), expected, rtol=0, atol=2e-6, err_msg=f"frame {f}")
+        np.testing.assert_allclose(
+            read_back(tmp_path / "o" / f"c.{f}.exr"), expected, rtol=0, atol=2e-6, err_msg=f"frame {f}"
+        )
 
 
 def test_held_frames_in_a_video(tmp_path):
@@ -115,8 +130,18 @@ def test_hold_does_not_reach_past_the_ends(tmp_path, lacking):
     """Before a sequence's first frame or after its last there is nothing to hold: an error
     (exit 2) naming the input and the frame, and nothing written."""
     _sequences(tmp_path, gaps={"T1": (lacking,)})
-    result = CliRunner().invoke(render_app, [str(tmp_path / "T0"), str(tmp_path / "T1"), str(tmp_path / "W"),
-                                             "-o", str(tmp_path / "o" / "c.####.exr"), "--missing", "hold"])
+    result = CliRunner().invoke(
+        render_app,
+        [
+            str(tmp_path / "T0"),
+            str(tmp_path / "T1"),
+            str(tmp_path / "W"),
+            "-o",
+            str(tmp_path / "o" / "c.####.exr"),
+            "--missing",
+            "hold",
+        ],
+    )
     assert result.exit_code == 2, result.output
     assert f"T1 lacks frames {lacking}" in result.output
     assert not (tmp_path / "o").exists()

@@ -42,8 +42,10 @@ _KR, _KB = 0.2126, 0.0722  # BT.709
 def _planes(frame) -> list[np.ndarray]:
     wide = frame.format.name.endswith(("10le", "12le", "16le"))
     dtype = np.uint16 if wide else np.uint8
-    return [np.frombuffer(p, dtype).reshape(p.height, p.line_size // dtype().itemsize)[:, : p.width].astype(np.float64)
-            for p in frame.planes]
+    return [
+        np.frombuffer(p, dtype).reshape(p.height, p.line_size // dtype().itemsize)[:, : p.width].astype(np.float64)
+        for p in frame.planes
+    ]
 
 
 def _from_ycbcr(frame) -> np.ndarray:
@@ -77,7 +79,9 @@ def _decode(path):
                 frames.append(_from_ycbcr(frame))
             else:
                 wide = name.endswith("16le")
-                fmt = ("rgba" if "a" in name[3:] else "rgb") + ("64le" if wide and "a" in name[3:] else "48le" if wide else "" if "a" in name[3:] else "24")
+                fmt = ("rgba" if "a" in name[3:] else "rgb") + (
+                    "64le" if wide and "a" in name[3:] else "48le" if wide else "" if "a" in name[3:] else "24"
+                )
                 frames.append(frame.to_ndarray(format=fmt) / (65535.0 if wide else 255.0))
         return frames, stream.codec_context.pix_fmt
 

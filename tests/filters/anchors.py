@@ -30,8 +30,12 @@ def smooth_weights(rng, h, w, c=3, lo=0.03, hi=0.97):
     ys, xs = np.linspace(0, coarse.shape[0] - 1.001, h), np.linspace(0, coarse.shape[1] - 1.001, w)
     y0, x0 = ys.astype(int), xs.astype(int)
     fy, fx = (ys - y0)[:, None, None], (xs - x0)[None, :, None]
-    up = (coarse[y0][:, x0] * (1 - fy) * (1 - fx) + coarse[y0 + 1][:, x0] * fy * (1 - fx)
-          + coarse[y0][:, x0 + 1] * (1 - fy) * fx + coarse[y0 + 1][:, x0 + 1] * fy * fx)
+    up = (
+        coarse[y0][:, x0] * (1 - fy) * (1 - fx)
+        + coarse[y0 + 1][:, x0] * fy * (1 - fx)
+        + coarse[y0][:, x0 + 1] * (1 - fy) * fx
+        + coarse[y0 + 1][:, x0 + 1] * fy * fx
+    )
     up += 0.15 * rng.standard_normal(up.shape)
     return (lo + (hi - lo) * (up - up.min()) / (up.max() - up.min())).astype(np.float32)
 
@@ -62,8 +66,17 @@ def render(root: Path, *args) -> dict:
     out = root / "out"
     result = CliRunner().invoke(
         render_app,
-        [str(root / "T0"), str(root / "T1"), str(root / "W"), "-o", str(out / "c.####.exr"),
-         "--exr-type", "float", "-q", *map(str, args)],
+        [
+            str(root / "T0"),
+            str(root / "T1"),
+            str(root / "W"),
+            "-o",
+            str(out / "c.####.exr"),
+            "--exr-type",
+            "float",
+            "-q",
+            *map(str, args),
+        ],
     )
     assert result.exit_code == 0 and "Traceback" not in (result.output or ""), result.output
     return {int(p.name.split(".")[1]): read_file(p).astype(np.float64) for p in sorted(out.iterdir())}

@@ -37,7 +37,11 @@ EXAMPLES = {
     "ramp": [F.Ramp(stops=(0.0, 0.3, 0.7, 1.0), values=(0.0, 0.1, 0.9, 1.0))],
     "invert": [F.Invert()],
     "clamp": [F.Clamp(lo=0.2, hi=0.7)],
-    "grain": [F.Grain(strength=0.5, scale_px=2.0, seed=3), F.Grain(motion="fixed"), F.Grain(motion="boil", boil_frames=2)],
+    "grain": [
+        F.Grain(strength=0.5, scale_px=2.0, seed=3),
+        F.Grain(motion="fixed"),
+        F.Grain(motion="boil", boil_frames=2),
+    ],
     "denoise": [
         F.Denoise(guide="w"),
         F.Denoise(method="guided", guide="w", edge_value=0.2, radius_px=5),
@@ -85,7 +89,20 @@ IDENTITIES = {
     # test_filters_tone.
 }
 
-POINTWISE = {"hue", "saturation", "levels", "gamma", "contrast", "posterize", "ramp", "invert", "clamp", "grain", "paper", "granulate"}
+POINTWISE = {
+    "hue",
+    "saturation",
+    "levels",
+    "gamma",
+    "contrast",
+    "posterize",
+    "ramp",
+    "invert",
+    "clamp",
+    "grain",
+    "paper",
+    "granulate",
+}
 
 
 def smooth(rng: np.random.Generator, h: int = H, w: int = W, c: int = 3, sigma: float = 3.0) -> np.ndarray:

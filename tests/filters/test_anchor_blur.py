@@ -66,7 +66,9 @@ def test_guided_by_w_itself(tmp_path):
     stored = random_inputs(tmp_path, np.random.default_rng(1623), size=SIZE)
     got = render(tmp_path, "-w", "blur=sigma_px=3:kind=guided:eps=0.01")
     d = ref.srgb_encode(stored["W"][1])
-    out = np.concatenate([ref.guided_filter(d[..., c:c + 1], d[..., c:c + 1], 3, 0.01, "symmetric") for c in range(3)], axis=2)
+    out = np.concatenate(
+        [ref.guided_filter(d[..., c : c + 1], d[..., c : c + 1], 3, 0.01, "symmetric") for c in range(3)], axis=2
+    )
     assert_composite(got, stored, 1, ref.srgb_decode(out), tol=GUIDED_TOL)
 
 
@@ -79,8 +81,10 @@ def test_guided_by_t0(tmp_path, w_channels):
     g = ref.srgb_encode(stored["T0"][1])
     if w_channels == 1:
         g = (g @ ref.LUMA_709)[..., None]
-    out = np.concatenate([ref.guided_filter(g[..., c:c + 1], d[..., c:c + 1], 2, 0.003, "symmetric")
-                          for c in range(w_channels)], axis=2)
+    out = np.concatenate(
+        [ref.guided_filter(g[..., c : c + 1], d[..., c : c + 1], 2, 0.003, "symmetric") for c in range(w_channels)],
+        axis=2,
+    )
     assert_composite(got, stored, 1, ref.srgb_decode(out), tol=GUIDED_TOL)
 
 

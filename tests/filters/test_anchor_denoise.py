@@ -23,19 +23,39 @@ def clipped(w, den_display):
 
 
 REFERENCES = [
-    (f"denoise=method=tv:noise_value={NOISE}",
-     lambda d: restoration.denoise_tv_chambolle(d, weight=2.0 * NOISE, channel_axis=-1)),
-    (f"denoise=method=tv:noise_value={NOISE}:strength=2.5",
-     lambda d: restoration.denoise_tv_chambolle(d, weight=5.0 * NOISE, channel_axis=-1)),
-    (f"denoise=method=nlmeans:noise_value={NOISE}:radius_px=2",
-     lambda d: restoration.denoise_nl_means(d, h=4.0 * NOISE, sigma=NOISE, patch_size=5, patch_distance=2,
-                                            fast_mode=True, channel_axis=-1)),
-    (f"denoise=method=nlmeans:noise_value={NOISE}:radius_px=4:strength=0.5",
-     lambda d: restoration.denoise_nl_means(d, h=2.0 * NOISE, sigma=NOISE, patch_size=5, patch_distance=4,
-                                            fast_mode=True, channel_axis=-1)),
-    (f"denoise=method=wavelet:noise_value={NOISE}",
-     lambda d: restoration.denoise_wavelet(d, sigma=2.0 * NOISE, wavelet="db1", mode="soft", method="BayesShrink",
-                                           channel_axis=-1, convert2ycbcr=False, rescale_sigma=True)),
+    (
+        f"denoise=method=tv:noise_value={NOISE}",
+        lambda d: restoration.denoise_tv_chambolle(d, weight=2.0 * NOISE, channel_axis=-1),
+    ),
+    (
+        f"denoise=method=tv:noise_value={NOISE}:strength=2.5",
+        lambda d: restoration.denoise_tv_chambolle(d, weight=5.0 * NOISE, channel_axis=-1),
+    ),
+    (
+        f"denoise=method=nlmeans:noise_value={NOISE}:radius_px=2",
+        lambda d: restoration.denoise_nl_means(
+            d, h=4.0 * NOISE, sigma=NOISE, patch_size=5, patch_distance=2, fast_mode=True, channel_axis=-1
+        ),
+    ),
+    (
+        f"denoise=method=nlmeans:noise_value={NOISE}:radius_px=4:strength=0.5",
+        lambda d: restoration.denoise_nl_means(
+            d, h=2.0 * NOISE, sigma=NOISE, patch_size=5, patch_distance=4, fast_mode=True, channel_axis=-1
+        ),
+    ),
+    (
+        f"denoise=method=wavelet:noise_value={NOISE}",
+        lambda d: restoration.denoise_wavelet(
+            d,
+            sigma=2.0 * NOISE,
+            wavelet="db1",
+            mode="soft",
+            method="BayesShrink",
+            channel_axis=-1,
+            convert2ycbcr=False,
+            rescale_sigma=True,
+        ),
+    ),
 ]
 
 
@@ -74,8 +94,21 @@ def test_temporal_denoise_farm_chunks_are_byte_identical(tmp_path):
     chain = "denoise_temporal=radius_frames=2,denoise=method=guided:guide=t1"
 
     def run(out, frames):
-        r = CliRunner().invoke(render_app, [str(tmp_path / "T0"), str(tmp_path / "T1"), str(tmp_path / "W"),
-                                            "-o", str(out / "c.####.exr"), "-q", "-w", chain, "--frames", frames])
+        r = CliRunner().invoke(
+            render_app,
+            [
+                str(tmp_path / "T0"),
+                str(tmp_path / "T1"),
+                str(tmp_path / "W"),
+                "-o",
+                str(out / "c.####.exr"),
+                "-q",
+                "-w",
+                chain,
+                "--frames",
+                frames,
+            ],
+        )
         assert r.exit_code == 0, r.output
 
     run(tmp_path / "whole", "1-7")

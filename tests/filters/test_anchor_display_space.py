@@ -16,8 +16,10 @@ CASES = [
     ("saturation=factor=0.5:space=hsv", lambda d: ref.saturation_hsv(d, 0.5)),
     ("blur=sigma_px=1:kind=median", lambda d: ref.median_blur(d, 1)),
     ("blur=sigma_px=2:kind=box", lambda d: ref.srgb_encode(ref.box_blur(ref.srgb_decode(d), 7))),
-    ("dither=levels=3:dot_px=2", lambda d: ref.cell_spread(
-        ref.ordered_dither(ref.cell_means(d, 2), 3, ref.bayer_thresholds(10, 12)), 2, *SIZE)),
+    (
+        "dither=levels=3:dot_px=2",
+        lambda d: ref.cell_spread(ref.ordered_dither(ref.cell_means(d, 2), 3, ref.bayer_thresholds(10, 12)), 2, *SIZE),
+    ),
     ("grain=strength=0.4:seed=2", lambda d: d * (1 + 0.4 * ref.grain_texture(*SIZE, 1.5, 2, 1))),
     ("clamp=lo=0.3:hi=0.8", lambda d: np.clip(d, 0.3, 0.8)),
 ]

@@ -25,14 +25,23 @@ def dithered_w(w_linear, quantise, *, dot_px=1, luma=False):
 
 CASES = [
     ("dither", {}, lambda g: ref.ordered_dither(g, 2, ref.bayer_thresholds(*g.shape[:2]))),
-    ("dither=method=bayer:levels=4:dot_px=3", {"dot_px": 3},
-     lambda g: ref.ordered_dither(g, 4, ref.bayer_thresholds(*g.shape[:2]))),
-    ("dither=method=bayer:mode=luma", {"luma": True},
-     lambda g: ref.ordered_dither(g, 2, ref.bayer_thresholds(*g.shape[:2]))),
+    (
+        "dither=method=bayer:levels=4:dot_px=3",
+        {"dot_px": 3},
+        lambda g: ref.ordered_dither(g, 4, ref.bayer_thresholds(*g.shape[:2])),
+    ),
+    (
+        "dither=method=bayer:mode=luma",
+        {"luma": True},
+        lambda g: ref.ordered_dither(g, 2, ref.bayer_thresholds(*g.shape[:2])),
+    ),
     ("dither=method=floyd-steinberg:levels=3", {}, lambda g: ref.error_diffusion(g, 3, ref.FLOYD_STEINBERG)),
     ("dither=method=atkinson", {}, lambda g: ref.error_diffusion(g, 2, ref.ATKINSON)),
-    ("dither=method=floyd-steinberg:dot_px=2:mode=luma", {"dot_px": 2, "luma": True},
-     lambda g: ref.error_diffusion(g, 2, ref.FLOYD_STEINBERG)),
+    (
+        "dither=method=floyd-steinberg:dot_px=2:mode=luma",
+        {"dot_px": 2, "luma": True},
+        lambda g: ref.error_diffusion(g, 2, ref.FLOYD_STEINBERG),
+    ),
 ]
 
 
@@ -50,9 +59,11 @@ def test_random_dither_composite(tmp_path, seed, dot_px):
     stored = random_inputs(tmp_path, np.random.default_rng(1632), size=SIZE, frames=(3, 4))
     got = render(tmp_path, "-w", f"dither=method=random:levels=3:seed={seed}:dot_px={dot_px}")
     for frame in (3, 4):
+
         def quantise(g, frame=frame):
             thr = np.random.default_rng([seed, frame]).random(g.shape, dtype=np.float32)
             return ref.ordered_dither(g, 3, thr.astype(np.float64))
+
         assert_composite(got, stored, frame, dithered_w(stored["W"][frame], quantise, dot_px=dot_px))
 
 

@@ -27,14 +27,18 @@ def test_stored_hdr_weights(tmp_path, clamp):
     assert_composite(got, stored, 1, stored["W"][1], clamp=clamp)
 
 
-@pytest.mark.parametrize("chain,reference", [
-    # The display curves see the odd-symmetric extension of sRGB beyond [0, 1].
-    ("levels=in_black=0.1:in_white=0.9:gamma=1.3", linear_from_display(lambda d: ref.levels(d, 0.1, 0.9, 1.3))),
-    ("contrast=factor=2.5:pivot=0.3", linear_from_display(lambda d: ref.contrast(d, 2.5, 0.3))),
-    ("blur=sigma_px=1.5", lambda w: ref.gaussian_blur(w, 1.5, 6)),
-    ("invert", lambda w: 1.0 - w),
-    ("hue=shift_deg=70", lambda w: ref.hue_oklch(w, 70.0)),
-], ids=["levels", "contrast", "blur", "invert", "hue"])
+@pytest.mark.parametrize(
+    "chain,reference",
+    [
+        # The display curves see the odd-symmetric extension of sRGB beyond [0, 1].
+        ("levels=in_black=0.1:in_white=0.9:gamma=1.3", linear_from_display(lambda d: ref.levels(d, 0.1, 0.9, 1.3))),
+        ("contrast=factor=2.5:pivot=0.3", linear_from_display(lambda d: ref.contrast(d, 2.5, 0.3))),
+        ("blur=sigma_px=1.5", lambda w: ref.gaussian_blur(w, 1.5, 6)),
+        ("invert", lambda w: 1.0 - w),
+        ("hue=shift_deg=70", lambda w: ref.hue_oklch(w, 70.0)),
+    ],
+    ids=["levels", "contrast", "blur", "invert", "hue"],
+)
 def test_filtered_hdr_weights_extrapolate(tmp_path, chain, reference):
     stored = hdr_inputs(tmp_path, 1672)
     got = render(tmp_path, "-w", chain, "--no-clamp-w")

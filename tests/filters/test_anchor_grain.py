@@ -19,4 +19,3 @@ def test_grain_composite(tmp_path, strength, scale_px, seed):
         g = ref.grain_texture(*SIZE, scale_px, seed, frame)
         d = ref.srgb_encode(stored["W"][frame]) * (1 + strength * g)
         assert_composite(got, stored, frame, ref.srgb_decode(d))
-

@@ -10,8 +10,10 @@ from .anchors import assert_composite, linear_from_display, random_inputs, rende
 # (filtergraph, reference on display-encoded values, or on the blend-space values for the
 # filters that work there)
 DISPLAY_CURVES = [
-    ("levels=in_black=0.1:in_white=0.8:gamma=1.4:out_black=0.05:out_white=0.9",
-     lambda d: ref.levels(d, 0.1, 0.8, 1.4, 0.05, 0.9)),
+    (
+        "levels=in_black=0.1:in_white=0.8:gamma=1.4:out_black=0.05:out_white=0.9",
+        lambda d: ref.levels(d, 0.1, 0.8, 1.4, 0.05, 0.9),
+    ),
     ("levels=in_black=0.3:in_white=0.6", lambda d: ref.levels(d, 0.3, 0.6)),
     ("gamma=gamma=2.2", lambda d: ref.gamma(d, 2.2)),
     ("gamma=gamma=0.45", lambda d: ref.gamma(d, 0.45)),
@@ -20,7 +22,10 @@ DISPLAY_CURVES = [
     ("posterize=bands=5:softness=0.2", lambda d: ref.posterize(d, 5, 0.2)),
     ("posterize=bands=3", lambda d: ref.posterize(d, 3, 0.0)),
     ("ramp=stops=0.0/0.3/0.7/1.0:values=0.0/0.1/0.9/1.0", lambda d: ref.ramp(d, (0, 0.3, 0.7, 1), (0, 0.1, 0.9, 1))),
-    ("ramp=stops=0.2/0.5/0.5/0.9:values=0.9/0.4/0.8/0.1", lambda d: ref.ramp(d, (0.2, 0.5, 0.5, 0.9), (0.9, 0.4, 0.8, 0.1))),
+    (
+        "ramp=stops=0.2/0.5/0.5/0.9:values=0.9/0.4/0.8/0.1",
+        lambda d: ref.ramp(d, (0.2, 0.5, 0.5, 0.9), (0.9, 0.4, 0.8, 0.1)),
+    ),
 ]
 BLEND_SPACE_CURVES = [
     ("invert", lambda w: 1.0 - w),
@@ -42,8 +47,9 @@ def test_blend_space_curve_composite(tmp_path, chain, curve):
     assert_composite(got, stored, 1, curve(stored["W"][1]))
 
 
-@pytest.mark.parametrize("chain,curve", [DISPLAY_CURVES[0], DISPLAY_CURVES[6], BLEND_SPACE_CURVES[0]],
-                         ids=["levels", "posterize", "invert"])
+@pytest.mark.parametrize(
+    "chain,curve", [DISPLAY_CURVES[0], DISPLAY_CURVES[6], BLEND_SPACE_CURVES[0]], ids=["levels", "posterize", "invert"]
+)
 def test_curve_in_the_display_blend_space(tmp_path, chain, curve):
     # The display blend: T0, T1 and W are sRGB-encoded, the curve sees W as it is, the blend
     # mixes encoded values and the EXR output is decoded back to linear.

@@ -62,8 +62,11 @@ BANDED = [
     (F.Temporal(kind="box", radius_frames=1), 0, 1e-6),
     (F.Temporal(kind="median"), 0, 0),
 ]
-POINTWISE = [f for name in ("hue", "saturation", "levels", "gamma", "contrast", "posterize", "ramp",
-                            "invert", "clamp") for f in EXAMPLES[name]]
+POINTWISE = [
+    f
+    for name in ("hue", "saturation", "levels", "gamma", "contrast", "posterize", "ramp", "invert", "clamp")
+    for f in EXAMPLES[name]
+]
 
 
 def pointwise_tolerance(f) -> tuple[float, float]:
@@ -108,8 +111,9 @@ def frame(seed: int, c: int = 3, special: bool = False) -> np.ndarray:
 
 def context(blend_space: str, c: int, frame_no: int = 5) -> FrameContext:
     rng = np.random.default_rng(frame_no)
-    near = {o: np.clip(frame(100 + o, c) + rng.normal(0, 0.02, (H, W, c)).astype(np.float32), 0, 1)
-            for o in (-2, -1, 1)}  # offset +2 missing: the end of the sequence
+    near = {
+        o: np.clip(frame(100 + o, c) + rng.normal(0, 0.02, (H, W, c)).astype(np.float32), 0, 1) for o in (-2, -1, 1)
+    }  # offset +2 missing: the end of the sequence
     return FrameContext(frame=frame_no, blend_space=blend_space, guides={"t1": frame(7, 3)}, neighbours=near)
 
 
@@ -132,8 +136,11 @@ def forced_bands(chain, w: np.ndarray, ctx: FrameContext, band_rows: int, halo_r
     return out
 
 
-@pytest.mark.parametrize("f,tol,tol_special", [pytest.param(*case, id=str(case[0])) for case in BANDED]
-                         + [pytest.param(f, *pointwise_tolerance(f), id=str(f)) for f in POINTWISE])
+@pytest.mark.parametrize(
+    "f,tol,tol_special",
+    [pytest.param(*case, id=str(case[0])) for case in BANDED]
+    + [pytest.param(f, *pointwise_tolerance(f), id=str(f)) for f in POINTWISE],
+)
 @pytest.mark.parametrize("special", [False, True], ids=["finite", "nan-inf"])
 @pytest.mark.parametrize("blend_space,c", [("linear", 3), ("display", 1)])
 def test_bands_equal_the_whole_frame(f, tol, tol_special, special, blend_space, c):
@@ -154,10 +161,18 @@ def test_whole_frame_filters_say_why_and_are_run_whole(f, word):
     np.testing.assert_array_equal(run_in_bands(f, w, ctx, band_rows=8), f(w, ctx))
 
 
-@pytest.mark.parametrize("f", [F.Blur(sigma_px=12.0), F.Blur(sigma_px=2.0, kind="bilateral"),
-                               F.Dither(method="floyd-steinberg"), F.Regions(guide="w", regions=30),
-                               F.Denoise(method="tv", strength=2.0), F.Denoise(method="nlmeans")],
-                         ids=str)
+@pytest.mark.parametrize(
+    "f",
+    [
+        F.Blur(sigma_px=12.0),
+        F.Blur(sigma_px=2.0, kind="bilateral"),
+        F.Dither(method="floyd-steinberg"),
+        F.Regions(guide="w", regions=30),
+        F.Denoise(method="tv", strength=2.0),
+        F.Denoise(method="nlmeans"),
+    ],
+    ids=str,
+)
 def test_whole_frame_filters_do_need_the_whole_frame(f):
     # Cut into bands with a generous halo, they still differ: the declaration is not caution.
     w = frame(3, 3)
@@ -165,9 +180,17 @@ def test_whole_frame_filters_do_need_the_whole_frame(f):
     assert not np.array_equal(forced_bands(f, w, ctx, 8, 12), f(w, ctx))
 
 
-@pytest.mark.parametrize("f", [F.Blur(sigma_px=2.0), F.Blur(sigma_px=2.0, kind="median"),
-                               F.Blur(sigma_px=2.0, kind="guided"), F.Dither(dot_px=4),
-                               F.DarkenEdges()], ids=str)
+@pytest.mark.parametrize(
+    "f",
+    [
+        F.Blur(sigma_px=2.0),
+        F.Blur(sigma_px=2.0, kind="median"),
+        F.Blur(sigma_px=2.0, kind="guided"),
+        F.Dither(dot_px=4),
+        F.DarkenEdges(),
+    ],
+    ids=str,
+)
 def test_the_declared_halo_is_needed(f):
     w = frame(4, 3)
     ctx = context("display", 3)
@@ -234,8 +257,10 @@ def test_a_chain_adds_halos_and_names_the_filter_that_needs_the_whole_frame():
 
 @pytest.mark.parametrize("special", [False, True], ids=["finite", "nan-inf"])
 def test_a_chain_in_bands_equals_the_whole_frame(special):
-    chain = F.parse("blur=sigma_px=3,darken_edges,dither=method=random:dot_px=3,grain,"
-                    "blur=sigma_px=1:kind=median,temporal=radius_frames=1")
+    chain = F.parse(
+        "blur=sigma_px=3,darken_edges,dither=method=random:dot_px=3,grain,"
+        "blur=sigma_px=1:kind=median,temporal=radius_frames=1"
+    )
     w = frame(9, 3, special)
     ctx = context("linear", 3)
     want = chain(w, ctx)

@@ -147,8 +147,10 @@ def test_temporal_follows_motion_and_leaves_what_does_not_match(rng):
     """A pattern moving 2 px a frame is averaged along the flow (no ghost of it); a neighbour
     that shows something else entirely is left out."""
     base = smooth(rng, H, W + 20, 3, sigma=2.0)
-    frames = {o: (base[:, 10 + 2 * o : 10 + 2 * o + W] + 0.02 * rng.standard_normal((H, W, 3))).astype(np.float32)
-              for o in (-1, 0, 1)}
+    frames = {
+        o: (base[:, 10 + 2 * o : 10 + 2 * o + W] + 0.02 * rng.standard_normal((H, W, 3))).astype(np.float32)
+        for o in (-1, 0, 1)
+    }
     clean = base[:, 10 : 10 + W]
     moved = F.DenoiseTemporal(radius_frames=1)(frames[0], FrameContext(neighbours=frames))
     still = F.DenoiseTemporal(radius_frames=1, motion="none", strength=4.0)(frames[0], FrameContext(neighbours=frames))

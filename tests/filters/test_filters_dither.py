@@ -29,7 +29,8 @@ def test_outputs_only_its_levels(method, levels, ctx, rng):
 
 
 @pytest.mark.parametrize(
-    "method,tol", [("bayer", 0.03), ("floyd-steinberg", 0.03), ("atkinson", 0.06), ("blue-noise", 0.03), ("random", 0.08)]
+    "method,tol",
+    [("bayer", 0.03), ("floyd-steinberg", 0.03), ("atkinson", 0.06), ("blue-noise", 0.03), ("random", 0.08)],
 )
 @pytest.mark.parametrize("dot_px", [1, 2])
 def test_keeps_local_mean(method, tol, dot_px):

@@ -49,7 +49,9 @@ def test_oklch_keeps_lightness_and_chroma(rng):
     lab1 = colour.linear_to_oklab(out, REC709_TO_XYZ)
     np.testing.assert_allclose(lab1[..., 0], lab0[..., 0], atol=1e-5)
     np.testing.assert_allclose(np.hypot(lab1[..., 1], lab1[..., 2]), np.hypot(lab0[..., 1], lab0[..., 2]), atol=1e-5)
-    dh = np.angle(np.exp(1j * (np.arctan2(lab1[..., 2], lab1[..., 1]) - np.arctan2(lab0[..., 2], lab0[..., 1]))), deg=True)
+    dh = np.angle(
+        np.exp(1j * (np.arctan2(lab1[..., 2], lab1[..., 1]) - np.arctan2(lab0[..., 2], lab0[..., 1]))), deg=True
+    )
     chroma = np.hypot(lab0[..., 1], lab0[..., 2]) > 1e-3
     np.testing.assert_allclose(dh[chroma], 77.0, atol=0.05)
 
@@ -80,7 +82,9 @@ def test_saturation_zero_leaves_no_chroma(space, ctx, rng):
         lab_in = colour.linear_to_oklab(colour.to_linear(w, ctx), ctx.rgb_to_xyz)
         np.testing.assert_allclose(lab[..., 0], lab_in[..., 0], atol=1e-5)
     else:
-        np.testing.assert_allclose(out[..., 0], colour.from_display(colour.to_display(w, ctx).max(axis=2), ctx), atol=2e-6)
+        np.testing.assert_allclose(
+            out[..., 0], colour.from_display(colour.to_display(w, ctx).max(axis=2), ctx), atol=2e-6
+        )
 
 
 @pytest.mark.parametrize("space", ["oklch", "hsv"])

@@ -23,6 +23,7 @@ def steps(h=64, w=80):
 
 # ---- paper -----------------------------------------------------------------------------------
 
+
 def test_paper_modulates_by_a_normalised_texture(rng):
     w = np.full((96, 96, 1), 0.5, np.float32)
     out = F.paper(w, strength=0.2, ctx=DISPLAY)
@@ -61,8 +62,10 @@ def test_paper_texture_scaled_to_the_frame(tmp_path):
     assert (np.diff(out[5]) >= -1e-6).all() and out[5, -1] > out[5, 0]  # one ramp across the frame
 
 
-@pytest.mark.parametrize("fit, size, needs", [("tile", (100, 30), "up to the frame"), ("tile", (8, 8), "16 x 16"),
-                                               ("scale", (30, 30), "aspect ratio")])
+@pytest.mark.parametrize(
+    "fit, size, needs",
+    [("tile", (100, 30), "up to the frame"), ("tile", (8, 8), "16 x 16"), ("scale", (30, 30), "aspect ratio")],
+)
 def test_paper_texture_that_does_not_fit_names_the_file(tmp_path, fit, size, needs):
     path = tmp_path / "scan.png"
     write_file(path, np.zeros((size[1], size[0], 3), np.uint8))
@@ -91,6 +94,7 @@ def test_paper_path_round_trips_and_rejects_separators(tmp_path):
 
 # ---- granulate -------------------------------------------------------------------------------
 
+
 def test_granulation_is_the_grain_texture_scaled_by_coverage():
     from tests.filters.references import grain_texture
 
@@ -104,6 +108,7 @@ def test_granulation_is_the_grain_texture_scaled_by_coverage():
 
 
 # ---- darken_edges ----------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("width_px", [1.0, 2.5])
 def test_edge_darkening_changes_w_only_near_edges(width_px):
@@ -132,6 +137,7 @@ def test_edge_darkening_leaves_ramps_alone():
 
 
 # ---- regions ---------------------------------------------------------------------------------
+
 
 def test_regions_make_w_constant_in_each_region(rng):
     from filters.regions import region_labels

@@ -19,9 +19,7 @@ def test_basic_syntax():
     assert parse("hue=30:hsv") == Chain([Hue(30.0, "hsv")])
     assert parse(" blur = 2 : kind = box , invert ") == Chain([Blur(2.0, "box"), Invert()])
     assert parse("dither=method=floyd-steinberg:levels=4:dot_px=3") == Chain([Dither("floyd-steinberg", 4, 3)])
-    assert parse("ramp=0/0.2/0.5/1:values=0/0.1/0.9/1") == Chain(
-        [Ramp((0.0, 0.2, 0.5, 1.0), (0.0, 0.1, 0.9, 1.0))]
-    )
+    assert parse("ramp=0/0.2/0.5/1:values=0/0.1/0.9/1") == Chain([Ramp((0.0, 0.2, 0.5, 1.0), (0.0, 0.1, 0.9, 1.0))])
     assert parse("") == Chain() and parse("   ") == Chain()
     assert parse("hue=1e1") == Chain([Hue(10.0)]) and parse("hue=-.5") == Chain([Hue(-0.5)])
 
@@ -93,7 +91,32 @@ _TOKENS = st.sampled_from(
     list(F.REGISTRY)
     + list(F.PRESETS)
     + [p.name for c in F.FILTER_CLASSES for p in F.params_of(c)]
-    + ["=", ":", ",", "/", " ", "1", "-2.5", "1e999", "nan", "inf", "1e-3", "0", "hsv", "box", "true", "'", '"', "[", "]", ";", "\n", "\x00", "é", "__import__('os')"]
+    + [
+        "=",
+        ":",
+        ",",
+        "/",
+        " ",
+        "1",
+        "-2.5",
+        "1e999",
+        "nan",
+        "inf",
+        "1e-3",
+        "0",
+        "hsv",
+        "box",
+        "true",
+        "'",
+        '"',
+        "[",
+        "]",
+        ";",
+        "\n",
+        "\x00",
+        "é",
+        "__import__('os')",
+    ]
 )
 
 

@@ -49,7 +49,7 @@ def test_weights_renormalised_at_the_ends():
     assert out[1][0, 0, 0] == pytest.approx(1.0)
     assert out[3][0, 0, 0] == pytest.approx(2.5)
     g = Temporal(2, "gaussian", sigma_frames=1.0)
-    wts = np.exp(-np.array([0, 1, 2]) ** 2 / 2.0)
+    wts = np.exp(-(np.array([0, 1, 2]) ** 2) / 2.0)
     assert run_sequence(g, frames)[0][0, 0, 0] == pytest.approx(float((wts * [0, 1, 2]).sum() / wts.sum()), rel=1e-6)
 
 

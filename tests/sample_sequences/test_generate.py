@@ -22,8 +22,20 @@ gen = _load_generator()
 
 
 def _run(out, *extra):
-    args = ["--width", str(W_), "--height", str(H_), "--frames", str(N), "--start", str(START),
-            "--out", str(out), "--quiet", *extra]
+    args = [
+        "--width",
+        str(W_),
+        "--height",
+        str(H_),
+        "--frames",
+        str(N),
+        "--start",
+        str(START),
+        "--out",
+        str(out),
+        "--quiet",
+        *extra,
+    ]
     assert gen.main(args) == 0
 
 
@@ -81,8 +93,12 @@ def test_only_w_moves_with_the_sun(png_set):
 
 def test_exr_half_linear_and_deterministic(tmp_path):
     for out in (tmp_path / "a", tmp_path / "b"):
-        assert gen.main(["--width", "32", "--height", "18", "--frames", "1", "--format", "exr",
-                         "--out", str(out), "--quiet"]) == 0
+        assert (
+            gen.main(
+                ["--width", "32", "--height", "18", "--frames", "1", "--format", "exr", "--out", str(out), "--quiet"]
+            )
+            == 0
+        )
     for seq in ("T0", "T1", "W"):
         a, b = tmp_path / "a" / seq / "lily.1001.exr", tmp_path / "b" / seq / "lily.1001.exr"
         assert a.read_bytes() == b.read_bytes()

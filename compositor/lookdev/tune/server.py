@@ -164,8 +164,12 @@ class TuneHandler(BaseHTTPRequestHandler):
         fmt = (_one(query, "format") or "png").lower().replace("jpg", "jpeg")
         width = _width(_one(query, "width"))
         body, is_proxy = session.render(frame, chain, view, full, fmt, width, proxy)
-        self._send(200, body, FORMATS[fmt], {"X-Bary-Chain": str(chain), "X-Bary-Frame": str(frame),
-                                             "X-Bary-Proxy": "1" if is_proxy else "0"})
+        self._send(
+            200,
+            body,
+            FORMATS[fmt],
+            {"X-Bary-Chain": str(chain), "X-Bary-Frame": str(frame), "X-Bary-Proxy": "1" if is_proxy else "0"},
+        )
 
     def _save(self) -> None:
         ctype = (self.headers.get("Content-Type") or "").split(";")[0].strip().lower()
@@ -240,8 +244,11 @@ def serve(session: TuneSession, host: str = "127.0.0.1", port: int = 0, open_bro
     print(url, flush=True)
     if host not in _LOOPBACK and not host.startswith("127."):
         print(f"bary-comp: warning: the tuner listens on {host}: anyone who can reach it can use it", file=sys.stderr)
-    print(f"bary-comp: tuning {session.frames_text()}; Save writes {session.save_path}; Ctrl-C stops",
-          file=sys.stderr, flush=True)
+    print(
+        f"bary-comp: tuning {session.frames_text()}; Save writes {session.save_path}; Ctrl-C stops",
+        file=sys.stderr,
+        flush=True,
+    )
     if open_browser and _can_open_browser():
         import webbrowser
 

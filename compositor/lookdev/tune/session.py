@@ -83,16 +83,28 @@ def chain_json(chain) -> list[dict]:
 class TuneSession:
     """Renders frames of one plan through chains given as filtergraph text."""
 
-    def __init__(self, t0: str, t1: str, w: str, options, *, save_path: str | Path = "look.toml",
-                 preview_width: int = 640, command_prefix: str | None = None, view_budget: int = _VIEW_BUDGET):
+    def __init__(
+        self,
+        t0: str,
+        t1: str,
+        w: str,
+        options,
+        *,
+        save_path: str | Path = "look.toml",
+        preview_width: int = 640,
+        command_prefix: str | None = None,
+        view_budget: int = _VIEW_BUDGET,
+    ):
         # Every frame of the sequence: the page may scrub anywhere and add a temporal filter,
         # so W's frame map must cover the whole timeline.
         self.plan = plan_inputs(t0, t1, w, dataclasses.replace(options, frames=None))
         self.initial_chain = self.plan.chain
         # The page shows colour only, and a composite's colour does not depend on alpha (each
         # channel is blended alone): inputs are read without alpha and blended in three channels.
-        self.loaders = {label: CachedLoader(InputLoader(p, self.plan.width, self.plan.height, alpha=False))
-                        for label, p in self.plan.inputs.items()}
+        self.loaders = {
+            label: CachedLoader(InputLoader(p, self.plan.width, self.plan.height, alpha=False))
+            for label, p in self.plan.inputs.items()
+        }
         self.save_path = Path(save_path)
         self.preview_width = int(preview_width)
         self.inputs = (t0, t1, w)
@@ -158,7 +170,8 @@ class TuneSession:
             height = max(1, round(self.plan.height * width / self.plan.width))
             loaders = self._proxy_loaders[width] = {
                 label: CachedLoader(ProxyLoader(loader, width, height), budget=_PROXY_LOADER_BUDGET)
-                for label, loader in self.loaders.items()}
+                for label, loader in self.loaders.items()
+            }
             while len(self._proxy_loaders) > _PROXY_SIZES:
                 self._proxy_loaders.popitem(last=False)
         self._proxy_loaders.move_to_end(width)
@@ -183,8 +196,9 @@ class TuneSession:
             import cv2
 
             height = max(1, round(array.shape[0] * width / array.shape[1]))
-            small = cv2.resize(np.ascontiguousarray(array, dtype=np.float32), (width, height),
-                               interpolation=cv2.INTER_AREA)
+            small = cv2.resize(
+                np.ascontiguousarray(array, dtype=np.float32), (width, height), interpolation=cv2.INTER_AREA
+            )
             array = small.reshape(height, width, array.shape[2])
         return display_uint8(renderer, array)
 
@@ -221,8 +235,16 @@ class TuneSession:
 
         return self._views.get((frame, str(chain), view, width, proxy is not None), compute)
 
-    def render(self, frame: int, chain, view: str = "composite", full: bool = False, fmt: str = "png",
-               width: int | None = None, proxy: bool = False) -> tuple[bytes, bool]:
+    def render(
+        self,
+        frame: int,
+        chain,
+        view: str = "composite",
+        full: bool = False,
+        fmt: str = "png",
+        width: int | None = None,
+        proxy: bool = False,
+    ) -> tuple[bytes, bool]:
         """Encoded image bytes of one view, ``width`` pixels wide (default: the preview width;
         ``full``: full resolution), and whether they are a proxy (asked for with ``proxy``,
         given where the chain has one at that width)."""
@@ -281,9 +303,15 @@ class TuneSession:
             try:
                 filters.save_chain(chain, self.save_path)
             except OSError as exc:
-                raise BaryCompError(f"cannot write the chain file ({exc.strerror or exc})", path=self.save_path) from None
-        return {"saved": str(self.save_path), "chain": str(chain), "command": self.command(chain),
-                "chain_file_command": f"{self.command_prefix} --chain {shlex.quote(str(self.save_path))}"}
+                raise BaryCompError(
+                    f"cannot write the chain file ({exc.strerror or exc})", path=self.save_path
+                ) from None
+        return {
+            "saved": str(self.save_path),
+            "chain": str(chain),
+            "command": self.command(chain),
+            "chain_file_command": f"{self.command_prefix} --chain {shlex.quote(str(self.save_path))}",
+        }
 
 
 __all__ = ["TuneSession", "RequestError", "VIEWS", "FORMATS", "PREVIEW_WIDTHS", "chain_json"]

@@ -57,8 +57,14 @@ def exr_inputs(root, n=3, size=(10, 14), channels_w=3, alpha=False):
             names = ["Y"]
         elif c == 4:
             names = ["R", "G", "B", "A"]
-        write_sequence(root / label, label.lower(), frames, ext="exr", channels=names,
-                       attrs=[("compression", "zip"), ("Artist", f"{label} artist")])
+        write_sequence(
+            root / label,
+            label.lower(),
+            frames,
+            ext="exr",
+            channels=names,
+            attrs=[("compression", "zip"), ("Artist", f"{label} artist")],
+        )
         data[label] = frames
     return data
 
@@ -105,8 +111,15 @@ def test_still_t0_with_sequences(seqs):
 
 def test_frames_option_and_pattern_inputs(seqs):
     root, _ = seqs
-    r = run(root / "T0" / "x.####.png", root / "T1" / "x.%04d.png", root / "W" / "x.@@@@.png",
-            "-o", root / "o" / "c.####.png", "--frames", "1002-1003")
+    r = run(
+        root / "T0" / "x.####.png",
+        root / "T1" / "x.%04d.png",
+        root / "W" / "x.@@@@.png",
+        "-o",
+        root / "o" / "c.####.png",
+        "--frames",
+        "1002-1003",
+    )
     assert r.exit_code == 0, r.output
     assert sorted(os.listdir(root / "o")) == ["c.1002.png", "c.1003.png"]
 
@@ -182,13 +195,16 @@ def test_multi_frame_output_needs_a_token(seqs):
     assert r.exit_code == 2 and "frame token" in r.output
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--frames", "x-y"], "--frames"),
-    (["--missing", "maybe"], "maybe"),
-    (["--t0-colorspace", "nonsense"], "unknown colour space"),
-    (["--exr-compression", "lzma"], "lzma"),
-    (["-w", "nosuchfilter=1"], "unknown filter"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--frames", "x-y"], "--frames"),
+        (["--missing", "maybe"], "maybe"),
+        (["--t0-colorspace", "nonsense"], "unknown colour space"),
+        (["--exr-compression", "lzma"], "lzma"),
+        (["-w", "nosuchfilter=1"], "unknown filter"),
+    ],
+)
 def test_usage_errors_exit_2(seqs, args, message):
     root, _ = seqs
     r = run(root / "T0", root / "T1", root / "W", "-o", root / "o" / "c.####.png", *args)
@@ -228,7 +244,11 @@ def test_hostile_but_valid_names_work(tmp_path):
     rng = np.random.default_rng(9)
     root = tmp_path / "shot $(rm -rf x); ü 'q' & \"d\""
     for label in ("T0", "T1", "W"):
-        write_sequence(root / f"{label} in*put", "lily pond;", {f: rng.integers(0, 256, (4, 4, 3)).astype(np.uint8) for f in (1, 2)})
+        write_sequence(
+            root / f"{label} in*put",
+            "lily pond;",
+            {f: rng.integers(0, 256, (4, 4, 3)).astype(np.uint8) for f in (1, 2)},
+        )
     out = root / "out dir" / "c ü.####.png"
     r = run(*(root / f"{label} in*put" for label in ("T0", "T1", "W")), "-o", out)
     assert r.exit_code == 0, r.output

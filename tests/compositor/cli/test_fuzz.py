@@ -25,12 +25,21 @@ def good(tmp_path_factory):
 def seeds(tmp_path):
     rng = np.random.default_rng(0)
     files = {}
-    files["exr"] = write_file(tmp_path / "seed.exr", rng.random((16, 16, 4), dtype=np.float32), pixel_type="half",
-                              attrs=[("compression", "zip")]).read_bytes()
-    files["exr_tiled"] = write_file(tmp_path / "seedt.exr", rng.random((16, 16, 3), dtype=np.float32),
-                                    spec_edit=lambda s: (setattr(s, "tile_width", 8), setattr(s, "tile_height", 8))).read_bytes()
+    files["exr"] = write_file(
+        tmp_path / "seed.exr",
+        rng.random((16, 16, 4), dtype=np.float32),
+        pixel_type="half",
+        attrs=[("compression", "zip")],
+    ).read_bytes()
+    files["exr_tiled"] = write_file(
+        tmp_path / "seedt.exr",
+        rng.random((16, 16, 3), dtype=np.float32),
+        spec_edit=lambda s: (setattr(s, "tile_width", 8), setattr(s, "tile_height", 8)),
+    ).read_bytes()
     files["png"] = write_file(tmp_path / "seed.png", rng.integers(0, 256, (16, 16, 3)).astype(np.uint8)).read_bytes()
-    files["png16"] = write_file(tmp_path / "seed16.png", rng.integers(0, 65536, (16, 16, 4)).astype(np.uint16)).read_bytes()
+    files["png16"] = write_file(
+        tmp_path / "seed16.png", rng.integers(0, 65536, (16, 16, 4)).astype(np.uint16)
+    ).read_bytes()
     return files
 
 

@@ -91,7 +91,9 @@ def test_detection_by_metadata_and_convention(tmp_path):
     cfg = load_config(None)
     exr = read_props(str(write_file(tmp_path / "a.exr", np.zeros((2, 2, 3), np.float32), pixel_type="half")))
     png = read_props(str(write_file(tmp_path / "a.png", np.zeros((2, 2, 3), np.uint8))))
-    tagged = read_props(str(write_file(tmp_path / "b.exr", np.zeros((2, 2, 3), np.float32), attrs=[("oiio:ColorSpace", "ACEScg")])))
+    tagged = read_props(
+        str(write_file(tmp_path / "b.exr", np.zeros((2, 2, 3), np.float32), attrs=[("oiio:ColorSpace", "ACEScg")]))
+    )
     assert detect_input_space(exr, cfg, None, "--t0-colorspace").name == LINEAR_REC709
     assert "convention" in detect_input_space(exr, cfg, None, "--t0-colorspace").reason
     assert detect_input_space(png, cfg, None, "--t0-colorspace").name == SRGB
@@ -103,8 +105,11 @@ def test_exr_chromaticities_pick_a_linear_space(tmp_path):
     import OpenImageIO as oiio
 
     ap1 = (0.713, 0.293, 0.165, 0.830, 0.128, 0.044, 0.32168, 0.33767)
-    path = write_file(tmp_path / "c.exr", np.zeros((2, 2, 3), np.float32),
-                      spec_edit=lambda s: s.attribute("chromaticities", oiio.TypeDesc("float[8]"), ap1))
+    path = write_file(
+        tmp_path / "c.exr",
+        np.zeros((2, 2, 3), np.float32),
+        spec_edit=lambda s: s.attribute("chromaticities", oiio.TypeDesc("float[8]"), ap1),
+    )
     choice = detect_input_space(read_props(str(path)), load_config(None), None, "--w-colorspace")
     assert choice.name == "ACEScg" and "chromaticities" in choice.reason
 
@@ -132,7 +137,9 @@ def test_missing_ocio_file_is_a_usage_error(tmp_path):
         load_config(str(tmp_path / "nope.ocio"))
 
 
-@pytest.mark.parametrize("name", ["ITU-R BT.709", "P3-D65", "ITU-R BT.2020", "ACEScg", "ACES2065-1", "Adobe RGB (1998)"])
+@pytest.mark.parametrize(
+    "name", ["ITU-R BT.709", "P3-D65", "ITU-R BT.2020", "ACEScg", "ACES2065-1", "Adobe RGB (1998)"]
+)
 def test_rgb_to_xyz_matches_colour_science(name):
     """The normalised primary matrix (the filters' RGB -> XYZ for the working primaries) against
     colour-science's published matrices of the working spaces the built-in config offers."""

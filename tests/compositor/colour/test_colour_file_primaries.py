@@ -35,10 +35,12 @@ def test_the_matrix_agrees_with_ocio_for_the_config_spaces(space):
     cfg = load_config(None)
     own = FilePrimaries(cfg.exact_chromaticities(space)).name
     x = np.random.default_rng(1).random((4, 5, 3), dtype=np.float32) * 3 - 0.5
-    np.testing.assert_allclose(conversion(cfg, own, LINEAR_REC709)(x), conversion(cfg, space, LINEAR_REC709)(x),
-                               atol=1e-6)
-    np.testing.assert_allclose(conversion(cfg, LINEAR_REC709, own)(x), conversion(cfg, LINEAR_REC709, space)(x),
-                               atol=1e-6)
+    np.testing.assert_allclose(
+        conversion(cfg, own, LINEAR_REC709)(x), conversion(cfg, space, LINEAR_REC709)(x), atol=1e-6
+    )
+    np.testing.assert_allclose(
+        conversion(cfg, LINEAR_REC709, own)(x), conversion(cfg, LINEAR_REC709, space)(x), atol=1e-6
+    )
     # To sRGB: the matrix to linear Rec.709, then the compositor's sRGB curve.
     np.testing.assert_array_equal(conversion(cfg, own, SRGB)(x), linear_to_srgb(conversion(cfg, own, LINEAR_REC709)(x)))
 
@@ -84,12 +86,15 @@ def test_display_view_from_file_primaries_goes_through_linear_rec709():
     np.testing.assert_allclose(display_view_kernel(cfg, own, display, view)(x), expected, atol=1e-6)
 
 
-@pytest.mark.parametrize("chroma, why", [
-    ((0.2, 0.2, 0.4, 0.4, 0.6, 0.6, 0.3127, 0.329), "matrix"),  # collinear primaries
-    ((0.64, 0.0, 0.3, 0.6, 0.15, 0.06, 0.3127, 0.329), "y = 0"),
-    ((0.64, 0.33, 0.3, 0.6, 0.15, 0.06, 0.3127, -0.329), "negative"),
-    ((0.64, 0.33, 0.3, 0.6, 0.15, 0.06, float("nan"), 0.329), "finite"),
-])
+@pytest.mark.parametrize(
+    "chroma, why",
+    [
+        ((0.2, 0.2, 0.4, 0.4, 0.6, 0.6, 0.3127, 0.329), "matrix"),  # collinear primaries
+        ((0.64, 0.0, 0.3, 0.6, 0.15, 0.06, 0.3127, 0.329), "y = 0"),
+        ((0.64, 0.33, 0.3, 0.6, 0.15, 0.06, 0.3127, -0.329), "negative"),
+        ((0.64, 0.33, 0.3, 0.6, 0.15, 0.06, float("nan"), 0.329), "finite"),
+    ],
+)
 def test_unusable_chromaticities_are_named(chroma, why):
     problem = check(chroma)
     assert problem is not None and why in problem

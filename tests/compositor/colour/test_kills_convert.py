@@ -34,15 +34,17 @@ def _inputs(root, ext):
 
 
 def _render(root, output, **options):
-    plan = make_plan(*(str(root / k) for k in ("T0", "T1", "W")), str(root / output),
-                     RenderOptions(exr_type="float", **options))
+    plan = make_plan(
+        *(str(root / k) for k in ("T0", "T1", "W")), str(root / output), RenderOptions(exr_type="float", **options)
+    )
     return run_plan(plan)
 
 
 def test_integer_inputs_declared_linear_blended_in_display_space(tmp_path):
     codes = _inputs(tmp_path, "png")
-    summary = _render(tmp_path, "o.exr", blend_space="display", t0_colorspace=LINEAR, t1_colorspace=LINEAR,
-                      w_colorspace=LINEAR)
+    summary = _render(
+        tmp_path, "o.exr", blend_space="display", t0_colorspace=LINEAR, t1_colorspace=LINEAR, w_colorspace=LINEAR
+    )
     assert summary.working_space.startswith("sRGB Encoded Rec.709")
     t0, t1, w = (_ocio(codes[k] / 255.0, LINEAR, "sRGB Encoded Rec.709 (sRGB)") for k in ("T0", "T1", "W"))
     display = t0 + np.clip(w, 0, 1) * (t1 - t0)

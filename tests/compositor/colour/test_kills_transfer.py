@@ -34,8 +34,12 @@ def test_lookup_tables_are_exact_and_read_only(bits, srgb):
 
 
 def test_8_bit_encoding_rounds_to_nearest_and_clips():
-    x = np.concatenate([np.array([-1.0, np.nan, 0.0, 0.0031308, 0.5, 1.0, 7.0, np.inf], np.float32),
-                        np.random.default_rng(4).random(1000, dtype=np.float32) ** 3]).reshape(4, -1, 2)
+    x = np.concatenate(
+        [
+            np.array([-1.0, np.nan, 0.0, 0.0031308, 0.5, 1.0, 7.0, np.inf], np.float32),
+            np.random.default_rng(4).random(1000, dtype=np.float32) ** 3,
+        ]
+    ).reshape(4, -1, 2)
     got = linear_to_srgb_uint8(x)
     want = np.rint(np.clip(_encode(np.nan_to_num(x.astype(np.float64), nan=0.0, posinf=1.0)), 0, 1) * 255)
     assert got.dtype == np.uint8 and got.shape == x.shape

@@ -18,8 +18,12 @@ def one_channel_inputs(tmp_path, names, tiled=False):
     files = {}
     for label, name in zip(("T0", "T1", "W"), names):
         pixels = rng.random((*SIZE, 1), dtype=np.float32)
-        files[label] = write_exr(tmp_path / label / f"{label.lower()}.1001.exr", pixels, channels=[name],
-                                 tile=(8, 8) if tiled and label != "T1" else None)
+        files[label] = write_exr(
+            tmp_path / label / f"{label.lower()}.1001.exr",
+            pixels,
+            channels=[name],
+            tile=(8, 8) if tiled and label != "T1" else None,
+        )
     return files
 
 
@@ -58,8 +62,9 @@ def test_grey_inputs_with_colour_w_give_rgb(tmp_path, monkeypatch):
     render_by("bands", monkeypatch, *(f.parent for f in files.values()), tmp_path / "o" / "c.####.exr")
     out = tmp_path / "o" / "c.1001.exr"
     assert out_channels(out) == ("R", "G", "B")
-    np.testing.assert_allclose(stored(out), blend(stored(files["T0"]), stored(files["T1"]), stored(files["W"])),
-                               rtol=1e-6)
+    np.testing.assert_allclose(
+        stored(out), blend(stored(files["T0"]), stored(files["T1"]), stored(files["W"])), rtol=1e-6
+    )
 
 
 def layered(path, seed):
@@ -71,15 +76,24 @@ def layered(path, seed):
 
 
 def layered_inputs(tmp_path):
-    return {label: layered(tmp_path / label / f"{label.lower()}.1001.exr", seed)
-            for seed, label in enumerate(("T0", "T1", "W"))}
+    return {
+        label: layered(tmp_path / label / f"{label.lower()}.1001.exr", seed)
+        for seed, label in enumerate(("T0", "T1", "W"))
+    }
 
 
 @pytest.mark.parametrize("path", PATHS)
 def test_picked_layer_writes_plain_names(tmp_path, monkeypatch, path):
     files = layered_inputs(tmp_path)
-    render_by(path, monkeypatch, *(f.parent for f in files.values()), tmp_path / "o" / "c.####.exr",
-              t0_layer="diffuse", t1_layer="diffuse", w_layer="diffuse")
+    render_by(
+        path,
+        monkeypatch,
+        *(f.parent for f in files.values()),
+        tmp_path / "o" / "c.####.exr",
+        t0_layer="diffuse",
+        t1_layer="diffuse",
+        w_layer="diffuse",
+    )
     out = tmp_path / "o" / "c.1001.exr"
     assert out_channels(out) == ("R", "G", "B", "A")
     rgb = ["diffuse.R", "diffuse.G", "diffuse.B"]
@@ -92,8 +106,15 @@ def test_picked_layer_writes_plain_names(tmp_path, monkeypatch, path):
 
 def test_one_channel_picked_by_its_full_name(tmp_path, monkeypatch):
     files = layered_inputs(tmp_path)
-    render_by("bands", monkeypatch, *(f.parent for f in files.values()), tmp_path / "o" / "c.####.exr",
-              t0_layer="depth.Z", t1_layer="depth.Z", w_layer="B")
+    render_by(
+        "bands",
+        monkeypatch,
+        *(f.parent for f in files.values()),
+        tmp_path / "o" / "c.####.exr",
+        t0_layer="depth.Z",
+        t1_layer="depth.Z",
+        w_layer="B",
+    )
     out = tmp_path / "o" / "c.1001.exr"
     assert out_channels(out) == ("Z",)
     ref = blend(stored(files["T0"], ["depth.Z"]), stored(files["T1"], ["depth.Z"]), stored(files["W"], ["B"]))
@@ -102,8 +123,7 @@ def test_one_channel_picked_by_its_full_name(tmp_path, monkeypatch):
 
 def test_vector_layer_is_three_channels_not_its_y(tmp_path, monkeypatch):
     files = layered_inputs(tmp_path)
-    render_by("bands", monkeypatch, *(f.parent for f in files.values()), tmp_path / "o" / "c.####.exr",
-              w_layer="N")
+    render_by("bands", monkeypatch, *(f.parent for f in files.values()), tmp_path / "o" / "c.####.exr", w_layer="N")
     xyz = stored(files["W"], ["N.X", "N.Y", "N.Z"])
     t0, t1 = (stored(files[k], ["R", "G", "B"]) for k in ("T0", "T1"))
     np.testing.assert_allclose(stored(tmp_path / "o" / "c.1001.exr")[:, :, :3], blend(t0, t1, xyz), rtol=1e-6)

@@ -31,8 +31,27 @@ def test_every_half_converts_to_the_same_float():
 @pytest.mark.parametrize("shape", [(7, 5, 3), (1, 9, 4), (300, 2, 1)])
 def test_floats_round_to_the_same_halves(shape):
     rng = np.random.default_rng(len(shape))
-    edges = np.array([0.0, -0.0, 65504, 65519, 65520, 1e9, -1e9, np.inf, -np.inf, np.nan, 5.96e-8, 2.98e-8,
-                      2.99e-8, 2049, 2051, 1 / 3], np.float32)
+    edges = np.array(
+        [
+            0.0,
+            -0.0,
+            65504,
+            65519,
+            65520,
+            1e9,
+            -1e9,
+            np.inf,
+            -np.inf,
+            np.nan,
+            5.96e-8,
+            2.98e-8,
+            2.99e-8,
+            2049,
+            2051,
+            1 / 3,
+        ],
+        np.float32,
+    )
     x = (rng.standard_normal(shape) * 3000).astype(np.float32)
     x.reshape(-1)[: min(x.size, edges.size)] = edges[: x.size]
     got = to_half(x)

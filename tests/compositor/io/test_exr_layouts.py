@@ -43,8 +43,10 @@ def make(path, layout, seed, **kw):
 
 
 def inputs(tmp_path, layouts, **kw):
-    return {label: make(tmp_path / label / f"{label.lower()}.1001.exr", layout, seed, **kw)
-            for seed, (label, layout) in enumerate(layouts.items())}
+    return {
+        label: make(tmp_path / label / f"{label.lower()}.1001.exr", layout, seed, **kw)
+        for seed, (label, layout) in enumerate(layouts.items())
+    }
 
 
 def check(out, files, atol=1e-6):
@@ -78,8 +80,12 @@ def test_mip_files_hold_other_values_below_level_0(tmp_path):
 @pytest.mark.parametrize("compression", EXR_COMPRESSIONS)
 @pytest.mark.parametrize("tiled", [False, True], ids=["scanline", "tiled"])
 def test_every_compression(tmp_path, monkeypatch, compression, tiled):
-    files = inputs(tmp_path, {"T0": "scanline", "T1": "scanline", "W": "scanline"}, compression=compression,
-                   tile=(16, 24) if tiled else None)
+    files = inputs(
+        tmp_path,
+        {"T0": "scanline", "T1": "scanline", "W": "scanline"},
+        compression=compression,
+        tile=(16, 24) if tiled else None,
+    )
     render_by("bands", monkeypatch, *(f.parent for f in files.values()), tmp_path / "out" / "c.####.exr")
     check(tmp_path / "out" / "c.1001.exr", files)  # lossy codecs too: the reference is what they store
 
@@ -88,8 +94,7 @@ def test_every_compression(tmp_path, monkeypatch, compression, tiled):
 @pytest.mark.parametrize("pixel_type", ["half", "float"])
 def test_half_and_float_inputs_with_half_output(tmp_path, monkeypatch, pixel_type, path):
     files = inputs(tmp_path, {"T0": "tiles-16x24", "T1": "scanline", "W": "mip"}, pixel_type=pixel_type)
-    render_by(path, monkeypatch, *(f.parent for f in files.values()), tmp_path / "out" / "c.####.exr",
-              exr_type="half")
+    render_by(path, monkeypatch, *(f.parent for f in files.values()), tmp_path / "out" / "c.####.exr", exr_type="half")
     ref = blend(*(stored(files[k]) for k in ("T0", "T1", "W")))
     np.testing.assert_allclose(stored(tmp_path / "out" / "c.1001.exr"), ref, rtol=2**-10, atol=2**-20)
 
@@ -100,8 +105,13 @@ def test_uint_id_channels_keep_their_values(tmp_path, monkeypatch, path):
     files = {}
     for label in ("T0", "T1"):
         ids = rng.integers(0, 5000, size=(HEIGHT, WIDTH, 1)).astype(np.uint32)
-        files[label] = write_exr(tmp_path / label / "id.1001.exr", ids, pixel_type="uint", channels=["id"],
-                                 tile=(16, 24) if label == "T0" else None)
+        files[label] = write_exr(
+            tmp_path / label / "id.1001.exr",
+            ids,
+            pixel_type="uint",
+            channels=["id"],
+            tile=(16, 24) if label == "T0" else None,
+        )
     files["W"] = make(tmp_path / "W" / "w.1001.exr", "tiles-5x7", 9, channels=["R", "G", "B"])
     render_by(path, monkeypatch, *(f.parent for f in files.values()), tmp_path / "out" / "c.####.exr")
     ref = blend(*(stored(files[k]) for k in ("T0", "T1", "W")))
@@ -114,8 +124,14 @@ def test_default_bands_over_tiles_that_do_not_divide_them(tmp_path):
     from compositor import render
 
     rng = np.random.default_rng(2)
-    files = {label: write_exr(tmp_path / label / "x.1001.exr", rng.random((300, 70, 3), dtype=np.float32),
-                              tile=(64, 96) if label != "T1" else None) for label in ("T0", "T1", "W")}
+    files = {
+        label: write_exr(
+            tmp_path / label / "x.1001.exr",
+            rng.random((300, 70, 3), dtype=np.float32),
+            tile=(64, 96) if label != "T1" else None,
+        )
+        for label in ("T0", "T1", "W")
+    }
     render(*(str(f.parent) for f in files.values()), str(tmp_path / "o" / "c.####.exr"), exr_type="float")
     check(tmp_path / "o" / "c.1001.exr", files)
 
@@ -153,8 +169,11 @@ def test_each_tile_row_is_decoded_once_per_frame(tmp_path, origin_y):
 
 
 def test_inspect_names_tiles_levels_and_line_order(tmp_path):
-    files = {"T0": make(tmp_path / "a.exr", "tiles-16x24", 0), "T1": make(tmp_path / "b.exr", "mip", 1),
-             "W": make(tmp_path / "c.exr", "decreasing", 2)}
+    files = {
+        "T0": make(tmp_path / "a.exr", "tiles-16x24", 0),
+        "T1": make(tmp_path / "b.exr", "mip", 1),
+        "W": make(tmp_path / "c.exr", "decreasing", 2),
+    }
     rip = make(tmp_path / "r.exr", "rip", 3)
     report = inspect_inputs(str(files["T0"]), str(files["T1"]), str(rip))
     text = format_report(report)
@@ -182,8 +201,11 @@ def test_unreadable_tile_is_a_clear_error_with_no_output(tmp_path, monkeypatch, 
     rng = np.random.default_rng(8)
     for label in ("T0", "T1", "W"):
         for frame in (1001, 1002):
-            write_exr(tmp_path / label / f"{label.lower()}.{frame}.exr", rng.random((HEIGHT, WIDTH, 3), dtype=np.float32),
-                      tile=(16, 16))
+            write_exr(
+                tmp_path / label / f"{label.lower()}.{frame}.exr",
+                rng.random((HEIGHT, WIDTH, 3), dtype=np.float32),
+                tile=(16, 16),
+            )
     victim = tmp_path / "T1" / "t1.1002.exr"
     if damage == "damaged":
         _damage_one_tile(victim)

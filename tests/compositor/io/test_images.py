@@ -142,7 +142,7 @@ def test_png_alpha_is_read_straight(tmp_path):
 
 
 def test_png_16_bit(tmp_path):
-    data = (np.arange(12, dtype=np.uint16).reshape(2, 2, 3) * 5000)
+    data = np.arange(12, dtype=np.uint16).reshape(2, 2, 3) * 5000
     px, _ = load(write_file(tmp_path / "a.png", data))
     assert px.dtype == np.uint16
     np.testing.assert_array_equal(px, data)
@@ -173,9 +173,21 @@ def test_grey_alpha_png(tmp_path):
     assert len(sel.colour) == 1 and sel.alpha is not None
 
 
-@pytest.mark.parametrize("ext, dtype", [("tif", np.uint8), ("tif", np.uint16), ("tif", np.float32), ("jpg", np.uint8), ("dpx", np.uint16), ("hdr", np.float32)])
+@pytest.mark.parametrize(
+    "ext, dtype",
+    [
+        ("tif", np.uint8),
+        ("tif", np.uint16),
+        ("tif", np.float32),
+        ("jpg", np.uint8),
+        ("dpx", np.uint16),
+        ("hdr", np.float32),
+    ],
+)
 def test_other_formats_read(tmp_path, ext, dtype):
-    data = (np.random.default_rng(2).random((8, 8, 3)) * (255 if dtype == np.uint8 else 65535 if dtype == np.uint16 else 2)).astype(dtype)
+    data = (
+        np.random.default_rng(2).random((8, 8, 3)) * (255 if dtype == np.uint8 else 65535 if dtype == np.uint16 else 2)
+    ).astype(dtype)
     px, _ = load(write_file(tmp_path / f"a.{ext}", data))
     assert px.shape == (8, 8, 3)
 
@@ -206,7 +218,9 @@ def test_empty_and_garbage_files(tmp_path):
 def test_write_is_atomic_and_round_trips(tmp_path):
     data = np.random.default_rng(3).random((4, 5, 4), dtype=np.float32)
     path = str(tmp_path / "o.exr")
-    write_image(path, data, FileFormat("float", (("compression", "zip"),)), ("R", "G", "B", "A"), (("bary-comp:version", "x"),))
+    write_image(
+        path, data, FileFormat("float", (("compression", "zip"),)), ("R", "G", "B", "A"), (("bary-comp:version", "x"),)
+    )
     np.testing.assert_array_equal(read_file(path), data)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o.exr"]
 
@@ -225,8 +239,16 @@ def test_one_pixel_image_is_fine(tmp_path):
 
 
 def test_blender_multilayer_defaults_to_the_combined_layer(tmp_path):
-    names = ["ViewLayer.Combined.A", "ViewLayer.Combined.B", "ViewLayer.Combined.G", "ViewLayer.Combined.R",
-             "ViewLayer.Depth.Z", "ViewLayer.AO.B", "ViewLayer.AO.G", "ViewLayer.AO.R"]
+    names = [
+        "ViewLayer.Combined.A",
+        "ViewLayer.Combined.B",
+        "ViewLayer.Combined.G",
+        "ViewLayer.Combined.R",
+        "ViewLayer.Depth.Z",
+        "ViewLayer.AO.B",
+        "ViewLayer.AO.G",
+        "ViewLayer.AO.R",
+    ]
     data = np.zeros((2, 2, 8), np.float32)
     data[..., 3] = 0.75  # Combined.R
     data[..., 0] = 1.0  # Combined.A

@@ -10,8 +10,9 @@ from tests.imagefiles import write_file
 
 
 # EXR stores channels sorted by name: "A" comes before "depth".
-@pytest.mark.parametrize("names, colour, alpha", [(("Z",), (0,), None), (("A", "depth"), (1,), 0),
-                                                  (("A",), (0,), None)])
+@pytest.mark.parametrize(
+    "names, colour, alpha", [(("Z",), (0,), None), (("A", "depth"), (1,), 0), (("A",), (0,), None)]
+)
 def test_a_lone_channel_is_the_colour(tmp_path, names, colour, alpha):
     pixels = np.zeros((2, 3, len(names)), np.float32)
     path = write_file(tmp_path / "c.exr", pixels, channels=names)

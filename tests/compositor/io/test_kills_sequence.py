@@ -15,14 +15,17 @@ def _touch(folder, *names):
         (folder / name).write_bytes(b"")
 
 
-@pytest.mark.parametrize("frame, name", [(0, "x.0000.exr"), (7, "x.0007.exr"), (-12, "x.-0012.exr"),
-                                         (12345, "x.12345.exr")])
+@pytest.mark.parametrize(
+    "frame, name", [(0, "x.0000.exr"), (7, "x.0007.exr"), (-12, "x.-0012.exr"), (12345, "x.12345.exr")]
+)
 def test_paths_of_frames(frame, name):
     assert FramePattern("x.", 4, ".exr").path(frame) == name
 
 
-@pytest.mark.parametrize("digits, belongs", [("1001", True), ("-0012", True), ("10000", True), ("00001", False),
-                                             ("101", False), ("0101", True)])
+@pytest.mark.parametrize(
+    "digits, belongs",
+    [("1001", True), ("-0012", True), ("10000", True), ("00001", False), ("101", False), ("0101", True)],
+)
 def test_which_digits_belong_to_a_four_digit_sequence(digits, belongs):
     assert FramePattern("x.", 4, ".exr").matches_digits(digits) is belongs
 

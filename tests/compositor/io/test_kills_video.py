@@ -19,8 +19,9 @@ def _reference(rgb, pix_fmt):
     s = 2.0 ** (bits - 8)
     rgb = np.clip(rgb.astype(np.float64), 0, 1)
     h, w = rgb.shape[:2]
-    rgb = np.pad(rgb, ((0, h % 2 if "420" in pix_fmt else 0), (0, w % 2 if "444" not in pix_fmt else 0), (0, 0)),
-                 mode="edge")
+    rgb = np.pad(
+        rgb, ((0, h % 2 if "420" in pix_fmt else 0), (0, w % 2 if "444" not in pix_fmt else 0), (0, 0)), mode="edge"
+    )
     r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
     luma = KR * r + KG * g + KB * b
     y = 16 * s + 219 * s * luma

@@ -20,8 +20,14 @@ def _spec(path):
 
 def test_metadata_of_every_kind_and_format_attributes_reach_the_file(tmp_path):
     pixels = np.random.default_rng(1).random((3, 4, 4)).astype(np.float32)
-    metadata = (("bary:flag", True), ("bary:count", 7), ("bary:gain", 0.5), ("bary:note", "lily"),
-                ("FramesPerSecond", (24000, 1001)), ("bary:vector", (0.25, 0.5, 0.75)))
+    metadata = (
+        ("bary:flag", True),
+        ("bary:count", 7),
+        ("bary:gain", 0.5),
+        ("bary:note", "lily"),
+        ("FramesPerSecond", (24000, 1001)),
+        ("bary:vector", (0.25, 0.5, 0.75)),
+    )
     path = tmp_path / "m.exr"
     write_image(str(path), pixels, FileFormat("float", (("compression", "piz"),)), ("R", "G", "B", "A"), metadata)
     spec, got = _spec(path)
@@ -47,8 +53,9 @@ def test_three_channels_have_no_alpha(tmp_path):
 
 def test_other_tuples_are_not_written(tmp_path):
     path = tmp_path / "t.exr"
-    write_image(str(path), np.zeros((2, 2, 3), np.float32), FileFormat("float"), ("R", "G", "B"),
-                (("bary:ints", (1, 2, 3)),))
+    write_image(
+        str(path), np.zeros((2, 2, 3), np.float32), FileFormat("float"), ("R", "G", "B"), (("bary:ints", (1, 2, 3)),)
+    )
     spec, _ = _spec(path)
     assert spec.getattribute("bary:ints") is None
 
@@ -61,10 +68,16 @@ def test_rgba_tiff_from_a_render_marks_its_alpha(tmp_path):
 
     rng = np.random.default_rng(4)
     for label in ("T0", "T1", "W"):
-        write_sequence(tmp_path / label, label.lower(), {1: rng.random((3, 4, 4), dtype=np.float32)}, ext="exr",
-                       channels=["R", "G", "B", "A"])
-    result = CliRunner().invoke(render_app, [str(tmp_path / k) for k in ("T0", "T1", "W")] + [
-        "-o", str(tmp_path / "o.####.tif"), "-q"])
+        write_sequence(
+            tmp_path / label,
+            label.lower(),
+            {1: rng.random((3, 4, 4), dtype=np.float32)},
+            ext="exr",
+            channels=["R", "G", "B", "A"],
+        )
+    result = CliRunner().invoke(
+        render_app, [str(tmp_path / k) for k in ("T0", "T1", "W")] + ["-o", str(tmp_path / "o.####.tif"), "-q"]
+    )
     assert result.exit_code == 0, result.output
     spec, _ = _spec(tmp_path / "o.0001.tif")
     assert spec.nchannels == 4 and spec.alpha_channel == 3

@@ -72,10 +72,37 @@ def test_a_dangling_link_counts_as_existing(tmp_path, inputs):
 def test_the_render_and_the_contact_sheet_use_it(seqs):
     """Both commands refuse an output inside an input directory with the same words."""
     tmp, _ = seqs
-    render = subprocess.run([sys.executable, "-m", "compositor", str(tmp / "T0"), str(tmp / "T1"), str(tmp / "W"), "-o",
-                             str(tmp / "T0" / "c.####.png")], capture_output=True, text=True)
-    sheet = subprocess.run([sys.executable, "-m", "compositor", "preview", str(tmp / "T0"), str(tmp / "T1"), str(tmp / "W"), "--frame",
-                            "1001", "-o", str(tmp / "T0" / "sheet.png")], capture_output=True, text=True)
+    render = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "compositor",
+            str(tmp / "T0"),
+            str(tmp / "T1"),
+            str(tmp / "W"),
+            "-o",
+            str(tmp / "T0" / "c.####.png"),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    sheet = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "compositor",
+            "preview",
+            str(tmp / "T0"),
+            str(tmp / "T1"),
+            str(tmp / "W"),
+            "--frame",
+            "1001",
+            "-o",
+            str(tmp / "T0" / "sheet.png"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     for result in (render, sheet):
         assert result.returncode == 2 and "inside the input directory" in result.stderr + result.stdout
     assert sorted(os.listdir(tmp / "T0")) == [f"x.{f}.png" for f in range(1001, 1005)]

@@ -14,7 +14,9 @@ def test_round_trip_through_libpng(tmp_path, channels, dtype, level):
     top = np.iinfo(dtype).max
     pixels = np.random.default_rng(channels).integers(0, top + 1, size=(7, 9, channels)).astype(dtype)
     path = tmp_path / "a.png"
-    path.write_bytes(encode_png(pixels, level=level, text=(("Software", "bary-comp"), ("bary-comp:T0", "ü/x.####.png"))))
+    path.write_bytes(
+        encode_png(pixels, level=level, text=(("Software", "bary-comp"), ("bary-comp:T0", "ü/x.####.png")))
+    )
     import OpenImageIO as oiio
 
     config = oiio.ImageSpec()
@@ -52,6 +54,8 @@ def test_cli_png_is_read_back_by_libpng(seqs):
     from compositor.cli.app import render_app
 
     root, _ = seqs
-    r = CliRunner().invoke(render_app, [str(root / "T0"), str(root / "T1"), str(root / "W"), "-o", str(root / "o" / "c.####.png")])
+    r = CliRunner().invoke(
+        render_app, [str(root / "T0"), str(root / "T1"), str(root / "W"), "-o", str(root / "o" / "c.####.png")]
+    )
     assert r.exit_code == 0, r.output
     assert read_file(root / "o" / "c.1001.png").shape == (12, 16, 3)

@@ -26,8 +26,13 @@ def _png(ihdr: tuple, rows: bytes, extra: bytes = b"") -> bytes:
     """A PNG from raw filtered scanlines; ``ihdr`` is (width, height, bits, colour type, interlace)."""
     width, height, bits, colour_type, interlace = ihdr
     header = struct.pack(">IIBBBBB", width, height, bits, colour_type, 0, 0, interlace)
-    return (png_read.SIGNATURE + _chunk(b"IHDR", header) + extra + _chunk(b"IDAT", zlib.compress(rows))
-            + _chunk(b"IEND", b""))
+    return (
+        png_read.SIGNATURE
+        + _chunk(b"IHDR", header)
+        + extra
+        + _chunk(b"IDAT", zlib.compress(rows))
+        + _chunk(b"IEND", b"")
+    )
 
 
 def _libpng_codes(path) -> np.ndarray:
@@ -79,13 +84,17 @@ def test_many_idat_chunks_and_wide_rows():
     np.testing.assert_array_equal(png_read.decode(data), rows[:, 1:].reshape(5, 30000, 3))
 
 
-@pytest.mark.parametrize("ihdr,extra", [
-    ((4, 2, 8, 3, 0), _chunk(b"PLTE", bytes(range(12)))),  # palette
-    ((4, 2, 8, 4, 0), b""),  # grey + alpha
-    ((4, 2, 1, 0, 0), b""),  # 1-bit grey
-    ((4, 2, 8, 2, 1), b""),  # Adam7 interlaced
-    ((4, 2, 8, 2, 0), _chunk(b"tRNS", b"\0\1\0\2\0\3")),  # RGB with a transparency key
-], ids=["palette", "grey-alpha", "1-bit", "interlaced", "trns"])
+@pytest.mark.parametrize(
+    "ihdr,extra",
+    [
+        ((4, 2, 8, 3, 0), _chunk(b"PLTE", bytes(range(12)))),  # palette
+        ((4, 2, 8, 4, 0), b""),  # grey + alpha
+        ((4, 2, 1, 0, 0), b""),  # 1-bit grey
+        ((4, 2, 8, 2, 1), b""),  # Adam7 interlaced
+        ((4, 2, 8, 2, 0), _chunk(b"tRNS", b"\0\1\0\2\0\3")),  # RGB with a transparency key
+    ],
+    ids=["palette", "grey-alpha", "1-bit", "interlaced", "trns"],
+)
 def test_other_layouts_are_left_to_the_general_reader(ihdr, extra):
     assert png_read.decode(_png(ihdr, b"\0" * 64, extra)) is None
 
@@ -99,11 +108,15 @@ def _idat_offset(data: bytes) -> int:
     return data.index(b"IDAT") + 4
 
 
-@pytest.mark.parametrize("damage,message", [
-    (lambda d: d[:-30], "truncated"),
-    (lambda d: d[: _idat_offset(d) + 5] + bytes([d[_idat_offset(d) + 5] ^ 0xFF]) + d[_idat_offset(d) + 6 :], "CRC"),
-    (lambda d: b"\x89PNX" + d[4:], "signature"),
-], ids=["truncated", "crc", "signature"])
+@pytest.mark.parametrize(
+    "damage,message",
+    [
+        (lambda d: d[:-30], "truncated"),
+        (lambda d: d[: _idat_offset(d) + 5] + bytes([d[_idat_offset(d) + 5] ^ 0xFF]) + d[_idat_offset(d) + 6 :], "CRC"),
+        (lambda d: b"\x89PNX" + d[4:], "signature"),
+    ],
+    ids=["truncated", "crc", "signature"],
+)
 def test_damaged_files_raise(tmp_path, damage, message):
     _, data = _rgb_file(tmp_path)
     with pytest.raises(png_read.PngError, match=message):
@@ -129,14 +142,21 @@ def test_bad_adler32_is_an_error():
     rows = b"\0" + b"\1\2\3" * 4
     stream = zlib.compress(rows)
     header = struct.pack(">IIBBBBB", 4, 1, 8, 2, 0, 0, 0)
-    data = png_read.SIGNATURE + _chunk(b"IHDR", header) + _chunk(b"IDAT", stream[:-1] + bytes([stream[-1] ^ 1])) + _chunk(b"IEND", b"")
+    data = (
+        png_read.SIGNATURE
+        + _chunk(b"IHDR", header)
+        + _chunk(b"IDAT", stream[:-1] + bytes([stream[-1] ^ 1]))
+        + _chunk(b"IEND", b"")
+    )
     with pytest.raises(png_read.PngError, match="damaged"):
         png_read.decode(data)
 
 
 def test_bad_deflate_stream_is_an_error():
     header = struct.pack(">IIBBBBB", 4, 1, 8, 0, 0, 0, 0)
-    data = png_read.SIGNATURE + _chunk(b"IHDR", header) + _chunk(b"IDAT", b"\x78\x9c\xff\xff\xff") + _chunk(b"IEND", b"")
+    data = (
+        png_read.SIGNATURE + _chunk(b"IHDR", header) + _chunk(b"IDAT", b"\x78\x9c\xff\xff\xff") + _chunk(b"IEND", b"")
+    )
     with pytest.raises(png_read.PngError, match="damaged"):
         png_read.decode(data)
 

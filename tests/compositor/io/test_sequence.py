@@ -25,8 +25,15 @@ def touch_frames(folder, name, frames, pad=4, ext="png"):
 
 @pytest.mark.parametrize(
     "text, pad",
-    [("a/lily.####.exr", 4), ("a/lily.%04d.exr", 4), ("a/lily.@@@@.exr", 4), ("a/lily.#.exr", 1),
-     ("a/lily.%d.exr", 1), ("a/lily.$F4.exr", 4), ("a/lily.1001-1048####.exr", 4)],
+    [
+        ("a/lily.####.exr", 4),
+        ("a/lily.%04d.exr", 4),
+        ("a/lily.@@@@.exr", 4),
+        ("a/lily.#.exr", 1),
+        ("a/lily.%d.exr", 1),
+        ("a/lily.$F4.exr", 4),
+        ("a/lily.1001-1048####.exr", 4),
+    ],
 )
 def test_notations_give_padding(text, pad):
     p = parse_pattern(text)
@@ -139,7 +146,9 @@ def test_names_with_spaces_and_unicode(tmp_path):
     assert resolve_source("T0", str(folder / "lily pond.####.png")).frames == (1, 2)
 
 
-@pytest.mark.parametrize("text, frames", [("1001-1004", (1001, 1002, 1003, 1004)), ("1-9x4", (1, 5, 9)), ("1,5,9", (1, 5, 9)), ("3", (3,))])
+@pytest.mark.parametrize(
+    "text, frames", [("1001-1004", (1001, 1002, 1003, 1004)), ("1-9x4", (1, 5, 9)), ("1,5,9", (1, 5, 9)), ("3", (3,))]
+)
 def test_parse_frames(text, frames):
     assert parse_frames(text) == frames
 

@@ -31,8 +31,9 @@ def test_remove_all_removes_every_folder_in_flight(tmp_path):
 
 
 def test_remove_stale_removes_only_folders_of_runs_that_are_gone(tmp_path):
-    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
-                          text=True, check=True)
+    gone = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True, check=True
+    )
     dead_pid = int(gone.stdout)
     (tmp_path / f".bctmp-{dead_pid}-0").mkdir()
     (tmp_path / f".bctmp-{dead_pid}-0" / "c.exr").write_bytes(b"half")

@@ -17,8 +17,14 @@ def smooth_inputs(root, n=6, size=(48, 64)):
     for label, phase in (("T0", 0.0), ("T1", 1.0), ("W", 2.0)):
         seq = {}
         for f in range(1, n + 1):
-            rgb = np.stack([0.5 + 0.4 * np.sin(6 * x + phase + f * 0.2), 0.5 + 0.4 * np.cos(5 * y + phase),
-                            0.5 + 0.3 * np.sin(4 * (x + y) + f * 0.1)], axis=2)
+            rgb = np.stack(
+                [
+                    0.5 + 0.4 * np.sin(6 * x + phase + f * 0.2),
+                    0.5 + 0.4 * np.cos(5 * y + phase),
+                    0.5 + 0.3 * np.sin(4 * (x + y) + f * 0.1),
+                ],
+                axis=2,
+            )
             seq[f] = np.rint(rgb * 255).astype(np.uint8)
         write_sequence(root / label, label.lower(), seq)
         frames[label] = seq
@@ -36,8 +42,16 @@ def decode(path):
     with av.open(str(path)) as c:
         s = c.streams.video[0]
         cc = s.codec_context
-        info = dict(rate=s.average_rate, pix_fmt=cc.pix_fmt, primaries=cc.color_primaries, trc=cc.color_trc,
-                    space=cc.colorspace, range=cc.color_range, width=s.width, height=s.height)
+        info = dict(
+            rate=s.average_rate,
+            pix_fmt=cc.pix_fmt,
+            primaries=cc.color_primaries,
+            trc=cc.color_trc,
+            space=cc.colorspace,
+            range=cc.color_range,
+            width=s.width,
+            height=s.height,
+        )
         frames = []
         matrix = {"dst_colorspace": "ITU709"} if cc.colorspace == 1 else {}
         for fr in c.decode(video=0):
@@ -74,7 +88,9 @@ def ffmpeg_reference_psnr(refs, tmp_path):
 def test_mp4_plays_with_right_count_rate_format_tags_and_quality(tmp_path):
     frames = smooth_inputs(tmp_path)
     out = tmp_path / "c.mp4"
-    r = runner.invoke(render_app, [str(tmp_path / "T0"), str(tmp_path / "T1"), str(tmp_path / "W"), "-o", str(out), "--fps", "25"])
+    r = runner.invoke(
+        render_app, [str(tmp_path / "T0"), str(tmp_path / "T1"), str(tmp_path / "W"), "-o", str(out), "--fps", "25"]
+    )
     assert r.exit_code == 0, r.output
     decoded, info = decode(out)
     assert len(decoded) == 6
@@ -99,7 +115,9 @@ def test_ffv1_is_lossless_against_png(tmp_path):
 
 def test_odd_size_is_padded_to_even(tmp_path):
     smooth_inputs(tmp_path, n=2, size=(33, 47))
-    r = runner.invoke(render_app, [str(tmp_path / "T0"), str(tmp_path / "T1"), str(tmp_path / "W"), "-o", str(tmp_path / "o.mp4")])
+    r = runner.invoke(
+        render_app, [str(tmp_path / "T0"), str(tmp_path / "T1"), str(tmp_path / "W"), "-o", str(tmp_path / "o.mp4")]
+    )
     assert r.exit_code == 0, r.output
     decoded, info = decode(tmp_path / "o.mp4")
     assert (info["width"], info["height"]) == (48, 34)
@@ -108,7 +126,18 @@ def test_odd_size_is_padded_to_even(tmp_path):
 
 def test_codec_must_fit_the_container(tmp_path):
     smooth_inputs(tmp_path, n=1)
-    r = runner.invoke(render_app, [str(tmp_path / "T0"), str(tmp_path / "T1"), str(tmp_path / "W"), "-o", str(tmp_path / "o.webm"), "--codec", "h264"])
+    r = runner.invoke(
+        render_app,
+        [
+            str(tmp_path / "T0"),
+            str(tmp_path / "T1"),
+            str(tmp_path / "W"),
+            "-o",
+            str(tmp_path / "o.webm"),
+            "--codec",
+            "h264",
+        ],
+    )
     assert r.exit_code == 2 and "webm" in r.output
     assert not (tmp_path / "o.webm").exists()
 

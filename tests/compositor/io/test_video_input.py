@@ -59,8 +59,15 @@ def test_decode_matches_numpy(tmp_path, name, encoder, pix_fmt, matrix, full_ran
     decoder.close()
 
 
-@pytest.mark.parametrize("trc,space", [(1, "sRGB Encoded Rec.709 (sRGB)"), (13, "sRGB Encoded Rec.709 (sRGB)"),
-                                       (None, "sRGB Encoded Rec.709 (sRGB)"), (8, "Linear Rec.709 (sRGB)")])
+@pytest.mark.parametrize(
+    "trc,space",
+    [
+        (1, "sRGB Encoded Rec.709 (sRGB)"),
+        (13, "sRGB Encoded Rec.709 (sRGB)"),
+        (None, "sRGB Encoded Rec.709 (sRGB)"),
+        (8, "Linear Rec.709 (sRGB)"),
+    ],
+)
 def test_transfer_decides_the_colour_space(tmp_path, trc, space):
     """BT.709, sRGB and untagged transfers take the display-referred path; linear is scene-linear."""
     path = write_video(tmp_path / "v.mkv", "ffv1", "yuv444p", matrix=None, full_range=None, frames=2, trc=trc)
@@ -99,7 +106,11 @@ def test_codes_decode_as_stored(tmp_path):
 GOPS = [
     ("gop.mp4", "libx264", {"x264-params": "keyint=4:min-keyint=4:bframes=2:scenecut=0"}),
     # x265's open GOPs: the pictures before a CRA in display order need the GOP before it.
-    ("gop_hevc.mp4", "libx265", {"x265-params": "log-level=error:keyint=4:min-keyint=4:bframes=3:open-gop=1:scenecut=0"}),
+    (
+        "gop_hevc.mp4",
+        "libx265",
+        {"x265-params": "log-level=error:keyint=4:min-keyint=4:bframes=3:open-gop=1:scenecut=0"},
+    ),
     ("gop_vp9.webm", "libvpx-vp9", {"g": "4", "auto-alt-ref": "1", "lag-in-frames": "8"}),
 ]
 
@@ -130,8 +141,19 @@ def test_prores_t1_with_png_sequences(tmp_path):
     t1 = write_video(tmp_path / "t1.mov", "prores_ks", "yuv422p10le")
     t0 = _pngs(tmp_path, "T0", 12, 1)
     w = _pngs(tmp_path, "W", 12, 2)
-    result = runner.invoke(render_app, [str(tmp_path / "T0"), str(t1), str(tmp_path / "W"), "-o",
-                                        str(tmp_path / "out" / "c.####.exr"), "--exr-type", "float", "-q"])
+    result = runner.invoke(
+        render_app,
+        [
+            str(tmp_path / "T0"),
+            str(t1),
+            str(tmp_path / "W"),
+            "-o",
+            str(tmp_path / "out" / "c.####.exr"),
+            "--exr-type",
+            "float",
+            "-q",
+        ],
+    )
     assert result.exit_code == 0, result.output
     decoded = decoded_planes(t1)
     for f in (1001, 1006, 1012):
@@ -179,15 +201,21 @@ def test_chunks_are_byte_identical_to_one_run(tmp_path):
     """Farm chunks with a temporal W filter on an H.264 W (B-frames, key frames every 4)."""
     _pngs(tmp_path, "T0", 12, 1)
     t1 = write_video(tmp_path / "t1.mkv", "ffv1", "yuv420p", seed=4)
-    w = write_video(tmp_path / "w.mp4", "libx264", "yuv420p", seed=5,
-                    options={"x264-params": "keyint=4:min-keyint=4:bframes=2:scenecut=0"})
+    w = write_video(
+        tmp_path / "w.mp4",
+        "libx264",
+        "yuv420p",
+        seed=5,
+        options={"x264-params": "keyint=4:min-keyint=4:bframes=2:scenecut=0"},
+    )
     args = [str(tmp_path / "T0"), str(t1), str(w), "-w", "temporal=radius_frames=2", "-q"]
     # Four workers ask the decoders for frames out of order; the chunks decode from seeks.
     whole = runner.invoke(render_app, [*args, "-o", str(tmp_path / "one" / "c.####.png"), "-j", "4"])
     assert whole.exit_code == 0, whole.output
     for chunk in ("1006-1009", "1001-1005", "1010-1012"):
-        result = runner.invoke(render_app, [*args, "-o", str(tmp_path / "farm" / "c.####.png"), "--frames", chunk,
-                                            "-j", "1"])
+        result = runner.invoke(
+            render_app, [*args, "-o", str(tmp_path / "farm" / "c.####.png"), "--frames", chunk, "-j", "1"]
+        )
         assert result.exit_code == 0, result.output
     names = sorted(os.listdir(tmp_path / "one"))
     assert len(names) == 12 and names == sorted(os.listdir(tmp_path / "farm"))
@@ -210,15 +238,17 @@ def test_black_and_hold_outside_the_video(tmp_path):
     w = {f: np.full((48, 64, 3), 255, np.uint8) for f in range(1001, 1005)}
     write_sequence(tmp_path / "W", "w", w)
     args = [str(tmp_path / "T0"), str(t1), str(tmp_path / "W"), "-q"]
-    result = runner.invoke(render_app, [*args, "-o", str(tmp_path / "b" / "c.####.png"), "--missing", "black",
-                                        "--video-start", "1002"])
+    result = runner.invoke(
+        render_app, [*args, "-o", str(tmp_path / "b" / "c.####.png"), "--missing", "black", "--video-start", "1002"]
+    )
     assert result.exit_code == 0, result.output
     frames = [np.rint(reference_rgb(d, None, True) * 255) for d in decoded_planes(t1)]
     got = {f: read_file(tmp_path / "b" / f"c.{f}.png") for f in range(1001, 1005)}
     assert not got[1001].any() and not got[1004].any()
     assert np.array_equal(got[1002], frames[0]) and np.array_equal(got[1003], frames[1])
-    result = runner.invoke(render_app, [*args, "-o", str(tmp_path / "h" / "c.####.png"), "--missing", "hold",
-                                        "--video-start", "1002"])
+    result = runner.invoke(
+        render_app, [*args, "-o", str(tmp_path / "h" / "c.####.png"), "--missing", "hold", "--video-start", "1002"]
+    )
     assert result.exit_code == 0, result.output
     assert np.array_equal(read_file(tmp_path / "h" / "c.1001.png"), frames[0])
     assert np.array_equal(read_file(tmp_path / "h" / "c.1004.png"), frames[1])
@@ -262,7 +292,9 @@ def test_variable_rate_needs_a_fixed_rate(tmp_path):
         assert c.streams.video[0].average_rate == 25 and c.streams.video[0].frames == 6
 
 
-@pytest.mark.parametrize("damage", ["truncated_mp4", "truncated_mkv", "truncated_index", "garbage", "size", "no_video", "pq"])
+@pytest.mark.parametrize(
+    "damage", ["truncated_mp4", "truncated_mkv", "truncated_index", "garbage", "size", "no_video", "pq"]
+)
 def test_bad_videos_fail_before_frame_one(tmp_path, damage):
     _pngs(tmp_path, "T0", 12, 1)
     _pngs(tmp_path, "W", 12, 2)
@@ -271,7 +303,9 @@ def test_bad_videos_fail_before_frame_one(tmp_path, damage):
             v = write_video(tmp_path / "t1.mkv", "ffv1", "yuv444p")
         else:
             # The frame index (moov) first, as "faststart" writes it: the cut keeps it.
-            v = write_video(tmp_path / "t1.mov", "prores_ks", "yuv422p10le", container_options={"movflags": "faststart"})
+            v = write_video(
+                tmp_path / "t1.mov", "prores_ks", "yuv422p10le", container_options={"movflags": "faststart"}
+            )
         data = v.read_bytes()
         v.write_bytes(data[: len(data) * 6 // 10])
         expect = "T1: the video is truncated or damaged: its header says "

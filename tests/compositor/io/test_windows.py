@@ -36,8 +36,9 @@ def make_inputs(tmp_path, case, display=DISPLAY, channels=3):
     for label, ((x, y, w, h), tile) in CASES[case].items():
         x, y = x + display[0] - DISPLAY[0], y + display[1] - DISPLAY[1]  # the same layout moved
         pixels = rng.random((h, w, channels), dtype=np.float32) * (1 if label == "W" else 3)
-        files[label] = write_exr(tmp_path / label / f"{label.lower()}.1001.exr", pixels, origin=(x, y),
-                                 display=display, tile=tile)
+        files[label] = write_exr(
+            tmp_path / label / f"{label.lower()}.1001.exr", pixels, origin=(x, y), display=display, tile=tile
+        )
     return files
 
 
@@ -89,7 +90,9 @@ def test_inputs_with_different_display_windows_are_refused(tmp_path):
     files = make_inputs(tmp_path, "corner-same-inside")
     moved = (DISPLAY[0] + 1, *DISPLAY[1:])
     write_exr(files["T1"], np.zeros((60, 80, 3), np.float32), origin=moved[:2], display=moved)
-    result = CliRunner().invoke(render_app, [str(f.parent) for f in files.values()] + ["-o", str(tmp_path / "o.####.exr")])
+    result = CliRunner().invoke(
+        render_app, [str(f.parent) for f in files.values()] + ["-o", str(tmp_path / "o.####.exr")]
+    )
     assert result.exit_code == 2 and "Traceback" not in result.output
     assert "display window" in result.output and "80x60 at -40,-40" in result.output and "at -39,-40" in result.output
     assert not (tmp_path / "o.1001.exr").exists()

@@ -108,9 +108,14 @@ def test_problems_the_preflight_did_not_reach_are_listed(seqs, tmp_path):
 def test_exr_layers_fps_and_still(tmp_path):
     rng = np.random.default_rng(3)
     frames = {f: rng.random((8, 10, 6), dtype=np.float32) for f in (1, 2)}
-    write_sequence(tmp_path / "W", "w", frames, ext="exr",
-                   channels=["diffuse.R", "diffuse.G", "diffuse.B", "spec.R", "spec.G", "spec.B"],
-                   attrs=[("FramesPerSecond", 25.0)])
+    write_sequence(
+        tmp_path / "W",
+        "w",
+        frames,
+        ext="exr",
+        channels=["diffuse.R", "diffuse.G", "diffuse.B", "spec.R", "spec.G", "spec.B"],
+        attrs=[("FramesPerSecond", 25.0)],
+    )
     for label in ("T0", "T1"):
         write_file(tmp_path / f"{label}.exr", rng.random((8, 10, 3), dtype=np.float32))
     r = run(tmp_path / "T0.exr", tmp_path / "T1.exr", tmp_path / "W", "--w-layer", "diffuse", "--json")

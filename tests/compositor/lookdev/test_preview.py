@@ -113,11 +113,14 @@ def test_input_problems_exit_2_and_write_nothing(seqs, problem):
     assert r.output.count("\n") <= 3 and not out.exists()
 
 
-@pytest.mark.parametrize("args, message", [
-    (["-o", "sheet.jpg"], "ending in .png"),
-    (["-o", "s.png", "--compare", "nope"], "--compare: unknown filter"),
-    (["-o", "s.png", "--frame", "9999"], "lacks frames 9999"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["-o", "sheet.jpg"], "ending in .png"),
+        (["-o", "s.png", "--compare", "nope"], "--compare: unknown filter"),
+        (["-o", "s.png", "--frame", "9999"], "lacks frames 9999"),
+    ],
+)
 def test_usage_errors(seqs, args, message):
     root, _ = seqs
     full = list(args) if "--frame" in args else [*args, "--frame", "1001"]

@@ -54,8 +54,13 @@ def decode_png(data: bytes) -> np.ndarray:
 
 def direct_composite(root, chain_text: str, frame: int, tmp_path) -> np.ndarray:
     """The composite of ``frame`` computed through FrameRenderer.stages, apart from the tuner."""
-    plan = make_plan(str(root / "T0"), str(root / "T1"), str(root / "W"), str(tmp_path / "none" / "c.####.exr"),
-                     RenderOptions(chain=filters.parse(chain_text)))
+    plan = make_plan(
+        str(root / "T0"),
+        str(root / "T1"),
+        str(root / "W"),
+        str(tmp_path / "none" / "c.####.exr"),
+        RenderOptions(chain=filters.parse(chain_text)),
+    )
     renderer = FrameRenderer(plan)
     shown = renderer.to_display(renderer.stages(frame)["composite"])
     return to_uint(shown, 8)
@@ -66,8 +71,14 @@ class Tuner:
         self.root = root
         self.save_path = tmp_path / "look.toml"
         opts = RenderOptions(chain=filters.parse(chain))
-        self.session = TuneSession(str(root / "T0"), str(root / "T1"), str(root / "W"), opts,
-                                   save_path=self.save_path, preview_width=preview_width)
+        self.session = TuneSession(
+            str(root / "T0"),
+            str(root / "T1"),
+            str(root / "W"),
+            opts,
+            save_path=self.save_path,
+            preview_width=preview_width,
+        )
         self.server = make_server(self.session, "127.0.0.1", 0)
         self.url = url_of(self.server)
         self.port = self.server.server_address[1]
@@ -108,6 +119,7 @@ def render_path(frame, chain, view="composite", full=1):
 
 # ---- server, no browser ---------------------------------------------------------------------
 
+
 def test_render_matches_a_direct_computation(tuner, tmp_path):
     status, headers, body = tuner.get(render_path(1002, "hue=shift_deg=90,blur=sigma_px=2"))
     assert status == 200 and headers["Content-Type"] == "image/png"
@@ -137,19 +149,35 @@ def test_render_with_the_denoise_filters_matches_the_pipeline(tuner, tmp_path):
     assert parsed["filters"][1]["values"]["guide"] == "t1"
 
 
-@pytest.mark.parametrize("path", [
-    "/../../etc/passwd", "/%2e%2e/", "/%2e%2e/%2e%2e/etc/passwd", "/static/../cli.py", "/static/", "/static",
-    "/static/tune.js/../../cli.py", "/static/%2e%2e/server.py", "/compositor/cli.py", "/static/index.html/",
-    "//etc/passwd", "/static/tune.js%00.png",
-])
+@pytest.mark.parametrize(
+    "path",
+    [
+        "/../../etc/passwd",
+        "/%2e%2e/",
+        "/%2e%2e/%2e%2e/etc/passwd",
+        "/static/../cli.py",
+        "/static/",
+        "/static",
+        "/static/tune.js/../../cli.py",
+        "/static/%2e%2e/server.py",
+        "/compositor/cli.py",
+        "/static/index.html/",
+        "//etc/passwd",
+        "/static/tune.js%00.png",
+    ],
+)
 def test_path_traversal_and_unknown_paths_are_404(tuner, path):
     status, _, body = tuner.get(path)
     assert status == 404 and body == b"not found\n"
 
 
 def test_page_assets_and_api(tuner):
-    for path, kind in (("/", "text/html"), ("/index.html", "text/html"), ("/static/tune.js", "text/javascript"),
-                       ("/static/tune.css", "text/css")):
+    for path, kind in (
+        ("/", "text/html"),
+        ("/index.html", "text/html"),
+        ("/static/tune.js", "text/javascript"),
+        ("/static/tune.css", "text/css"),
+    ):
         status, headers, body = tuner.get(path)
         assert status == 200 and headers["Content-Type"].startswith(kind) and body
     state = json.loads(tuner.get("/api/state")[2])
@@ -159,18 +187,24 @@ def test_page_assets_and_api(tuner):
     listing = json.loads(tuner.get("/api/filters")[2])
     assert {f["name"] for f in listing["filters"]} >= {"hue", "blur", "temporal"}
     parsed = json.loads(tuner.get("/api/parse?chain=vivid")[2])
-    assert parsed["chain"] == str(filters.preset("vivid")) and [f["name"] for f in parsed["filters"]] == ["hue", "saturation"]
+    assert parsed["chain"] == str(filters.preset("vivid")) and [f["name"] for f in parsed["filters"]] == [
+        "hue",
+        "saturation",
+    ]
 
 
-@pytest.mark.parametrize("query, message", [
-    ("frame=1002&chain=bogus", "unknown filter 'bogus'"),
-    ("frame=1002&chain=blur=sigma_px=-1", "sigma_px"),
-    ("frame=9&chain=", "frame 9 is not in the sequence (1001-1004)"),
-    ("frame=x", "frame must be an integer"),
-    ("frame=1002&view=nope", "view must be one of"),
-    ("frame=1002&format=gif", "format must be png or jpeg"),
-    ("frame=1002&chain=paper=texture=missing-scan.png", "texture missing-scan.png: cannot be read"),
-])
+@pytest.mark.parametrize(
+    "query, message",
+    [
+        ("frame=1002&chain=bogus", "unknown filter 'bogus'"),
+        ("frame=1002&chain=blur=sigma_px=-1", "sigma_px"),
+        ("frame=9&chain=", "frame 9 is not in the sequence (1001-1004)"),
+        ("frame=x", "frame must be an integer"),
+        ("frame=1002&view=nope", "view must be one of"),
+        ("frame=1002&format=gif", "format must be png or jpeg"),
+        ("frame=1002&chain=paper=texture=missing-scan.png", "texture missing-scan.png: cannot be read"),
+    ],
+)
 def test_bad_render_requests_are_400_with_the_message(tuner, query, message):
     status, headers, body = tuner.get("/render?" + query)
     assert status == 400 and headers["Content-Type"] == "application/json"
@@ -183,11 +217,14 @@ def test_save(tuner):
     assert status == 200, out
     assert filters.load_chain(tuner.save_path) == filters.parse("hue=shift_deg=12,temporal=radius_frames=1")
     assert json.loads(out)["command"].endswith('-w "hue=shift_deg=12.0,temporal=radius_frames=1"')
-    status, _, out = tuner.request("POST", "/api/save", json.dumps({"chain": "nope"}).encode(),
-                                   {"Content-Type": "application/json"})
+    status, _, out = tuner.request(
+        "POST", "/api/save", json.dumps({"chain": "nope"}).encode(), {"Content-Type": "application/json"}
+    )
     assert status == 400 and "unknown filter" in json.loads(out)["error"]
     # A cross-site form cannot send JSON: other bodies are refused.
-    status, _, _ = tuner.request("POST", "/api/save", b"chain=hue", {"Content-Type": "application/x-www-form-urlencoded"})
+    status, _, _ = tuner.request(
+        "POST", "/api/save", b"chain=hue", {"Content-Type": "application/x-www-form-urlencoded"}
+    )
     assert status == 400
     assert tuner.request("POST", "/render", b"{}", {"Content-Type": "application/json"})[0] == 404
 
@@ -210,9 +247,24 @@ def test_cli_prints_url_and_stops_on_ctrl_c(seqs, tmp_path, inherited):
     # A process started from a background job inherits SIGINT ignored; Ctrl-C must stop it all the same.
     root, _ = seqs
     proc = subprocess.Popen(
-        [sys.executable, "-m", "compositor", "tune", str(root / "T0"), str(root / "T1"), str(root / "W"),
-         "--no-browser", "-w", "hue=45", "--save", str(tmp_path / "l.toml")],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+        [
+            sys.executable,
+            "-m",
+            "compositor",
+            "tune",
+            str(root / "T0"),
+            str(root / "T1"),
+            str(root / "W"),
+            "--no-browser",
+            "-w",
+            "hue=45",
+            "--save",
+            str(tmp_path / "l.toml"),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
         preexec_fn=lambda: signal.signal(signal.SIGINT, inherited),
     )
     try:
@@ -234,12 +286,26 @@ def test_cli_prints_url_and_stops_on_ctrl_c(seqs, tmp_path, inherited):
 
 
 def test_cli_bad_inputs_exit_2(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "compositor", "tune", str(tmp_path / "a"), str(tmp_path / "b"),
-                        str(tmp_path / "c"), "--no-browser"], capture_output=True, text=True, timeout=SAFETY_NET_S)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "compositor",
+            "tune",
+            str(tmp_path / "a"),
+            str(tmp_path / "b"),
+            str(tmp_path / "c"),
+            "--no-browser",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=SAFETY_NET_S,
+    )
     assert r.returncode == 2 and "no such file" in r.stderr and "Traceback" not in r.stderr and r.stdout == ""
 
 
 # ---- in a real browser ------------------------------------------------------------------------
+
 
 def _have_browser() -> bool:
     return os.path.exists(CHROMIUM) and os.path.exists(CHROMEDRIVER)
@@ -254,7 +320,9 @@ def chromium():
         unavailable("the selenium package is not installed (pip install -e '.[test]')")
     if not _have_browser():
         if not hasattr(os, "geteuid") or os.geteuid() != 0 or not shutil.which("apt-get"):
-            unavailable(f"{CHROMIUM} or {CHROMEDRIVER} is missing; apt-get install {' '.join(BROWSER_PACKAGES)} as root")
+            unavailable(
+                f"{CHROMIUM} or {CHROMEDRIVER} is missing; apt-get install {' '.join(BROWSER_PACKAGES)} as root"
+            )
         env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
         install = ["apt-get", "install", "-y", "-q", "--no-install-recommends", *BROWSER_PACKAGES]
         if subprocess.run(install, env=env, capture_output=True, timeout=900).returncode != 0:
@@ -272,9 +340,19 @@ def browser(chromium, tmp_path):
 
     options = webdriver.ChromeOptions()
     options.binary_location = chromium[0]
-    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--disable-quic", "--disable-dev-shm-usage",
-                 f"--user-data-dir={tmp_path / 'chromium-profile'}", "--window-size=1400,900"):
+    for flag in (
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--disable-quic",
+        "--disable-dev-shm-usage",
+        f"--user-data-dir={tmp_path / 'chromium-profile'}",
+        "--window-size=1400,900",
+    ):
         options.add_argument(flag)
     driver = webdriver.Chrome(service=Service(executable_path=chromium[1]), options=options)
     driver.set_script_timeout(SAFETY_NET_S)
@@ -299,7 +377,9 @@ def wait_for(driver, script, timeout=SAFETY_NET_S):
 
 def settled(driver, previous_renders):
     """True once the page rendered again and nothing is pending."""
-    return wait_for(driver, f"document.body.dataset.busy === '0' && Number(document.body.dataset.rendered) > {previous_renders}")
+    return wait_for(
+        driver, f"document.body.dataset.busy === '0' && Number(document.body.dataset.rendered) > {previous_renders}"
+    )
 
 
 def renders(driver) -> int:
@@ -314,7 +394,9 @@ def shown_bytes(driver, view="composite") -> bytes:
           const u = new Uint8Array(b); let s = '';
           for (let i = 0; i < u.length; i++) s += String.fromCharCode(u[i]);
           done(btoa(s));
-        }).catch(e => done('ERR ' + e));""", f"img-{view}")
+        }).catch(e => done('ERR ' + e));""",
+        f"img-{view}",
+    )
     assert not data.startswith("ERR"), data
     return base64.b64decode(data)
 
@@ -356,7 +438,10 @@ def test_tuner_in_a_browser(browser, tuner, tmp_path):
     box.send_keys("-3", Keys.TAB)
     # clear() alone sends an empty value, whose own message may show first: wait for this one.
     wait_for(browser, "document.getElementById('error').textContent.includes('out of range')")
-    assert "sigma_px" in browser.find_element(By.ID, "error").text and "out of range" in browser.find_element(By.ID, "error").text
+    assert (
+        "sigma_px" in browser.find_element(By.ID, "error").text
+        and "out of range" in browser.find_element(By.ID, "error").text
+    )
     box.clear()
     count = renders(browser)
     box.send_keys("1.5", Keys.TAB)
@@ -373,8 +458,9 @@ def test_tuner_in_a_browser(browser, tuner, tmp_path):
     browser.find_element(By.ID, "frame").send_keys(Keys.ARROW_RIGHT)
     settled(browser, count)
     wait_for(browser, "document.getElementById('img-composite').dataset.url.includes('frame=1002')")
-    np.testing.assert_array_equal(decode_png(shown_bytes(browser)),
-                                  direct_composite(tuner.root, "blur=sigma_px=1.5,invert", 1002, tmp_path))
+    np.testing.assert_array_equal(
+        decode_png(shown_bytes(browser)), direct_composite(tuner.root, "blur=sigma_px=1.5,invert", 1002, tmp_path)
+    )
 
 
 def test_a_texture_file_in_the_tuner(browser, tuner, tmp_path):
@@ -405,8 +491,10 @@ def test_a_texture_file_in_the_tuner(browser, tuner, tmp_path):
     np.testing.assert_array_equal(decode_png(shown_bytes(browser)), direct_composite(tuner.root, want, 1001, tmp_path))
 
 
-@pytest.mark.skipif(not os.environ.get("BARY_COMP_TUNER_SCREENSHOT"),
-                    reason="set BARY_COMP_TUNER_SCREENSHOT=PATH to write the tuner screenshot")
+@pytest.mark.skipif(
+    not os.environ.get("BARY_COMP_TUNER_SCREENSHOT"),
+    reason="set BARY_COMP_TUNER_SCREENSHOT=PATH to write the tuner screenshot",
+)
 def test_screenshot_for_the_docs(browser, tmp_path, monkeypatch):
     """Writes the docs' screenshot of the tuner on the sample sequences."""
     target = Path(os.environ["BARY_COMP_TUNER_SCREENSHOT"]).absolute()

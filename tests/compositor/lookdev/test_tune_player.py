@@ -193,16 +193,35 @@ def test_a_chain_saved_from_side_b_renders_on_the_command_line_as_shown(browser,
     assert chain_b.startswith("hue=") and browser.find_element(By.ID, "chain-text").text == chain_b
     shown = decode_png(shown_bytes(browser, "b"))
     assert shown.shape == (48, 64, 3)
-    assert browser.execute_script("return document.getElementById('img-a').dataset.chain") == "blur"  # sigma_px=2 is the default
+    assert (
+        browser.execute_script("return document.getElementById('img-a').dataset.chain") == "blur"
+    )  # sigma_px=2 is the default
 
     assert not player.save_path.exists()  # nothing is written without Save
     browser.find_element(By.ID, "save").click()
     wait_for(browser, "(document.getElementById('save-status').textContent || '').startsWith('saved B')")
     assert filters.load_chain(player.save_path) == filters.parse(chain_b)
     out = tmp_path / "out"
-    r = subprocess.run([sys.executable, "-m", "compositor", str(player.root / "T0"), str(player.root / "T1"),
-                        str(player.root / "W"), "-o", str(out / "c.####.png"), "--chain", str(player.save_path),
-                        "--frames", "3", "--quiet"], capture_output=True, text=True, timeout=SAFETY_NET_S)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "compositor",
+            str(player.root / "T0"),
+            str(player.root / "T1"),
+            str(player.root / "W"),
+            "-o",
+            str(out / "c.####.png"),
+            "--chain",
+            str(player.save_path),
+            "--frames",
+            "3",
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=SAFETY_NET_S,
+    )
     assert r.returncode == 0, r.stderr
     rendered = read_file(out / "c.0003.png").astype(int)
     assert np.abs(rendered - shown.astype(int)).max() <= 1
@@ -212,10 +231,14 @@ def test_a_chain_saved_from_side_b_renders_on_the_command_line_as_shown(browser,
 def test_a_chain_change_fetches_only_the_views_it_changes(browser, player):
     browser.get(player.url)
     settled(browser, 0)
-    before = browser.execute_script("return [document.getElementById('img-w').src, document.getElementById('img-composite').src];")
+    before = browser.execute_script(
+        "return [document.getElementById('img-w').src, document.getElementById('img-composite').src];"
+    )
     count = renders(browser)
     browser.execute_script("""const s = document.querySelector('.filter[data-index="0"] input[type=range]');
         s.value = '3'; s.dispatchEvent(new Event('input'));""")
     settled(browser, count)
-    after = browser.execute_script("return [document.getElementById('img-w').src, document.getElementById('img-composite').src];")
+    after = browser.execute_script(
+        "return [document.getElementById('img-w').src, document.getElementById('img-composite').src];"
+    )
     assert after[0] == before[0] and after[1] != before[1]  # W as read stays; the composite is new

@@ -61,14 +61,18 @@ def test_no_proxy_where_a_pixel_size_cannot_shrink_or_at_full_width(tuner):
     _, headers, body = tuner.get("/render?frame=1002&chain=blur&width=16&proxy=1")
     assert headers["X-Bary-Proxy"] == "0" and decode_png(body).shape == (12, 16, 3)
     assert proxy_chain(filters.parse("dither=dot_px=4,blur=sigma_px=3,hue=30"), 0.5) == filters.parse(
-        "dither=dot_px=2,blur=sigma_px=1.5,hue=30")
+        "dither=dot_px=2,blur=sigma_px=1.5,hue=30"
+    )
     assert proxy_chain(filters.parse("dither=dot_px=1"), 0.5) is None
 
 
-@pytest.mark.parametrize("query, message", [
-    ("width=8.5", "width must be a whole number of pixels"),
-    ("width=0", "width must be at least 1 pixel"),
-])
+@pytest.mark.parametrize(
+    "query, message",
+    [
+        ("width=8.5", "width must be a whole number of pixels"),
+        ("width=0", "width must be at least 1 pixel"),
+    ],
+)
 def test_bad_widths_are_400(tuner, query, message):
     status, _, body = tuner.get(f"/render?frame=1001&{query}")
     assert status == 400 and message in json.loads(body)["error"]
@@ -78,8 +82,7 @@ def test_state_offers_preview_widths_and_the_fps(tuner, seqs):
     state = json.loads(tuner.get("/api/state")[2])
     assert state["fps"] == 24.0 and state["preview_widths"] == [16]  # PNGs carry no fps: 24
     root, _ = seqs
-    session = TuneSession(str(root / "T0"), str(root / "T1"), str(root / "W"), RenderOptions(fps=12.5),
-                          preview_width=8)
+    session = TuneSession(str(root / "T0"), str(root / "T1"), str(root / "W"), RenderOptions(fps=12.5), preview_width=8)
     assert session.state()["fps"] == 12.5 and session.state()["preview_widths"] == [8]
 
 
@@ -87,15 +90,15 @@ def test_state_offers_preview_widths_and_the_fps(tuner, seqs):
 def long_sequence(tmp_path):
     rng = np.random.default_rng(3)
     for label in ("T0", "T1", "W"):
-        write_sequence(tmp_path / label, "x", {f: rng.integers(0, 256, (12, 16, 3)).astype(np.uint8)
-                                                for f in range(1, 61)})
+        write_sequence(
+            tmp_path / label, "x", {f: rng.integers(0, 256, (12, 16, 3)).astype(np.uint8) for f in range(1, 61)}
+        )
     return tmp_path
 
 
 def test_playing_a_long_sequence_keeps_the_caches_bounded(long_sequence):
     root = long_sequence
-    session = TuneSession(str(root / "T0"), str(root / "T1"), str(root / "W"), RenderOptions(),
-                          view_budget=20_000)
+    session = TuneSession(str(root / "T0"), str(root / "T1"), str(root / "W"), RenderOptions(), view_budget=20_000)
     chain = filters.parse("temporal=radius_frames=2,blur")
     for _loop in range(2):
         for frame in range(1, 61):

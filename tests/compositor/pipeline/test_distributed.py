@@ -34,8 +34,10 @@ def test_dask_output_is_byte_identical_to_local(tmp_path, cluster):
     from tests.filters import references as ref
     from tests.imagefiles import read_file
 
-    stored = {k: {f: ref.png_values(tmp_path / k / f"{k.lower()}.{f}.png") for f in range(1001, 1011)}
-              for k in ("T0", "T1", "W")}
+    stored = {
+        k: {f: ref.png_values(tmp_path / k / f"{k.lower()}.{f}.png") for f in range(1001, 1011)}
+        for k in ("T0", "T1", "W")
+    }
     for f in range(1001, 1011):
         v = np.clip(ref.srgb_encode(ref.temporal(stored["W"], f, 1)), 0, 1)
         w = ref.srgb_decode(ref.error_diffusion(v, 3, ref.ATKINSON))

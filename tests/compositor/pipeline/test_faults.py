@@ -30,8 +30,13 @@ def make_inputs(root, frames=range(1, 13), size=(96, 128), ext="png"):
 
 
 def cli(*args, **kw):
-    return subprocess.Popen([sys.executable, "-m", "compositor", *map(str, args)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **kw)
+    return subprocess.Popen(
+        [sys.executable, "-m", "compositor", *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        **kw,
+    )
 
 
 def leftovers(folder):
@@ -49,8 +54,10 @@ def wait_for(condition, what, timeout=600):
 
 
 def wait_for_files(folder, count):
-    wait_for(lambda: os.path.isdir(folder) and len([n for n in os.listdir(folder) if not n.startswith(".")]) >= count,
-             f"{count} files in {folder}")
+    wait_for(
+        lambda: os.path.isdir(folder) and len([n for n in os.listdir(folder) if not n.startswith(".")]) >= count,
+        f"{count} files in {folder}",
+    )
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
@@ -91,15 +98,20 @@ def test_kill_9_then_resume_equals_an_uninterrupted_run(tmp_path):
     inputs = make_inputs(tmp_path, frames=range(1, 61), size=(120, 160))
     chain = SLOW_CHAIN + ",dither=method=bayer:levels=3,grain=strength=0.3:seed=4"
     ref = tmp_path / "ref"
-    subprocess.run([sys.executable, "-m", "compositor", *inputs, "-o", str(ref / "c.####.png"), "-w", chain, "-q"], check=True)
+    subprocess.run(
+        [sys.executable, "-m", "compositor", *inputs, "-o", str(ref / "c.####.png"), "-w", chain, "-q"], check=True
+    )
     out = tmp_path / "out"
     proc = cli(*inputs, "-o", out / "c.####.png", "-w", chain, "-j", "2")
     wait_for_files(out, 5)
     proc.kill()
     proc.communicate()
     partial = len(os.listdir(out))
-    result = subprocess.run([sys.executable, "-m", "compositor", *inputs, "-o", str(out / "c.####.png"), "-w", chain,
-                             "--resume", "-q"], capture_output=True, text=True)
+    result = subprocess.run(
+        [sys.executable, "-m", "compositor", *inputs, "-o", str(out / "c.####.png"), "-w", chain, "--resume", "-q"],
+        capture_output=True,
+        text=True,
+    )
     assert result.returncode == 0, result.stderr
     assert not leftovers(out)
     names = sorted(os.listdir(ref))
@@ -108,8 +120,9 @@ def test_kill_9_then_resume_equals_an_uninterrupted_run(tmp_path):
         assert (ref / name).read_bytes() == (out / name).read_bytes(), name
     # The anchor: resumed frames on both sides of the kill also equal numpy's chain and blend.
     for f in (1, min(partial + 1, 60), 60):
-        want = reference_frame(tmp_path, f, [lambda w: references.gaussian_blur(w, 12.0, 120),
-                                             bayer(3), grain(0.3, 1.5, 4, f)])
+        want = reference_frame(
+            tmp_path, f, [lambda w: references.gaussian_blur(w, 12.0, 120), bayer(3), grain(0.3, 1.5, 4, f)]
+        )
         got = read_file(out / f"c.{f:04d}.png").astype(np.float64)
         assert np.abs(got - np.clip(references.srgb_encode(want), 0, 1) * 255).max() <= 0.5 + 1e-3, f
 
@@ -128,6 +141,7 @@ def bayer(levels):
     def run(w):
         v = np.clip(references.srgb_encode(w), 0, 1)
         return references.srgb_decode(references.ordered_dither(v, levels, references.bayer_thresholds(*v.shape[:2])))
+
     return run
 
 
@@ -135,6 +149,7 @@ def grain(strength, scale_px, seed, frame):
     def run(w):
         g = references.grain_texture(*w.shape[:2], scale_px, seed, frame)
         return references.srgb_decode(references.srgb_encode(w) * (1 + strength * g))
+
     return run
 
 
@@ -219,7 +234,11 @@ def test_deterministic_across_jobs_and_chunks(tmp_path, jobs):
     outs = {}
     for name, frames in (("full", "1001-1010"), ("a", "1001-1004"), ("b", "1005-1010")):
         folder = "chunks" if name in "ab" else f"full{jobs}"
-        plan = make_plan(*inputs, str(tmp_path / folder / "c.####.exr"), RenderOptions(frames=frames, chain=chain, jobs=jobs, overwrite=True))
+        plan = make_plan(
+            *inputs,
+            str(tmp_path / folder / "c.####.exr"),
+            RenderOptions(frames=frames, chain=chain, jobs=jobs, overwrite=True),
+        )
         run_plan(plan)
         outs[folder] = tmp_path / folder
     for f in range(1001, 1011):
@@ -254,8 +273,13 @@ def test_nan_and_inf_policy(tmp_path):
     w[3, 3, 0] = np.inf
     for name, px in (("t0", t0), ("t1", t1), ("w", w)):
         write_sequence(tmp_path / name, name, {1: px}, ext="exr", pixel_type="float")
-    plan = make_plan(str(tmp_path / "t0"), str(tmp_path / "t1"), str(tmp_path / "w"), str(tmp_path / "o.exr"),
-                     RenderOptions(exr_type="float"))
+    plan = make_plan(
+        str(tmp_path / "t0"),
+        str(tmp_path / "t1"),
+        str(tmp_path / "w"),
+        str(tmp_path / "o.exr"),
+        RenderOptions(exr_type="float"),
+    )
     summary = run_plan(plan)
     got = read_file(tmp_path / "o.exr")
     assert np.isfinite(got).all()

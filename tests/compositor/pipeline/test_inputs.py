@@ -7,8 +7,15 @@ from compositor.pipeline.options import RenderOptions
 
 
 def test_three_inputs_carry_their_own_options():
-    options = RenderOptions(t0_layer="a", t1_layer="b", w_layer="c", t0_colorspace="ACEScg",
-                            t1_colorspace="Raw", w_colorspace="sRGB", chain="invert")
+    options = RenderOptions(
+        t0_layer="a",
+        t1_layer="b",
+        w_layer="c",
+        t0_colorspace="ACEScg",
+        t1_colorspace="Raw",
+        w_colorspace="sRGB",
+        chain="invert",
+    )
     inputs = three_inputs("T0/", "T1/", "W/", options)
     assert [(s.label, s.path, s.role, s.layer, s.colorspace, s.chain) for s in inputs] == [
         ("T0", "T0/", Role.base, "a", "ACEScg", None),

@@ -14,8 +14,9 @@ def _render(root, frames: dict, **options):
     for label, pixels in frames.items():
         channels = ["R", "G", "B", "A"][: pixels.shape[2]]
         write_sequence(root / label, label.lower(), {1: pixels}, ext="exr", pixel_type="float", channels=channels)
-    plan = make_plan(*(str(root / k) for k in ("T0", "T1", "W")), str(root / "o.exr"),
-                     RenderOptions(exr_type="float", **options))
+    plan = make_plan(
+        *(str(root / k) for k in ("T0", "T1", "W")), str(root / "o.exr"), RenderOptions(exr_type="float", **options)
+    )
     summary = run_plan(plan)
     return read_file(root / "o.exr").astype(np.float64), summary
 
@@ -23,8 +24,13 @@ def _render(root, frames: dict, **options):
 def test_unclamped_w_keeps_extrapolation_and_replaces_nan_and_inf(tmp_path):
     t0 = np.full((2, 3, 3), 0.25, np.float32)
     t1 = np.full((2, 3, 3), 0.75, np.float32)
-    w = np.array([[[np.nan, np.inf, -np.inf], [1.5, -0.5, 0.5], [0.1, 0.2, 0.3]],
-                  [[2.0, 0.0, 1.0], [0.7, 0.8, 0.9], [-1.0, 3.0, 0.4]]], np.float32)
+    w = np.array(
+        [
+            [[np.nan, np.inf, -np.inf], [1.5, -0.5, 0.5], [0.1, 0.2, 0.3]],
+            [[2.0, 0.0, 1.0], [0.7, 0.8, 0.9], [-1.0, 3.0, 0.4]],
+        ],
+        np.float32,
+    )
     got, summary = _render(tmp_path, {"T0": t0, "T1": t1, "W": w}, clamp_w=False)
     weights = np.nan_to_num(w.astype(np.float64), nan=0.0, posinf=1.0, neginf=0.0)
     np.testing.assert_allclose(got, 0.25 + weights * 0.5, rtol=0, atol=1e-6)
@@ -69,8 +75,9 @@ def test_integer_alpha_is_normalised_not_srgb_decoded(tmp_path, bits):
         frames[label] = rng.integers(0, top + 1, (3, 5, 4 if label != "W" else 3)).astype(dtype)
     for label, pixels in frames.items():
         write_sequence(tmp_path / label, label.lower(), {1: pixels}, ext="png")
-    plan = make_plan(*(str(tmp_path / k) for k in ("T0", "T1", "W")), str(tmp_path / "o.exr"),
-                     RenderOptions(exr_type="float"))
+    plan = make_plan(
+        *(str(tmp_path / k) for k in ("T0", "T1", "W")), str(tmp_path / "o.exr"), RenderOptions(exr_type="float")
+    )
     run_plan(plan)
     got = read_file(tmp_path / "o.exr").astype(np.float64)
     a0, a1 = (frames[k][..., 3] / top for k in ("T0", "T1"))
@@ -87,8 +94,9 @@ def test_grey_t0_with_alpha_is_spread_to_a_colour_w(tmp_path):
     write_sequence(tmp_path / "T0", "t0", {1: t0}, ext="exr", pixel_type="float", channels=["Y", "A"])
     for label, pixels in (("T1", t1), ("W", w)):
         write_sequence(tmp_path / label, label.lower(), {1: pixels}, ext="exr", pixel_type="float")
-    plan = make_plan(*(str(tmp_path / k) for k in ("T0", "T1", "W")), str(tmp_path / "o.exr"),
-                     RenderOptions(exr_type="float"))
+    plan = make_plan(
+        *(str(tmp_path / k) for k in ("T0", "T1", "W")), str(tmp_path / "o.exr"), RenderOptions(exr_type="float")
+    )
     run_plan(plan)
     got = read_file(tmp_path / "o.exr").astype(np.float64)
     y0, a0 = t0[..., :1].astype(np.float64), t0[..., 1].astype(np.float64)
@@ -121,8 +129,11 @@ def test_working_space_converts_colour_and_leaves_alpha(tmp_path, ext):
         # Straight alpha stored as given (OpenImageIO would otherwise un-premultiply on write).
         kind = {"pixel_type": "float"} if ext == "exr" else {"attrs": (("oiio:UnassociatedAlpha", 1),)}
         write_sequence(tmp_path / label, label.lower(), {1: pixels}, ext=ext, channels=["R", "G", "B", "A"][:c], **kind)
-    plan = make_plan(*(str(tmp_path / k) for k in ("T0", "T1", "W")), str(tmp_path / "o.exr"),
-                     RenderOptions(exr_type="float", working_space="ACEScg"))
+    plan = make_plan(
+        *(str(tmp_path / k) for k in ("T0", "T1", "W")),
+        str(tmp_path / "o.exr"),
+        RenderOptions(exr_type="float", working_space="ACEScg"),
+    )
     run_plan(plan)
     got = read_file(tmp_path / "o.exr").astype(np.float64)
     src = "sRGB Encoded Rec.709 (sRGB)" if ext == "png" else "Linear Rec.709 (sRGB)"

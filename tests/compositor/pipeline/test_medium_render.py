@@ -21,9 +21,11 @@ from tests.imagefiles import read_file, write_file
 #: Every new filter, each pattern filter carried by the flow (of W, or of T1 for grain) or boiling:
 #: the window is bounded
 #: (radius 2 + 3 + 2 + 2 = 9 frames) but reaches across the chunk boundary.
-CHAIN = ("regions=regions=30,darken_edges,granulate=motion=flow:anchor_frames=3,"
-         "halftone=motion=flow:anchor_frames=4:dots_per_100px=20,paper=motion=boil:boil_frames=2,"
-         "grain=motion=flow:anchor_frames=3:flow_guide=t1,dither=method=blue-noise:motion=flow:anchor_frames=3:levels=4")
+CHAIN = (
+    "regions=regions=30,darken_edges,granulate=motion=flow:anchor_frames=3,"
+    "halftone=motion=flow:anchor_frames=4:dots_per_100px=20,paper=motion=boil:boil_frames=2,"
+    "grain=motion=flow:anchor_frames=3:flow_guide=t1,dither=method=blue-noise:motion=flow:anchor_frames=3:levels=4"
+)
 FRAMES = range(1001, 1011)
 
 

@@ -35,7 +35,9 @@ def test_concurrent_callers_share_one_computation():
         return "value"
 
     results = []
-    threads = [threading.Thread(target=lambda: results.append(compute_once(memo, lock, "k", slow))) for _ in range(CALLERS)]
+    threads = [
+        threading.Thread(target=lambda: results.append(compute_once(memo, lock, "k", slow))) for _ in range(CALLERS)
+    ]
     for t in threads:
         t.start()
     for t in threads:

@@ -10,8 +10,9 @@ from compositor.pipeline.plan import make_plan
 
 def _out(seqs, name, **options):
     tmp, _ = seqs
-    return make_plan(str(tmp / "T0"), str(tmp / "T1"), str(tmp / "W"), str(tmp / "out" / name),
-                     RenderOptions(**options)).output
+    return make_plan(
+        str(tmp / "T0"), str(tmp / "T1"), str(tmp / "W"), str(tmp / "out" / name), RenderOptions(**options)
+    ).output
 
 
 def test_exr_is_scene_linear_half_zip_by_default(seqs):
@@ -40,16 +41,19 @@ def test_video_takes_its_container_default_codec_and_the_inputs_rate(seqs):
     assert _out(seqs, "c.mkv", bit_depth=16).codec.pix_fmt == "gbrp16le"
 
 
-@pytest.mark.parametrize("name, options, words", [
-    ("c.####.jpg", {"bit_depth": 16}, "--bit-depth 16 is not available for .jpg"),
-    ("c.####.exr", {"bit_depth": 16}, "--bit-depth does not apply to .exr"),
-    ("c.####.exr", {"exr_compression": "lzma"}, "--exr-compression: unknown 'lzma'"),
-    ("c.####.png", {"png_compression": 10}, "--png-compression must be 0-9"),
-    ("c.mp4", {"codec": "prores"}, "--codec prores cannot go in a .mp4 file"),
-    ("c.mp4", {"crf": 64}, "--crf must be 0-63"),
-    ("c.gif", {}, "-o: unsupported output type .gif"),
-    ("c.####.png", {"display": "sRGB - Display"}, "--display and --view go together"),
-])
+@pytest.mark.parametrize(
+    "name, options, words",
+    [
+        ("c.####.jpg", {"bit_depth": 16}, "--bit-depth 16 is not available for .jpg"),
+        ("c.####.exr", {"bit_depth": 16}, "--bit-depth does not apply to .exr"),
+        ("c.####.exr", {"exr_compression": "lzma"}, "--exr-compression: unknown 'lzma'"),
+        ("c.####.png", {"png_compression": 10}, "--png-compression must be 0-9"),
+        ("c.mp4", {"codec": "prores"}, "--codec prores cannot go in a .mp4 file"),
+        ("c.mp4", {"crf": 64}, "--crf must be 0-63"),
+        ("c.gif", {}, "-o: unsupported output type .gif"),
+        ("c.####.png", {"display": "sRGB - Display"}, "--display and --view go together"),
+    ],
+)
 def test_bad_output_settings_are_usage_errors(seqs, name, options, words):
     with pytest.raises(UsageError) as err:
         _out(seqs, name, **options)

@@ -24,9 +24,16 @@ def inputs(root, ext, *, alpha):
     return [str(root / "still.exr"), str(root / "T1"), str(root / "W")]
 
 
-@pytest.mark.parametrize("ext, out, alpha", [("exr", "c.####.exr", True), ("png", "c.####.png", True),
-                                             ("exr", "c.####.png", False), ("png", "c.mkv", False),
-                                             ("exr", "c.mkv", True)])
+@pytest.mark.parametrize(
+    "ext, out, alpha",
+    [
+        ("exr", "c.####.exr", True),
+        ("png", "c.####.png", True),
+        ("exr", "c.####.png", False),
+        ("png", "c.mkv", False),
+        ("exr", "c.mkv", True),
+    ],
+)
 def test_banded_frames_equal_whole_frames(tmp_path, monkeypatch, ext, out, alpha):
     monkeypatch.setattr(pipeline, "BAND_ROWS", 16)  # several bands per 150-row frame
     ins = inputs(tmp_path, ext, alpha=alpha)
@@ -80,12 +87,15 @@ def test_video_without_alpha_reads_no_alpha_and_gives_the_same_planes(tmp_path, 
             np.testing.assert_array_equal(a, b)
 
 
-@pytest.mark.parametrize("out, chain, jobs, extra", [
-    ("c.####.exr", None, 0, 1),  # banded image files: one worker more than cores
-    ("c.####.exr", "blur=sigma_px=2", 0, 0),  # whole frames: one per core
-    ("c.mkv", None, 0, 0),  # video: the encoder has its own threads
-    ("c.####.exr", None, 5, None),  # --jobs wins
-])
+@pytest.mark.parametrize(
+    "out, chain, jobs, extra",
+    [
+        ("c.####.exr", None, 0, 1),  # banded image files: one worker more than cores
+        ("c.####.exr", "blur=sigma_px=2", 0, 0),  # whole frames: one per core
+        ("c.mkv", None, 0, 0),  # video: the encoder has its own threads
+        ("c.####.exr", None, 5, None),  # --jobs wins
+    ],
+)
 def test_default_workers(tmp_path, monkeypatch, out, chain, jobs, extra):
     from compositor.pipeline.runner import _workers
 
@@ -95,12 +105,15 @@ def test_default_workers(tmp_path, monkeypatch, out, chain, jobs, extra):
     assert _workers(plan, FrameRenderer(plan)) == (jobs if extra is None else 4 + extra)
 
 
-@pytest.mark.parametrize("chain, banded", [
-    ("hue=shift_deg=40,saturation=factor=1.6,levels=in_black=0.1,gamma=gamma=1.4,invert", True),
-    ("vivid", True),
-    ("greenish,blur=sigma_px=2", False),
-    ("temporal=radius_frames=1", False),
-])
+@pytest.mark.parametrize(
+    "chain, banded",
+    [
+        ("hue=shift_deg=40,saturation=factor=1.6,levels=in_black=0.1,gamma=gamma=1.4,invert", True),
+        ("vivid", True),
+        ("greenish,blur=sigma_px=2", False),
+        ("temporal=radius_frames=1", False),
+    ],
+)
 @pytest.mark.parametrize("out", ["c.####.exr", "c.####.png"])
 def test_pointwise_chains_stream_in_bands_with_the_same_result(tmp_path, monkeypatch, chain, banded, out):
     monkeypatch.setattr(pipeline, "BAND_ROWS", 16)  # several bands per 150-row frame
@@ -126,14 +139,19 @@ def test_a_banded_render_matches_numpy(tmp_path, monkeypatch):
 
     monkeypatch.setattr(pipeline, "BAND_ROWS", 16)
     rng = np.random.default_rng(31)
-    values = {"T0": rng.random((150, 40, 3), dtype=np.float32) * 2,
-              "T1": rng.random((150, 40, 3), dtype=np.float32) * 2,
-              "W": rng.random((150, 40, 3), dtype=np.float32) * 1.2 - 0.1}
+    values = {
+        "T0": rng.random((150, 40, 3), dtype=np.float32) * 2,
+        "T1": rng.random((150, 40, 3), dtype=np.float32) * 2,
+        "W": rng.random((150, 40, 3), dtype=np.float32) * 1.2 - 0.1,
+    }
     for label, v in values.items():
         write_sequence(tmp_path / label, label.lower(), {1: v}, ext="exr", pixel_type="float")
     chain = "hue=shift_deg=40,saturation=factor=1.6,levels=in_black=0.1,gamma=gamma=1.4,invert"
-    plan = make_plan(*(str(tmp_path / k) for k in ("T0", "T1", "W")), str(tmp_path / "o" / "c.####.exr"),
-                     RenderOptions(chain=chain, exr_type="float"))
+    plan = make_plan(
+        *(str(tmp_path / k) for k in ("T0", "T1", "W")),
+        str(tmp_path / "o" / "c.####.exr"),
+        RenderOptions(chain=chain, exr_type="float"),
+    )
     renderer = FrameRenderer(plan)
     assert renderer._banded() and renderer._band_step < 150
     run_plan(plan)

@@ -23,5 +23,23 @@ with tempfile.TemporaryDirectory() as tmp:
     spec = oiio.ImageSpec(37, 61, 3, oiio.HALF)
     out = oiio.ImageOutput.create(source)
     assert out.open(source, spec) and out.write_image(pixels) and out.close(), oiio.geterror()
-    subprocess.run(["exrmaketiled", "-r", "-t", "16", "24", "-z", "zip", "-f", "R", "-f", "G", "-f", "B",
-                    source, os.path.join(HERE, "ripmap.exr")], check=True)
+    subprocess.run(
+        [
+            "exrmaketiled",
+            "-r",
+            "-t",
+            "16",
+            "24",
+            "-z",
+            "zip",
+            "-f",
+            "R",
+            "-f",
+            "G",
+            "-f",
+            "B",
+            source,
+            os.path.join(HERE, "ripmap.exr"),
+        ],
+        check=True,
+    )
