@@ -238,7 +238,7 @@ class FrameRenderer(FrameStages):
         self._metadata = out.metadata + (("bary-comp:w_chain", str(plan.chain)),)
         # The format the video writer encodes (it takes it from the same codec and alpha).
         self.pix_fmt = out.codec.pixel_format(plan.has_alpha) if out.codec else None
-        self._band_step = self._band_rows()
+        self.band_step_rows = self._band_rows()
 
     def video_planes(self, colour: np.ndarray, alpha: np.ndarray | None) -> list[np.ndarray]:
         """The planes of one video frame in the writer's pixel format."""
@@ -277,7 +277,7 @@ class FrameRenderer(FrameStages):
             return pixels
         return np.concatenate([pixels, to_uint(alpha, bits)], axis=2)
 
-    def _banded(self) -> bool:
+    def streams_in_bands(self) -> bool:
         """Frames go through in bands of rows, never whole, when nothing needs a whole frame:
         no W filters or only pointwise ones, and a video only when its planes come from 8-bit
         codes."""
@@ -324,8 +324,8 @@ class FrameRenderer(FrameStages):
                     dtype=dtype,
                     origin=out.origin,
                 )
-            for y0 in range(0, height, self._band_step):
-                y1 = min(height, y0 + self._band_step)
+            for y0 in range(0, height, self.band_step_rows):
+                y1 = min(height, y0 + self.band_step_rows)
                 t0, t1, w = (sources[label].rows(y0, y1) for label in ("T0", "T1", "W"))
                 # A chain here is pointwise: a band of W filters like the whole frame.
                 band = self._blend(frame, t0, t1, w, _NO_GUIDES, keep_inputs=False)
@@ -357,7 +357,7 @@ class FrameRenderer(FrameStages):
         return (carried_metadata(t1_props) if t1_props else ()) + self._metadata
 
     def __call__(self, frame: int) -> _Result:
-        if self._banded():
+        if self.streams_in_bands():
             return self._render_banded(frame)
         stages = self.stages(frame, keep_inputs=False)
         counts = stages["nonfinite"]
@@ -453,7 +453,7 @@ def _workers(plan: Plan, renderer: FrameRenderer) -> int:
     if plan.options.jobs > 0:
         return plan.options.jobs
     cores = plan.options.workers
-    return cores + 1 if renderer._banded() and not plan.output.is_video else cores
+    return cores + 1 if renderer.streams_in_bands() and not plan.output.is_video else cores
 
 
 def _run_frames(

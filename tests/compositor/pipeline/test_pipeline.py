@@ -39,7 +39,7 @@ def test_banded_frames_equal_whole_frames(tmp_path, monkeypatch, ext, out, alpha
     ins = inputs(tmp_path, ext, alpha=alpha)
     opts = RenderOptions(missing="hold")
     run_plan(make_plan(*ins, str(tmp_path / "banded" / out), opts))
-    monkeypatch.setattr(FrameRenderer, "_banded", lambda self: False)
+    monkeypatch.setattr(FrameRenderer, "streams_in_bands", lambda self: False)
     run_plan(make_plan(*ins, str(tmp_path / "whole" / out), opts))
     names = sorted(os.listdir(tmp_path / "whole"))
     assert names == sorted(os.listdir(tmp_path / "banded")) and names
@@ -121,9 +121,9 @@ def test_pointwise_chains_stream_in_bands_with_the_same_result(tmp_path, monkeyp
     opts = RenderOptions(missing="hold", chain=chain)
     plan = make_plan(*ins, str(tmp_path / "banded" / out), opts)
     renderer = FrameRenderer(plan)
-    assert renderer._banded() is banded and renderer._band_step < 150
+    assert renderer.streams_in_bands() is banded and renderer.band_step_rows < 150
     run_plan(plan)
-    monkeypatch.setattr(FrameRenderer, "_banded", lambda self: False)
+    monkeypatch.setattr(FrameRenderer, "streams_in_bands", lambda self: False)
     run_plan(make_plan(*ins, str(tmp_path / "whole" / out), opts))
     names = sorted(os.listdir(tmp_path / "whole"))
     assert names == sorted(os.listdir(tmp_path / "banded")) and len(names) == 3
@@ -153,7 +153,7 @@ def test_a_banded_render_matches_numpy(tmp_path, monkeypatch):
         RenderOptions(chain=chain, exr_type="float"),
     )
     renderer = FrameRenderer(plan)
-    assert renderer._banded() and renderer._band_step < 150
+    assert renderer.streams_in_bands() and renderer.band_step_rows < 150
     run_plan(plan)
     w = ref.saturation_oklch(ref.hue_oklch(values["W"].astype(np.float64), 40.0), 1.6)
     w = ref.srgb_decode(ref.gamma(ref.levels(ref.srgb_encode(w), in_black=0.1), 1.4))
