@@ -6,7 +6,8 @@ import pytest
 
 from compositor.io.channels import select_channels
 from compositor.io.probe import read_props
-from compositor.io.read import read_pixels
+from compositor.io.read import RowReader, read_pixels
+from tests.exrfiles import stored, write_exr
 from tests.imagefiles import write_file
 
 
@@ -33,3 +34,22 @@ def test_data_window_is_placed_inside_an_offset_display_window(tmp_path, data_or
             if 0 <= dy < 7 and 0 <= dx < 9:
                 want[dy, dx] = stored[row, col]
     np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("tile", [None, (4, 4)])
+@pytest.mark.parametrize("band_rows", [3, 5])
+def test_row_reader_bands_place_an_offset_data_window(tmp_path, tile, band_rows):
+    # Data window right of and below the display window's corner, both away from the origin:
+    # 3-row bands end exactly on the data window's top, 5-row bands straddle its top and bottom.
+    display = (10, 20, 12, 14)
+    values = np.random.default_rng(band_rows).random((8, 7, 3)).astype(np.float16) + 0.5
+    path = write_exr(tmp_path / "w.exr", values, tile=tile, origin=(13, 23), display=display)
+    props = read_props(str(path))
+    reader = RowReader(str(path), select_channels(props, None, label="T0"), props.parts[0])
+    try:
+        bands = [reader.rows(y0, min(y0 + band_rows, 14)) for y0 in range(0, 14, band_rows)]
+    finally:
+        reader.close()
+    want = stored(path)
+    assert [band.shape for band in bands] == [(min(band_rows, 14 - y0), 12, 3) for y0 in range(0, 14, band_rows)]
+    np.testing.assert_array_equal(np.concatenate(bands).astype(np.float64), want)
