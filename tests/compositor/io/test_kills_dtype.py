@@ -62,3 +62,19 @@ def test_one_table_for_every_channel(bits, channels):
     codes = np.random.default_rng(9).integers(0, 2**bits, (5, 4, channels)).astype(np.uint8 if bits == 8 else np.uint16)
     table = _tables(bits, 1)[0]
     np.testing.assert_array_equal(codes_to_float32(codes, table), table[codes])
+
+
+@pytest.mark.parametrize("bits", [10, 12])
+def test_dpx_codes_sit_in_the_top_bits_with_their_top_bits_repeated(bits):
+    top = 2**bits - 1
+    # Values past 1 must clip to the top code before the shift, or the shift wraps around.
+    x = np.array([-0.5, np.nan, 0.0, 0.3, 0.5, 1.0, 1.2, 1.5, 40.0, np.inf], np.float32)
+    x = np.concatenate([x, np.random.default_rng(bits).random(22, dtype=np.float32)]).reshape(2, 8, 2)
+    got = to_uint(x, bits)
+    # The product is rounded in float32, as the quantiser's multiply is (0.3 * 4095 is a tie there).
+    code = np.clip(np.rint(np.nan_to_num(x, nan=0.0, posinf=2.0) * np.float32(top)), 0, top).astype(np.int64)
+    want = code * 2 ** (16 - bits) + code // 2 ** (2 * bits - 16)
+    assert got.dtype == np.uint16 and got.shape == x.shape
+    np.testing.assert_array_equal(got, want)
+    # What a truncating DPX writer keeps of each value is the nearest code.
+    np.testing.assert_array_equal(got.astype(np.int64) // 2 ** (16 - bits), code)

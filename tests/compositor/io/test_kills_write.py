@@ -81,3 +81,13 @@ def test_rgba_tiff_from_a_render_marks_its_alpha(tmp_path):
     assert result.exit_code == 0, result.output
     spec, _ = _spec(tmp_path / "o.0001.tif")
     assert spec.nchannels == 4 and spec.alpha_channel == 3
+
+
+def test_origin_sets_the_data_and_display_windows(tmp_path):
+    pixels = np.random.default_rng(3).random((3, 5, 3)).astype(np.float32)
+    path = tmp_path / "o.exr"
+    write_image(str(path), pixels, FileFormat("float"), ("R", "G", "B"), origin=(7, -2))
+    spec, got = _spec(path)
+    assert (spec.x, spec.y, spec.width, spec.height) == (7, -2, 5, 3)
+    assert (spec.full_x, spec.full_y, spec.full_width, spec.full_height) == (7, -2, 5, 3)
+    np.testing.assert_array_equal(got, pixels)
