@@ -70,3 +70,17 @@ def test_srgb_inputs_with_other_primaries_blend_in_their_own_linear_space(tmp_pa
     t0, t1, w = (_ocio(codes[k] / 255.0, space, "Linear P3-D65") for k in ("T0", "T1", "W"))
     want = t0 + np.clip(w, 0, 1) * (t1 - t0)
     np.testing.assert_allclose(read_file(tmp_path / "o.exr"), want, rtol=0, atol=2e-5)
+
+
+def test_file_primaries_on_either_side_convert_as_ocio_converts_the_same_primaries():
+    from compositor.colour.config import LINEAR_REC709, load_config
+    from compositor.colour.convert import conversion
+    from compositor.colour.file_primaries import FilePrimaries
+
+    cfg = load_config(None)
+    # The P3-D65 primaries as the float32 values an EXR header stores (D65: no adaptation).
+    p3 = (0.68, 0.32, 0.265, 0.69, 0.15, 0.06, 0.3127, 0.329)
+    own = FilePrimaries(tuple(float(np.float32(c)) for c in p3)).name
+    x = np.random.default_rng(5).random((4, 5, 3), dtype=np.float32) * 3 - 0.5
+    np.testing.assert_allclose(conversion(cfg, own, LINEAR_REC709)(x), _ocio(x, "Linear P3-D65", LINEAR), atol=1e-5)
+    np.testing.assert_allclose(conversion(cfg, LINEAR_REC709, own)(x), _ocio(x, LINEAR, "Linear P3-D65"), atol=1e-5)

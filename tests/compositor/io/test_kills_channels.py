@@ -18,3 +18,13 @@ def test_a_lone_channel_is_the_colour(tmp_path, names, colour, alpha):
     path = write_file(tmp_path / "c.exr", pixels, channels=names)
     selection = select_channels(read_props(str(path)), None, label="W")
     assert (selection.colour, selection.alpha) == (colour, alpha)
+
+
+def test_an_unsupported_layer_lists_only_its_own_channels(tmp_path):
+    from compositor.errors import InputError
+
+    names = ("R", "G", "B", "motion.U", "motion.V")
+    path = write_file(tmp_path / "m.exr", np.zeros((2, 3, len(names)), np.float32), channels=names)
+    with pytest.raises(InputError) as caught:
+        select_channels(read_props(str(path)), "motion", label="W")
+    assert "unsupported channel layout in layer 'motion': motion.U, motion.V;" in str(caught.value)
