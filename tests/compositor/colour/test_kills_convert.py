@@ -84,3 +84,17 @@ def test_file_primaries_on_either_side_convert_as_ocio_converts_the_same_primari
     x = np.random.default_rng(5).random((4, 5, 3), dtype=np.float32) * 3 - 0.5
     np.testing.assert_allclose(conversion(cfg, own, LINEAR_REC709)(x), _ocio(x, "Linear P3-D65", LINEAR), atol=1e-5)
     np.testing.assert_allclose(conversion(cfg, LINEAR_REC709, own)(x), _ocio(x, LINEAR, "Linear P3-D65"), atol=1e-5)
+
+
+def test_a_video_is_in_the_space_its_transfer_tag_names(tmp_path):
+    """A Y'CbCr video has four notes (matrix, range, primaries, transfer): the reason is the last."""
+    from compositor.colour.config import load_config
+    from compositor.colour.spaces import detect_input_space
+    from compositor.io.video_probe import read_video_props
+    from tests.videofiles import write_video
+
+    path = write_video(tmp_path / "v.mkv", "ffv1", "yuv444p", frames=2, trc=8)  # 8: linear in ITU-T H.273
+    choice = detect_input_space(
+        read_video_props(str(path), max_pixels=10**6), load_config(None), None, "--t1-colorspace"
+    )
+    assert (choice.name, choice.reason) == (LINEAR, "video transfer linear (tagged: scene-linear)")
