@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._flow import flow_field
+from ._flow import flow_field, sample_along
 from .base import Footprint, FrameContext, whole_frame
 from .errors import FilterError
 from .params import param
@@ -76,6 +76,19 @@ def pattern_time(filt, w: np.ndarray, ctx: FrameContext) -> tuple[int, np.ndarra
     current, anchor = _flow_images(filt, w, ctx, offset)
 
     return 0, flow_field(current, anchor, ctx)
+
+
+def pattern_rows(filt, w: np.ndarray, ctx: FrameContext, make) -> np.ndarray:
+    """The rows of ``w``'s band of a pattern that covers the whole frame, at the filter's pattern
+    frame, carried along the optical flow for ``motion=flow``.
+
+    ``make(height, width, frame)`` draws the whole frame's pattern (``H x W`` float32), so that a
+    band takes the same rows of it as the whole frame does."""
+    h, wd = w.shape[:2]
+    row0, height = ctx.rows_of(h)
+    frame, flow = pattern_time(filt, w, ctx)
+    rows = make(height, wd, frame)[row0 : row0 + h]
+    return rows if flow is None else sample_along(rows, flow)
 
 
 def _flow_images(filt, w: np.ndarray, ctx: FrameContext, offset: int) -> tuple[np.ndarray, np.ndarray]:

@@ -9,7 +9,6 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._flow import sample_along
 from ._motion import (
     anchor_param,
     boil_param,
@@ -17,7 +16,7 @@ from ._motion import (
     motion_footprint,
     motion_param,
     motion_radius,
-    pattern_time,
+    pattern_rows,
 )
 from ._random import frame_rng
 from .base import Footprint, FrameContext
@@ -93,12 +92,7 @@ class Grain(ParamFilter):
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0:
             return w.copy()
-        h, wd = w.shape[:2]
-        row0, height = ctx.rows_of(h)
-        frame, flow = pattern_time(self, w, ctx)
-        g = grain_texture(height, wd, self.scale_px, self.seed, frame)[row0 : row0 + h]
-        if flow is not None:
-            g = sample_along(g, flow)
+        g = pattern_rows(self, w, ctx, lambda h, wd, frame: grain_texture(h, wd, self.scale_px, self.seed, frame))
         mod = np.float32(1.0) + np.float32(self.strength) * g
         d = colour.to_display(w, ctx)
         return colour.from_display(d * mod[:, :, None], ctx)

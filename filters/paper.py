@@ -10,7 +10,6 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._flow import sample_along
 from ._motion import (
     anchor_param,
     boil_param,
@@ -18,7 +17,7 @@ from ._motion import (
     motion_footprint,
     motion_param,
     motion_radius,
-    pattern_time,
+    pattern_rows,
 )
 from ._random import frame_rng
 from ._texture import fitted_texture
@@ -154,12 +153,7 @@ class Paper(ParamFilter):
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0:
             return w.copy()
-        h, wd = w.shape[:2]
-        row0, height = ctx.rows_of(h)
-        frame, flow = pattern_time(self, w, ctx)
-        p = self._pattern(height, wd, frame)[row0 : row0 + h]
-        if flow is not None:
-            p = sample_along(p, flow)
+        p = pattern_rows(self, w, ctx, self._pattern)
         mod = np.float32(1.0) + np.float32(self.strength) * p
         return colour.from_display(colour.to_display(w, ctx) * mod[:, :, None], ctx)
 
