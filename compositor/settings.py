@@ -61,6 +61,28 @@ class CodecName(StrEnum):
     ffv1 = "ffv1"
 
 
+class WeightPolicy(StrEnum):
+    """What several lights' weights may do when a channel's weights sum past 1.
+
+    ``normalize`` clamps each weight to [0, 1] and divides the weights of a channel by their sum
+    where it exceeds 1, so the composite stays inside the box of the paintings (the barycentric
+    property); ``clamp`` clamps each weight to [0, 1] only; ``free`` sets no limit (HDR
+    extrapolation). With one light ``normalize`` and ``clamp`` are today's clamp of W.
+    """
+
+    normalize = "normalize"
+    clamp = "clamp"
+    free = "free"
+
+
+class RampBasis(StrEnum):
+    """How a tonal ramp turns one weight into the weights of N paintings: piecewise-linear
+    hats at the knots (the knot's painting at a knot), or Bernstein polynomials (smooth)."""
+
+    linear = "linear"
+    bernstein = "bernstein"
+
+
 def one_of(choices: type[StrEnum]) -> str:
     """``"error, hold or black"``: the members for a message."""
     names = [str(m) for m in choices]
