@@ -1,8 +1,8 @@
 """Rendering through one of bary-comp's two paths on purpose, and making sure it was that one.
 
-``bands``: no W filter, so frames stream through in bands of rows (16 rows here, so that small
-test images span many bands and tile rows); ``whole``: a spatial W filter that is the identity
-(``blur=sigma_px=0``), so whole frames go through and the pixels are the same.
+``bands``: frames stream through in bands of rows (16 rows here, so that small test images span
+many bands and tile rows); ``whole``: ``BARY_COMP_WHOLE_FRAMES`` is set, so whole frames go
+through, as a whole-frame W filter would make them.
 """
 
 from __future__ import annotations
@@ -20,14 +20,14 @@ def _forbidden(what):
 
 def render_by(path: str, monkeypatch, t0, t1, w, out, **options):
     from compositor import render
+    from compositor.pipeline import banded
     from compositor.pipeline import load as loader
-    from compositor.pipeline import runner as pipeline
 
-    monkeypatch.setattr(pipeline, "BAND_ROWS", BAND_ROWS)
+    monkeypatch.setattr(banded, "BAND_ROWS", BAND_ROWS)
     if path == "bands":
         monkeypatch.setattr(loader, "read_pixels", _forbidden("a whole-frame read"))
     else:
         monkeypatch.setattr(loader, "RowReader", _forbidden("a band read"))
-        options["chain"] = "blur=sigma_px=0"
+        monkeypatch.setenv(banded.WHOLE_FRAMES_ENV, "1")
     options.setdefault("exr_type", "float")
     return render(str(t0), str(t1), str(w), str(out), overwrite=True, **options)

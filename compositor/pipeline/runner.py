@@ -19,29 +19,23 @@ from typing import Any, Protocol, SupportsInt, cast
 import numpy as np
 
 from compositor.colour.config import SRGB
-from compositor.colour.convert import Conversion, conversion
+from compositor.colour.convert import conversion
 from compositor.colour.file_primaries import METHOD
 from compositor.colour.primaries import rgb_to_xyz
-from compositor.colour.transfer import linear_to_srgb_uint8
 from compositor.errors import BaryCompError, Interrupted, RenderError
 from compositor.io import tempfiles
-from compositor.io.dtype import to_half, to_uint
-from compositor.io.video_write import CODE_FORMATS, VideoWriter, planes_from_codes, to_planes
-from compositor.io.write import ImageWriter, write_image
+from compositor.io.video_write import VideoWriter
+from compositor.pipeline.banded import BandedFrames, BandLayout, whole_frame_reason
 from compositor.pipeline.blend import blend_weights, composite
-from compositor.pipeline.load import Bands, DecodedFrame, InputLoader
+from compositor.pipeline.load import DecodedFrame, InputLoader
 from compositor.pipeline.malloc import keep_freed_memory
 from compositor.pipeline.output import carried_metadata
 from compositor.pipeline.plan import InputsPlan, Plan
+from compositor.pipeline.sinks import FrameSink, open_sink
 from compositor.pipeline.wstage import LazyImages, WStage
 from filters.base import FrameContext
 
 Progress = Callable[[int, int, int], None]  # (frames done, frames total, frame number)
-_NO_GUIDES = LazyImages({})  # pointwise filters use no guide images
-# Rows per band when frames stream through in bands. A band's float32 planes stay near the cache
-# (1080p RGB: 2.9 MB a plane); 256-row bands measured up to 10% more CPU per frame and more
-# system time, 64 or fewer no better.
-BAND_ROWS = 128
 
 
 @dataclass
@@ -175,12 +169,13 @@ class FrameStages:
         stages.update(t0=t0.colour, t1=t1.colour, w=w_decoded.pixels, nonfinite=counts)
         return stages
 
-    def _blend(self, frame: int, t0, t1, w_decoded, guides, *, keep_inputs: bool) -> dict:
-        """The blend of T0 and T1 layers (whole frames or bands) with W after the chain."""
+    def _blend(self, frame: int, t0, t1, w_decoded, guides, *, keep_inputs: bool, filtered=None) -> dict:
+        """The blend of T0 and T1 layers (whole frames or bands) with W after the chain
+        (``filtered``: W after the chain already, for bands)."""
         has_alpha = self.has_alpha
         clamp = self.plan.options.clamp_w
         if self.plan.chain:
-            w = self.wstage(frame, guides, w=w_decoded.pixels)
+            w = self.wstage(frame, guides, w=w_decoded.pixels) if filtered is None else filtered
             if w.dtype != np.float32:
                 raise RenderError(f"the W chain returned {w.dtype}, not float32")
             weights = blend_weights(w, clamp=clamp, alpha_weight=has_alpha)
@@ -219,8 +214,9 @@ class FrameStages:
 class FrameRenderer(FrameStages):
     """Everything needed to render one frame of a plan; shared by the worker threads.
 
-    ``renderer(frame)`` renders and writes a frame (whole or in bands of rows), encoded as the
-    output plan says.
+    ``renderer(frame)`` renders and writes a frame, encoded as the output plan says: in bands
+    of rows (``compositor.pipeline.banded``) unless a W filter needs the whole frame.
+    ``renderer.render(frames)`` renders several, band by band together (temporal chains).
     """
 
     plan: Plan
@@ -238,117 +234,32 @@ class FrameRenderer(FrameStages):
         self._metadata = out.metadata + (("bary-comp:w_chain", str(plan.chain)),)
         # The format the video writer encodes (it takes it from the same codec and alpha).
         self.pix_fmt = out.codec.pixel_format(plan.has_alpha) if out.codec else None
-        self.band_step_rows = self._band_rows()
-
-    def video_planes(self, colour: np.ndarray, alpha: np.ndarray | None) -> list[np.ndarray]:
-        """The planes of one video frame in the writer's pixel format."""
-        pix_fmt = self.pix_fmt
-        assert pix_fmt is not None, "a video output has a pixel format"
-        if pix_fmt in CODE_FORMATS:
-            return planes_from_codes(self._display_codes(colour), None if alpha is None else to_uint(alpha, 8), pix_fmt)
-        colour = np.repeat(colour, 3, axis=2) if colour.shape[2] == 1 else np.ascontiguousarray(colour)
-        return to_planes(self.plan.output.from_working(colour), alpha, pix_fmt)
-
-    def _display_codes(self, colour: np.ndarray) -> np.ndarray:
-        """8-bit sRGB (or display/view) RGB codes of working-space colour, for video."""
-        out = self.plan.output
-        colour = np.repeat(colour, 3, axis=2) if colour.shape[2] == 1 else np.ascontiguousarray(colour)
-        return linear_to_srgb_uint8(colour) if out.fast_srgb8 else to_uint(out.from_working(colour), 8)
-
-    def encode(self, stages: dict) -> np.ndarray:
-        """Pixels as the output file stores them."""
-        out = self.plan.output
-        colour, alpha, result = stages["composite"], stages["alpha"], stages["result"]
-        if out.linear:
-            if isinstance(out.from_working, Conversion) and out.from_working.kernel is None:
-                pixels = result
-            else:
-                pixels = out.from_working(np.ascontiguousarray(colour))
-                pixels = pixels if alpha is None else np.concatenate([pixels, alpha], axis=2)
-            # Half files get half pixels: the writer then stores them as they are.
-            assert out.file_format is not None, "an image output has a file format"
-            return to_half(pixels) if out.file_format.pixel_type == "half" else pixels
-        bits = out.bit_depth  # 8, 10, 12 (DPX) or 16
-        if out.fast_srgb8:
-            pixels = linear_to_srgb_uint8(colour)
-        else:
-            pixels = to_uint(out.from_working(np.ascontiguousarray(colour)), bits)
-        if alpha is None:
-            return pixels
-        return np.concatenate([pixels, to_uint(alpha, bits)], axis=2)
+        self.whole_frame_reason = whole_frame_reason(plan.chain, plan.height, plan.width)
+        self.layout = BandLayout.of(plan.chain, plan.height, plan.width, self._chunk_rows())
+        self.bands = BandedFrames(
+            plan.chain,
+            plan.timeline,
+            (plan.width, plan.height),
+            self.layout,
+            self.loaders,
+            make_context=self._context,
+            blend=self._blend,
+            open_sink=self._sink,
+        )
 
     def streams_in_bands(self) -> bool:
-        """Frames go through in bands of rows, never whole, when nothing needs a whole frame:
-        no W filters or only pointwise ones, and a video only when its planes come from 8-bit
-        codes."""
-        if self.plan.chain and not self.plan.chain.pointwise:
-            return False
-        if self.plan.output.is_video:
-            return self.pix_fmt in CODE_FORMATS
-        return True
+        """Frames go through in bands of rows, never whole, unless a W filter needs the whole
+        frame (or ``BARY_COMP_WHOLE_FRAMES`` asks for whole frames)."""
+        return self.whole_frame_reason is None
 
-    def _band_rows(self) -> int:
-        """Rows per band: whole compression chunks (EXR PIZ/DWA chunks are 32 or 256 rows)."""
+    def _chunk_rows(self) -> int:
+        """Rows of the inputs' compression chunks (EXR PIZ/DWA chunks are 32 or 256 rows)."""
         chunk = 1
         for plan in self.plan.inputs.values():
             for props in list(plan.props.values())[:1]:
                 rows = cast(SupportsInt, dict(props.attributes).get("oiio:RowsPerChunk", 1))  # an int attribute
                 chunk = max(chunk, int(rows or 1))
-        return -(-BAND_ROWS // chunk) * chunk
-
-    def _render_banded(self, frame: int) -> _Result:
-        """Render one frame band by band: memory per frame is a few bands, not a few frames."""
-        out, height, width = self.plan.output, self.plan.height, self.plan.width
-        sources: dict[str, Bands] = {}
-        writer = None
-        codes = alpha = None
-        try:
-            for label in ("T0", "T1", "W"):
-                sources[label] = Bands(self.loaders[label], frame)
-            if out.is_video:
-                codes = np.empty((height, width, 3), np.uint8)
-                if self.has_alpha:
-                    alpha = np.empty((height, width, 1), np.uint8)
-            else:
-                assert out.file_format is not None, "an image output has a file format"
-                dtype: type[np.generic] = np.float32 if out.linear else (np.uint8 if out.bit_depth == 8 else np.uint16)
-                if out.linear and out.file_format.pixel_type == "half":
-                    dtype = np.float16
-                writer = ImageWriter(
-                    out.path(frame),
-                    width,
-                    height,
-                    self._names,
-                    out.file_format,
-                    self._frame_metadata(frame),
-                    dtype=dtype,
-                    origin=out.origin,
-                )
-            for y0 in range(0, height, self.band_step_rows):
-                y1 = min(height, y0 + self.band_step_rows)
-                t0, t1, w = (sources[label].rows(y0, y1) for label in ("T0", "T1", "W"))
-                # A chain here is pointwise: a band of W filters like the whole frame.
-                band = self._blend(frame, t0, t1, w, _NO_GUIDES, keep_inputs=False)
-                if codes is not None:
-                    codes[y0:y1] = self._display_codes(band["composite"])
-                    if alpha is not None:
-                        alpha[y0:y1] = to_uint(band["alpha"], 8)
-                elif writer is not None:
-                    writer.write_rows(y0, self.encode(band))
-            if writer is not None:
-                writer.close()
-                writer = None
-        finally:
-            if writer is not None:
-                writer.abort()
-            for source in sources.values():
-                source.close()
-        counts = {k: v.nonfinite for k, v in sources.items() if v.nonfinite}
-        if codes is None:
-            return _Result(frame, None, counts)
-
-        assert self.pix_fmt is not None, "a video output has a pixel format"
-        return _Result(frame, planes_from_codes(codes, alpha, self.pix_fmt), counts)
+        return chunk
 
     def _frame_metadata(self, frame: int) -> tuple:
         t1 = self.plan.inputs["T1"]
@@ -356,21 +267,46 @@ class FrameRenderer(FrameStages):
         t1_props = t1.props[source] if source is not None else None
         return (carried_metadata(t1_props) if t1_props else ()) + self._metadata
 
-    def __call__(self, frame: int) -> _Result:
-        if self.streams_in_bands():
-            return self._render_banded(frame)
+    def _sink(self, frame: int) -> FrameSink:
+        return open_sink(
+            self.plan.output,
+            frame,
+            self.plan.width,
+            self.plan.height,
+            names=self._names,
+            metadata=() if self.plan.output.is_video else self._frame_metadata(frame),
+            pix_fmt=self.pix_fmt,
+            has_alpha=self.has_alpha,
+        )
+
+    def units(self, frames: list[int], workers: int) -> list[tuple[int, ...]]:
+        """The frames as the units of work handed to the workers (see :meth:`render`)."""
+        if not self.streams_in_bands():
+            return [(f,) for f in frames]
+        return self.layout.groups(frames, workers)
+
+    def render(self, frames: tuple[int, ...]) -> list[_Result]:
+        """Render and write ``frames`` (band by band together when in bands)."""
+        if not self.streams_in_bands():
+            return [self._render_whole(f) for f in frames]
+        return [_Result(*r) for r in self.bands.render(frames)]
+
+    def _render_whole(self, frame: int) -> _Result:
         stages = self.stages(frame, keep_inputs=False)
         counts = stages["nonfinite"]
-        out = self.plan.output
-        if out.is_video:
-            return _Result(frame, self.video_planes(stages["composite"], stages["alpha"]), counts)
-        pixels = self.encode(stages)
-        assert out.file_format is not None, "an image output has a file format"
-        del stages  # the inputs' buffers go before the (slow) write, not after it
-        write_image(
-            out.path(frame), pixels, out.file_format, self._names, self._frame_metadata(frame), origin=out.origin
-        )
-        return _Result(frame, None, counts)
+        band = {key: stages[key] for key in ("composite", "alpha", "result")}
+        del stages  # the inputs' buffers go before the (slow) write of the file, not after it
+        sink = self._sink(frame)
+        try:
+            sink.write(0, band)
+            planes = sink.close()
+        except BaseException:
+            sink.abort()
+            raise
+        return _Result(frame, planes, counts)
+
+    def __call__(self, frame: int) -> _Result:
+        return self.render((frame,))[0]
 
 
 def new_summary(plan: Plan) -> tuple[RenderSummary, list[int]]:
@@ -453,7 +389,8 @@ def _workers(plan: Plan, renderer: FrameRenderer) -> int:
     if plan.options.jobs > 0:
         return plan.options.jobs
     cores = plan.options.workers
-    return cores + 1 if renderer.streams_in_bands() and not plan.output.is_video else cores
+    pointwise = renderer.layout.halo == 0 and renderer.layout.radius == 0
+    return cores + 1 if renderer.streams_in_bands() and pointwise and not plan.output.is_video else cores
 
 
 def _run_frames(
@@ -467,13 +404,13 @@ def _run_frames(
 ) -> None:
     total = len(frames)
     pending: deque = deque()
-    todo = iter(frames)
+    todo = iter(renderer.units(frames, workers))
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="bary-comp")
 
     def submit_next() -> None:
-        frame = next(todo, None)
-        if frame is not None:
-            pending.append((frame, pool.submit(renderer, frame)))
+        unit = next(todo, None)
+        if unit is not None:
+            pending.append((unit, pool.submit(renderer.render, unit)))
 
     try:
         # Frames are queued ahead of the one awaited, so that a worker whose frame finished
@@ -483,30 +420,32 @@ def _run_frames(
         for _ in range(2 * workers if writer is None else workers + 2):
             submit_next()
         while pending:
-            frame, future = pending.popleft()
+            unit, future = pending.popleft()
             try:
-                result = future.result()
+                results = future.result()
             except BaryCompError as exc:
                 if exc.frame is None:
-                    exc.frame = frame
+                    exc.frame = unit[0]
                 raise
             except MemoryError:
-                raise RenderError("out of memory; lower --jobs", frame=frame) from None
+                raise RenderError("out of memory; lower --jobs", frame=unit[0]) from None
             except Exception as exc:  # noqa: BLE001 - reported as one line naming the frame
-                raise RenderError(f"unexpected failure: {type(exc).__name__}: {exc}", frame=frame) from exc
-            if writer is not None:
-                writer.write_planes(result.planes)
-            if result.nonfinite:
-                summary.nonfinite[frame] = result.nonfinite
-            summary.frames_rendered += 1
-            if progress is not None:
-                progress(summary.frames_rendered, total, frame)
+                raise RenderError(f"unexpected failure: {type(exc).__name__}: {exc}", frame=unit[0]) from exc
+            for result in results:
+                frame = result.frame
+                if writer is not None:
+                    writer.write_planes(result.planes)
+                if result.nonfinite:
+                    summary.nonfinite[frame] = result.nonfinite
+                summary.frames_rendered += 1
+                if progress is not None:
+                    progress(summary.frames_rendered, total, frame)
             if cancel is not None and cancel.is_set():
                 raise Interrupted(
                     f"stopped after {summary.frames_rendered} of {total} frames (last complete: frame {frame})",
                     signum=int(getattr(cancel, "signum", 2)),
                 )
-            renderer.wstage.release_before(pending[0][0] if pending else frame)
+            renderer.wstage.release_before(pending[0][0][0] if pending else frame)
             submit_next()
     finally:
         for _, future in pending:

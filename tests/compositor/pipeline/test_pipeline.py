@@ -1,11 +1,11 @@
-"""The two ways a frame goes through: whole, or in bands of rows (no W filters). Same bytes."""
+"""The two ways a frame goes through: whole, or in bands of rows. Same bytes."""
 
 import os
 
 import numpy as np
 import pytest
 
-from compositor.pipeline import runner as pipeline
+from compositor.pipeline import banded as band_path
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.plan import make_plan
 from compositor.pipeline.runner import FrameRenderer, run_plan
@@ -35,11 +35,11 @@ def inputs(root, ext, *, alpha):
     ],
 )
 def test_banded_frames_equal_whole_frames(tmp_path, monkeypatch, ext, out, alpha):
-    monkeypatch.setattr(pipeline, "BAND_ROWS", 16)  # several bands per 150-row frame
+    monkeypatch.setattr(band_path, "BAND_ROWS", 16)  # several bands per 150-row frame
     ins = inputs(tmp_path, ext, alpha=alpha)
     opts = RenderOptions(missing="hold")
     run_plan(make_plan(*ins, str(tmp_path / "banded" / out), opts))
-    monkeypatch.setattr(FrameRenderer, "streams_in_bands", lambda self: False)
+    monkeypatch.setenv(band_path.WHOLE_FRAMES_ENV, "1")
     run_plan(make_plan(*ins, str(tmp_path / "whole" / out), opts))
     names = sorted(os.listdir(tmp_path / "whole"))
     assert names == sorted(os.listdir(tmp_path / "banded")) and names
@@ -68,7 +68,7 @@ def test_band_rows_follow_compression_chunks(tmp_path):
             path = tmp_path / label / f"{label.lower()}.{f:04d}.exr"
             write_file(path, np.zeros((150, 40, 3), np.float32), attrs=[("compression", "dwab")])
     renderer = FrameRenderer(make_plan(*ins, str(tmp_path / "o" / "c.####.exr"), RenderOptions(missing="hold")))
-    assert renderer._band_rows() % 256 == 0
+    assert renderer.layout.rows % 256 == 0
 
 
 @pytest.mark.parametrize("ext", ["exr", "png"])
@@ -91,7 +91,7 @@ def test_video_without_alpha_reads_no_alpha_and_gives_the_same_planes(tmp_path, 
     "out, chain, jobs, extra",
     [
         ("c.####.exr", None, 0, 1),  # banded image files: one worker more than cores
-        ("c.####.exr", "blur=sigma_px=2", 0, 0),  # whole frames: one per core
+        ("c.####.exr", "blur=sigma_px=2", 0, 0),  # bands with a halo: one per core
         ("c.mkv", None, 0, 0),  # video: the encoder has its own threads
         ("c.####.exr", None, 5, None),  # --jobs wins
     ],
@@ -106,24 +106,25 @@ def test_default_workers(tmp_path, monkeypatch, out, chain, jobs, extra):
 
 
 @pytest.mark.parametrize(
-    "chain, banded",
+    "chain, in_bands",
     [
         ("hue=shift_deg=40,saturation=factor=1.6,levels=in_black=0.1,gamma=gamma=1.4,invert", True),
         ("vivid", True),
-        ("greenish,blur=sigma_px=2", False),
-        ("temporal=radius_frames=1", False),
+        ("greenish,blur=sigma_px=2", True),
+        ("temporal=radius_frames=1", True),
+        ("blur=kind=bilateral", False),
     ],
 )
 @pytest.mark.parametrize("out", ["c.####.exr", "c.####.png"])
-def test_pointwise_chains_stream_in_bands_with_the_same_result(tmp_path, monkeypatch, chain, banded, out):
-    monkeypatch.setattr(pipeline, "BAND_ROWS", 16)  # several bands per 150-row frame
+def test_chains_stream_in_bands_with_the_same_result(tmp_path, monkeypatch, chain, in_bands, out):
+    monkeypatch.setattr(band_path, "BAND_ROWS", 16)  # several bands per 150-row frame
     ins = inputs(tmp_path, "exr", alpha=True)
     opts = RenderOptions(missing="hold", chain=chain)
     plan = make_plan(*ins, str(tmp_path / "banded" / out), opts)
     renderer = FrameRenderer(plan)
-    assert renderer.streams_in_bands() is banded and renderer.band_step_rows < 150
+    assert renderer.streams_in_bands() is in_bands and renderer.layout.rows < 150
     run_plan(plan)
-    monkeypatch.setattr(FrameRenderer, "streams_in_bands", lambda self: False)
+    monkeypatch.setenv(band_path.WHOLE_FRAMES_ENV, "1")
     run_plan(make_plan(*ins, str(tmp_path / "whole" / out), opts))
     names = sorted(os.listdir(tmp_path / "whole"))
     assert names == sorted(os.listdir(tmp_path / "banded")) and len(names) == 3
@@ -137,7 +138,7 @@ def test_a_banded_render_matches_numpy(tmp_path, monkeypatch):
     # whole-frame path.
     from tests.filters import references as ref
 
-    monkeypatch.setattr(pipeline, "BAND_ROWS", 16)
+    monkeypatch.setattr(band_path, "BAND_ROWS", 16)
     rng = np.random.default_rng(31)
     values = {
         "T0": rng.random((150, 40, 3), dtype=np.float32) * 2,
@@ -153,7 +154,7 @@ def test_a_banded_render_matches_numpy(tmp_path, monkeypatch):
         RenderOptions(chain=chain, exr_type="float"),
     )
     renderer = FrameRenderer(plan)
-    assert renderer.streams_in_bands() and renderer.band_step_rows < 150
+    assert renderer.streams_in_bands() and renderer.layout.rows < 150
     run_plan(plan)
     w = ref.saturation_oklch(ref.hue_oklch(values["W"].astype(np.float64), 40.0), 1.6)
     w = ref.srgb_decode(ref.gamma(ref.levels(ref.srgb_encode(w), in_black=0.1), 1.4))

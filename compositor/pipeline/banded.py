@@ -1,0 +1,281 @@
+"""Frames in bands of rows, W filters included, so that memory does not grow with the picture.
+
+When the W chain's footprint is finite (every filter but the whole-frame ones, see
+docs/filters-in-bands.md), a frame goes through in bands of rows: for each band of output rows
+``[y0, y1)`` the W stage reads the rows ``[a, b)`` of W, and of the guides a filter asks for,
+with the chain's halo (``filters.bands.band_spans``), runs the chain on them under the band's
+FrameContext and keeps the band's own rows; T0 and T1 are read for the band's own rows, blended
+and handed to the frame's sink. Every row of every input is read from its file once (a window
+per input keeps the halo rows between bands).
+
+Temporal filters need the same band of their neighbouring frames. The frames of a run are
+rendered in groups, band by band across the group: for band ``j`` the W stage of every frame of
+the group computes the band of each neighbour once (shared by the group's frames), and forgets
+it when the group moves to band ``j + 1``. What is held is a window of bands, not of frames; a
+neighbour outside the group is computed again by the next group (its band reads are deterministic,
+so the result does not depend on how frames are grouped: farm chunks, Dask and ``--resume``
+give the same bytes). Optical flow needs whole frames: chains with ``motion=flow`` go whole.
+
+Non-finite W: the inputs are sanitised when read (NaN/Inf never reach the chain), so the
+band form holds for ``finite_only`` filters too.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from compositor.errors import BaryCompError
+from compositor.pipeline.load import Bands, DecodedFrame, InputLoader
+from compositor.pipeline.sinks import FrameSink
+from compositor.pipeline.wstage import LazyImages, WStage
+from filters.bands import band_spans
+from filters.base import Footprint, FrameContext
+from filters.chain import Chain
+
+#: Set (to anything but "" or "0") to render every frame whole: the reference the banded
+#: path is measured and tested against.
+WHOLE_FRAMES_ENV = "BARY_COMP_WHOLE_FRAMES"
+
+# Rows per band when frames stream through in bands. A band's float32 planes stay near the cache
+# (1080p RGB: 2.9 MB a plane); 256-row bands measured up to 10% more CPU per frame and more
+# system time, 64 or fewer no better.
+BAND_ROWS = 128
+# With a halo, a band's own rows are at least this many times the halo, so that the rows read
+# twice (the halo) cost at most half as much again as the band itself.
+HALO_FACTOR = 4
+# Frames rendered together, band by band, when the chain is temporal: the neighbours of the
+# frames at a group's ends are read again by the next group, (group + 2 radius) / group times
+# the W reads of a frame at a time.
+GROUP_FRAMES = 8
+
+
+def whole_frames_forced() -> bool:
+    return os.environ.get(WHOLE_FRAMES_ENV, "") not in ("", "0")
+
+
+def chain_footprint(chain: Chain, height: int, width: int) -> Footprint:
+    """The chain's footprint on frames of ``height x width`` (none without a chain)."""
+    return chain.footprint(height, width) if chain else Footprint()
+
+
+def whole_frame_reason(chain: Chain, height: int, width: int) -> str | None:
+    """Why frames of this chain go through whole, naming the filter (None: in bands)."""
+    if whole_frames_forced():
+        return f"{WHOLE_FRAMES_ENV} is set"
+    fp = chain_footprint(chain, height, width)
+    if fp.whole_frame:
+        return f"{fp.by}: {fp.reason}"
+    return None
+
+
+@dataclass(frozen=True)
+class BandLayout:
+    """How the frames of a plan are cut: ``rows`` own rows per band (the last one shorter),
+    ``halo`` rows read above and below for the chain, ``radius`` frames of neighbours."""
+
+    rows: int
+    halo: int
+    radius: int
+
+    @classmethod
+    def of(cls, chain: Chain, height: int, width: int, chunk_rows: int = 1) -> BandLayout:
+        """Bands of whole compression chunks (``chunk_rows``: EXR PIZ/DWA chunks are 32 or
+        256 rows), at least ``HALO_FACTOR`` halos high."""
+        halo = chain_footprint(chain, height, width).rows
+        rows = max(BAND_ROWS, HALO_FACTOR * halo)
+        rows = -(-rows // chunk_rows) * chunk_rows
+        return cls(rows=rows, halo=halo, radius=chain.radius_frames if chain else 0)
+
+    def spans(self, height: int) -> list[tuple[int, int, int, int]]:
+        """``(y0, y1, a, b)`` per band: its own rows and the rows the chain reads."""
+        return list(band_spans(height, self.rows, self.halo))
+
+    def groups(self, frames: Sequence[int], workers: int) -> list[tuple[int, ...]]:
+        """The frames in the groups rendered band by band together: one frame each without a
+        temporal filter; else runs of up to ``GROUP_FRAMES``, at least one per worker."""
+        if self.radius == 0:
+            return [(f,) for f in frames]
+        size = max(1, min(GROUP_FRAMES, math.ceil(len(frames) / max(1, workers))))
+        return [tuple(frames[i : i + size]) for i in range(0, len(frames), size)]
+
+
+class RowWindow:
+    """Rows of one input's frame read forward from its file, kept from a row on (the halo of the
+    next band): ``rows(a, b)`` reads only what it does not hold yet. Rows asked for again after
+    they were let go (a neighbour's guide) are read again from a second reader."""
+
+    def __init__(self, loader: InputLoader, frame: int):
+        self._loader, self._frame = loader, frame
+        self._bands = Bands(loader, frame)
+        self._start = self._end = 0
+        self._pixels: np.ndarray | None = None
+        self._bounded = True
+
+    @property
+    def nonfinite(self) -> int:
+        """NaN/Inf replaced in the rows read so far (each row counted once)."""
+        return self._bands.nonfinite
+
+    def rows(self, a: int, b: int) -> DecodedFrame:
+        """Rows ``[a, b)`` of the frame, a view to be read and not modified."""
+        channels = self._loader.plan.colour_channels
+        if a < self._start:
+            again = Bands(self._loader, self._frame)
+            try:
+                decoded = again.rows(a, b)
+            finally:
+                again.close()
+            return replace(decoded, shared=True)
+        if b > self._end:
+            fresh = self._bands.rows(max(a, self._end), b)
+            self._bounded = self._bounded and fresh.bounded
+            if self._pixels is None or a >= self._end:
+                self._pixels, self._start = fresh.pixels, max(a, self._end)
+            else:
+                kept = self._pixels[a - self._start :]
+                self._pixels, self._start = np.concatenate([kept, fresh.pixels]), a
+            self._end = b
+        assert self._pixels is not None, "rows were read"
+        view = self._pixels[a - self._start : b - self._start]
+        return DecodedFrame(view, channels, 0, shared=True, bounded=self._bounded)
+
+    def keep_from(self, row: int) -> None:
+        """Let go of the rows above ``row``."""
+        if self._pixels is None or row <= self._start:
+            return
+        if row >= self._end:
+            self._pixels, self._start = None, self._end
+        else:
+            self._pixels, self._start = self._pixels[row - self._start :], row
+
+    def close(self) -> None:
+        self._bands.close()
+
+
+class _Windows:
+    """The row windows of a group's frames and their neighbours, opened on first use."""
+
+    def __init__(self, loaders: Mapping[str, InputLoader]):
+        self._loaders = loaders
+        self._open: dict[tuple[int, str], RowWindow] = {}
+
+    def __call__(self, frame: int, label: str) -> RowWindow:
+        key = (frame, label)
+        window = self._open.get(key)
+        if window is None:
+            window = self._open[key] = RowWindow(self._loaders[label], frame)
+        return window
+
+    def nonfinite(self, frame: int) -> dict[str, int]:
+        counts = {label: self._open[(frame, label)].nonfinite for label in ("T0", "T1", "W")}
+        return {label: n for label, n in counts.items() if n}
+
+    def keep_from(self, row: int, frame: int | None = None) -> None:
+        for (f, _), window in self._open.items():
+            if frame is None or f == frame:
+                window.keep_from(row)
+
+    def close(self) -> None:
+        for window in self._open.values():
+            window.close()
+
+
+ContextFactory = Callable[..., FrameContext]
+Blend = Callable[..., dict]
+
+
+class BandedFrames:
+    """Renders groups of frames band by band into their sinks (see the module's docstring).
+
+    ``make_context(frame, guides, neighbours, neighbour_guides=...)`` is the whole frame's
+    FrameContext, ``blend(frame, t0, t1, w, guides, keep_inputs=..., filtered=...)`` the
+    renderer's blend of a band, ``open_sink(frame)`` a frame's sink.
+    """
+
+    def __init__(
+        self,
+        chain: Chain,
+        timeline: Sequence[int],
+        size: tuple[int, int],
+        layout: BandLayout,
+        loaders: Mapping[str, InputLoader],
+        *,
+        make_context: ContextFactory,
+        blend: Blend,
+        open_sink: Callable[[int], FrameSink],
+    ):
+        self.chain, self.timeline, self.layout = chain, tuple(timeline), layout
+        self.width, self.height = size
+        self.loaders = loaders
+        self.make_context, self.blend, self.open_sink = make_context, blend, open_sink
+
+    def render(self, frames: Sequence[int]) -> list[tuple[int, list | None, dict]]:
+        """Render ``frames`` band by band; ``(frame, video planes or None, NaN/Inf counts)``
+        per frame, in order."""
+        windows = _Windows(self.loaders)
+        sinks: dict[int, FrameSink] = {}
+        try:
+            for frame in frames:
+                sinks[frame] = self.open_sink(frame)
+            spans = self.layout.spans(self.height)
+            for j, (y0, y1, a, b) in enumerate(spans):
+                stage = self._band_stage(windows, a, b) if self.chain else None
+                next_a = spans[j + 1][2] if j + 1 < len(spans) else self.height
+                for frame in frames:
+                    try:
+                        sinks[frame].write(y0, self._band(frame, windows, stage, (y0, y1, a, b)))
+                    except BaryCompError as exc:
+                        if exc.frame is None:
+                            exc.frame = frame
+                        raise
+                    windows.keep_from(next_a, frame)
+                windows.keep_from(next_a)
+            results = []
+            for frame in frames:
+                sink = sinks.pop(frame)
+                results.append((frame, sink.close(), windows.nonfinite(frame)))
+            return results
+        finally:
+            for sink in sinks.values():
+                sink.abort()
+            windows.close()
+
+    def _band(self, frame: int, windows: _Windows, stage: WStage | None, span: tuple[int, int, int, int]) -> dict:
+        """The blend of one band of one frame."""
+        y0, y1, a, b = span
+        filtered = None
+        if stage is not None:
+            w = windows(frame, "W").rows(a, b)
+            filtered = stage(frame, self._band_guides(windows, frame, a, b), w=w.pixels)[y0 - a : y1 - a]
+        t0, t1, w_own = (windows(frame, label).rows(y0, y1) for label in ("T0", "T1", "W"))
+        return self.blend(frame, t0, t1, w_own, None, keep_inputs=False, filtered=filtered)
+
+    def _band_guides(self, windows: _Windows, frame: int, a: int, b: int) -> LazyImages:
+        """The guide images of a frame's rows ``[a, b)``, read when a filter asks."""
+        return LazyImages(
+            {
+                "t0": lambda: np.ascontiguousarray(windows(frame, "T0").rows(a, b).colour),
+                "t1": lambda: np.ascontiguousarray(windows(frame, "T1").rows(a, b).colour),
+                "w": lambda: windows(frame, "W").rows(a, b).pixels,
+            }
+        )
+
+    def _band_stage(self, windows: _Windows, a: int, b: int) -> WStage:
+        """The W stage of the rows ``[a, b)`` of every frame: its memo of neighbours' bands lives
+        as long as the band."""
+
+        def band_context(*args, **kwargs) -> FrameContext:
+            return replace(self.make_context(*args, **kwargs), row0=a, frame_height=self.height)
+
+        return WStage(
+            self.chain,
+            self.timeline,
+            lambda g: windows(g, "W").rows(a, b).pixels,
+            band_context,
+            lambda g: self._band_guides(windows, g, a, b),
+        )
