@@ -24,6 +24,7 @@ from compositor.io.channels import Selection, layers_of, select_channels
 from compositor.io.probe import ImageProps, read_props
 from compositor.io.sequence import Source, format_frames, parse_frames, resolve_source
 from compositor.io.video_probe import VideoProps
+from compositor.pipeline.banded import BandLayout, chunk_rows, whole_frame_reason
 from compositor.pipeline.inputs import Inputs, InputSpec, three_inputs
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.output import frame_rate
@@ -285,6 +286,9 @@ def _render_summary(plan, output_given: bool) -> dict:
             "linear": plan.output.linear,
             "existing": len(plan.output.existing),
         }
+        whole = whole_frame_reason(plan.chain, plan.height, plan.width)
+        layout = BandLayout.of(plan.chain, plan.height, plan.width, chunk_rows(plan.inputs))
+        out["frames_through"] = f"whole frames ({whole})" if whole else layout.describe()
     else:
         out["output"] = {
             "colour_linear_outputs": linear_counterpart(plan.working.name, plan.config),
@@ -435,6 +439,7 @@ def format_report(report: Report) -> str:
                 f"  output   {out['spec']} in {out['colour']}"
                 + (f" ({out['existing']} existing)" if out["existing"] else "")
             )
+            lines.append(f"  through  {rd['frames_through']}")
         else:
             lines.append(
                 f"  output   EXR/HDR/float TIFF in {out['colour_linear_outputs']}; "

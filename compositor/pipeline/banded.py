@@ -26,10 +26,12 @@ import math
 import os
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from typing import SupportsInt, cast
 
 import numpy as np
 
 from compositor.errors import BaryCompError
+from compositor.pipeline.input_plan import InputPlan
 from compositor.pipeline.load import Bands, DecodedFrame, InputLoader
 from compositor.pipeline.sinks import FrameSink
 from compositor.pipeline.wstage import LazyImages, WStage
@@ -56,6 +58,16 @@ GROUP_FRAMES = 8
 
 def whole_frames_forced() -> bool:
     return os.environ.get(WHOLE_FRAMES_ENV, "") not in ("", "0")
+
+
+def chunk_rows(inputs: Mapping[str, InputPlan]) -> int:
+    """Rows of the inputs' compression chunks (EXR PIZ/DWA chunks are 32 or 256 rows)."""
+    chunk = 1
+    for plan in inputs.values():
+        for props in list(plan.props.values())[:1]:
+            rows = cast(SupportsInt, dict(props.attributes).get("oiio:RowsPerChunk", 1))  # an int attribute
+            chunk = max(chunk, int(rows or 1))
+    return chunk
 
 
 def chain_footprint(chain: Chain, height: int, width: int) -> Footprint:
@@ -90,6 +102,15 @@ class BandLayout:
         rows = max(BAND_ROWS, HALO_FACTOR * halo)
         rows = -(-rows // chunk_rows) * chunk_rows
         return cls(rows=rows, halo=halo, radius=chain.radius_frames if chain else 0)
+
+    def describe(self) -> str:
+        """The layout in words, for ``inspect``."""
+        text = f"in bands of {self.rows} rows"
+        if self.halo:
+            text += f", reading {self.halo} rows above and below"
+        if self.radius:
+            text += f", temporal filters over groups of up to {GROUP_FRAMES} frames"
+        return text
 
     def spans(self, height: int) -> list[tuple[int, int, int, int]]:
         """``(y0, y1, a, b)`` per band: its own rows and the rows the chain reads."""

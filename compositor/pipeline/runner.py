@@ -14,7 +14,7 @@ from collections import deque
 from collections.abc import Callable, Mapping
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
-from typing import Any, Protocol, SupportsInt, cast
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -25,7 +25,7 @@ from compositor.colour.primaries import rgb_to_xyz
 from compositor.errors import BaryCompError, Interrupted, RenderError
 from compositor.io import tempfiles
 from compositor.io.video_write import VideoWriter
-from compositor.pipeline.banded import BandedFrames, BandLayout, whole_frame_reason
+from compositor.pipeline.banded import BandedFrames, BandLayout, chunk_rows, whole_frame_reason
 from compositor.pipeline.blend import blend_weights, composite
 from compositor.pipeline.load import DecodedFrame, InputLoader
 from compositor.pipeline.malloc import keep_freed_memory
@@ -235,7 +235,7 @@ class FrameRenderer(FrameStages):
         # The format the video writer encodes (it takes it from the same codec and alpha).
         self.pix_fmt = out.codec.pixel_format(plan.has_alpha) if out.codec else None
         self.whole_frame_reason = whole_frame_reason(plan.chain, plan.height, plan.width)
-        self.layout = BandLayout.of(plan.chain, plan.height, plan.width, self._chunk_rows())
+        self.layout = BandLayout.of(plan.chain, plan.height, plan.width, chunk_rows(plan.inputs))
         self.bands = BandedFrames(
             plan.chain,
             plan.timeline,
@@ -251,15 +251,6 @@ class FrameRenderer(FrameStages):
         """Frames go through in bands of rows, never whole, unless a W filter needs the whole
         frame (or ``BARY_COMP_WHOLE_FRAMES`` asks for whole frames)."""
         return self.whole_frame_reason is None
-
-    def _chunk_rows(self) -> int:
-        """Rows of the inputs' compression chunks (EXR PIZ/DWA chunks are 32 or 256 rows)."""
-        chunk = 1
-        for plan in self.plan.inputs.values():
-            for props in list(plan.props.values())[:1]:
-                rows = cast(SupportsInt, dict(props.attributes).get("oiio:RowsPerChunk", 1))  # an int attribute
-                chunk = max(chunk, int(rows or 1))
-        return chunk
 
     def _frame_metadata(self, frame: int) -> tuple:
         t1 = self.plan.inputs["T1"]
