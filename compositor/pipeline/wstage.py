@@ -86,6 +86,11 @@ class WStage:
         """W of ``frame`` after the chain; ``w`` is the frame's raw W when the caller has it."""
         return self._value(len(self._segments) - 1, frame, guides, w)
 
+    @property
+    def held(self) -> int:
+        """Intermediate frames held for temporal filters (bounded by the releases below)."""
+        return len(self._memo)
+
     def release_before(self, frame: int) -> None:
         """Forget intermediate frames that no frame from ``frame`` on can need."""
         if not self._memo:

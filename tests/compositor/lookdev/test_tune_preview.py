@@ -107,7 +107,7 @@ def test_playing_a_long_sequence_keeps_the_caches_bounded(long_sequence):
     assert session._views.bytes <= 20_000 + one_frame
     renderer = session.renderer(chain)
     # Intermediates within the playback window of the last frame only, not one per frame seen.
-    assert 0 < len(renderer.wstage._memo) <= 16 + 2 + 1
+    assert 0 < renderer.wstage.held <= 16 + 2 + 1
 
 
 def test_rgba_inputs_show_the_colour_the_render_blends(tmp_path):
