@@ -193,13 +193,22 @@ def render_command(
         typer.Option(help="Video codec (default by container: mp4 h264, mov prores, webm vp9, mkv ffv1)."),
     ] = None,
     encoder_preset: Annotated[str, typer.Option(help="x264/x265 preset.")] = "medium",
+    encoder_threads: Annotated[
+        int, typer.Option(min=0, help="Video encoder threads (0: the encoder's choice; each holds frames).")
+    ] = 0,
+    encoder_lookahead: Annotated[
+        int | None,
+        typer.Option(
+            min=0, max=250, help="x264/x265 rate-control lookahead in frames (default: the preset's; medium 40)."
+        ),
+    ] = None,
     jobs: Annotated[
         int,
         typer.Option(
             "-j",
             "--jobs",
             min=0,
-            help="Frames in parallel (0: one per core, one more for image files streamed in bands).",
+            help="Frames in parallel (0: one per core, one more for image files streamed in bands without a halo).",
         ),
     ] = 0,
     scheduler: Annotated[
@@ -264,6 +273,8 @@ def render_command(
         crf=crf,
         codec=codec.value if codec else None,
         encoder_preset=encoder_preset,
+        encoder_threads=encoder_threads,
+        encoder_lookahead_frames=encoder_lookahead,
         jobs=jobs,
         overwrite=overwrite,
         skip_existing=skip_existing,

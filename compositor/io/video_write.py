@@ -192,6 +192,7 @@ class VideoWriter:
         transfer: int = _TRC_SRGB,
         metadata: dict[str, str] | None = None,
         threads: int = 0,
+        lookahead_frames: int | None = None,
     ):
         import av
 
@@ -212,6 +213,12 @@ class VideoWriter:
                 options[codec.quality_option] = str(crf)
             if preset and codec.encoder in ("libx264", "libx265"):
                 options["preset"] = preset
+            # x264's lookahead holds that many frames (at 4K about 12 MB each, with its analysis).
+            if lookahead_frames is not None and codec.encoder == "libx264":
+                options["rc-lookahead"] = str(lookahead_frames)
+            elif lookahead_frames is not None and codec.encoder == "libx265":
+                params = [p for p in options.get("x265-params", "").split(":") if p]
+                options["x265-params"] = ":".join([*params, f"rc-lookahead={lookahead_frames}"])
             stream = self._container.add_stream(codec.encoder, rate=fps_fraction(fps), options=options)
             if not isinstance(stream, av.VideoStream):
                 raise TypeError(f"{codec.encoder} is not a video encoder")

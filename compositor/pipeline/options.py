@@ -41,6 +41,8 @@ class RenderOptions:
     crf: int | None = 18
     codec: str | None = None
     encoder_preset: str = "medium"
+    encoder_threads: int = 0  # the video encoder's threads; 0: its own choice (x264: 1.5 per core)
+    encoder_lookahead_frames: int | None = None  # x264/x265 rc-lookahead; None: the preset's (medium: 40)
     jobs: int = 0  # 0: one per core
     overwrite: bool = False
     skip_existing: bool = False

@@ -341,6 +341,8 @@ def open_video(plan: Plan):
         codec=out.codec,
         crf=plan.options.crf,
         preset=plan.options.encoder_preset,
+        threads=plan.options.encoder_threads,
+        lookahead_frames=plan.options.encoder_lookahead_frames,
         has_alpha=plan.has_alpha,
         transfer=out.transfer,
         metadata={"comment": f"bary-comp {plan.chain}".strip()},
