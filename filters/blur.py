@@ -70,6 +70,49 @@ def band_radius_px(sigma: float) -> int:
     return int(math.ceil(_BAND_SIGMAS * sigma))
 
 
+#: Output rows per matrix product of the band form's vertical pass.
+_BAND_BLOCK_ROWS = 256
+
+
+@lru_cache(maxsize=8)
+def _band_taps(sigma: float) -> np.ndarray:
+    """The sampled Gaussian of the band form, truncated at ``band_radius_px`` and normalised."""
+    r = band_radius_px(sigma)
+    t = np.arange(-r, r + 1, dtype=np.float64)
+    g = np.exp(-0.5 * (t / sigma) ** 2)
+    return (g / g.sum()).astype(np.float32)
+
+
+@lru_cache(maxsize=8)
+def _band_toeplitz(sigma: float, rows: int) -> np.ndarray:
+    """``rows x (rows + 2 r)``: row ``i`` holds the taps from column ``i`` on."""
+    g = _band_taps(sigma)
+    out = np.zeros((rows, rows + len(g) - 1), np.float32)
+    for i in range(rows):
+        out[i, i : i + len(g)] = g
+    return out
+
+
+def _gaussian_band(x: np.ndarray, sigma: float) -> np.ndarray:
+    """The band form of a Gaussian above ``_DCT_SIGMA``: the sampled kernel truncated at
+    ``band_radius_px``, reflected borders (reflected again where the band is shorter than the
+    kernel, as the DCT's even extension is). Along the rows OpenCV's separable filter; down
+    the columns matrix products over reflected rows, as OpenCV's vertical pass of a long
+    float kernel is several times slower than BLAS."""
+    import cv2
+
+    g = _band_taps(sigma)
+    r = (len(g) - 1) // 2
+    h, w, c = x.shape
+    rows = as3d(cv2.sepFilter2D(x, -1, g, np.ones(1, np.float32), borderType=cv2.BORDER_REFLECT))
+    padded = np.pad(rows.reshape(h, w * c), ((r, r), (0, 0)), mode="symmetric")
+    out = np.empty((h, w * c), np.float32)
+    for i0 in range(0, h, _BAND_BLOCK_ROWS):
+        n = min(_BAND_BLOCK_ROWS, h - i0)
+        np.matmul(_band_toeplitz(float(sigma), n), padded[i0 : i0 + n + 2 * r], out=out[i0 : i0 + n])
+    return out.reshape(h, w, c)
+
+
 def _linear_filter(kind: str, sigma: float, band: bool = False) -> Callable[[np.ndarray], np.ndarray] | None:
     import cv2
 
@@ -84,8 +127,7 @@ def _linear_filter(kind: str, sigma: float, band: bool = False) -> Callable[[np.
         # The band form: the sampled Gaussian truncated at band_radius_px, reflected (and
         # reflected again, as the DCT's even extension is, where a frame is smaller than the
         # kernel): equal to the DCT path within float32 rounding on the rows the halo covers.
-        band_k = 2 * band_radius_px(sigma) + 1
-        return lambda x: as3d(cv2.GaussianBlur(x, (band_k, band_k), sigma, sigmaY=sigma, borderType=cv2.BORDER_REFLECT))
+        return lambda x: _gaussian_band(x, sigma)
     ksize = 2 * int(math.ceil(4.0 * sigma)) + 1
     if ksize == 1:  # pragma: no cover - sigma_px > 0 always gives ksize >= 3
         return None
