@@ -45,8 +45,12 @@ WHOLE_FRAMES_ENV = "BARY_COMP_WHOLE_FRAMES"
 
 # Rows per band when frames stream through in bands. A band's float32 planes stay near the cache
 # (1080p RGB: 2.9 MB a plane); 256-row bands measured up to 10% more CPU per frame and more
-# system time, 64 or fewer no better.
+# system time, 64 or fewer no better. Wider frames get fewer rows, down to MIN_BAND_ROWS, so
+# that a band holds about as many pixels as 128 rows of 1080p and memory does not grow with
+# the picture.
 BAND_ROWS = 128
+BAND_PIXELS = 128 * 1920
+MIN_BAND_ROWS = 16
 # With a halo, a band's own rows are at least this many times the halo, so that the rows read
 # twice (the halo) cost at most half as much again as the band itself.
 HALO_FACTOR = 4
@@ -96,10 +100,12 @@ class BandLayout:
 
     @classmethod
     def of(cls, chain: Chain, height: int, width: int, chunk_rows: int = 1) -> BandLayout:
-        """Bands of whole compression chunks (``chunk_rows``: EXR PIZ/DWA chunks are 32 or
-        256 rows), at least ``HALO_FACTOR`` halos high."""
+        """Bands of ``BAND_PIXELS`` pixels (``BAND_ROWS`` at most), at least ``HALO_FACTOR``
+        halos high, in whole compression chunks (``chunk_rows``: EXR PIZ/DWA chunks are 32 or
+        256 rows)."""
         halo = chain_footprint(chain, height, width).rows
-        rows = max(BAND_ROWS, HALO_FACTOR * halo)
+        rows = min(BAND_ROWS, max(MIN_BAND_ROWS, BAND_PIXELS // max(1, width)))
+        rows = max(rows, HALO_FACTOR * halo)
         rows = -(-rows // chunk_rows) * chunk_rows
         return cls(rows=rows, halo=halo, radius=chain.radius_frames if chain else 0)
 

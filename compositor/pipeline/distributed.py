@@ -32,9 +32,9 @@ def render_chunk(
     keep_freed_memory()
     renderer = FrameRenderer(make_plan(t0, t1, w, output, opts))
     results: list[tuple[int, object, dict]] = []
-    for frame in frames:
-        result = renderer(frame)
-        results.append((result.frame, result.planes, result.nonfinite))
+    for unit in renderer.units(list(frames), 1):  # temporal chains: the chunk band by band
+        for result in renderer.render(unit):
+            results.append((result.frame, result.planes, result.nonfinite))
     return results
 
 

@@ -105,18 +105,28 @@ class VideoCodeSink:
     quarter of the float composite), and the planes are made from the whole frame's codes."""
 
     def __init__(self, out: OutputPlan, width: int, height: int, pix_fmt: str, has_alpha: bool):
-        self._out, self._pix_fmt = out, pix_fmt
-        self._codes = np.empty((height, width, 3), np.uint8)
-        self._alpha = np.empty((height, width, 1), np.uint8) if has_alpha else None
+        self._out, self._pix_fmt, self._has_alpha = out, pix_fmt, has_alpha
+        self._height, self._width = height, width
+        self._codes: np.ndarray | None = None
+        self._alpha: np.ndarray | None = None
 
     def write(self, y0: int, band: dict) -> None:
         colour = band["composite"]
         y1 = y0 + colour.shape[0]
-        self._codes[y0:y1] = display_codes(self._out, colour)
+        codes = display_codes(self._out, colour)
+        alpha = to_uint(band["alpha"], 8) if self._has_alpha else None
+        if y0 == 0 and y1 == self._height:  # a whole frame: its codes as they are
+            self._codes, self._alpha = codes, alpha
+            return
+        if self._codes is None:
+            self._codes = np.empty((self._height, self._width, 3), np.uint8)
+            self._alpha = np.empty((self._height, self._width, 1), np.uint8) if self._has_alpha else None
+        self._codes[y0:y1] = codes
         if self._alpha is not None:
-            self._alpha[y0:y1] = to_uint(band["alpha"], 8)
+            self._alpha[y0:y1] = alpha
 
     def close(self) -> list[np.ndarray]:
+        assert self._codes is not None, "a video frame's rows were written"
         return planes_from_codes(self._codes, self._alpha, self._pix_fmt)
 
     def abort(self) -> None:
