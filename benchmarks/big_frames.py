@@ -3,6 +3,7 @@
     python -m benchmarks.big_frames                       # 1080p and 4K, 6 frames each
     python -m benchmarks.big_frames --sizes 8k --frames 4 # 7680x4320 (about 9 GB for whole frames)
     python -m benchmarks.big_frames --video               # + 4K EXR -> mp4: bary-comp's part and x264's
+    python -m benchmarks.big_frames --sizes "" --video --lookahead 10 20   # the video part alone
     python -m benchmarks.big_frames --json big.json
 
 Inputs: the benchmark sequences of ``benchmarks.data`` (EXR half ZIP RGBA, T0, T1 and W) at
@@ -17,10 +18,11 @@ Columns: whole-process wall time, CPU time (user + sys), and the peak RSS of the
 process (``benchmarks.measure``: GNU time's ``%M`` of the child, not of the harness), and the
 cores other processes used meanwhile (the machine is shared: compare within a row).
 
-``--video``: 4K EXR -> mp4 (H.264 crf 18, preset medium, yuv420p) in bands, with x264's own
-lookahead (``--encoder-lookahead``) as given; beside it x264 alone on the same number of ready
-4K frames (PyAV, same settings, ``benchmarks.big_frames x264-alone``), so that bary-comp's own
-part is the difference.
+``--video``: 4K EXR -> mp4 (H.264 crf 18, preset medium, yuv420p) in bands over
+``--video-frames`` frames (hard links cycling over the generated ones), with x264's own
+lookahead (medium: 40 frames) and with each ``--lookahead`` (``--encoder-lookahead``); beside
+each, x264 alone on as many ready 4K frames (PyAV, same settings, ``benchmarks.big_frames
+x264-alone``), and bary-comp's EXR -> EXR run of the same frames: bary-comp's own part.
 """
 
 from __future__ import annotations
@@ -74,12 +76,12 @@ def x264_alone(width: int, height: int, frames: int, lookahead: int | None) -> N
     import av
     import numpy as np
 
+    # Smooth diagonal ramps with some grain, moved along each frame: x264's memory is its
+    # lookahead and reference frames, whatever the picture; the grain keeps it from idling.
     rng = np.random.default_rng(0)
-    planes = [
-        rng.integers(16, 235, (height, width), dtype=np.uint8),
-        rng.integers(16, 240, (height // 2, width // 2), dtype=np.uint8),
-        rng.integers(16, 240, (height // 2, width // 2), dtype=np.uint8),
-    ]
+    ramp = lambda h, w: (np.add.outer(np.arange(h) // 3, np.arange(w) // 3) % 200 + 16).astype(np.uint8)  # noqa: E731
+    planes = [ramp(height, width), ramp(height // 2, width // 2), ramp(height // 2, width // 2)[::-1]]
+    planes[0] = planes[0] + rng.integers(0, 4, planes[0].shape, dtype=np.uint8)
     options = {"crf": "18", "preset": "medium"}
     if lookahead is not None:
         options["rc-lookahead"] = str(lookahead)
@@ -90,7 +92,7 @@ def x264_alone(width: int, height: int, frames: int, lookahead: int | None) -> N
             frame = av.VideoFrame(width, height, "yuv420p")
             for plane, values in zip(frame.planes, planes):
                 view = np.frombuffer(plane, np.uint8).reshape(-1, plane.line_size)  # type: ignore[call-overload]
-                view[: values.shape[0], : values.shape[1]] = np.roll(values, i, axis=1)
+                view[: values.shape[0], : values.shape[1]] = np.roll(values, 4 * i, axis=1)
             frame.pts = i
             for packet in stream.encode(frame):
                 container.mux(packet)
@@ -139,13 +141,16 @@ def main(argv=None) -> int:
     ap.add_argument("--frames", type=int, default=6)
     ap.add_argument("--jobs", default=",".join(JOBS), help="comma-separated, of " + ", ".join(JOBS))
     ap.add_argument("--video", action="store_true", help="4K EXR -> mp4: bary-comp's memory apart from x264's")
-    ap.add_argument("--lookahead", type=int, default=None, help="x264 rc-lookahead for --video (default: x264's)")
+    ap.add_argument("--video-frames", type=int, default=48, help="frames of the --video job (hard links)")
+    ap.add_argument(
+        "--lookahead", type=int, nargs="*", default=[10], help="x264 rc-lookaheads for --video beside x264's own"
+    )
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
     rows: list[dict] = []
     started = time.time()
     load0 = os.getloadavg()
-    for i_size, size in enumerate(args.sizes.split(",")):
+    for i_size, size in enumerate(x for x in args.sizes.split(",") if x):
         width, height = SIZES[size]
         s = data.ensure(["exr"], width=width, height=height, frames=args.frames)["exr"]
         for i_job, job in enumerate(args.jobs.split(",")):
@@ -155,36 +160,41 @@ def main(argv=None) -> int:
                 runs[whole] = one(s, "exr", JOBS[job], whole=whole)
             rows.append(row(size, job, runs[False], runs[True]))
             print_table(rows[-1:])
-    video = None
+    video = []
     if args.video:
         width, height = SIZES["4k"]
-        s = data.ensure(["exr"], width=width, height=height, frames=args.frames)["exr"]
-        extra = [] if args.lookahead is None else ["--encoder-lookahead", str(args.lookahead)]
-        mp4 = one(s, "mp4", extra, whole=False)
-        la = -1 if args.lookahead is None else args.lookahead
-        alone = run(
-            [
-                sys.executable,
-                "-m",
-                "benchmarks.big_frames",
-                "x264-alone",
-                str(width),
-                str(height),
-                str(args.frames),
-                str(la),
-            ]
-        )
+        src = data.ensure(["exr"], width=width, height=height, frames=args.frames)["exr"]
+        s = data.link_long_sequence(src, args.video_frames, distinct=args.frames)
         exr = one(s, "exr", [], whole=False)
-        video = {
-            "lookahead": args.lookahead,
-            "mp4_wall_s": round(mp4.wall_s, 2),
-            "mp4_rss_mb": round(mp4.maxrss_mb),
-            "x264_alone_rss_mb": round(alone.maxrss_mb),
-            "x264_alone_wall_s": round(alone.wall_s, 2),
-            "exr_rss_mb": round(exr.maxrss_mb),
-            "ok": mp4.ok and alone.ok and exr.ok,
-        }
-        print(json.dumps(video))
+        for lookahead in (None, *args.lookahead):
+            extra = [] if lookahead is None else ["--encoder-lookahead", str(lookahead)]
+            mp4 = one(s, "mp4", extra, whole=False)
+            la = "-1" if lookahead is None else str(lookahead)
+            alone = run(
+                [
+                    sys.executable,
+                    "-m",
+                    "benchmarks.big_frames",
+                    "x264-alone",
+                    str(width),
+                    str(height),
+                    str(args.video_frames),
+                    la,
+                ]
+            )
+            video.append(
+                {
+                    "frames": args.video_frames,
+                    "lookahead": lookahead,
+                    "mp4_wall_s": round(mp4.wall_s, 2),
+                    "mp4_rss_mb": round(mp4.maxrss_mb),
+                    "x264_alone_rss_mb": round(alone.maxrss_mb),
+                    "x264_alone_wall_s": round(alone.wall_s, 2),
+                    "exr_rss_mb": round(exr.maxrss_mb),
+                    "ok": mp4.ok and alone.ok and exr.ok,
+                }
+            )
+            print(json.dumps(video[-1]))
     print()
     print_table(rows)
     load1 = os.getloadavg()
@@ -193,7 +203,7 @@ def main(argv=None) -> int:
         args.json.write_text(
             json.dumps({"rows": rows, "video": video, "load": [load0, load1], "frames": args.frames}, indent=1) + "\n"
         )
-    return 0 if all(r["ok"] for r in rows) and (video is None or video["ok"]) else 1
+    return 0 if all(r["ok"] for r in rows) and all(v["ok"] for v in video) else 1
 
 
 if __name__ == "__main__":

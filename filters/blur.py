@@ -104,12 +104,16 @@ def _gaussian_band(x: np.ndarray, sigma: float) -> np.ndarray:
     g = _band_taps(sigma)
     r = (len(g) - 1) // 2
     h, w, c = x.shape
-    rows = as3d(cv2.sepFilter2D(x, -1, g, np.ones(1, np.float32), borderType=cv2.BORDER_REFLECT))
-    padded = np.pad(rows.reshape(h, w * c), ((r, r), (0, 0)), mode="symmetric")
+    rows = as3d(cv2.sepFilter2D(x, -1, g, np.ones(1, np.float32), borderType=cv2.BORDER_REFLECT)).reshape(h, w * c)
     out = np.empty((h, w * c), np.float32)
     for i0 in range(0, h, _BAND_BLOCK_ROWS):
         n = min(_BAND_BLOCK_ROWS, h - i0)
-        np.matmul(_band_toeplitz(float(sigma), n), padded[i0 : i0 + n + 2 * r], out=out[i0 : i0 + n])
+        if i0 >= r and i0 + n + r <= h:
+            block = rows[i0 - r : i0 + n + r]
+        else:  # the rows reflected at the band's edges (period 2 h: the DCT's even extension)
+            i = np.arange(i0 - r, i0 + n + r) % (2 * h)
+            block = rows[np.where(i >= h, 2 * h - 1 - i, i)]
+        np.matmul(_band_toeplitz(float(sigma), n), block, out=out[i0 : i0 + n])
     return out.reshape(h, w, c)
 
 
