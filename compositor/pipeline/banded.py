@@ -5,7 +5,7 @@ docs/filters-in-bands.md), a frame goes through in bands of rows: for each band 
 ``[y0, y1)`` the W stage reads the rows ``[a, b)`` of W, and of the guides a filter asks for,
 with the chain's halo (``filters.bands.band_spans``), runs the chain on them under the band's
 FrameContext and keeps the band's own rows; T0 and T1 are read for the band's own rows, blended
-and handed to the frame's sink. Every row of every input is read from its file once (a window
+and handed to the frame's sink in strips of a fixed pixel budget. Every row of every input is read from its file once (a window
 per input keeps the halo rows between bands).
 
 Temporal filters need the same band of their neighbouring frames. The frames of a run are
@@ -97,6 +97,7 @@ class BandLayout:
     rows: int
     halo: int
     radius: int
+    blend_rows: int  # rows blended and written at a time (``rows`` or fewer)
 
     @classmethod
     def of(cls, chain: Chain, height: int, width: int, chunk_rows: int = 1) -> BandLayout:
@@ -104,10 +105,10 @@ class BandLayout:
         halos high, in whole compression chunks (``chunk_rows``: EXR PIZ/DWA chunks are 32 or
         256 rows)."""
         halo = chain_footprint(chain, height, width).rows
-        rows = min(BAND_ROWS, max(MIN_BAND_ROWS, BAND_PIXELS // max(1, width)))
-        rows = max(rows, HALO_FACTOR * halo)
-        rows = -(-rows // chunk_rows) * chunk_rows
-        return cls(rows=rows, halo=halo, radius=chain.radius_frames if chain else 0)
+        budget = min(BAND_ROWS, max(MIN_BAND_ROWS, BAND_PIXELS // max(1, width)))
+        budget = -(-budget // chunk_rows) * chunk_rows
+        rows = -(-max(budget, HALO_FACTOR * halo) // chunk_rows) * chunk_rows
+        return cls(rows=rows, halo=halo, radius=chain.radius_frames if chain else 0, blend_rows=budget)
 
     def describe(self) -> str:
         """The layout in words, for ``inspect``."""
@@ -255,7 +256,7 @@ class BandedFrames:
                 next_a = spans[j + 1][2] if j + 1 < len(spans) else self.height
                 for frame in frames:
                     try:
-                        sinks[frame].write(y0, self._band(frame, windows, stage, (y0, y1, a, b)))
+                        self._write_band(frame, windows, stage, (y0, y1, a, b), sinks[frame])
                     except BaryCompError as exc:
                         if exc.frame is None:
                             exc.frame = frame
@@ -272,15 +273,22 @@ class BandedFrames:
                 sink.abort()
             windows.close()
 
-    def _band(self, frame: int, windows: _Windows, stage: WStage | None, span: tuple[int, int, int, int]) -> dict:
-        """The blend of one band of one frame."""
+    def _write_band(
+        self, frame: int, windows: _Windows, stage: WStage | None, span: tuple[int, int, int, int], sink: FrameSink
+    ) -> None:
+        """Filter one band of one frame's W, then blend and write it in strips of
+        ``layout.blend_rows`` (a band as high as a large halo needs would hold T0, T1 and the
+        composite of all its rows at once)."""
         y0, y1, a, b = span
         filtered = None
         if stage is not None:
             w = windows(frame, "W").rows(a, b)
             filtered = stage(frame, self._band_guides(windows, frame, a, b), w=w.pixels)[y0 - a : y1 - a]
-        t0, t1, w_own = (windows(frame, label).rows(y0, y1) for label in ("T0", "T1", "W"))
-        return self.blend(frame, t0, t1, w_own, None, keep_inputs=False, filtered=filtered)
+        for s0 in range(y0, y1, self.layout.blend_rows):
+            s1 = min(y1, s0 + self.layout.blend_rows)
+            t0, t1, w_own = (windows(frame, label).rows(s0, s1) for label in ("T0", "T1", "W"))
+            own = None if filtered is None else filtered[s0 - y0 : s1 - y0]
+            sink.write(s0, self.blend(frame, t0, t1, w_own, None, keep_inputs=False, filtered=own))
 
     def _band_guides(self, windows: _Windows, frame: int, a: int, b: int) -> LazyImages:
         """The guide images of a frame's rows ``[a, b)``, read when a filter asks."""
