@@ -378,7 +378,9 @@ def _workers(plan: Plan, renderer: FrameRenderer) -> int:
     """``--jobs``, else one worker per core, and one more when image files stream through in
     bands: their workers spend part of each frame in Python between library calls, and the
     extra worker keeps the cores busy then (measured: 7-10% less wall time at 1080p, for a few
-    bands more memory). A video's frames already overlap with the encoder's own threads."""
+    bands more memory). Not with a halo or a temporal filter, whose bands hold more rows (or
+    frames) and spend their time in the filters. A video's frames already overlap with the
+    encoder's own threads."""
     if plan.options.jobs > 0:
         return plan.options.jobs
     cores = plan.options.workers
