@@ -58,6 +58,10 @@ HALO_FACTOR = 4
 # frames at a group's ends are read again by the next group, (group + 2 radius) / group times
 # the W reads of a frame at a time.
 GROUP_FRAMES = 8
+# For a video, each frame of a group holds its whole picture (8-bit codes, then planes) until
+# the encoder takes it, and finished groups wait for their turn: smaller groups (measured at 4K,
+# temporal, 24 frames: groups of 8 added 385 MB to the encoder's part).
+GROUP_FRAMES_VIDEO = 2
 
 
 def whole_frames_forced() -> bool:
@@ -116,19 +120,21 @@ class BandLayout:
         if self.halo:
             text += f", reading {self.halo} rows above and below"
         if self.radius:
-            text += f", temporal filters over groups of up to {GROUP_FRAMES} frames"
+            text += ", temporal filters over groups of frames"
         return text
 
     def spans(self, height: int) -> list[tuple[int, int, int, int]]:
         """``(y0, y1, a, b)`` per band: its own rows and the rows the chain reads."""
         return list(band_spans(height, self.rows, self.halo))
 
-    def groups(self, frames: Sequence[int], workers: int) -> list[tuple[int, ...]]:
+    def groups(self, frames: Sequence[int], workers: int, *, video: bool = False) -> list[tuple[int, ...]]:
         """The frames in the groups rendered band by band together: one frame each without a
-        temporal filter; else runs of up to ``GROUP_FRAMES``, at least one per worker."""
+        temporal filter; else runs of up to ``GROUP_FRAMES`` (``GROUP_FRAMES_VIDEO`` for a
+        video), at least one per worker."""
         if self.radius == 0:
             return [(f,) for f in frames]
-        size = max(1, min(GROUP_FRAMES, math.ceil(len(frames) / max(1, workers))))
+        most = GROUP_FRAMES_VIDEO if video else GROUP_FRAMES
+        size = max(1, min(most, math.ceil(len(frames) / max(1, workers))))
         return [tuple(frames[i : i + size]) for i in range(0, len(frames), size)]
 
 

@@ -274,7 +274,7 @@ class FrameRenderer(FrameStages):
         """The frames as the units of work handed to the workers (see :meth:`render`)."""
         if not self.streams_in_bands():
             return [(f,) for f in frames]
-        return self.layout.groups(frames, workers)
+        return self.layout.groups(frames, workers, video=self.plan.output.is_video)
 
     def render(self, frames: tuple[int, ...]) -> list[_Result]:
         """Render and write ``frames`` (band by band together when in bands)."""

@@ -151,3 +151,16 @@ def test_inspect_names_the_bands(tmp_path, monkeypatch):
     monkeypatch.delenv(banded.WHOLE_FRAMES_ENV, raising=False)
     report = inspect_inputs(*ins, RenderOptions(chain="blur=sigma_px=3"), output=str(tmp_path / "o" / "c.####.exr"))
     assert f"in bands of {banded.BAND_ROWS} rows, reading 12 rows above and below" in format_report(report)
+
+
+def test_temporal_groups_cover_the_frames_in_order_one_per_worker_at_least():
+    layout = banded.BandLayout(rows=64, halo=0, radius=2, blend_rows=64)
+    frames = list(range(1001, 1021))
+    for video, most in ((False, banded.GROUP_FRAMES), (True, banded.GROUP_FRAMES_VIDEO)):
+        groups = layout.groups(frames, 2, video=video)
+        assert [f for g in groups for f in g] == frames
+        assert max(map(len, groups)) == most
+    assert [len(g) for g in layout.groups(frames[:6], 2)] == [3, 3]  # both workers busy
+    assert layout.groups(frames[:3], 2) == [(1001, 1002), (1003,)]
+    spatial = banded.BandLayout(rows=64, halo=8, radius=0, blend_rows=64)
+    assert spatial.groups(frames[:3], 2) == [(1001,), (1002,), (1003,)]
