@@ -12,38 +12,31 @@ import signal
 import sys
 import threading
 from pathlib import Path
-from typing import Annotated
 
 import typer
 
 from compositor.cli.options import (
     APP_SETTINGS,
-    BlendOpt,
-    ChainOpt,
-    ClampOpt,
-    MaxPixelsOpt,
-    MissingOpt,
-    OcioOpt,
-    PresetOpt,
-    T0Arg,
-    T0Layer,
-    T0Space,
-    T1Arg,
-    T1Layer,
-    T1Space,
-    VideoFpsOpt,
-    VideoStartOpt,
-    WArg,
-    WFilterOpt,
-    WLayer,
-    WorkingOpt,
-    WSpace,
+    CHAIN_FILE,
+    CLAMP_W,
+    DISPLAY_VIEW,
+    FPS,
+    INPUTS,
+    MAX_PIXELS,
+    PATHS,
+    PRESET,
+    REQUIRED,
+    W_FILTER,
+    Namespace,
     build_chain,
+    command,
     fail,
+    opt,
+    render_options,
+    setting,
 )
 from compositor.cli.tools import tools_app
-from compositor.pipeline.malloc import keep_freed_memory
-from compositor.settings import DEFAULT_MAX_PIXELS, BlendSpace, CodecName, ExrCompression, ExrType, Missing
+from compositor.settings import CodecName, ExrCompression, ExrType
 from compositor.version import __version__
 
 EXAMPLES = """\
@@ -136,156 +129,119 @@ def _install_signals(cancel: _Cancel):
     return previous
 
 
-def render_command(
-    t0: T0Arg,
-    t1: T1Arg,
-    w: WArg,
-    output: Annotated[
+RENDER = (
+    *PATHS,
+    opt(
+        "output",
         str,
-        typer.Option(
-            "-o",
-            "--output",
-            help="Output: a pattern (out/c.####.exr, .png, .tif, .jpg, .dpx) or a video (.mp4, .mov, .webm, .mkv).",
-            show_default=False,
-        ),
-    ],
-    frames: Annotated[
-        str | None, typer.Option(help="Frames to render, a frame set: 1001-1048, 1-100x2, 1,5,9. Default: all.")
-    ] = None,
-    missing: MissingOpt = Missing.error,
-    video_start: VideoStartOpt = None,
-    video_fps: VideoFpsOpt = None,
-    t0_layer: T0Layer = None,
-    t1_layer: T1Layer = None,
-    w_layer: WLayer = None,
-    t0_colorspace: T0Space = None,
-    t1_colorspace: T1Space = None,
-    w_colorspace: WSpace = None,
-    ocio: OcioOpt = None,
-    blend_space: BlendOpt = BlendSpace.linear,
-    working_space: WorkingOpt = None,
-    clamp_w: ClampOpt = True,
-    display: Annotated[
-        str | None, typer.Option(help="OCIO display for display-referred outputs (with --view).")
-    ] = None,
-    view: Annotated[str | None, typer.Option(help="OCIO view for display-referred outputs (with --display).")] = None,
-    w_filter: WFilterOpt = None,
-    chain: ChainOpt = None,
-    save_chain: Annotated[Path | None, typer.Option(help="Write the W chain of this run to a TOML file.")] = None,
-    preset: PresetOpt = None,
-    exr_type: Annotated[ExrType, typer.Option(help="EXR pixel type.")] = ExrType.half,
-    exr_compression: Annotated[ExrCompression, typer.Option(help="EXR compression.")] = ExrCompression.zip,
-    bit_depth: Annotated[
+        REQUIRED,
+        "Output: a pattern (out/c.####.exr, .png, .tif, .jpg, .dpx) or a video (.mp4, .mov, .webm, .mkv).",
+        "-o",
+        "--output",
+        show_default=False,
+    ),
+    setting("frames", str | None, None, "Frames to render, a frame set: 1001-1048, 1-100x2, 1,5,9. Default: all."),
+    *INPUTS,
+    CLAMP_W,
+    *DISPLAY_VIEW,
+    W_FILTER,
+    CHAIN_FILE,
+    opt("save_chain", Path | None, None, "Write the W chain of this run to a TOML file."),
+    PRESET,
+    setting("exr_type", ExrType, ExrType.half, "EXR pixel type."),
+    setting("exr_compression", ExrCompression, ExrCompression.zip, "EXR compression."),
+    setting(
+        "bit_depth",
         int | None,
-        typer.Option(help="Bits per channel: PNG 8|16, TIFF 8|16|32 (float, linear), DPX 8|10|12|16, FFV1 8|16."),
-    ] = None,
-    png_compression: Annotated[
+        None,
+        "Bits per channel: PNG 8|16, TIFF 8|16|32 (float, linear), DPX 8|10|12|16, FFV1 8|16.",
+    ),
+    setting(
+        "png_compression",
         int,
-        typer.Option(
-            min=0, max=9, help="PNG deflate level with SUB prediction: 0-3 ISA-L (fast), 4-9 zlib (smaller files)."
-        ),
-    ] = 1,
-    jpeg_quality: Annotated[int, typer.Option(min=1, max=100, help="JPEG quality.")] = 95,
-    fps: Annotated[float | None, typer.Option(help="Video frame rate (default: input metadata, else 24).")] = None,
-    crf: Annotated[int, typer.Option(min=0, max=63, help="Constant quality for H.264/H.265/VP9.")] = 18,
-    codec: Annotated[
+        1,
+        "PNG deflate level with SUB prediction: 0-3 ISA-L (fast), 4-9 zlib (smaller files).",
+        min=0,
+        max=9,
+    ),
+    setting("jpeg_quality", int, 95, "JPEG quality.", min=1, max=100),
+    FPS,
+    setting("crf", int, 18, "Constant quality for H.264/H.265/VP9.", min=0, max=63),
+    setting(
+        "codec",
         CodecName | None,
-        typer.Option(help="Video codec (default by container: mp4 h264, mov prores, webm vp9, mkv ffv1)."),
-    ] = None,
-    encoder_preset: Annotated[str, typer.Option(help="x264/x265 preset.")] = "medium",
-    jobs: Annotated[
+        None,
+        "Video codec (default by container: mp4 h264, mov prores, webm vp9, mkv ffv1).",
+    ),
+    setting("encoder_preset", str, "medium", "x264/x265 preset."),
+    setting(
+        "jobs",
         int,
-        typer.Option(
-            "-j",
-            "--jobs",
-            min=0,
-            help="Frames in parallel (0: one per core, one more for image files streamed in bands).",
-        ),
-    ] = 0,
-    scheduler: Annotated[
-        str | None, typer.Option(help="Render on a Dask cluster: its scheduler address, e.g. tcp://HOST:8786.")
-    ] = None,
-    use_dask: Annotated[
+        0,
+        "Frames in parallel (0: one per core, one more for image files streamed in bands).",
+        "-j",
+        "--jobs",
+        min=0,
+    ),
+    opt("scheduler", str | None, None, "Render on a Dask cluster: its scheduler address, e.g. tcp://HOST:8786."),
+    opt(
+        "use_dask",
         bool,
-        typer.Option(
-            "--dask",
-            help="Render on Dask: $DASK_SCHEDULER_ADDRESS if set, else a local cluster of --jobs worker processes.",
-        ),
-    ] = False,
-    overwrite: Annotated[bool, typer.Option(help="Replace existing outputs.")] = False,
-    skip_existing: Annotated[
-        bool, typer.Option("--skip-existing", "--resume", help="Keep existing output frames and render the rest.")
-    ] = False,
-    max_pixels: MaxPixelsOpt = DEFAULT_MAX_PIXELS,
-    quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No progress bar and no summary line.")] = False,
-    json_summary: Annotated[bool, typer.Option("--json", help="Print a JSON summary on stdout.")] = False,
-    list_filters: Annotated[
+        False,
+        "Render on Dask: $DASK_SCHEDULER_ADDRESS if set, else a local cluster of --jobs worker processes.",
+        "--dask",
+    ),
+    setting("overwrite", bool, False, "Replace existing outputs."),
+    setting(
+        "skip_existing",
         bool,
-        typer.Option(
-            "--list-filters",
-            callback=_list_filters,
-            is_eager=True,
-            help="List every W filter with its parameters and exit.",
-        ),
-    ] = False,
-    version: Annotated[
-        bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version and exit.")
-    ] = False,
-) -> None:
+        False,
+        "Keep existing output frames and render the rest.",
+        "--skip-existing",
+        "--resume",
+    ),
+    MAX_PIXELS,
+    opt("quiet", bool, False, "No progress bar and no summary line.", "-q", "--quiet"),
+    opt("json_summary", bool, False, "Print a JSON summary on stdout.", "--json"),
+    opt(
+        "list_filters",
+        bool,
+        False,
+        "List every W filter with its parameters and exit.",
+        "--list-filters",
+        callback=_list_filters,
+        is_eager=True,
+    ),
+    opt("version", bool, False, "Print the version and exit.", "--version", callback=_version, is_eager=True),
+)
+
+
+@command(RENDER)
+def render_command(args: Namespace) -> None:
     """Composite C = T1*W + T0*(1-W) per pixel, per channel, per frame."""
     from compositor.errors import BaryCompError
-    from compositor.pipeline.options import RenderOptions
     from compositor.pipeline.plan import make_plan
     from compositor.pipeline.runner import run_plan
 
-    w_chain = build_chain(w_filter or [], chain, preset or [])
-    options = RenderOptions(
-        frames=frames,
-        missing=missing.value,
-        t0_layer=t0_layer,
-        t1_layer=t1_layer,
-        w_layer=w_layer,
-        t0_colorspace=t0_colorspace,
-        t1_colorspace=t1_colorspace,
-        w_colorspace=w_colorspace,
-        ocio=str(ocio) if ocio else None,
-        blend_space=blend_space.value,
-        working_space=working_space,
-        clamp_w=clamp_w,
-        display=display,
-        view=view,
-        chain=w_chain,
-        exr_type=exr_type.value,
-        exr_compression=exr_compression.value,
-        bit_depth=bit_depth,
-        png_compression=png_compression,
-        jpeg_quality=jpeg_quality,
-        fps=fps,
-        crf=crf,
-        codec=codec.value if codec else None,
-        encoder_preset=encoder_preset,
-        jobs=jobs,
-        overwrite=overwrite,
-        skip_existing=skip_existing,
-        max_pixels=max_pixels,
-        video_start=video_start,
-        video_fps=video_fps,
-    )
+    w_chain = build_chain(args.w_filter, args.chain, args.preset)
+    options = render_options(RENDER, args, chain=w_chain)
+    t0, t1, w = args.t0, args.t1, args.w
     try:
-        plan = make_plan(t0, t1, w, output, options)
+        plan = make_plan(t0, t1, w, args.output, options)
     except BaryCompError as exc:
         fail(str(exc), exc.exit_code)
-    if save_chain is not None:
+    if args.save_chain is not None:
         import filters
 
         try:
-            filters.save_chain(w_chain, save_chain)
+            filters.save_chain(w_chain, args.save_chain)
         except OSError as exc:
-            fail(f"--save-chain: cannot write {save_chain} ({exc.strerror})", 1)
+            fail(f"--save-chain: cannot write {args.save_chain} ({exc.strerror})", 1)
     cancel = _Cancel()
     previous = _install_signals(cancel)
-    bar = _Progress(not quiet and sys.stderr.isatty(), len(plan.frames))
+    bar = _Progress(not args.quiet and sys.stderr.isatty(), len(plan.frames))
     try:
+        scheduler, use_dask = args.scheduler, args.use_dask
         address = scheduler or (os.environ.get("DASK_SCHEDULER_ADDRESS") if use_dask else None)
         if address or use_dask:
             from compositor.pipeline.distributed import run_distributed
@@ -300,16 +256,17 @@ def render_command(
         bar.stop()
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-    if json_summary:
+    if args.json_summary:
         typer.echo(json.dumps(summary.to_dict(), indent=2))
-    if not quiet:
+    if not args.quiet:
         typer.echo(summary.line(), err=True)
 
 
 render_app = typer.Typer(**APP_SETTINGS)
 render_app.command(epilog=EXAMPLES)(render_command)
 
-SUBCOMMANDS = ("inspect", "preview", "tune", "filters")
+# ``bary-comp WORD ...`` runs the tool WORD when tools_app has a command of that name.
+TOOLS = {info.name: tools_app for info in tools_app.registered_commands}
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -319,13 +276,9 @@ def main(argv: list[str] | None = None) -> None:
     # products (large blurs) would spin on the cores the other frames use; this must be set
     # before numpy loads, and an explicit setting in the environment wins.
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    # Before any library starts a thread: threads created later share one malloc arena.
-    keep_freed_memory()
     try:
-        if args and args[0] in SUBCOMMANDS:
-            tools_app(args, prog_name="bary-comp")
-        else:
-            render_app(args, prog_name="bary-comp")
+        app = TOOLS.get(args[0], render_app) if args else render_app
+        app(args, prog_name="bary-comp")
     except Exception as exc:  # noqa: BLE001 - a user sees one line, a developer can ask for more
         if os.environ.get("BARY_COMP_DEBUG"):
             raise

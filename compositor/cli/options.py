@@ -1,13 +1,25 @@
-"""Command-line options shared by ``bary-comp`` and its tools (same names, same help)."""
+"""The command-line parameters of ``bary-comp`` and its tools, each defined once.
+
+A command lists the parameters it takes (:func:`command` gives its function that signature, which
+Typer reads); the parameters marked ``setting`` are fields of ``RenderOptions`` of the same name,
+and :func:`render_options` and :func:`render_args` map between the two, so a new setting is one
+``Param`` and one entry in a command's list.
+"""
 
 from __future__ import annotations
 
+import inspect
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from enum import Enum
 from pathlib import Path
-from typing import Annotated, Any
+from types import SimpleNamespace as Namespace
+from typing import Any
 
 import typer
 
-from compositor.settings import BlendSpace, Missing
+from compositor.pipeline.malloc import keep_freed_memory
+from compositor.settings import DEFAULT_MAX_PIXELS, BlendSpace, Missing
 
 APP_SETTINGS: dict[str, Any] = dict(
     add_completion=False,
@@ -16,64 +28,171 @@ APP_SETTINGS: dict[str, Any] = dict(
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
+REQUIRED = inspect.Parameter.empty  # the default of a parameter without one
 
-# Arguments and options shared by the render command and the tools.
-T0Arg = Annotated[
-    str,
-    typer.Argument(
-        help="T0, the shadow-type painting: a directory, a sequence pattern or a still image.", show_default=False
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter of a command: its Python name, type, default and help; its flags (default
+    ``--name-with-dashes``); further ``typer.Option`` keywords; and whether it is the
+    ``RenderOptions`` field of the same name (``setting``)."""
+
+    name: str
+    type: Any
+    default: Any
+    help: str
+    decls: tuple[str, ...] = ()
+    setting: bool = False
+    argument: bool = False
+    typer_kw: Mapping[str, Any] = field(default_factory=dict)
+
+    def parameter(self) -> inspect.Parameter:
+        # Typer's older spelling, the declaration as the default (``x: int = Option(1, ...)``),
+        # costs --help less than ``Annotated`` (~3 ms for the tools' 120 parameters).
+        make = typer.Argument if self.argument else typer.Option
+        default = ... if self.default is REQUIRED else self.default
+        info = make(default, *self.decls, help=self.help, **self.typer_kw)
+        return inspect.Parameter(self.name, inspect.Parameter.KEYWORD_ONLY, default=info, annotation=self.type)
+
+    def flags(self, value: Any) -> list[str]:
+        """The command-line words that give this parameter ``value``."""
+        long = next((d for d in self.decls if d.startswith("--")), "--" + self.name.replace("_", "-"))
+        if "/" in long:  # a --on/--off pair
+            on, off = long.split("/")
+            return [on.strip() if value else off.strip()]
+        return [long, str(value)]
+
+
+def opt(name: str, type_: Any, default: Any, help: str, *decls: str, **typer_kw: Any) -> Param:
+    """An option of the command alone; ``default`` ``REQUIRED`` makes it required."""
+    return Param(name, type_, default, help, decls, False, False, typer_kw)
+
+
+def setting(name: str, type_: Any, default: Any, help: str, *decls: str, **typer_kw: Any) -> Param:
+    """An option that sets the RenderOptions field of the same name."""
+    return Param(name, type_, default, help, decls, True, False, typer_kw)
+
+
+def arg(name: str, help: str) -> Param:
+    return Param(name, str, REQUIRED, help, argument=True, typer_kw={"show_default": False})
+
+
+def command(params: Sequence[Param]) -> Callable[[Callable[[Namespace], None]], Callable[..., None]]:
+    """Give ``body(args)`` the signature of ``params``: Typer builds the command from it and
+    calls it with every parameter by name; ``body`` gets them as the attributes of ``args``."""
+
+    def wrap(body: Callable[[Namespace], None]) -> Callable[..., None]:
+        def run(**values: Any) -> None:
+            # Before any library starts a thread (threads created later share one malloc arena);
+            # here rather than at start-up, as ctypes alone costs --help 5-10 ms.
+            keep_freed_memory()
+            body(Namespace(**values))
+
+        run.__signature__ = inspect.Signature([p.parameter() for p in params])  # type: ignore[attr-defined]
+        run.__doc__ = body.__doc__
+        run.__name__ = body.__name__
+        return run
+
+    return wrap
+
+
+def _plain(value: Any) -> Any:
+    """An option's value as RenderOptions has always held it: an enum's value, a path as text."""
+    if isinstance(value, Enum):
+        return value.value
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def render_options(params: Sequence[Param], args: Namespace, **extra: Any):
+    """RenderOptions from a command's settings, plus ``extra`` fields (the W chain)."""
+    from compositor.pipeline.options import RenderOptions
+
+    settings = {p.name: _plain(getattr(args, p.name)) for p in params if p.setting}
+    return RenderOptions(**settings, **extra)
+
+
+def render_args(params: Sequence[Param], options) -> list[str]:
+    """The render command's options that give these settings (those that differ from the default)."""
+    from compositor.pipeline.options import RenderOptions
+
+    default = RenderOptions()
+    args: list[str] = []
+    for p in params:
+        value = getattr(options, p.name)
+        if value is not None and value != getattr(default, p.name):
+            args += p.flags(value)
+    return args
+
+
+# The inputs.
+T0 = arg("t0", "T0, the shadow-type painting: a directory, a sequence pattern or a still image.")
+T1 = arg("t1", "T1, the lit painting (same forms as T0).")
+W = arg("w", "W, the weights render (same forms as T0).")
+PATHS = (T0, T1, W)
+
+# How the inputs are read and blended: the same in the render command and every tool.
+INPUTS = (
+    setting("missing", Missing, Missing.error, "Gaps inside a sequence: error, hold the previous frame, or black."),
+    setting(
+        "video_start",
+        int | None,
+        None,
+        "Frame number of a video input's first frame (default: the first frame of the image-sequence inputs, else 1).",
     ),
-]
-T1Arg = Annotated[str, typer.Argument(help="T1, the lit painting (same forms as T0).", show_default=False)]
-WArg = Annotated[str, typer.Argument(help="W, the weights render (same forms as T0).", show_default=False)]
-MissingOpt = Annotated[Missing, typer.Option(help="Gaps inside a sequence: error, hold the previous frame, or black.")]
-T0Layer = Annotated[str | None, typer.Option(help="EXR part or layer of T0 (default: RGB(A) of the first part).")]
-T1Layer = Annotated[str | None, typer.Option(help="EXR part or layer of T1.")]
-WLayer = Annotated[str | None, typer.Option(help="EXR part or layer of W, e.g. diffuse.")]
-T0Space = Annotated[
-    str | None, typer.Option(help="Colour space of T0 (an OCIO name); default from metadata or convention.")
-]
-T1Space = Annotated[str | None, typer.Option(help="Colour space of T1.")]
-WSpace = Annotated[str | None, typer.Option(help="Colour space of W (Raw: take the values as they are).")]
-OcioOpt = Annotated[Path | None, typer.Option(help="OCIO config file (default: $OCIO, else OIIO's built-in config).")]
-BlendOpt = Annotated[
-    BlendSpace,
-    typer.Option(
-        help="Blend scene-linear values (as Nuke, Blender) or sRGB-encoded values (as a plain After Effects project)."
+    setting(
+        "video_fps",
+        float | None,
+        None,
+        "A fixed frame rate for video inputs: numbers a variable-rate video's frames in order (default: the video's own constant rate).",
     ),
-]
-WorkingOpt = Annotated[
-    str | None, typer.Option(help="OCIO colour space to blend in (default: the inputs' own primaries).")
-]
-ClampOpt = Annotated[
-    bool, typer.Option("--clamp-w/--no-clamp-w", help="Clamp W to [0, 1] per channel after the filters.")
-]
-MaxPixelsOpt = Annotated[int, typer.Option(min=1, help="Refuse images larger than this many pixels.")]
-WFilterOpt = Annotated[
+    setting("t0_layer", str | None, None, "EXR part or layer of T0 (default: RGB(A) of the first part)."),
+    setting("t1_layer", str | None, None, "EXR part or layer of T1."),
+    setting("w_layer", str | None, None, "EXR part or layer of W, e.g. diffuse."),
+    setting(
+        "t0_colorspace",
+        str | None,
+        None,
+        "Colour space of T0 (an OCIO name); default from metadata or convention.",
+    ),
+    setting("t1_colorspace", str | None, None, "Colour space of T1."),
+    setting("w_colorspace", str | None, None, "Colour space of W (Raw: take the values as they are)."),
+    setting("ocio", Path | None, None, "OCIO config file (default: $OCIO, else OIIO's built-in config)."),
+    setting(
+        "blend_space",
+        BlendSpace,
+        BlendSpace.linear,
+        "Blend scene-linear values (as Nuke, Blender) or sRGB-encoded values (as a plain After Effects project).",
+    ),
+    setting(
+        "working_space",
+        str | None,
+        None,
+        "OCIO colour space to blend in (default: the inputs' own primaries).",
+    ),
+)
+CLAMP_W = setting("clamp_w", bool, True, "Clamp W to [0, 1] per channel after the filters.", "--clamp-w/--no-clamp-w")
+DISPLAY_VIEW = (
+    setting("display", str | None, None, "OCIO display for display-referred outputs (with --view)."),
+    setting("view", str | None, None, "OCIO view for display-referred outputs (with --display)."),
+)
+FPS = setting("fps", float | None, None, "Video frame rate (default: input metadata, else 24).")
+MAX_PIXELS = setting("max_pixels", int, DEFAULT_MAX_PIXELS, "Refuse images larger than this many pixels.", min=1)
+
+# The W chain: --chain, then --preset, then -w (build_chain); not a setting until built.
+W_FILTER = opt(
+    "w_filter",
     list[str] | None,
-    typer.Option(
-        "-w",
-        "--w-filter",
-        help="W filter chain in FFmpeg syntax, e.g. hue=shift_deg=30,blur=sigma_px=2 (repeatable, applied in order).",
-    ),
-]
-ChainOpt = Annotated[Path | None, typer.Option(help="Load a W chain from a TOML file (applied first).")]
-VideoStartOpt = Annotated[
-    int | None,
-    typer.Option(
-        help="Frame number of a video input's first frame (default: the first frame of the image-sequence inputs, else 1)."
-    ),
-]
-VideoFpsOpt = Annotated[
-    float | None,
-    typer.Option(
-        help="A fixed frame rate for video inputs: numbers a variable-rate video's frames in order (default: the video's own constant rate)."
-    ),
-]
-PresetOpt = Annotated[
-    list[str] | None,
-    typer.Option(help="A W preset: greenish, vivid, soft, pointillist, ink, watercolour (repeatable)."),
-]
+    None,
+    "W filter chain in FFmpeg syntax, e.g. hue=shift_deg=30,blur=sigma_px=2 (repeatable, applied in order).",
+    "-w",
+    "--w-filter",
+)
+CHAIN_FILE = opt("chain", Path | None, None, "Load a W chain from a TOML file (applied first).")
+PRESET = opt(
+    "preset", list[str] | None, None, "A W preset: greenish, vivid, soft, pointillist, ink, watercolour (repeatable)."
+)
 
 
 def fail(message: str, code: int) -> None:
@@ -82,7 +201,7 @@ def fail(message: str, code: int) -> None:
     raise typer.Exit(code)
 
 
-def build_chain(w_filter: list[str], chain_file: Path | None, presets: list[str]):
+def build_chain(w_filter: list[str] | None, chain_file: Path | None, presets: list[str] | None):
     """The W chain from --chain, then --preset, then -w, in that order."""
     import filters
 
@@ -90,9 +209,9 @@ def build_chain(w_filter: list[str], chain_file: Path | None, presets: list[str]
         chain = filters.Chain([])
         if chain_file is not None:
             chain = chain + filters.load_chain(chain_file)
-        for name in presets:
+        for name in presets or []:
             chain = chain + filters.preset(name)
-        for text in w_filter:
+        for text in w_filter or []:
             chain = chain + filters.parse(text)
     except filters.FilterError as exc:
         raise typer.BadParameter(str(exc), param_hint="-w/--w-filter, --preset or --chain") from None
