@@ -3,8 +3,9 @@
     python benchmarks/floor.py T0/ T1/ W/ -o OUT/c.####.exr [--threads 2]
     python benchmarks/floor.py T0/ T1/ W/ -o OUT/c.####.png [--png-level 1] [--png-filter 16]
     python benchmarks/floor.py T0/ T1/ W/ -o OUT/c.mp4     [--crf 18 --preset medium]
+    python benchmarks/floor.py T0/ T1a/ Wa/ T1b/ Wb/ ... -o OUT/c.####.exr   (several lights)
 
-Per frame it reads T0, T1 and W (OIIO, converted to float32 as the blend needs them) and writes
+Per frame it reads T0, T1 and W (or every input given: a render of K lights reads 2K+1) (OIIO, converted to float32 as the blend needs them) and writes
 T0's pixels back out: EXR half ZIP (all channels), PNG 8-bit RGB with bary-comp's default zlib
 level 1 and SUB filter (OIIO's float -> uint8 on write; no colour transform, so an EXR -> PNG floor
 has no linear -> sRGB step), or H.264 through PyAV
@@ -76,9 +77,7 @@ def frame_path(pattern: str, n: int) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("t0", type=Path)
-    ap.add_argument("t1", type=Path)
-    ap.add_argument("w", type=Path)
+    ap.add_argument("inputs", type=Path, nargs="+", help="T0 first, then the other inputs")
     ap.add_argument("-o", "--output", required=True)
     ap.add_argument("--threads", type=int, default=2, help="frames in flight (default 2)")
     ap.add_argument("--oiio-threads", type=int, default=None, help="OIIO's own thread count (default: OIIO's)")
@@ -94,15 +93,15 @@ def main(argv=None) -> int:
     if args.oiio_threads is not None:
         oiio.attribute("threads", args.oiio_threads)
 
-    seqs = [frames_of(d) for d in (args.t0, args.t1, args.w)]
-    nums = sorted(set(seqs[0]) & set(seqs[1]) & set(seqs[2]))
+    seqs = [frames_of(d) for d in args.inputs]
+    nums = sorted(set.intersection(*(set(s) for s in seqs)))
     if not nums:
         print("floor: no frames in common", file=sys.stderr)
         return 2
 
     def load(n):
-        t0, t1, w = (read(s[n]) for s in seqs)
-        del t1, w  # read, as the blend would; no blend
+        t0, *others = (read(s[n]) for s in seqs)
+        del others  # read, as the blend would; no blend
         return t0
 
     with ThreadPoolExecutor(max(1, args.threads)) as pool:
