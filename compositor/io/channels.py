@@ -6,7 +6,8 @@ lone channel; else, in a multi-layer part without plain channels, its beauty lay
 (``Combined``, ``beauty``, ``rgba``) or its first layer with colour. With a layer name: the EXR
 part of that name, or the channels ``NAME.R``/``NAME.G``/``NAME.B`` (``NAME.A``, ``NAME.Y``)
 of a multi-layer part, or else the one channel of that full name (``Z``,
-``ViewLayer.Depth.Z``). A layer of ``X``, ``Y``, ``Z`` channels (normals, positions) gives three
+``ViewLayer.Depth.Z``), or else the one layer that is ``NAME`` under a view layer
+(``Combined_key`` for Blender's ``ViewLayer.Combined_key``). A layer of ``X``, ``Y``, ``Z`` channels (normals, positions) gives three
 channels in that order, never its ``Y`` alone as grey. Other channels (Cryptomatte, AOVs) are
 not read. Deep images are refused.
 """
@@ -93,6 +94,10 @@ def select_channels(props: ImageProps, layer: str | None, *, label: str) -> Sele
             if p not in named and any(c.startswith(layer + ".") for c in p.channels)
         ]
         if not choices:
+            if not any(layer in p.channels for p in props.parts):
+                full = _view_layer_name(props, layer, label)
+                if full is not None:
+                    return select_channels(props, full, label=label)
             return _one_channel(props, layer, label)
     else:
         # The beauty part's (else the first part's) plain R, G, B; else (a multi-layer part with
@@ -128,6 +133,18 @@ def _selection(part: Part, colour: tuple[int, ...], alpha: int | None) -> Select
         names=tuple(part.channels[i] for i in indices),
         integer_ids=types == {"uint"} or types == {"uint32"},
     )
+
+
+def _view_layer_name(props: ImageProps, short: str, label: str) -> str | None:
+    """The full name of the one layer that is ``short`` under a view layer (``Combined_key``:
+    ``ViewLayer.Combined_key``), None when no layer is; two view layers holding it are an error
+    (which one is meant cannot be guessed)."""
+    full = [name for name in layers_of(props) if name.endswith("." + short)]
+    if len(full) > 1:
+        raise InputError(
+            f"{label}: layer {short!r} is ambiguous: {', '.join(full)}; name one of them in full", path=props.path
+        )
+    return full[0] if full else None
 
 
 def _one_channel(props: ImageProps, name: str, label: str) -> Selection:

@@ -80,6 +80,32 @@ def test_blender_light_group_and_other_passes(tmp_path, monkeypatch, path):
     np.testing.assert_allclose(got[:, :, :3], ref, rtol=1e-6, atol=1e-7)
 
 
+def test_blender_layers_by_their_short_names(tmp_path, monkeypatch):
+    # 'Combined_key' and 'Normal' name ViewLayer.Combined_key and ViewLayer.Normal: the file has one view layer.
+    files = {label: sequence(tmp_path, label, BLENDER) for label in ("T0", "T1", "W")}
+    out = tmp_path / "o" / "c.####.exr"
+    render_by("bands", monkeypatch, *(f.parent for f in files.values()), out, t1_layer="Combined_key", w_layer="Normal")
+    normal = stored(BLENDER, ["ViewLayer.Normal.X", "ViewLayer.Normal.Y", "ViewLayer.Normal.Z"])
+    ref = blend(stored(BLENDER, COMBINED), stored(BLENDER, KEY), normal)
+    np.testing.assert_allclose(stored(tmp_path / "o" / "c.1001.exr")[:, :, :3], ref, rtol=1e-6, atol=1e-7)
+
+
+def test_a_short_name_in_two_view_layers_is_refused(tmp_path):
+    names = ["R", "G", "B"] + [f"{v}.Combined_key.{c}" for v in ("Day", "Night") for c in "RGB"]
+    files = [
+        write_exr(tmp_path / label / "x.1001.exr", np.zeros((8, 8, 9), np.float32), channels=names)
+        for label in ("T0", "T1", "W")
+    ]
+    result = CliRunner().invoke(
+        render_app,
+        [str(f.parent) for f in files] + ["-o", str(tmp_path / "o" / "c.####.exr"), "--w-layer", "Combined_key"],
+    )
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert "W/x.1001.exr" in result.output
+    assert "layer 'Combined_key' is ambiguous: Day.Combined_key, Night.Combined_key; name one" in result.output
+    assert not (tmp_path / "o").exists()
+
+
 def test_blender_depth_pass_as_one_channel(tmp_path, monkeypatch):
     files = {label: sequence(tmp_path, label, BLENDER) for label in ("T0", "T1", "W")}
     render_by(
