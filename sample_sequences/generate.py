@@ -14,10 +14,23 @@ Three image sequences of the same static scene, seen by the same static camera:
     The fully lit painting of the scene, same projection: warm, saturated, bright, with
     brush-stroke texture. Not lit by the sun either.
 
+A second light and a third painting, for several lights and tonal ramps:
+
+``W_rim``
+    The render of a second light alone: a fixed, cool rim light low on the right, behind the
+    lilies, that outlines the right-hand edges of the petals, the reeds and the stone (no sky,
+    no ambient). The same in every frame.
+``T1_rim``
+    The painting lit by the rim light: pale, cool silver-blue with its own strokes.
+``Tmid``
+    A mid-tone painting between the ink wash and the lit painting: dusky, a little violet, for
+    a three-painting ramp ``T0, Tmid, T1`` along W.
+
 Only the sun moves (it sweeps from left to right and sinks a little over the sequence), so only W
-changes from frame to frame; T0 and T1 are the same image in every frame. The compositor's blend
-``C = T0 + W * (T1 - T0)`` then shows the lit painting where W is bright and the ink-wash painting
-in the shadows.
+changes from frame to frame; the paintings (and W_rim) are the same image in every frame. The
+compositor's blend ``C = T0 + W * (T1 - T0)`` then shows the lit painting where W is bright and
+the ink-wash painting in the shadows; ``C = T0 + W * (T1 - T0) + W_rim * (T1_rim - T0)`` adds the
+rim light.
 
 Everything is a vectorised numpy ray caster (ray-plane, ray-disc, ray-ellipsoid over whole
 images) and seeded procedural noise, so the output is deterministic: regenerating gives the same
@@ -463,6 +476,11 @@ SUN_RGB = np.array([1.0, 0.95, 0.86]) * 2.1
 AMBIENT_RGB = np.array([0.15, 0.17, 0.21])
 SUN_RADIUS = np.radians(1.3)  # angular radius used for the soft shadows
 
+# The rim light: fixed, low on the right and behind the lilies, cool; lights edges the camera
+# sees at a grazing angle. No ambient of its own (that belongs to the key render, W).
+RIM_DIRECTION = normalize(np.array([0.84, 0.09, -0.54]))
+RIM_RGB = np.array([0.80, 0.90, 1.0]) * 2.4
+
 
 def sun_samples(sun, count):
     """count directions spread over the sun's disc (a golden-angle spiral)."""
@@ -563,8 +581,9 @@ def geometry(width, height, ss):
 # --------------------------------------------------------------------------------------------
 
 
-def light(groups, hits, sun, sub, nsamp):
-    """Sun + ambient irradiance at the hit points, with soft shadows."""
+def light(groups, hits, sun, sub, nsamp, colour=SUN_RGB, ambient=AMBIENT_RGB):
+    """Sun (or another distant light of the sun's size) + ambient irradiance at the hit points,
+    with soft shadows."""
     n = len(hits.cls)
     ndl = hits.nrm @ sun
     # Petals and reeds are thin and let light through: lit from behind, a little less.
@@ -598,7 +617,7 @@ def light(groups, hits, sun, sub, nsamp):
                 v[through] = PETAL_TRANSMIT * ~np.isfinite(t2)
             vis[todo] += v
         vis /= nsamp
-    irr = (lam * vis)[:, None] * SUN_RGB + AMBIENT_RGB
+    irr = (lam * vis)[:, None] * colour + ambient
     return irr
 
 
@@ -607,17 +626,19 @@ def albedo(cls):
     return table[cls]
 
 
-def render_w(geo, sun, width, height, ss, nsamp=4):
+def render_w(geo, sun, width, height, ss, nsamp=4, colour=SUN_RGB, ambient=AMBIENT_RGB, with_sky=True):
+    """The plain-material render lit by one distant light ``sun`` (of ``colour``) and
+    ``ambient``; ``with_sky``: the water mirrors the sky, else only the lit objects."""
     groups, d, hits, wi, rd, refl = geo
     h, w = height * ss, width * ss
     sub = (np.arange(h)[:, None] % ss * ss + np.arange(w)[None, :] % ss).reshape(-1)
-    col = albedo(hits.cls) * light(groups, hits, sun, sub, nsamp)
+    col = albedo(hits.cls) * light(groups, hits, sun, sub, nsamp, colour, ambient)
     # Water: diffuse under a Fresnel mirror that shows the sky (and sun) or the lit objects.
-    lref = sky(rd, sun)
+    lref = sky(rd, sun) if with_sky else np.zeros_like(rd)
     hit = refl.cls >= 0
     if hit.any():
         rh = refl.subset(hit)
-        lref[hit] = albedo(rh.cls) * light(groups, rh, sun, sub[wi][hit], 2)
+        lref[hit] = albedo(rh.cls) * light(groups, rh, sun, sub[wi][hit], 2, colour, ambient)
     cosi = np.clip(-d[wi, 1], 0.0, 1.0)
     fres = 0.03 + 0.97 * (1 - cosi) ** 5
     col[wi] = col[wi] * (1 - fres)[:, None] + lref * fres[:, None]
@@ -802,6 +823,29 @@ def paint(geo, width, height, ss, lit):
     return downsample(col, ss)
 
 
+def paint_rim(t1, seed=12):
+    """The rim light's painting: the lit painting's values in pale, cool silver-blue, with
+    long diagonal strokes of its own."""
+    h, w = t1.shape[:2]
+    ys, xs = np.mgrid[0:h, 0:w].astype(F64) / h
+    lum = t1 @ np.array([0.2126, 0.7152, 0.0722])
+    strokes = fbm((xs + ys) * 3.0, (xs - ys) * 14.0, seed, 3)
+    col = mix(lum[..., None] * np.array([0.60, 0.80, 1.15]), rgb(0.70, 0.85, 1.0), 0.15 + 0.15 * strokes)
+    col = col * (0.92 + 0.16 * strokes)[..., None]
+    return np.clip(col, 0.0, 1.0)
+
+
+def paint_mid(t0, t1, seed=13):
+    """The half-tone painting between the ink wash and the lit painting: dusky and a little
+    violet (not their average: a ramp through it turns the shadows violet before the light)."""
+    h, w = t0.shape[:2]
+    ys, xs = np.mgrid[0:h, 0:w].astype(F64) / h
+    wash = fbm(xs * 2.5, ys * 4.0, seed, 3)
+    col = (0.55 * t0 + 0.45 * t1) * np.array([0.98, 0.84, 1.10])
+    col = col * (0.92 + 0.16 * wash)[..., None]
+    return np.clip(col, 0.0, 1.0)
+
+
 # --------------------------------------------------------------------------------------------
 # Output
 # --------------------------------------------------------------------------------------------
@@ -859,23 +903,33 @@ def main(argv=None) -> int:
     a = parse_args(argv)
     t_start = time.perf_counter()
     ext = a.format
-    dirs = {k: os.path.join(a.out, k) for k in ("T0", "T1", "W")}
+    dirs = {k: os.path.join(a.out, k) for k in ("T0", "T1", "W", "T1_rim", "W_rim", "Tmid")}
     for dd in dirs.values():
         os.makedirs(dd, exist_ok=True)
     geo = geometry(a.width, a.height, a.supersample)
     t0 = paint(geo, a.width, a.height, a.supersample, lit=False)
     t1 = paint(geo, a.width, a.height, a.supersample, lit=True)
+    still = {  # the images that are the same in every frame, and their PNG row filters
+        "T0": (t0, 0x10),
+        "T1": (t1, 0x10),
+        "T1_rim": (paint_rim(t1), 0x10),
+        "Tmid": (paint_mid(t0, t1), 0x10),
+        "W_rim": (
+            render_w(geo, RIM_DIRECTION, a.width, a.height, a.supersample, 4, RIM_RGB, np.zeros(3), with_sky=False),
+            0x08,
+        ),
+    }
     for i in range(a.frames):
         frame = a.start + i
         name = f"lily.{frame:04d}.{ext}"
         w = render_w(geo, sun_direction(i, a.frames), a.width, a.height, a.supersample)
         write_image(os.path.join(dirs["W"], name), w, ext, png_filter=0x08)
-        write_image(os.path.join(dirs["T0"], name), t0, ext)
-        write_image(os.path.join(dirs["T1"], name), t1, ext)
+        for key, (image, png_filter) in still.items():
+            write_image(os.path.join(dirs[key], name), image, ext, png_filter=png_filter)
         if not a.quiet:
             print(f"frame {frame}", file=sys.stderr)
     if not a.quiet:
-        print(f"wrote {a.frames} frames x 3 to {a.out} in {time.perf_counter() - t_start:.1f} s", file=sys.stderr)
+        print(f"wrote {a.frames} frames x 6 to {a.out} in {time.perf_counter() - t_start:.1f} s", file=sys.stderr)
     return 0
 
 
