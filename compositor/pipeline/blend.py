@@ -119,16 +119,21 @@ def limit_weights(weights: Sequence[np.ndarray], policy: WeightPolicy | str) -> 
         for rows in _strips(limited[0]):
             total = sums[: rows.stop - rows.start]
             for k, (w, part) in enumerate(zip(weights, (x[rows] for x in limited))):
-                np.fmax(w[rows], np.float32(0.0), out=part)  # fmax: NaN becomes 0
-                np.fmin(part, np.float32(1.0), out=part)
+                strip = w[rows]
+                if _all_finite(strip):  # one pass, that also copies
+                    np.clip(strip, np.float32(0.0), np.float32(1.0), out=part)
+                else:
+                    np.fmax(strip, np.float32(0.0), out=part)  # fmax: NaN becomes 0
+                    np.fmin(part, np.float32(1.0), out=part)
                 if k == 0:
                     np.copyto(total, part)
                 else:
                     np.add(total, part, out=total)
-            # Dividing by max(sum, 1) leaves weights that sum to 1 or less exactly as they are.
+            # A factor 1 / max(sum, 1) leaves weights that sum to 1 or less exactly as they are.
             np.maximum(total, np.float32(1.0), out=total)
+            np.divide(np.float32(1.0), total, out=total)
             for x in limited:
-                np.divide(x[rows], total, out=x[rows])
+                np.multiply(x[rows], total, out=x[rows])
     return limited
 
 
@@ -269,13 +274,17 @@ def _segment_share(w, segment, out, *, clamp: bool, first: bool, last: bool) -> 
     """How far W is along one segment, clipped to [0, 1]; without ``clamp`` the first segment
     is not clipped below and the last not above (they extrapolate)."""
     start, width = segment
-    np.subtract(w, start, out=out)
-    np.divide(out, width, out=out)  # a division, not a multiplication: W at the segment's end gives 1
-    if clamp or not first:
-        np.maximum(out, np.float32(0.0), out=out)
-    if clamp or not last:
-        np.minimum(out, np.float32(1.0), out=out)
-    return out
+    share = w
+    if start != 0:
+        share = np.subtract(share, start, out=out)
+    if width != 1:
+        # A division, not a multiplication: W at the segment's end gives exactly 1.
+        share = np.divide(share, width, out=out)
+    low = np.float32(0.0) if clamp or not first else None
+    high = np.float32(1.0) if clamp or not last else None
+    if low is None and high is None:
+        return share
+    return np.clip(share, low, high, out=out)
 
 
 def _bernstein_parameter(w, segments, out, part, *, clamp: bool, even: bool) -> np.ndarray:
@@ -307,12 +316,16 @@ def _de_casteljau(points, u, levels, diff, out) -> None:
             np.add(source[k], diff, out=target)
 
 
+def _all_finite(a: np.ndarray) -> bool:
+    """Whether ``a`` holds no NaN or Inf, from two fast reductions (max and min propagate NaN;
+    finite values whose range overflows answer False, which only costs the careful path)."""
+    return bool(np.isfinite(a.max() - a.min()))
+
+
 def _finite(w: np.ndarray, buffer: np.ndarray) -> np.ndarray:
     """W as the blends take it: NaN as 0, +Inf as 1, -Inf as 0 (blend_weights' policy), in
     ``buffer`` only where W has any of them."""
-    # One reduction tells: a sum is finite when every term is (an overflowing sum of finite
-    # weights just takes the copy, which changes nothing).
-    if np.isfinite(np.add.reduce(w, axis=None)):
+    if _all_finite(w):
         return w
     fixed = buffer[: w.shape[0]]
     np.copyto(fixed, w)

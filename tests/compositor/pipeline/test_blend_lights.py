@@ -216,6 +216,17 @@ def test_nan_and_inf_in_any_weight_follow_the_w_policy(lights, data):
         np.testing.assert_array_equal(got, want)
 
 
+def test_finite_weights_of_a_huge_range_are_kept():
+    # The largest float32 values on both sides: their range overflows, and that must change nothing.
+    big = np.finfo(np.float32).max
+    w = np.array([[[big], [-big], [0.25]]], np.float32)
+    base, painting = np.zeros((1, 3, 3), np.float32), np.zeros((1, 3, 3), np.float32)
+    painting[0, 2] = 1.0
+    (limited,) = limit_weights([w], "normalize")
+    np.testing.assert_array_equal(limited, [[[1.0], [0.0], [0.25]]])
+    np.testing.assert_array_equal(composite_lights(base, [painting], [w])[0, 2], [0.25] * 3)
+
+
 @pytest.mark.parametrize("special", [np.nan, np.inf, -np.inf])
 def test_nan_and_inf_in_a_painting_stay_where_they_are(special):
     base = np.zeros((2, 2, 3), np.float32)
