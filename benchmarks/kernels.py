@@ -1,4 +1,4 @@
-"""Micro-benchmarks: the blend kernel against a memory-bandwidth floor, and each W filter / preset.
+"""Micro-benchmarks: the blend kernels against a memory-bandwidth floor, and each W filter / preset.
 
     python -m benchmarks.kernels [--width 1920 --height 1080] [--repeats 20] [--json k.json]
 
@@ -8,6 +8,11 @@ blend: ``compositor.pipeline.blend.composite(t0, t1, w, out=out)`` on float32 H 
 read three frames and write one; the floor is ``np.copyto`` of a two-frame buffer into another
 (two frames read, two written: the same four frames of memory traffic). ``x floor`` is the
 kernel's time over the floor's, ``GB/s`` counts the four frames of minimum traffic.
+
+lights and ramps: ``composite_lights`` with K lights, ``limit_weights`` (normalize) and
+``composite_ramp`` with N paintings, each against the floor of its own traffic (``np.copyto``
+of as many frames as it reads and writes, at least: K = 4 lights with 3-channel weights read
+nine frames and write one, so the floor copies five into five).
 
 filters: every ``filters.REGISTRY`` entry built by ``filters.parse(name)`` with its defaults, and
 every ``filters.PRESETS`` chain, applied to a 1080p W with a FrameContext carrying guides (t0, t1,
@@ -83,6 +88,53 @@ def blend(width: int, height: int, repeats: int, log=print) -> dict:
     return res
 
 
+def lights_and_ramps(width: int, height: int, repeats: int, log=print) -> dict:
+    from compositor.pipeline.blend import composite, composite_lights, composite_ramp, limit_weights
+
+    t0, t1, w = frames(width, height)
+    rng = np.random.default_rng(1)
+    paintings = [t1] + [np.clip(t1 * rng.uniform(0.5, 1.5), 0, 1).astype(np.float32) for _ in range(4)]
+    weights = [np.ascontiguousarray(np.roll(w, 97 * k, axis=1) * 0.5) for k in range(4)]
+    out = np.empty_like(t0)
+    floors: dict[int, float] = {}
+
+    def floor(frames_moved: int) -> float:
+        """np.copyto of frames_moved/2 frames into as many: that much memory traffic."""
+        if frames_moved not in floors:
+            src = np.ones(frames_moved // 2 * t0.size, np.float32)
+            dst = np.empty_like(src)
+            floors[frames_moved] = best_of(lambda: np.copyto(dst, src), repeats)[0]
+        return floors[frames_moved]
+
+    cases = {  # name: (call, frames read + written)
+        "composite (one light)": (lambda: composite(t0, t1, w, out=out), 4),
+        "composite_lights K=1": (lambda: composite_lights(t0, paintings[:1], weights[:1], out=out), 4),
+        "composite_lights K=4": (lambda: composite_lights(t0, paintings[:4], weights, out=out), 10),
+        "limit_weights K=4 normalize": (lambda: limit_weights(weights, "normalize"), 8),
+        "composite_ramp linear N=2": (lambda: composite_ramp([t0, t1], w, (0, 1), clamp=True, out=out), 4),
+        "composite_ramp linear N=3": (
+            lambda: composite_ramp([t0, paintings[1], t1], w, (0, 0.4, 1), clamp=True, out=out),
+            5,
+        ),
+        "composite_ramp bernstein N=3": (
+            lambda: composite_ramp([t0, paintings[1], t1], w, (0, 0.4, 1), "bernstein", clamp=True, out=out),
+            5,
+        ),
+        "composite_ramp linear N=5": (
+            lambda: composite_ramp([t0, *paintings[1:4], t1], w, (0, 0.2, 0.5, 0.7, 1), clamp=True, out=out),
+            7,
+        ),
+    }
+    log(f"  lights and ramps {width}x{height}x3 float32, 3-channel weights")
+    res = {}
+    for name, (fn, moved) in cases.items():
+        t, _ = best_of(fn, repeats)
+        ratio = t / floor(moved + moved % 2)
+        res[name] = {"ms": t * 1e3, "frames_moved": moved, "x_floor": ratio}
+        log(f"    {name:<30} {t * 1e3:8.2f} ms  x floor of {moved} frames {ratio:5.2f}")
+    return res
+
+
 def w_filters(width: int, height: int, repeats: int, log=print) -> dict:
     try:
         import filters
@@ -117,7 +169,11 @@ def w_filters(width: int, height: int, repeats: int, log=print) -> dict:
 
 
 def run_all(width: int = 1920, height: int = 1080, repeats: int = 20, log=print) -> dict:
-    return {"blend": blend(width, height, repeats, log), "filters": w_filters(width, height, repeats, log)}
+    return {
+        "blend": blend(width, height, repeats, log),
+        "lights_and_ramps": lights_and_ramps(width, height, repeats, log),
+        "filters": w_filters(width, height, repeats, log),
+    }
 
 
 def main(argv=None) -> int:
