@@ -118,17 +118,18 @@ def limit_weights(weights: Sequence[np.ndarray], policy: WeightPolicy | str) -> 
     with np.errstate(over="ignore", invalid="ignore"):
         for rows in _strips(limited[0]):
             total = sums[: rows.stop - rows.start]
-            for k, (w, part) in enumerate(zip(weights, (x[rows] for x in limited))):
-                strip = w[rows]
-                if _all_finite(strip):  # one pass, that also copies
-                    np.clip(strip, np.float32(0.0), np.float32(1.0), out=part)
-                else:
-                    np.fmax(strip, np.float32(0.0), out=part)  # fmax: NaN becomes 0
-                    np.fmin(part, np.float32(1.0), out=part)
-                if k == 0:
-                    np.copyto(total, part)
-                else:
-                    np.add(total, part, out=total)
+            # np.clip copies and clamps in one pass, Inf included, but keeps NaN, and a NaN
+            # weight makes its sum NaN: only then are the strip's weights clamped again with
+            # fmax, which takes NaN as 0.
+            for clip in (np.clip, _clip_nan_as_0):
+                for k, (w, part) in enumerate(zip(weights, (x[rows] for x in limited))):
+                    clip(w[rows], np.float32(0.0), np.float32(1.0), out=part)
+                    if k == 0:
+                        np.copyto(total, part)
+                    else:
+                        np.add(total, part, out=total)
+                if _all_finite(total):
+                    break
             # A factor 1 / max(sum, 1) leaves weights that sum to 1 or less exactly as they are.
             np.maximum(total, np.float32(1.0), out=total)
             np.divide(np.float32(1.0), total, out=total)
@@ -314,6 +315,12 @@ def _de_casteljau(points, u, levels, diff, out) -> None:
             np.subtract(source[k + 1], source[k], out=diff)
             np.multiply(diff, u, out=diff)
             np.add(source[k], diff, out=target)
+
+
+def _clip_nan_as_0(a: np.ndarray, low: np.float32, high: np.float32, *, out: np.ndarray) -> np.ndarray:
+    """np.clip, but NaN becomes ``low`` (as in blend_weights)."""
+    np.fmax(a, low, out=out)
+    return np.fmin(out, high, out=out)
 
 
 def _all_finite(a: np.ndarray) -> bool:
