@@ -100,7 +100,11 @@ def choose_working_space(
     cfg: ColourConfig,
     blend_space: BlendSpace | str,  # compared by value: a StrEnum member or its name
     override: str | None,
+    *,
+    prefer: str = "T1",
 ) -> SpaceChoice:
+    """The space of the blend; when the inputs' primaries disagree, ``prefer``'s (the first
+    painting's label)."""
     if override:
         return SpaceChoice(cfg.resolve(override, option="--working-space"), "--working-space")
     colour_inputs = {k: v for k, v in inputs.items() if not cfg.is_data(v.name)}
@@ -111,8 +115,8 @@ def choose_working_space(
     elif len(distinct) == 1:
         lin, why = distinct.pop(), "the inputs' own primaries"
     else:
-        lin = linear.get("T1") or next(iter(linear.values()))
-        why = "the inputs disagree; T1's primaries"
+        lin = linear.get(prefer) or next(iter(linear.values()))
+        why = f"the inputs disagree; {prefer}'s primaries"
     if blend_space == "linear":
         return SpaceChoice(lin, f"linear blend in {why}")
     # A display blend works on sRGB-encoded values: what an After Effects project that is not

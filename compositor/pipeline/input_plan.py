@@ -10,6 +10,7 @@ from compositor.colour.spaces import SpaceChoice
 from compositor.io.channels import Selection
 from compositor.io.probe import ImageProps
 from compositor.io.sequence import Source
+from compositor.pipeline.inputs import Role
 
 
 @dataclass(frozen=True)
@@ -17,6 +18,7 @@ class InputPlan:
     """One input over the render: which file each frame reads, its channels and colour."""
 
     label: str
+    role: Role
     source: Source
     frame_map: Mapping[int, int | None]  # timeline frame -> source frame (None: black)
     props: Mapping[int, ImageProps]  # source frame (or 0 for a still) -> header

@@ -97,7 +97,8 @@ class Inputs:
     @property
     def is_three(self) -> bool:
         """Today's composite: one painting, one weight, no ramp (or a ramp of two at 0 and 1)."""
-        return len(self.paintings) == 1 and len(self.weights) == 1
+        one = len(self.paintings) == 1 and len(self.weights) == 1
+        return one and (self.ramp is None or self.ramp.knots == (0, 1))
 
 
 def three_inputs(t0: str, t1: str, w: str, options: RenderOptions) -> Inputs:

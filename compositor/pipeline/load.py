@@ -20,6 +20,7 @@ from compositor.io.read import RowReader, read_pixels
 from compositor.io.video_probe import VideoProps
 from compositor.io.video_read import VideoDecoder
 from compositor.pipeline.input_plan import InputPlan
+from compositor.pipeline.inputs import Role
 
 _CODES = (np.uint8, np.uint16)  # integer code types: decoded through tables, always finite
 
@@ -72,7 +73,7 @@ class InputLoader:
     def __init__(self, plan: InputPlan, width: int, height: int, *, alpha: bool = True):
         self.plan = plan
         self.width, self.height = width, height
-        self._weights = plan.label == "W"
+        self._weights = plan.role is Role.weight
         self._alpha = alpha and plan.has_alpha and not self._weights
         self._lock = threading.Lock()
         self._cache: dict[int | None, DecodedFrame] = {}

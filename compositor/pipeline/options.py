@@ -6,7 +6,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from compositor.settings import DEFAULT_MAX_PIXELS, BlendSpace, ExrCompression, ExrType, Missing
+from compositor.settings import DEFAULT_MAX_PIXELS, BlendSpace, ExrCompression, ExrType, Missing, WeightPolicy
 from filters import Chain, Filter
 
 #: A W chain as the API takes it (plan.as_chain makes a Chain of it).
@@ -29,6 +29,7 @@ class RenderOptions:
     blend_space: BlendSpace | str = BlendSpace.linear
     working_space: str | None = None
     clamp_w: bool = True
+    weights: WeightPolicy | str = WeightPolicy.normalize  # several lights: where a channel's weights sum past 1
     display: str | None = None
     view: str | None = None
     chain: ChainLike = None

@@ -26,6 +26,7 @@ from compositor.io.sequence import FramePattern, output_pattern
 from compositor.io.video_write import DISPLAY_TRANSFER, Codec, choose_codec, fps_fraction
 from compositor.io.write import FileFormat
 from compositor.pipeline.input_plan import InputPlan
+from compositor.pipeline.inputs import Role
 from compositor.pipeline.options import RenderOptions
 from compositor.settings import ExrCompression
 from compositor.version import __version__
@@ -228,9 +229,7 @@ def plan_output(
     metadata: tuple[tuple[str, object], ...] = (
         ("Software", f"bary-comp {__version__}"),
         ("bary-comp:version", __version__),
-        ("bary-comp:T0", inputs["T0"].source.describe()),
-        ("bary-comp:T1", inputs["T1"].source.describe()),
-        ("bary-comp:W", inputs["W"].source.describe()),
+        *((f"bary-comp:{label}", p.source.describe()) for label, p in inputs.items()),
         ("bary-comp:working_space", working.name),
         ("oiio:ColorSpace", space),
     )
@@ -282,9 +281,13 @@ def frame_rate(inputs: Mapping[str, InputPlan], opts: RenderOptions) -> float:
     return opts.fps if opts.fps is not None else (_input_fps(inputs) or 24.0)
 
 
+# Whose frame rate the output takes: the paintings' (T1's), else the base's, else the weights'.
+_FPS_ORDER = {Role.painting: 0, Role.base: 1, Role.weight: 2}
+
+
 def _input_fps(inputs: Mapping[str, InputPlan]) -> float | None:
-    for label in ("T1", "T0", "W"):
-        for props in inputs[label].props.values():
+    for plan in sorted(inputs.values(), key=lambda p: _FPS_ORDER[p.role]):
+        for props in plan.props.values():
             if props.fps:
                 return props.fps
     return None

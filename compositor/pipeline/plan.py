@@ -1,6 +1,6 @@
 """Pre-flight: everything a render needs, checked from file headers before frame one.
 
-A plan resolves the three inputs, matches their frames, reads every header it will use (no
+A plan resolves every input (a base painting, paintings and weights: ``Inputs``), matches their frames, reads every header it will use (no
 pixels), checks sizes, layers and colour spaces, and decides the output. Every problem found is
 reported at once, so a bad frame 900 fails in the first second, not after 899 frames.
 """
@@ -22,11 +22,11 @@ from compositor.io.channels import Selection, base_name, select_channels
 from compositor.io.probe import ImageProps, read_props
 from compositor.io.sequence import Source, format_frames, parse_frames, resolve_source
 from compositor.pipeline.input_plan import InputPlan
-from compositor.pipeline.inputs import Role, three_inputs
+from compositor.pipeline.inputs import Inputs, InputSpec, Role, three_inputs
 from compositor.pipeline.options import ChainLike, RenderOptions
 from compositor.pipeline.output import OutputPlan, plan_output
 from compositor.pipeline.plan_video import map_video_frames, number_videos
-from compositor.settings import BlendSpace, Missing, one_of
+from compositor.settings import BlendSpace, Missing, RampBasis, WeightPolicy, one_of
 
 _MAX_LISTED = 12
 
@@ -34,17 +34,23 @@ _MAX_LISTED = 12
 @dataclass(frozen=True)
 class InputsPlan:
     """The inputs part of a plan: frames, each input's files, channels and colour, the working
-    space and the W chain. What the tools that render nothing to disk (preview, tune) need."""
+    space and the W chains. What the tools that render nothing to disk (preview, tune) need.
+
+    ``chain`` is the first weight's chain (W's in the three-input form: the one the tools that
+    try chains replace), ``other_chains`` those of the other weights, in the order of
+    ``specs.weights``."""
 
     frames: tuple[int, ...]  # frames to render, in order
     timeline: tuple[int, ...]  # every frame of the sequence (temporal windows stop at its ends)
-    inputs: Mapping[str, InputPlan]
+    inputs: Mapping[str, InputPlan]  # by label, in the order of specs
     width: int
     height: int
     working: SpaceChoice
     config: ColourConfig
     chain: filters.Chain
     options: RenderOptions
+    specs: Inputs
+    other_chains: tuple[filters.Chain, ...] = ()
     notes: tuple[str, ...] = field(default=())
     origin: tuple[int, int] = (0, 0)  # the display window's top-left pixel, shared by the inputs
     colour_names: tuple[str, ...] = ("R", "G", "B")  # the output's colour channels (see output_colour_names)
@@ -55,7 +61,22 @@ class InputsPlan:
 
     @property
     def has_alpha(self) -> bool:
-        return self.inputs["T0"].has_alpha or self.inputs["T1"].has_alpha
+        """Whether the base or any painting has alpha (a weight's alpha is no weight)."""
+        return any(p.has_alpha for p in self.inputs.values() if p.role is not Role.weight)
+
+    @property
+    def weight_chains(self) -> tuple[filters.Chain, ...]:
+        """Each weight's chain, in the order of ``specs.weights``."""
+        return (self.chain, *self.other_chains)
+
+    @property
+    def chain_text(self) -> str:
+        """The W chain as the summary and the output's metadata show it: the chain itself with
+        one weight, ``W:key: hue=...; W:rim: blur=...`` (weights with a chain) with several."""
+        if len(self.specs.weights) == 1:
+            return str(self.chain)
+        pairs = zip(self.specs.weights, self.weight_chains, strict=True)
+        return "; ".join(f"{spec.label}: {chain}" for spec, chain in pairs if chain)
 
 
 @dataclass(frozen=True)
@@ -89,15 +110,16 @@ class Problems:
         raise error
 
 
-def as_chain(chain: ChainLike) -> filters.Chain:
-    """A W chain given in any form (None, a filtergraph, a Chain, a sequence of filters) as a Chain."""
+def as_chain(chain: ChainLike, *, option: str = "-w/--w-filter") -> filters.Chain:
+    """A W chain given in any form (None, a filtergraph, a Chain, a sequence of filters) as a
+    Chain; ``option`` names where it came from in an error."""
     if chain is None:
         return filters.Chain([])
     if isinstance(chain, str):
         try:
             return filters.parse(chain)
         except filters.FilterError as exc:
-            raise UsageError(f"-w/--w-filter: {exc}") from None
+            raise UsageError(f"{option}: {exc}") from None
     if isinstance(chain, filters.Chain):
         return chain
     return filters.Chain(list(chain))
@@ -182,42 +204,61 @@ def _read_headers(paths: dict[int, str], max_pixels: int, problems: Problems) ->
 
 
 def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = RenderOptions()) -> Plan:
-    """Check everything a render needs from headers alone; raise InputError/UsageError (exit 2)."""
-    inputs = plan_inputs(t0, t1, w, options)
-    input_paths = _input_files(inputs.inputs)
-    directory_inputs = [os.path.realpath(s) for s in (t0, t1, w) if os.path.isdir(s)]
+    """Check everything a render of T0, T1 and W needs from headers alone; raise
+    InputError/UsageError (exit 2)."""
+    return make_plan_for(three_inputs(t0, t1, w, options), output, options)
+
+
+def make_plan_for(inputs: Inputs, output: str, options: RenderOptions = RenderOptions()) -> Plan:
+    """Check everything a render of ``inputs`` needs from headers alone; raise
+    InputError/UsageError (exit 2)."""
+    part = plan_for(inputs, options)
+    input_paths = _input_files(part.inputs)
+    directory_inputs = [os.path.realpath(s.path) for s in inputs if os.path.isdir(s.path)]
     out = plan_output(
         output,
-        inputs.frames,
-        inputs.width,
-        inputs.height,
-        inputs.inputs,
-        inputs.working,
-        inputs.config,
-        inputs.options,
+        part.frames,
+        part.width,
+        part.height,
+        part.inputs,
+        part.working,
+        part.config,
+        part.options,
         input_paths,
         directory_inputs,
-        origin=inputs.origin,
+        origin=part.origin,
     )
     note = matrix_note(out.from_working) if isinstance(out.from_working, Conversion) else None
-    notes = inputs.notes + ((f"the working space to the output: {note}",) if note else ())
-    parts = {f.name: getattr(inputs, f.name) for f in fields(InputsPlan)}
+    notes = part.notes + ((f"the working space to the output: {note}",) if note else ())
+    parts = {f.name: getattr(part, f.name) for f in fields(InputsPlan)}
     return Plan(**{**parts, "notes": notes}, output=out)
 
 
 def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions()) -> InputsPlan:
+    """The inputs part of the pre-flight for T0, T1 and W."""
+    return plan_for(three_inputs(t0, t1, w, options), options)
+
+
+def plan_for(specs: Inputs, options: RenderOptions = RenderOptions()) -> InputsPlan:
     """The inputs part of the pre-flight: every input resolved, mapped and its headers checked."""
     opts = options
     if opts.missing not in set(Missing):
         raise UsageError(f"--missing must be {one_of(Missing)}, got {opts.missing!r}")
     if opts.blend_space not in set(BlendSpace):
         raise UsageError(f"--blend-space must be {one_of(BlendSpace)}, got {opts.blend_space!r}")
-    specs = three_inputs(t0, t1, w, opts)
-    chain = as_chain(specs.weights[0].chain)
+    if opts.weights not in set(WeightPolicy):
+        raise UsageError(f"--weights must be {one_of(WeightPolicy)}, got {opts.weights!r}")
+    problems = Problems()
+    _check_form(specs, problems)
+    chains: list[filters.Chain] = []
+    for spec in specs.weights:
+        try:
+            chains.append(as_chain(spec.chain, option=_chain_option(spec)))
+        except UsageError as exc:
+            problems.add(exc)
     requested = None
     if opts.frames is not None:
         requested = parse_frames(opts.frames) if isinstance(opts.frames, str) else tuple(sorted(set(opts.frames)))
-    problems = Problems()
     sources: dict[str, Source] = {}
     for spec in specs:
         try:
@@ -232,28 +273,24 @@ def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions
     frames = requested or timeline
     if requested:
         timeline = _timeline(sources, requested)
-    # W may need neighbours of the rendered frames for temporal filters.
-    radius = chain.radius_frames
-    w_needed = frames
-    if radius:
-        index = {f: i for i, f in enumerate(timeline)}
-        wanted: set[int] = set()
-        for f in frames:
-            i = index[f]
-            wanted.update(timeline[max(0, i - radius) : i + radius + 1])
-        w_needed = tuple(sorted(wanted))
+    # A weight may need neighbours of the rendered frames for its chain's temporal filters.
+    w_needed = {
+        spec.label: _with_neighbours(frames, timeline, chain.radius_frames)
+        for spec, chain in zip(specs.weights, chains, strict=True)
+    }
+    neighbours = {f for needed in w_needed.values() if needed is not frames for f in needed}
 
     cfg = load_config(opts.ocio)
     plans: dict[str, dict] = {}
     for label, src in sources.items():
         weight = specs[label].role is Role.weight
-        needed = w_needed if weight else frames
-        if not weight and w_needed is not frames and not src.is_still:
+        needed = w_needed[label] if weight else frames
+        if not weight and neighbours and not src.is_still:
             # Filters before a temporal one run on W's neighbour frames too, and may read those
             # frames' T0/T1 as guides (regions, guided blur, flow_guide=t1): map the neighbour
             # frames the input has (a gap there is no error: a chain may never read it).
             have = set(src.frames)
-            needed = tuple(sorted(set(frames) | {f for f in w_needed if f in have}))
+            needed = tuple(sorted(set(frames) | {f for f in neighbours if f in have}))
         if src.is_still:
             frame_map: dict[int, int | None] = {}
             paths = {0: src.path(0)}
@@ -270,10 +307,12 @@ def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions
         else:
             headers = _read_headers(paths, opts.max_pixels, problems)
         plans[label] = {"source": src, "frame_map": frame_map, "props": headers}
-    problems.raise_if_any()
+    # Frames that are missing or unreadable are problems, but the frames read are checked too,
+    # so that one pass lists every input's problems.
 
     # Sizes, channels and colour.
     sizes: dict[tuple[int, int, int, int], dict[str, None]] = {}  # window -> inputs' files (in order, once each)
+    windows: dict[str, dict[tuple[int, int, int, int], str]] = {}  # label -> window -> its first file
     inputs: dict[str, InputPlan] = {}
     spaces: dict[str, SpaceChoice] = {}
     for label, info in plans.items():
@@ -292,6 +331,7 @@ def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions
             tags.setdefault((props.colorspace, props.chromaticities), sf)
             window = props.parts[sel.part].display_window
             sizes.setdefault(window, {})[f"{label} {props.path}"] = None
+            windows.setdefault(label, {}).setdefault(window, props.path)
         if len(layouts) > 1:
             described = ", ".join(
                 f"{c} colour channel(s){' + alpha' if a else ''} from frame {f}" for (c, a), f in layouts.items()
@@ -317,7 +357,9 @@ def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions
             continue
         (channels, alpha) = next(iter(layouts))
         info.update(selections=selections, channels=channels, alpha=alpha)
-    if len(sizes) > 1:
+    if len(sizes) > 1 and not specs.is_three:
+        _size_problems(specs.base.label, windows, problems)
+    elif len(sizes) > 1:
         described = "; ".join(
             f"{_window_text(window)}: {', '.join(list(names)[:2])}{' ...' if len(names) > 2 else ''}"
             for window, names in sizes.items()
@@ -325,10 +367,11 @@ def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions
         problems.add(InputError(f"inputs differ in resolution (display window): {described}"))
     problems.raise_if_any()
 
-    working = choose_working_space(spaces, cfg, opts.blend_space, opts.working_space)
+    working = choose_working_space(spaces, cfg, opts.blend_space, opts.working_space, prefer=specs.paintings[0].label)
     for label, info in plans.items():
         inputs[label] = InputPlan(
             label=label,
+            role=specs[label].role,
             source=info["source"],
             frame_map=info["frame_map"],
             props=info["props"],
@@ -340,14 +383,18 @@ def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions
         )
     x, y, width, height = next(iter(sizes))
 
-    for filt in chain:
-        try:
-            filt.preflight(width, height)
-        except filters.FilterError as exc:
-            raise UsageError(f"-w/--w-filter: {exc}") from None
-    notes = []
-    if inputs["W"].has_alpha:
-        notes.append("W's alpha is ignored: its colour channels are the weights")
+    for spec, chain in zip(specs.weights, chains, strict=True):
+        for filt in chain:
+            try:
+                filt.preflight(width, height)
+            except filters.FilterError as exc:
+                problems.add(UsageError(f"{_chain_option(spec)}: {exc}"))
+    problems.raise_if_any()
+    notes = [
+        f"{spec.label}'s alpha is ignored: its colour channels are the weights"
+        for spec in specs.weights
+        if inputs[spec.label].has_alpha
+    ]
     colour_names, naming = output_colour_names(inputs)
     if naming:
         notes.append(naming)
@@ -361,8 +408,10 @@ def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions
         height=height,
         working=working,
         config=cfg,
-        chain=chain,
+        chain=chains[0],
         options=opts,
+        specs=specs,
+        other_chains=tuple(chains[1:]),
         notes=tuple(notes),
         origin=(x, y),
         colour_names=colour_names,
@@ -372,17 +421,90 @@ def plan_inputs(t0: str, t1: str, w: str, options: RenderOptions = RenderOptions
 def output_colour_names(inputs: Mapping[str, InputPlan]) -> tuple[tuple[str, ...], str | None]:
     """The output's colour channel names, and a note when the inputs' names do not give them.
 
-    Three colour channels are R, G, B. One colour channel keeps the name that T0's and T1's
-    channel share, without its layer (three one-channel ``G`` files give ``G``; ``depth.Z``
-    gives ``Z``); W's name does not count, it holds weights. When T0 and T1 disagree, the
-    channel is ``Y`` and the note says so.
+    Three colour channels are R, G, B. One colour channel keeps the name that the base's and
+    the paintings' channels share, without its layer (three one-channel ``G`` files give ``G``;
+    ``depth.Z`` gives ``Z``); the weights' names do not count, they hold weights. When the
+    paintings disagree, the channel is ``Y`` and the note says so.
     """
     if max(p.colour_channels for p in inputs.values()) == 3:
         return ("R", "G", "B"), None
-    names = {label: _first_colour_name(inputs[label]) for label in ("T0", "T1")}
-    if names["T0"] == names["T1"]:
-        return (names["T0"],), None
-    return ("Y",), f"T0's channel is {names['T0']!r} and T1's {names['T1']!r}: the output channel is named 'Y'"
+    names = {label: _first_colour_name(p) for label, p in inputs.items() if p.role is not Role.weight}
+    if len(set(names.values())) == 1:
+        return (next(iter(names.values())),), None
+    (first, name), *rest = names.items()
+    said = [f"{first}'s channel is {name!r}", *(f"{label}'s {n!r}" for label, n in rest)]
+    return ("Y",), f"{', '.join(said[:-1])} and {said[-1]}: the output channel is named 'Y'"
+
+
+def _check_form(specs: Inputs, problems: Problems) -> None:
+    """The shape of the inputs: one weight per painting, or a ramp of two or more paintings
+    with one knot each, strictly increasing; labels (the lights' names) used once."""
+    labels = [spec.label for spec in specs]
+    twice = sorted({label for label in labels if labels.count(label) > 1})
+    if twice:
+        problems.add(UsageError(f"inputs named twice: {', '.join(twice)} (give each light its own name)"))
+    ramp = specs.ramp
+    if ramp is None:
+        if not specs.paintings or len(specs.paintings) != len(specs.weights):
+            problems.add(
+                UsageError(
+                    f"{len(specs.paintings)} painting(s) and {len(specs.weights)} weight(s): "
+                    "every light needs one painting and one weight"
+                )
+            )
+        return
+    count = 1 + len(specs.paintings)
+    paths = ", ".join(spec.path for spec in (specs.base, *specs.paintings))
+    if count < 2:
+        problems.add(UsageError(f"a ramp needs two or more paintings, got {count} ({paths})"))
+    if len(specs.weights) != 1:
+        problems.add(UsageError(f"a ramp has one weight, got {len(specs.weights)}"))
+    if len(ramp.knots) != count:
+        problems.add(
+            UsageError(f"--knots: {len(ramp.knots)} knot(s) for {count} paintings ({paths}): give one per painting")
+        )
+    elif any(not b > a for a, b in zip(ramp.knots, ramp.knots[1:])):
+        problems.add(UsageError(f"--knots must increase strictly, got {','.join(f'{k:g}' for k in ramp.knots)}"))
+    if ramp.basis not in set(RampBasis):
+        problems.add(UsageError(f"--basis must be {one_of(RampBasis)}, got {ramp.basis!r}"))
+
+
+def _chain_option(spec: InputSpec) -> str:
+    """Where a weight's chain came from, for its errors: ``-w/--w-filter`` for W, else the label."""
+    return "-w/--w-filter" if spec.label == "W" else f"{spec.label}'s W chain"
+
+
+def _with_neighbours(frames: tuple[int, ...], timeline: tuple[int, ...], radius: int) -> tuple[int, ...]:
+    """``frames`` and the frames within ``radius`` of them on the timeline (``frames`` itself
+    when the radius is 0)."""
+    if not radius:
+        return frames
+    index = {f: i for i, f in enumerate(timeline)}
+    wanted: set[int] = set()
+    for f in frames:
+        i = index[f]
+        wanted.update(timeline[max(0, i - radius) : i + radius + 1])
+    return tuple(sorted(wanted))
+
+
+def _size_problems(
+    base: str, windows: Mapping[str, Mapping[tuple[int, int, int, int], str]], problems: Problems
+) -> None:
+    """One problem per input and display window that differs from the base's first frame's,
+    naming the input's first file of that size."""
+    expected, base_file = next(iter(windows.get(base, {}).items()), (None, ""))
+    if expected is None:
+        return  # the base's channels were refused: reported already
+    for label, found in windows.items():
+        for window, path in found.items():
+            if window != expected:
+                problems.add(
+                    InputError(
+                        f"{label}: {_window_text(window)} differs from {base}'s {_window_text(expected)} "
+                        f"({base_file}) (display window)",
+                        path=path,
+                    )
+                )
 
 
 def _first_colour_name(plan: InputPlan) -> str:

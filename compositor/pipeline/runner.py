@@ -1,4 +1,4 @@
-"""The render: read three frames, filter W, blend, encode, write; many frames at once.
+"""The render: read each input's frame, filter the weights, blend, encode, write; many frames at once.
 
 Frames run on a thread pool (OpenImageIO, OpenCV and numpy release the GIL), with a bounded
 number in flight so memory does not grow with the sequence. Results are consumed in frame
@@ -11,9 +11,10 @@ import os
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any, Protocol, SupportsInt, cast
 
 import numpy as np
@@ -28,12 +29,14 @@ from compositor.io import tempfiles
 from compositor.io.dtype import to_half, to_uint
 from compositor.io.video_write import CODE_FORMATS, VideoWriter, planes_from_codes, to_planes
 from compositor.io.write import ImageWriter, write_image
+from compositor.pipeline import blend
 from compositor.pipeline.blend import blend_weights, composite
 from compositor.pipeline.load import Bands, DecodedFrame, InputLoader
 from compositor.pipeline.malloc import keep_freed_memory
 from compositor.pipeline.output import carried_metadata
 from compositor.pipeline.plan import InputsPlan, Plan
 from compositor.pipeline.wstage import LazyImages, WStage
+from compositor.settings import WeightPolicy
 from filters.base import FrameContext
 
 Progress = Callable[[int, int, int], None]  # (frames done, frames total, frame number)
@@ -116,13 +119,15 @@ class FrameStages:
     and the tuner show, and what :class:`FrameRenderer` encodes and writes.
 
     ``stages(frame)`` returns the intermediate images; ``has_alpha`` is False where the output
-    would drop alpha (the renderer decides), else the inputs'.
+    would drop alpha (the renderer decides), else the inputs'. Each weight has its own W stage
+    (``wstages``, in the order of the plan's ``specs.weights``; ``wstage`` is the first).
     """
 
     def __init__(
         self, plan: InputsPlan, loaders: Mapping[str, FrameLoader] | None = None, *, has_alpha: bool | None = None
     ):
         self.plan = plan
+        self.specs = plan.specs
         self.has_alpha = plan.has_alpha if has_alpha is None else has_alpha
         # Loaders may be shared by renderers of one plan with different chains (the tuner).
         self.loaders: Mapping[str, FrameLoader] = loaders or {
@@ -131,18 +136,30 @@ class FrameStages:
         chroma = plan.config.chromaticities(plan.working.name)
         self._rgb_to_xyz = rgb_to_xyz(chroma) if chroma else None
         self._blend_space = plan.options.blend_space
-        self.wstage = WStage(plan.chain, plan.timeline, self._load_w, self._context, self._guides)
+        self.wstages = [
+            WStage(
+                chain,
+                plan.timeline,
+                partial(self._load, spec.label),
+                self._context,
+                partial(self._guides, spec.label),
+            )
+            for spec, chain in zip(self.specs.weights, plan.weight_chains, strict=True)
+        ]
+        self.wstage = self.wstages[0]
         self.channels = plan.channels
 
-    def _load_w(self, frame: int) -> np.ndarray:
-        return self.loaders["W"].load(frame).colour
+    def _load(self, label: str, frame: int) -> np.ndarray:
+        return self.loaders[label].load(frame).colour
 
-    def _guides(self, frame: int) -> LazyImages:
+    def _guides(self, weight: str, frame: int) -> LazyImages:
+        """The guide images of a weight's chain: the base (t0), the first painting (t1) and the
+        weight itself (w)."""
         return LazyImages(
             {
-                "t0": lambda: np.ascontiguousarray(self.loaders["T0"].load(frame).colour),
-                "t1": lambda: np.ascontiguousarray(self.loaders["T1"].load(frame).colour),
-                "w": lambda: self._load_w(frame),
+                "t0": lambda: np.ascontiguousarray(self._load(self.specs.base.label, frame)),
+                "t1": lambda: np.ascontiguousarray(self._load(self.specs.paintings[0].label, frame)),
+                "w": lambda: self._load(weight, frame),
             }
         )
 
@@ -154,50 +171,93 @@ class FrameStages:
             kwargs["rgb_to_xyz"] = self._rgb_to_xyz
         return FrameContext(**kwargs)
 
+    def release_before(self, frame: int) -> None:
+        """Forget every W stage's intermediate frames that no frame from ``frame`` on can need."""
+        for wstage in self.wstages:
+            wstage.release_before(frame)
+
     def stages(self, frame: int, *, keep_inputs: bool = True) -> dict[str, Any]:
         """Every stage of one frame in the working space: ``t0``, ``t1``, ``w`` (as read),
         ``w_filtered`` (after the chain and the clamp), ``composite``, ``alpha`` (or None) and
         ``nonfinite`` (NaN/Inf counts per input). ``composite`` and ``alpha`` are views of one
         array, ``result``, that holds both. With ``keep_inputs=False`` the composite may be
-        written over T0's buffer (the render does not need T0 afterwards; a preview does)."""
-        t0 = self.loaders["T0"].load(frame)
-        t1 = self.loaders["T1"].load(frame)
-        w_decoded = self.loaders["W"].load(frame)
-        guides = LazyImages(
-            {
-                "t0": lambda: np.ascontiguousarray(t0.colour),
-                "t1": lambda: np.ascontiguousarray(t1.colour),
-                "w": lambda: w_decoded.pixels,
-            }
-        )
-        stages = self._blend(frame, t0, t1, w_decoded, guides, keep_inputs=keep_inputs)
-        counts = {k: v for k, v in (("T0", t0.nonfinite), ("T1", t1.nonfinite), ("W", w_decoded.nonfinite)) if v}
-        stages.update(t0=t0.colour, t1=t1.colour, w=w_decoded.pixels, nonfinite=counts)
+        written over T0's buffer (the render does not need T0 afterwards; a preview does).
+
+        For any inputs (several lights, a ramp) ``t0`` is the base, ``t1``, ``w`` and
+        ``w_filtered`` the first painting's and weight's, and ``paintings``, ``weights`` (as
+        read) and ``weights_filtered`` (as blended: after the chain, the clamp and the weight
+        policy) list every painting (the base not included) and weight in the order of the
+        plan's ``specs``."""
+        decoded = {spec.label: self.loaders[spec.label].load(frame) for spec in self.specs}
+        layers = list(decoded.values())
+        base, paintings, weights = self._split(layers)
+        guides = [_decoded_guides(base, paintings[0], weight) for weight in weights]
+        stages = self._blend(frame, layers, guides, keep_inputs=keep_inputs)
+        counts = {label: d.nonfinite for label, d in decoded.items() if d.nonfinite}
+        stages.update(t0=base.colour, t1=paintings[0].colour, w=weights[0].pixels, nonfinite=counts)
+        stages.update(paintings=[p.colour for p in paintings], weights=[w.pixels for w in weights])
         return stages
 
-    def _blend(self, frame: int, t0, t1, w_decoded, guides, *, keep_inputs: bool) -> dict:
-        """The blend of T0 and T1 layers (whole frames or bands) with W after the chain."""
+    def _split(self, layers: Sequence) -> tuple[Any, list, list]:
+        """Layers in the order of the specs as (base, paintings, weights)."""
+        count = len(self.specs.paintings)
+        return layers[0], list(layers[1 : 1 + count]), list(layers[1 + count :])
+
+    def _blend(self, frame: int, layers: Sequence, guides: Sequence[Mapping] | None, *, keep_inputs: bool) -> dict:
+        """The blend of the layers (whole frames or bands, in the order of the specs) with the
+        weights after their chains; ``guides`` per weight, None for bands (whose chains are
+        pointwise). One painting and one weight: C = T1*W + T0*(1-W), as it always was;
+        several lights: C = T0 + sum_i W_i (T1_i - T0) under the weight policy; a ramp:
+        C = sum_k B_k(W) P_k."""
+        base, paintings, weights = self._split(layers)
         has_alpha = self.has_alpha
-        clamp = self.plan.options.clamp_w
-        if self.plan.chain:
-            w = self.wstage(frame, guides, w=w_decoded.pixels)
-            if w.dtype != np.float32:
-                raise RenderError(f"the W chain returned {w.dtype}, not float32")
-            weights = blend_weights(w, clamp=clamp, alpha_weight=has_alpha)
+        policy = WeightPolicy(self.plan.options.weights)
+        # One light: normalize and clamp are W's clamp (one weight cannot sum past 1).
+        clamp = self.plan.options.clamp_w and policy is not WeightPolicy.free
+        blended = [
+            self._weight(frame, wstage, chain, w, g, clamp=clamp)
+            for wstage, chain, w, g in zip(
+                self.wstages, self.plan.weight_chains, weights, guides or [_NO_GUIDES] * len(weights), strict=True
+            )
+        ]
+        kept = [n for _, n in blended]  # each weight's own channels, without the alpha weight
+        factors = [w for w, _ in blended]
+        channels = max(self.channels, *kept)
+        operand = self._operand(base, channels, has_alpha)
+        reusable = not keep_inputs and (operand is not base.pixels or not base.shared)
+        out = operand if reusable else None
+        others = [self._operand(p, channels, has_alpha) for p in paintings]
+        ramp = self.specs.ramp
+        if self.specs.is_three:
+            result = composite(operand, others[0], factors[0], out=out)
+        elif ramp is not None:
+            kernel = blend.composite_ramp  # type: ignore[attr-defined]  # (the kernels' branch adds it)
+            result = kernel([operand, *others], factors[0], ramp.knots, ramp.basis, clamp=clamp, out=out)
         else:
-            # W as loaded holds no NaN/Inf, and W decoded from integer codes lies in [0, 1].
-            w = w_decoded.pixels
-            weights = blend_weights(w, clamp=clamp, alpha_weight=has_alpha, finite=True, bounded=w_decoded.bounded)
-        channels = max(self.channels, w.shape[2])
-        base = self._operand(t0, channels, has_alpha)
-        reusable = not keep_inputs and (base is not t0.pixels or not t0.shared)
-        result = composite(base, self._operand(t1, channels, has_alpha), weights, out=base if reusable else None)
+            factors = blend.limit_weights(_same_shapes(factors), policy)  # type: ignore[attr-defined]
+            result = blend.composite_lights(operand, others, factors, out=out)  # type: ignore[attr-defined]
+        filtered = [w[:, :, :n] for w, n in zip(factors, kept, strict=True)]
         return {
-            "w_filtered": weights[:, :, : w.shape[2]],
+            "w_filtered": filtered[0],
+            "weights_filtered": filtered,
             "composite": result[:, :, :channels],
             "alpha": result[:, :, channels:] if has_alpha else None,
             "result": result,
         }
+
+    def _weight(self, frame: int, wstage: WStage, chain, w_decoded, guides, *, clamp: bool) -> tuple[np.ndarray, int]:
+        """One weight as blended (after its chain and the clamp, with the alpha weight when
+        alpha is blended) and its own channel count."""
+        has_alpha = self.has_alpha
+        if chain:
+            w = wstage(frame, guides, w=w_decoded.pixels)
+            if w.dtype != np.float32:
+                raise RenderError(f"the W chain returned {w.dtype}, not float32")
+            return blend_weights(w, clamp=clamp, alpha_weight=has_alpha), w.shape[2]
+        # W as loaded holds no NaN/Inf, and W decoded from integer codes lies in [0, 1].
+        w = w_decoded.pixels
+        weights = blend_weights(w, clamp=clamp, alpha_weight=has_alpha, finite=True, bounded=w_decoded.bounded)
+        return weights, w.shape[2]
 
     @staticmethod
     def _operand(layer, channels: int, has_alpha: bool) -> np.ndarray:
@@ -214,6 +274,24 @@ class FrameStages:
     def to_display(self, array: np.ndarray) -> np.ndarray:
         """A working-space image as the display outputs show it (float32, [0, 1] not enforced)."""
         return conversion(self.plan.config, self.plan.working.name, SRGB)(array)
+
+
+def _decoded_guides(base: DecodedFrame, painting: DecodedFrame, weight: DecodedFrame) -> LazyImages:
+    """The guides of a weight's chain from decoded frames: the base, the first painting, the weight."""
+    return LazyImages(
+        {
+            "t0": lambda: np.ascontiguousarray(base.colour),
+            "t1": lambda: np.ascontiguousarray(painting.colour),
+            "w": lambda: weight.pixels,
+        }
+    )
+
+
+def _same_shapes(weights: list[np.ndarray]) -> list[np.ndarray]:
+    """Weights of several lights with as many channels each: a one-channel weight (grey, one
+    value for every channel) beside RGB ones is broadcast, not copied."""
+    widest = max(weights, key=lambda w: w.shape[2]).shape
+    return [w if w.shape == widest else np.broadcast_to(w, widest) for w in weights]
 
 
 class FrameRenderer(FrameStages):
@@ -235,7 +313,7 @@ class FrameRenderer(FrameStages):
         self._names = plan.colour_names
         if plan.has_alpha and not out.is_video:
             self._names += ("A",)
-        self._metadata = out.metadata + (("bary-comp:w_chain", str(plan.chain)),)
+        self._metadata = out.metadata + (("bary-comp:w_chain", plan.chain_text),)
         # The format the video writer encodes (it takes it from the same codec and alpha).
         self.pix_fmt = out.codec.pixel_format(plan.has_alpha) if out.codec else None
         self.band_step_rows = self._band_rows()
@@ -281,7 +359,7 @@ class FrameRenderer(FrameStages):
         """Frames go through in bands of rows, never whole, when nothing needs a whole frame:
         no W filters or only pointwise ones, and a video only when its planes come from 8-bit
         codes."""
-        if self.plan.chain and not self.plan.chain.pointwise:
+        if any(chain and not chain.pointwise for chain in self.plan.weight_chains):
             return False
         if self.plan.output.is_video:
             return self.pix_fmt in CODE_FORMATS
@@ -303,8 +381,8 @@ class FrameRenderer(FrameStages):
         writer = None
         codes = alpha = None
         try:
-            for label in ("T0", "T1", "W"):
-                sources[label] = Bands(self.loaders[label], frame)
+            for spec in self.specs:
+                sources[spec.label] = Bands(self.loaders[spec.label], frame)
             if out.is_video:
                 codes = np.empty((height, width, 3), np.uint8)
                 if self.has_alpha:
@@ -326,9 +404,9 @@ class FrameRenderer(FrameStages):
                 )
             for y0 in range(0, height, self.band_step_rows):
                 y1 = min(height, y0 + self.band_step_rows)
-                t0, t1, w = (sources[label].rows(y0, y1) for label in ("T0", "T1", "W"))
+                layers = [source.rows(y0, y1) for source in sources.values()]
                 # A chain here is pointwise: a band of W filters like the whole frame.
-                band = self._blend(frame, t0, t1, w, _NO_GUIDES, keep_inputs=False)
+                band = self._blend(frame, layers, None, keep_inputs=False)
                 if codes is not None:
                     codes[y0:y1] = self._display_codes(band["composite"])
                     if alpha is not None:
@@ -351,7 +429,7 @@ class FrameRenderer(FrameStages):
         return _Result(frame, planes_from_codes(codes, alpha, self.pix_fmt), counts)
 
     def _frame_metadata(self, frame: int) -> tuple:
-        t1 = self.plan.inputs["T1"]
+        t1 = self.plan.inputs[self.specs.paintings[0].label]
         source = t1.source_frame(frame)
         t1_props = t1.props[source] if source is not None else None
         return (carried_metadata(t1_props) if t1_props else ()) + self._metadata
@@ -383,7 +461,7 @@ def new_summary(plan: Plan) -> tuple[RenderSummary, list[int]]:
         working_space=str(plan.working),
         input_spaces={k: str(v.space) for k, v in plan.inputs.items()},
         output_space=out.space,
-        chain=str(plan.chain),
+        chain=plan.chain_text,
         notes=list(plan.notes),
     )
     frames = list(plan.frames)
@@ -416,7 +494,7 @@ def open_video(plan: Plan):
         preset=plan.options.encoder_preset,
         has_alpha=plan.has_alpha,
         transfer=out.transfer,
-        metadata={"comment": f"bary-comp {plan.chain}".strip()},
+        metadata={"comment": f"bary-comp {plan.chain_text}".strip()},
     )
 
 
@@ -506,7 +584,7 @@ def _run_frames(
                     f"stopped after {summary.frames_rendered} of {total} frames (last complete: frame {frame})",
                     signum=int(getattr(cancel, "signum", 2)),
                 )
-            renderer.wstage.release_before(pending[0][0] if pending else frame)
+            renderer.release_before(pending[0][0] if pending else frame)
             submit_next()
     finally:
         for _, future in pending:

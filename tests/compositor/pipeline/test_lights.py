@@ -1,0 +1,156 @@
+"""Several lights through the real pipeline (make_plan_for + run_plan): the files written equal
+C = T0 + sum_i W_i (T1_i - T0) of the stored values under each weight policy, one light equals
+the three-input render, each weight has its own chain."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+from compositor.pipeline import runner
+from compositor.pipeline.inputs import Light, light_inputs, three_inputs
+from compositor.pipeline.options import RenderOptions
+from compositor.pipeline.plan import make_plan, make_plan_for, plan_for
+from compositor.pipeline.runner import FrameRenderer, FrameStages, run_plan
+from tests.compositor.pipeline.lights_refs import (
+    FRAMES,
+    install_missing_kernels,
+    lights_reference,
+    values,
+    write_inputs,
+)
+from tests.exrfiles import stored, write_exr
+from tests.imagefiles import read_file
+
+
+@pytest.fixture(autouse=True)
+def _kernels(monkeypatch):
+    install_missing_kernels(monkeypatch)
+
+
+def render(inputs, out, **options):
+    opts = RenderOptions(exr_type="float", **options)
+    return run_plan(make_plan_for(inputs, str(out), opts))
+
+
+@pytest.mark.parametrize("policy", ["normalize", "clamp", "free"])
+def test_three_lights_equal_numpy(tmp_path, policy):
+    # The rim light's weight is one grey channel beside two RGB weights.
+    base, lights = write_inputs(tmp_path, ["key", "rim", "fill"], weight_channels={"rim": 1})
+    inputs = light_inputs(base, lights, RenderOptions())
+    summary = render(inputs, tmp_path / "out" / "c.####.exr", weights=policy)
+    assert summary.frames_rendered == len(FRAMES)
+    for f in FRAMES:
+        want = lights_reference(
+            values(base, f), [values(x.painting, f) for x in lights], [values(x.weight, f) for x in lights], policy
+        )
+        got = stored(tmp_path / "out" / f"c.{f:04d}.exr")
+        np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-5)
+
+
+def test_normalize_keeps_every_channel_inside_the_box_of_the_paintings(tmp_path):
+    base, lights = write_inputs(tmp_path, ["key", "rim"])
+    render(light_inputs(base, lights, RenderOptions()), tmp_path / "out" / "c.####.exr")
+    stacks = [values(base, 2)] + [values(x.painting, 2) for x in lights]
+    got = stored(tmp_path / "out" / "c.0002.exr")
+    eps = 1e-5
+    assert (got >= np.minimum.reduce(stacks) - eps).all() and (got <= np.maximum.reduce(stacks) + eps).all()
+    # ... which clamp alone does not promise where the weights sum past 1: the data has such pixels.
+    render(light_inputs(base, lights, RenderOptions()), tmp_path / "clamp" / "c.####.exr", weights="clamp")
+    clamped = stored(tmp_path / "clamp" / "c.0002.exr")
+    assert (clamped > np.maximum.reduce(stacks) + eps).any() or (clamped < np.minimum.reduce(stacks) - eps).any()
+
+
+def test_all_weights_zero_give_the_base(tmp_path):
+    base, lights = write_inputs(tmp_path, ["key", "rim"], frames=(1,))
+    for x in lights:
+        write_exr(f"{x.weight}/x.0001.exr", np.zeros((12, 16, 3), np.float32), pixel_type="float")
+    render(light_inputs(base, lights, RenderOptions()), tmp_path / "out" / "c.####.exr")
+    np.testing.assert_array_equal(stored(tmp_path / "out" / "c.0001.exr"), values(base, 1))
+
+
+def test_the_order_of_the_lights_does_not_matter(tmp_path):
+    base, lights = write_inputs(tmp_path, ["key", "rim", "fill"], frames=(1,))
+    render(light_inputs(base, lights, RenderOptions()), tmp_path / "a" / "c.####.exr")
+    render(light_inputs(base, lights[::-1], RenderOptions()), tmp_path / "b" / "c.####.exr")
+    np.testing.assert_allclose(stored(tmp_path / "a" / "c.0001.exr"), stored(tmp_path / "b" / "c.0001.exr"), atol=1e-6)
+
+
+@pytest.mark.parametrize("out", ["c.####.exr", "c.####.png"])
+def test_one_light_is_the_three_input_render(tmp_path, out):
+    base, (light,) = write_inputs(tmp_path, ["key"])
+    options = RenderOptions(exr_type="float", chain="temporal=radius_frames=1")
+    run_plan(make_plan(base, light.painting, light.weight, str(tmp_path / "three" / out), options))
+    one = Light("key", light.painting, light.weight, chain="temporal=radius_frames=1")
+    run_plan(make_plan_for(light_inputs(base, [one], options), str(tmp_path / "one" / out), options))
+    names = sorted(os.listdir(tmp_path / "three"))
+    assert names == sorted(os.listdir(tmp_path / "one")) and len(names) == len(FRAMES)
+    for name in names:
+        np.testing.assert_array_equal(read_file(tmp_path / "one" / name), read_file(tmp_path / "three" / name))
+
+
+def test_the_wrappers_plan_what_plan_for_plans(tmp_path):
+    base, (light,) = write_inputs(tmp_path, ["key"])
+    options = RenderOptions(frames="2-3")
+    old = make_plan(base, light.painting, light.weight, str(tmp_path / "a" / "c.####.exr"), options)
+    new = make_plan_for(
+        three_inputs(base, light.painting, light.weight, options), str(tmp_path / "a" / "c.####.exr"), options
+    )
+    assert old.specs == new.specs and list(old.inputs) == ["T0", "T1", "W"]
+    assert old.output.metadata == new.output.metadata and old.frames == new.frames == (2, 3)
+
+
+def test_each_weight_has_its_own_chain(tmp_path):
+    base, lights = write_inputs(tmp_path, ["key", "rim"], frames=(1,))
+    key, rim = lights
+    inverted = [Light("key", key.painting, key.weight, chain="invert"), rim]
+    render(light_inputs(base, inverted, RenderOptions()), tmp_path / "out" / "c.####.exr", weights="clamp")
+    want = lights_reference(
+        values(base, 1),
+        [values(key.painting, 1), values(rim.painting, 1)],
+        [1.0 - np.clip(values(key.weight, 1), 0, 1), values(rim.weight, 1)],
+        "clamp",
+    )
+    np.testing.assert_allclose(stored(tmp_path / "out" / "c.0001.exr"), want, rtol=1e-5, atol=1e-5)
+
+
+def test_a_temporal_chain_reads_neighbours_of_its_own_weight_only(tmp_path):
+    base, lights = write_inputs(tmp_path, ["key", "rim"])
+    key, rim = lights
+    temporal = [Light("key", key.painting, key.weight, chain="temporal=radius_frames=1"), rim]
+    plan = plan_for(light_inputs(base, temporal, RenderOptions()), RenderOptions(frames="2"))
+    assert sorted(plan.inputs["W:key"].frame_map) == [1, 2, 3]
+    assert sorted(plan.inputs["W:rim"].frame_map) == [2]
+    assert plan.chain_text == "W:key: temporal=radius_frames=1"
+
+
+def test_stages_list_every_painting_and_weight(tmp_path):
+    base, lights = write_inputs(tmp_path, ["key", "rim"], frames=(1,))
+    stages = FrameStages(plan_for(light_inputs(base, lights, RenderOptions()))).stages(1)
+    assert len(stages["paintings"]) == len(stages["weights"]) == len(stages["weights_filtered"]) == 2
+    np.testing.assert_array_equal(stages["paintings"][1], values(lights[1].painting, 1))
+    np.testing.assert_array_equal(stages["weights"][0], values(lights[0].weight, 1))
+    np.testing.assert_array_equal(stages["t0"], values(base, 1))
+    assert stages["w_filtered"] is stages["weights_filtered"][0]
+    assert stages["weights_filtered"][0].max() <= 1.0
+
+
+def test_banded_lights_equal_whole_frames(tmp_path, monkeypatch):
+    monkeypatch.setattr(runner, "BAND_ROWS", 4)  # three bands per 12-row frame
+    base, lights = write_inputs(tmp_path, ["key", "rim"])
+    inputs = light_inputs(base, lights, RenderOptions())
+    render(inputs, tmp_path / "banded" / "c.####.exr")
+    monkeypatch.setattr(FrameRenderer, "streams_in_bands", lambda self: False)
+    render(inputs, tmp_path / "whole" / "c.####.exr")
+    for f in FRAMES:
+        name = f"c.{f:04d}.exr"
+        assert (tmp_path / "banded" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes()
+
+
+def test_the_output_names_every_input(tmp_path):
+    base, lights = write_inputs(tmp_path, ["key", "rim"], frames=(1,))
+    plan = make_plan_for(light_inputs(base, lights, RenderOptions()), str(tmp_path / "o" / "c.####.exr"))
+    names = [name for name, _ in plan.output.metadata if name.startswith("bary-comp:") and name[10:11] in "TW"]
+    assert names == ["bary-comp:T0", "bary-comp:T1:key", "bary-comp:T1:rim", "bary-comp:W:key", "bary-comp:W:rim"]
