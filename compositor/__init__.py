@@ -2,9 +2,11 @@
 
 Python API::
 
-    from compositor import composite, render
+    from compositor import Light, composite, render
     c = composite(t0, t1, w)                      # float32 H x W x C arrays
     render("T0/", "T1/", "W/", "out.mp4", chain="hue=30")
+    render(output="out.mp4", base="T0/", lights=[Light("key", "T1_key/", "W_key/"), Light("rim", "T1_rim/", "W_rim/")])
+    render(output="out.mp4", ramp=["T0/", "Tmid/", "T1/"], w="W/", knots=(0, 0.4, 1))
 
 Heavy modules load on first use, so that importing this package (and ``bary-comp --help``) is
 fast.
@@ -12,7 +14,7 @@ fast.
 
 from compositor.version import __version__
 
-__all__ = ["composite", "render", "make_plan", "RenderOptions", "BaryCompError", "__version__"]
+__all__ = ["composite", "render", "make_plan", "Light", "RenderOptions", "BaryCompError", "__version__"]
 
 
 def __getattr__(name):
@@ -28,6 +30,10 @@ def __getattr__(name):
         from compositor.pipeline.plan import make_plan
 
         return make_plan
+    if name == "Light":
+        from compositor.pipeline.inputs import Light
+
+        return Light
     if name == "RenderOptions":
         from compositor.pipeline.options import RenderOptions
 

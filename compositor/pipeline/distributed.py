@@ -15,22 +15,23 @@ import time
 from collections import deque
 
 from compositor.errors import BaryCompError, Interrupted, RenderError, UsageError
+from compositor.pipeline.inputs import Inputs, three_inputs
 from compositor.pipeline.malloc import keep_freed_memory
 from compositor.pipeline.options import RenderOptions
-from compositor.pipeline.plan import Plan, make_plan
+from compositor.pipeline.plan import Plan, make_plan_for
 from compositor.pipeline.runner import FrameRenderer, Progress, RenderSummary, new_summary, open_video
 
 TASKS_PER_WORKER = 4  # enough to balance the load, few enough that each task's pre-flight is cheap
 
 
 def render_chunk(
-    t0: str, t1: str, w: str, output: str, options: RenderOptions, frames: tuple[int, ...]
+    inputs: Inputs, output: str, options: RenderOptions, frames: tuple[int, ...]
 ) -> list[tuple[int, object, dict]]:
     """Render ``frames`` on a worker; returns (frame, planes or None, NaN/Inf counts) per frame."""
     # The client checked the outputs already; other workers' finished frames are expected.
     opts = dataclasses.replace(options, frames=frames, overwrite=True, skip_existing=False)
     keep_freed_memory()
-    renderer = FrameRenderer(make_plan(t0, t1, w, output, opts))
+    renderer = FrameRenderer(make_plan_for(inputs, output, opts))
     results: list[tuple[int, object, dict]] = []
     for frame in frames:
         result = renderer(frame)
@@ -64,13 +65,19 @@ def _client(scheduler: str | None, workers: int):
 
 def run_distributed(
     plan: Plan,
-    inputs: tuple[str, str, str],
+    inputs: Inputs | tuple[str, str, str] | None = None,
     *,
     scheduler: str | None,
     progress: Progress | None = None,
     cancel: threading.Event | None = None,
 ) -> RenderSummary:
-    """Render ``plan`` (made by the client from ``inputs``) on a Dask cluster."""
+    """Render ``plan`` on a Dask cluster. The workers plan their frames from ``inputs``: the
+    plan's own ``specs`` by default; three paths (T0, T1, W) stand for the three-input form."""
+    if inputs is None:
+        inputs = plan.specs
+    elif not isinstance(inputs, Inputs):
+        t0, t1, w = inputs
+        inputs = three_inputs(t0, t1, w, plan.options)
     out = plan.output
     summary, frames = new_summary(plan)
     client, cluster = _client(scheduler, plan.options.workers)
@@ -90,7 +97,7 @@ def run_distributed(
             chunk = next(todo, None)
             if chunk is not None:
                 pending.append(
-                    (chunk, client.submit(render_chunk, *inputs, out.spec, plan.options, chunk, pure=False, retries=0))
+                    (chunk, client.submit(render_chunk, inputs, out.spec, plan.options, chunk, pure=False, retries=0))
                 )
 
         for _ in range(2 * n_workers):

@@ -73,7 +73,7 @@ class Ramp:
     painting) and its basis."""
 
     knots: tuple[float, ...]
-    basis: RampBasis = RampBasis.linear
+    basis: RampBasis | str = RampBasis.linear  # a name is checked by the pre-flight
 
 
 @dataclass(frozen=True)
@@ -99,6 +99,13 @@ class Inputs:
         """Today's composite: one painting, one weight, no ramp (or a ramp of two at 0 and 1)."""
         one = len(self.paintings) == 1 and len(self.weights) == 1
         return one and (self.ramp is None or self.ramp.knots == (0, 1))
+
+
+def even_knots(count: int) -> tuple[float, ...]:
+    """Knots evenly spaced over [0, 1], one per painting of a ramp (``(0.0, 0.5, 1.0)`` for three)."""
+    if count < 2:
+        return (0.0,) * count  # a ramp this short is refused by the pre-flight
+    return tuple(k / (count - 1) for k in range(count))
 
 
 def three_inputs(t0: str, t1: str, w: str, options: RenderOptions) -> Inputs:

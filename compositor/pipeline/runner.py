@@ -36,7 +36,7 @@ from compositor.pipeline.malloc import keep_freed_memory
 from compositor.pipeline.output import carried_metadata
 from compositor.pipeline.plan import InputsPlan, Plan
 from compositor.pipeline.wstage import LazyImages, WStage
-from compositor.settings import WeightPolicy
+from compositor.settings import RampBasis, WeightPolicy
 from filters.base import FrameContext
 
 Progress = Callable[[int, int, int], None]  # (frames done, frames total, frame number)
@@ -232,7 +232,7 @@ class FrameStages:
             result = composite(operand, others[0], factors[0], out=out)
         elif ramp is not None:
             kernel = blend.composite_ramp  # type: ignore[attr-defined]  # (the kernels' branch adds it)
-            result = kernel([operand, *others], factors[0], ramp.knots, ramp.basis, clamp=clamp, out=out)
+            result = kernel([operand, *others], factors[0], ramp.knots, RampBasis(ramp.basis), clamp=clamp, out=out)
         else:
             factors = blend.limit_weights(_same_shapes(factors), policy)  # type: ignore[attr-defined]
             result = blend.composite_lights(operand, others, factors, out=out)  # type: ignore[attr-defined]

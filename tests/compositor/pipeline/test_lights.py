@@ -154,3 +154,25 @@ def test_the_output_names_every_input(tmp_path):
     plan = make_plan_for(light_inputs(base, lights, RenderOptions()), str(tmp_path / "o" / "c.####.exr"))
     names = [name for name, _ in plan.output.metadata if name.startswith("bary-comp:") and name[10:11] in "TW"]
     assert names == ["bary-comp:T0", "bary-comp:T1:key", "bary-comp:T1:rim", "bary-comp:W:key", "bary-comp:W:rim"]
+
+
+def test_chunks_and_resume_of_several_lights_equal_one_run(tmp_path):
+    base, (key, rim) = write_inputs(tmp_path, ["key", "rim"])
+    # A temporal chain on one light reaches across the chunk boundary; a pattern on the other.
+    lights = [
+        Light("key", key.painting, key.weight, chain="temporal=radius_frames=1"),
+        Light("rim", rim.painting, rim.weight, chain="dither=method=atkinson:levels=3:seed=2"),
+    ]
+    inputs = light_inputs(base, lights, RenderOptions())
+    render(inputs, tmp_path / "full" / "c.####.exr", jobs=2)
+    render(inputs, tmp_path / "chunks" / "c.####.exr", frames="1-2", jobs=1)
+    render(inputs, tmp_path / "chunks" / "c.####.exr", frames="3-4", jobs=1)
+    names = sorted(os.listdir(tmp_path / "full"))
+    assert names == sorted(os.listdir(tmp_path / "chunks")) and len(names) == len(FRAMES)
+    for name in names:
+        assert (tmp_path / "full" / name).read_bytes() == (tmp_path / "chunks" / name).read_bytes(), name
+    (tmp_path / "chunks" / "c.0002.exr").unlink()
+    (tmp_path / "chunks" / "c.0003.exr").unlink()
+    assert render(inputs, tmp_path / "chunks" / "c.####.exr", skip_existing=True).frames_rendered == 2
+    for name in names:
+        assert (tmp_path / "full" / name).read_bytes() == (tmp_path / "chunks" / name).read_bytes(), name
