@@ -1,6 +1,7 @@
-"""``bary-comp inspect``: what the three inputs are and what a render of them would do.
+"""``bary-comp inspect``: what the inputs are (T0, T1 and W; or a base and several lights; or the
+paintings of a ramp and its weight) and what a render of them would do.
 
-A render's pre-flight (:func:`compositor.pipeline.plan.make_plan`) stops at the first stage that has
+A render's pre-flight (:func:`compositor.pipeline.plan.make_plan_for`) stops at the first stage that has
 problems, which is right for a render but leaves a user guessing why. Inspect describes every
 input that resolves on its own (sequence, frames and gaps, headers, channels, colour space), then
 runs the same pre-flight and lists its problems, so one command shows both what was found and
@@ -27,13 +28,13 @@ from compositor.io.video_probe import VideoProps
 from compositor.pipeline.inputs import Inputs, InputSpec, three_inputs
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.output import frame_rate
-from compositor.pipeline.plan import make_plan, plan_inputs
+from compositor.pipeline.plan import make_plan_for, plan_for
 from compositor.pipeline.plan_video import read_video_input, video_start
 
 
-def view_plan(t0: str, t1: str, w: str, options: RenderOptions, output: str | None = None):
+def view_plan(inputs: Inputs, options: RenderOptions, output: str | None = None):
     """The render's plan when an output is given, else the inputs part alone (nothing is written)."""
-    return make_plan(t0, t1, w, output, options) if output is not None else plan_inputs(t0, t1, w, options)
+    return make_plan_for(inputs, output, options) if output is not None else plan_for(inputs, options)
 
 
 def problem_lines(exc: BaryCompError) -> list[str]:
@@ -47,6 +48,8 @@ class InputReport:
 
     label: str
     spec: str
+    light: str | None = None  # the light a painting or weight belongs to
+    knot: float | None = None  # a ramp's painting: the W value that gives it
     kind: str = "unresolved"  # "sequence", "still", "video" or "unresolved"
     pattern: str | None = None
     frames: tuple[int, ...] = ()
@@ -79,6 +82,10 @@ class InputReport:
             "file": None,
             "errors": list(self.errors),
         }
+        if self.light is not None:
+            out["light"] = self.light
+        if self.knot is not None:
+            out["knot"] = self.knot
         if props is not None:
             out["file"] = {
                 "path": props.path,
@@ -178,7 +185,7 @@ def describe_input(spec: InputSpec, options: RenderOptions, cfg, video_start: in
     """Resolve one input and read its headers (those of the requested frames, else all); a
     video's frames are numbered from ``video_start``."""
     label = spec.label
-    report = InputReport(label, spec.path)
+    report = InputReport(label, spec.path, light=spec.light)
     try:
         src: Source = resolve_source(label, spec.path)
     except BaryCompError as exc:
@@ -251,7 +258,7 @@ def _describe_video(
 
 def _render_summary(plan, output_given: bool) -> dict:
     opts = plan.options
-    w_frames = sorted({sf for sf in plan.inputs["W"].frame_map.values() if sf is not None})
+    weights = [_weight_summary(plan, spec, chain) for spec, chain in zip(plan.specs.weights, plan.weight_chains)]
     display = f"{opts.display} / {opts.view}" if opts.display else SRGB
     out = {
         "frames": format_frames(plan.frames),
@@ -271,13 +278,20 @@ def _render_summary(plan, output_given: bool) -> dict:
             }
             for k, v in plan.inputs.items()
         },
-        "w_chain": str(plan.chain),
-        "w_chain_radius_frames": plan.chain.radius_frames,
-        "w_frames_read": format_frames(w_frames) if w_frames else "(still)",
+        "w_chain": plan.chain_text,
+        "w_chain_radius_frames": max(w["radius_frames"] for w in weights),
+        "w_frames_read": weights[0]["frames_read"],
         "missing": opts.missing,
         "fps": frame_rate(plan.inputs, opts),
         "notes": list(plan.notes),
     }
+    if not plan.specs.is_three:
+        out["weights"] = weights
+        ramp = plan.specs.ramp
+        if ramp is None:
+            out["weight_policy"] = str(opts.weights)
+        else:
+            out["ramp"] = {"knots": list(ramp.knots), "basis": str(ramp.basis)}
     if output_given:
         out["output"] = {
             "spec": plan.output.spec,
@@ -293,20 +307,39 @@ def _render_summary(plan, output_given: bool) -> dict:
     return out
 
 
+def _weight_summary(plan, spec: InputSpec, chain) -> dict:
+    """One weight's chain and the frames of it the render reads."""
+    read = sorted({sf for sf in plan.inputs[spec.label].frame_map.values() if sf is not None})
+    return {
+        "input": spec.label,
+        "light": spec.light,
+        "chain": str(chain),
+        "radius_frames": chain.radius_frames,
+        "frames_read": format_frames(read) if read else "(still)",
+    }
+
+
 def inspect_inputs(
     t0: str, t1: str, w: str, options: RenderOptions = RenderOptions(), output: str | None = None
 ) -> Report:
-    """Describe the inputs, then run the render's pre-flight and collect its problems."""
+    """Describe T0, T1 and W, then run the render's pre-flight and collect its problems."""
+    return inspect_for(three_inputs(t0, t1, w, options), options, output)
+
+
+def inspect_for(specs: Inputs, options: RenderOptions = RenderOptions(), output: str | None = None) -> Report:
+    """Describe every input, then run the render's pre-flight and collect its problems."""
     problems: list[str] = []
     cfg = None
     with contextlib.suppress(BaryCompError):  # the pre-flight reports it
         cfg = load_config(options.ocio)
-    specs = three_inputs(t0, t1, w, options)
     start = _video_start(specs, options)
     inputs = {spec.label: describe_input(spec, options, cfg, start) for spec in specs}
+    if specs.ramp is not None:
+        for spec, knot in zip((specs.base, *specs.paintings), specs.ramp.knots):
+            inputs[spec.label].knot = knot
     render = None
     try:
-        plan = view_plan(t0, t1, w, options, output)
+        plan = view_plan(specs, options, output)
         render = _render_summary(plan, output is not None)
     except BaryCompError as exc:
         problems = problem_lines(exc)
@@ -348,6 +381,10 @@ def format_report(report: Report) -> str:
     lines: list[str] = []
     for label, r in report.inputs.items():
         lines.append(f"{label}: {r.spec}")
+        if r.light is not None:
+            lines.append(f"  light    {r.light}")
+        if r.knot is not None:
+            lines.append(f"  knot     {r.knot:g} (the ramp's painting at W = {r.knot:g})")
         if r.kind == "unresolved":
             lines.append("  not resolved (see problems)")
             lines.append("")
@@ -425,10 +462,19 @@ def format_report(report: Report) -> str:
         lines.append(
             f"  blend    {rd['blend_space']} in {rd['working_space']['name']} ({rd['working_space']['reason']})"
         )
-        chain = rd["w_chain"] or "(none)"
-        lines.append(
-            f"  W chain  {chain}" + (f" (reads W frames {rd['w_frames_read']})" if rd["w_chain_radius_frames"] else "")
-        )
+        if "weights" in rd:
+            if "ramp" in rd:
+                knots = ",".join(f"{k:g}" for k in rd["ramp"]["knots"])
+                lines.append(f"  ramp     knots {knots}, {rd['ramp']['basis']} basis")
+            else:
+                lines.append(f"  lights   {len(rd['weights'])}, weights {rd['weight_policy']}")
+            for w in rd["weights"]:
+                reads = f" (reads {w['input']} frames {w['frames_read']})" if w["radius_frames"] else ""
+                lines.append(f"  {w['input']} chain  {w['chain'] or '(none)'}{reads}")
+        else:
+            chain = rd["w_chain"] or "(none)"
+            reads = f" (reads W frames {rd['w_frames_read']})" if rd["w_chain_radius_frames"] else ""
+            lines.append(f"  W chain  {chain}{reads}")
         out = rd["output"]
         if "spec" in out:
             lines.append(
@@ -454,4 +500,4 @@ def format_report(report: Report) -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["inspect_inputs", "format_report", "view_plan", "problem_lines", "Report", "InputReport"]
+__all__ = ["inspect_inputs", "inspect_for", "format_report", "view_plan", "problem_lines", "Report", "InputReport"]
