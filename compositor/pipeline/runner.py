@@ -211,9 +211,11 @@ class FrameStages:
         C = sum_k B_k(W) P_k."""
         base, paintings, weights = self._split(layers)
         has_alpha = self.has_alpha
+        ramp = self.specs.ramp
         policy = WeightPolicy(self.plan.options.weights)
-        # One light: normalize and clamp are W's clamp (one weight cannot sum past 1).
-        clamp = self.plan.options.clamp_w and policy is not WeightPolicy.free
+        # The policy is the lights' (with one light normalize and clamp are W's clamp: one
+        # weight cannot sum past 1); a ramp's weight is clamped as W is.
+        clamp = self.plan.options.clamp_w and (ramp is not None or policy is not WeightPolicy.free)
         blended = [
             self._weight(frame, wstage, chain, w, g, clamp=clamp)
             for wstage, chain, w, g in zip(
@@ -227,7 +229,6 @@ class FrameStages:
         reusable = not keep_inputs and (operand is not base.pixels or not base.shared)
         out = operand if reusable else None
         others = [self._operand(p, channels, has_alpha) for p in paintings]
-        ramp = self.specs.ramp
         if self.specs.is_three:
             result = composite(operand, others[0], factors[0], out=out)
         elif ramp is not None:

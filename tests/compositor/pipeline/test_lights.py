@@ -176,3 +176,27 @@ def test_chunks_and_resume_of_several_lights_equal_one_run(tmp_path):
     assert render(inputs, tmp_path / "chunks" / "c.####.exr", skip_existing=True).frames_rendered == 2
     for name in names:
         assert (tmp_path / "full" / name).read_bytes() == (tmp_path / "chunks" / name).read_bytes(), name
+
+
+def test_several_lights_to_a_video(tmp_path):
+    import av
+
+    base, lights = write_inputs(tmp_path, ["key", "rim"])
+    inputs = light_inputs(base, lights, RenderOptions())
+    render(inputs, tmp_path / "c.mkv")  # FFV1: lossless 8-bit RGB
+    render(inputs, tmp_path / "png" / "c.####.png")
+    with av.open(str(tmp_path / "c.mkv")) as container:
+        frames = [f.to_ndarray(format="rgb24") for f in container.decode(video=0)]
+    assert len(frames) == len(FRAMES)
+    for got, f in zip(frames, FRAMES):
+        want = read_file(tmp_path / "png" / f"c.{f:04d}.png")
+        assert np.abs(got.astype(int) - want.astype(int)).max() <= 1
+
+
+def test_one_light_under_free_extrapolates(tmp_path):
+    base, (light,) = write_inputs(tmp_path, ["key"], frames=(1,))
+    render(light_inputs(base, [light], RenderOptions()), tmp_path / "o" / "c.####.exr", weights="free")
+    w = values(light.weight, 1)
+    assert w.min() < 0 and w.max() > 1  # the data reaches past both ends
+    want = values(base, 1) + w * (values(light.painting, 1) - values(base, 1))
+    np.testing.assert_allclose(stored(tmp_path / "o" / "c.0001.exr"), want, rtol=1e-5, atol=1e-5)
