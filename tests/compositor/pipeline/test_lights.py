@@ -200,3 +200,21 @@ def test_one_light_under_free_extrapolates(tmp_path):
     assert w.min() < 0 and w.max() > 1  # the data reaches past both ends
     want = values(base, 1) + w * (values(light.painting, 1) - values(base, 1))
     np.testing.assert_allclose(stored(tmp_path / "o" / "c.0001.exr"), want, rtol=1e-5, atol=1e-5)
+
+
+def test_nan_and_inf_in_a_light_s_weight_follow_w_s_policy(tmp_path):
+    base, (key, rim) = write_inputs(tmp_path, ["key", "rim"], frames=(1,))
+    w = np.full((12, 16, 3), 0.25, np.float32)
+    w[0, 0], w[0, 1], w[0, 2] = np.nan, np.inf, -np.inf  # as 0, 1 and 0
+    write_exr(f"{key.weight}/x.0001.exr", w, pixel_type="float")
+    summary = render(light_inputs(base, [key, rim], RenderOptions()), tmp_path / "o" / "c.####.exr")
+    assert summary.nonfinite == {1: {"W:key": 9}}
+    replaced = np.full((12, 16, 3), 0.25)
+    replaced[0, 0], replaced[0, 1], replaced[0, 2] = 0.0, 1.0, 0.0
+    want = lights_reference(
+        values(base, 1),
+        [values(key.painting, 1), values(rim.painting, 1)],
+        [replaced, values(rim.weight, 1)],
+        "normalize",
+    )
+    np.testing.assert_allclose(stored(tmp_path / "o" / "c.0001.exr"), want, rtol=1e-5, atol=1e-5)
