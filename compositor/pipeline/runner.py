@@ -29,14 +29,13 @@ from compositor.io import tempfiles
 from compositor.io.dtype import to_half, to_uint
 from compositor.io.video_write import CODE_FORMATS, VideoWriter, planes_from_codes, to_planes
 from compositor.io.write import ImageWriter, write_image
-from compositor.pipeline import blend
-from compositor.pipeline.blend import blend_weights, composite
+from compositor.pipeline.blend import blend_weights, composite, composite_lights, composite_ramp, limit_weights
 from compositor.pipeline.load import Bands, DecodedFrame, InputLoader
 from compositor.pipeline.malloc import keep_freed_memory
 from compositor.pipeline.output import carried_metadata
 from compositor.pipeline.plan import InputsPlan, Plan
 from compositor.pipeline.wstage import LazyImages, WStage
-from compositor.settings import RampBasis, WeightPolicy
+from compositor.settings import WeightPolicy
 from filters.base import FrameContext
 
 Progress = Callable[[int, int, int], None]  # (frames done, frames total, frame number)
@@ -222,7 +221,7 @@ class FrameStages:
                 self.wstages, self.plan.weight_chains, weights, guides or [_NO_GUIDES] * len(weights), strict=True
             )
         ]
-        kept = [n for _, n in blended]  # each weight's own channels, without the alpha weight
+        kept = [n for _, n in blended]  # each weight's own channels
         factors = [w for w, _ in blended]
         channels = max(self.channels, *kept)
         operand = self._operand(base, channels, has_alpha)
@@ -232,12 +231,12 @@ class FrameStages:
         if self.specs.is_three:
             result = composite(operand, others[0], factors[0], out=out)
         elif ramp is not None:
-            kernel = blend.composite_ramp  # type: ignore[attr-defined]  # (the kernels' branch adds it)
-            result = kernel([operand, *others], factors[0], ramp.knots, RampBasis(ramp.basis), clamp=clamp, out=out)
+            result = composite_ramp([operand, *others], factors[0], ramp.knots, ramp.basis, clamp=clamp, out=out)
         else:
-            factors = blend.limit_weights(_same_shapes(factors), policy)  # type: ignore[attr-defined]
-            result = blend.composite_lights(operand, others, factors, out=out)  # type: ignore[attr-defined]
-        filtered = [w[:, :, :n] for w, n in zip(factors, kept, strict=True)]
+            factors = limit_weights(factors, policy)
+            result = composite_lights(operand, others, factors, out=out)
+        # Without the alpha weight (the last channel of a weight of several channels).
+        filtered = [w[:, :, : w.shape[2] - (has_alpha and w.shape[2] > 1)] for w in factors]
         return {
             "w_filtered": filtered[0],
             "weights_filtered": filtered,
@@ -286,13 +285,6 @@ def _decoded_guides(base: DecodedFrame, painting: DecodedFrame, weight: DecodedF
             "w": lambda: weight.pixels,
         }
     )
-
-
-def _same_shapes(weights: list[np.ndarray]) -> list[np.ndarray]:
-    """Weights of several lights with as many channels each: a one-channel weight (grey, one
-    value for every channel) beside RGB ones is broadcast, not copied."""
-    widest = max(weights, key=lambda w: w.shape[2]).shape
-    return [w if w.shape == widest else np.broadcast_to(w, widest) for w in weights]
 
 
 class FrameRenderer(FrameStages):

@@ -82,3 +82,21 @@ def test_worker_failure_names_the_frame(tmp_path, cluster):
     with pytest.raises(BaryCompError) as info:
         run_distributed(plan, tuple(inputs), scheduler=cluster.scheduler_address)
     assert "w.0004.png" in str(info.value)
+
+
+def test_dask_renders_several_lights_and_a_ramp_as_a_local_run(tmp_path, cluster):
+    from compositor.pipeline.inputs import Light
+    from tests.compositor.pipeline.lights_refs import write_inputs
+
+    base, (key, rim) = write_inputs(tmp_path, ["key", "rim"])
+    lights = [Light("key", key.painting, key.weight, chain="temporal=radius_frames=1"), rim]
+    render(output=str(tmp_path / "local" / "c.####.exr"), base=base, lights=lights)
+    render(output=str(tmp_path / "dask" / "c.####.exr"), base=base, lights=lights, scheduler=cluster.scheduler_address)
+    ramp = dict(ramp=[base, key.painting, rim.painting], w=key.weight, knots=(0, 0.3, 1))
+    render(output=str(tmp_path / "local_ramp" / "c.####.exr"), **ramp)
+    render(output=str(tmp_path / "dask_ramp" / "c.####.exr"), **ramp, scheduler=cluster.scheduler_address)
+    for local, remote in (("local", "dask"), ("local_ramp", "dask_ramp")):
+        names = sorted(os.listdir(tmp_path / local))
+        assert names == sorted(os.listdir(tmp_path / remote)) and len(names) == 4
+        for name in names:
+            assert (tmp_path / local / name).read_bytes() == (tmp_path / remote / name).read_bytes(), name

@@ -11,18 +11,12 @@ from compositor.pipeline.entry import render
 from compositor.pipeline.inputs import Light, Ramp, light_inputs, ramp_inputs
 from compositor.pipeline.options import RenderOptions
 from tests.compositor.pipeline.lights_refs import (
-    install_missing_kernels,
     lights_reference,
     ramp_reference,
     values,
     write_inputs,
 )
 from tests.exrfiles import stored
-
-
-@pytest.fixture(autouse=True)
-def _kernels(monkeypatch):
-    install_missing_kernels(monkeypatch)
 
 
 def test_light_is_exported_with_render():

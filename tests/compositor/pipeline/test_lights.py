@@ -16,18 +16,12 @@ from compositor.pipeline.plan import make_plan, make_plan_for, plan_for
 from compositor.pipeline.runner import FrameRenderer, FrameStages, run_plan
 from tests.compositor.pipeline.lights_refs import (
     FRAMES,
-    install_missing_kernels,
     lights_reference,
     values,
     write_inputs,
 )
 from tests.exrfiles import stored, write_exr
 from tests.imagefiles import read_file
-
-
-@pytest.fixture(autouse=True)
-def _kernels(monkeypatch):
-    install_missing_kernels(monkeypatch)
 
 
 def render(inputs, out, **options):

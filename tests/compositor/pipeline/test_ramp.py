@@ -11,16 +11,11 @@ from compositor.pipeline.inputs import Ramp, ramp_inputs
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.plan import make_plan, make_plan_for, plan_for
 from compositor.pipeline.runner import FrameStages, run_plan
-from tests.compositor.pipeline.lights_refs import install_missing_kernels, ramp_reference
+from tests.compositor.pipeline.lights_refs import ramp_reference
 from tests.exrfiles import stored, write_exr
 from tests.imagefiles import read_file
 
 KNOTS = (0.0, 0.4, 1.0)
-
-
-@pytest.fixture(autouse=True)
-def _kernels(monkeypatch):
-    install_missing_kernels(monkeypatch)
 
 
 def write_ramp(root, count, w):
