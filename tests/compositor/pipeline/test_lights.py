@@ -212,3 +212,20 @@ def test_nan_and_inf_in_a_light_s_weight_follow_w_s_policy(tmp_path):
         "normalize",
     )
     np.testing.assert_allclose(stored(tmp_path / "o" / "c.0001.exr"), want, rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("guide", ["t0", "t1", "w"])
+def test_guides_are_the_base_the_first_painting_and_the_weight_filtered(tmp_path, guide):
+    base, (key, rim) = write_inputs(tmp_path, ["key", "rim"], frames=(1,))
+    chain = f"blur=kind=guided:guide={guide}:sigma_px=2"
+    lights = [key, Light("rim", rim.painting, rim.weight, chain=chain)]
+    plan = plan_for(light_inputs(base, lights, RenderOptions()), RenderOptions(weights="clamp"))  # no normalising
+    got = FrameStages(plan).stages(1)["weights_filtered"][1]
+    # The same chain on the rim's weight in a three-input render of T0, the key's painting and W.
+    three = plan_for(
+        three_inputs(base, key.painting, rim.weight, RenderOptions(chain=chain)), RenderOptions(chain=chain)
+    )
+    want = FrameStages(three).stages(1)["w_filtered"]
+    np.testing.assert_array_equal(got, want)
+    # ... and not the unfiltered weight.
+    assert not np.array_equal(got, np.clip(values(rim.weight, 1), 0, 1).astype(np.float32))
