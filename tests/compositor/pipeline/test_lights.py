@@ -229,3 +229,30 @@ def test_guides_are_the_base_the_first_painting_and_the_weight_filtered(tmp_path
     np.testing.assert_array_equal(got, want)
     # ... and not the unfiltered weight.
     assert not np.array_equal(got, np.clip(values(rim.weight, 1), 0, 1).astype(np.float32))
+
+
+def test_light_groups_of_one_multilayer_weight_render(tmp_path):
+    """Blender's light groups: one W file with a layer per light, each light reading its own."""
+    from compositor.pipeline.light_groups import light_group_lights
+
+    base, (key, rim) = write_inputs(tmp_path, ["key", "rim"], frames=(1, 2))
+    rng = np.random.default_rng(3)
+    layered = {f: rng.uniform(0, 1, (12, 16, 6)).astype(np.float32) for f in (1, 2)}
+    names = [f"ViewLayer.Combined_{n}.{c}" for n in ("key", "rim") for c in "RGB"]
+    for f, pixels in layered.items():
+        write_exr(tmp_path / "W" / f"w.{f:04d}.exr", pixels, channels=names, pixel_type="float")
+    lights = light_group_lights(str(tmp_path / "W"), "Combined_*", str(tmp_path / "T1_{light}"))
+    assert [(x.name, x.weight_layer) for x in lights] == [
+        ("key", "ViewLayer.Combined_key"),
+        ("rim", "ViewLayer.Combined_rim"),
+    ]
+    render(light_inputs(base, lights, RenderOptions()), tmp_path / "o" / "c.####.exr")
+    for f in (1, 2):
+        weights = [
+            stored(tmp_path / "W" / f"w.{f:04d}.exr", names[:3]),
+            stored(tmp_path / "W" / f"w.{f:04d}.exr", names[3:]),
+        ]
+        want = lights_reference(
+            values(base, f), [values(key.painting, f), values(rim.painting, f)], weights, "normalize"
+        )
+        np.testing.assert_allclose(stored(tmp_path / "o" / f"c.{f:04d}.exr"), want, rtol=1e-5, atol=1e-5)
