@@ -1,7 +1,8 @@
 """The ``bary-comp`` command line.
 
-``bary-comp T0 T1 W -o OUT`` renders; ``bary-comp inspect|preview|tune|filters ...`` are the
-tools beside it. Heavy modules are imported inside the commands, so ``--help`` starts fast.
+``bary-comp T0 T1 W -o OUT`` renders (several lights and ramps too: ``cli/inputs.py``);
+``bary-comp inspect|preview|tune|filters ...`` are the tools beside it. Heavy modules are
+imported inside the commands, so ``--help`` starts fast.
 """
 
 from __future__ import annotations
@@ -21,12 +22,14 @@ from compositor.cli.options import (
     CLAMP_W,
     DISPLAY_VIEW,
     FPS,
+    INPUT_FORMS,
     INPUTS,
+    INPUTS_ARG,
     MAX_PIXELS,
-    PATHS,
     PRESET,
     REQUIRED,
     W_FILTER,
+    InputsCommand,
     Namespace,
     build_chain,
     command,
@@ -52,7 +55,17 @@ Examples:
 
   bary-comp T0/ T1/ W/ -o out/c.####.png --preset pointillist --blend-space display
 
-Other commands: bary-comp inspect T0 T1 W | preview | tune | filters  (each has --help)
+Several lights (C = T0 + sum of W_i*(T1_i - T0)), light groups of a multilayer W, a tonal ramp:
+
+  bary-comp T0/ --light T1_key/ W_key/ --light T1_rim/ W_rim/ -o out.mp4
+
+  bary-comp T0/ --light key=T1_key/,W_key/ --light rim=T1_rim/,W_rim/ --light-filter rim="blur=sigma_px=4" -o out.mp4
+
+  bary-comp T0/ render.####.exr --w-layers 'Combined_*' --paintings 'T1_{light}/' -o out.mp4
+
+  bary-comp --ramp shadow/ halftone/ lit/ W/ --knots 0,0.4,1 -o out.mp4
+
+Other commands: bary-comp inspect INPUTS | preview | tune | filters  (each has --help)
 """
 
 
@@ -130,7 +143,7 @@ def _install_signals(cancel: _Cancel):
 
 
 RENDER = (
-    *PATHS,
+    INPUTS_ARG,
     opt(
         "output",
         str,
@@ -142,6 +155,7 @@ RENDER = (
     ),
     setting("frames", str | None, None, "Frames to render, a frame set: 1001-1048, 1-100x2, 1,5,9. Default: all."),
     *INPUTS,
+    *INPUT_FORMS,
     CLAMP_W,
     *DISPLAY_VIEW,
     W_FILTER,
@@ -219,15 +233,16 @@ RENDER = (
 @command(RENDER)
 def render_command(args: Namespace) -> None:
     """Composite C = T1*W + T0*(1-W) per pixel, per channel, per frame."""
+    from compositor.cli.inputs import inputs_from_args
     from compositor.errors import BaryCompError
-    from compositor.pipeline.plan import make_plan
+    from compositor.pipeline.plan import make_plan_for
     from compositor.pipeline.runner import run_plan
 
     w_chain = build_chain(args.w_filter, args.chain, args.preset)
     options = render_options(RENDER, args, chain=w_chain)
-    t0, t1, w = args.t0, args.t1, args.w
     try:
-        plan = make_plan(t0, t1, w, args.output, options)
+        inputs = inputs_from_args(args, options)
+        plan = make_plan_for(inputs, args.output, options)
     except BaryCompError as exc:
         fail(str(exc), exc.exit_code)
     if args.save_chain is not None:
@@ -246,7 +261,7 @@ def render_command(args: Namespace) -> None:
         if address or use_dask:
             from compositor.pipeline.distributed import run_distributed
 
-            summary = run_distributed(plan, (t0, t1, w), scheduler=address, progress=bar, cancel=cancel)
+            summary = run_distributed(plan, inputs, scheduler=address, progress=bar, cancel=cancel)
         else:
             summary = run_plan(plan, progress=bar, cancel=cancel)
     except BaryCompError as exc:
@@ -263,7 +278,7 @@ def render_command(args: Namespace) -> None:
 
 
 render_app = typer.Typer(**APP_SETTINGS)
-render_app.command(epilog=EXAMPLES)(render_command)
+render_app.command(epilog=EXAMPLES, cls=InputsCommand)(render_command)
 
 # ``bary-comp WORD ...`` runs the tool WORD when tools_app has a command of that name.
 TOOLS = {info.name: tools_app for info in tools_app.registered_commands}

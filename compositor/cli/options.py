@@ -9,6 +9,7 @@ and :func:`render_options` and :func:`render_args` map between the two, so a new
 from __future__ import annotations
 
 import inspect
+import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
@@ -17,9 +18,10 @@ from types import SimpleNamespace as Namespace
 from typing import Any
 
 import typer
+from typer.core import TyperCommand
 
 from compositor.pipeline.malloc import keep_freed_memory
-from compositor.settings import DEFAULT_MAX_PIXELS, BlendSpace, Missing
+from compositor.settings import DEFAULT_MAX_PIXELS, BlendSpace, Missing, RampBasis, WeightPolicy
 
 APP_SETTINGS: dict[str, Any] = dict(
     add_completion=False,
@@ -126,11 +128,129 @@ def render_args(params: Sequence[Param], options) -> list[str]:
     return args
 
 
-# The inputs.
-T0 = arg("t0", "T0, the shadow-type painting: a directory, a sequence pattern or a still image.")
-T1 = arg("t1", "T1, the lit painting (same forms as T0).")
-W = arg("w", "W, the weights render (same forms as T0).")
-PATHS = (T0, T1, W)
+#: Joins the two words of ``--light T1 W`` into one value (no command-line word holds a NUL).
+TWO_WORDS = "\0"
+LIGHT_NAME = r"[\w.-]+"  # letters, digits, _ . -
+ONE_WORD_LIGHT = re.compile(rf"({LIGHT_NAME})=([^,]+),([^,]+)")  # --light NAME=T1,W
+
+
+def join_light_words(argv: Sequence[str]) -> list[str]:
+    """``--light T1 W`` as ``--light T1<NUL>W``: click gives an option a fixed number of words,
+    and ``--light`` takes two, or one in the form ``NAME=T1,W``."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        word = argv[i]
+        if word == "--":
+            return out + list(argv[i:])
+        out.append(word)
+        i += 1
+        if word != "--light" or i >= len(argv):
+            continue
+        first = argv[i]
+        two = i + 1 < len(argv) and not argv[i + 1].startswith("-") and not ONE_WORD_LIGHT.fullmatch(first)
+        out.append(first + TWO_WORDS + argv[i + 1] if two else first)
+        i += 2 if two else 1
+    return out
+
+
+class InputsCommand(TyperCommand):
+    """A command that takes the input forms (``--light``, see join_light_words)."""
+
+    def parse_args(self, ctx, args):
+        return super().parse_args(ctx, join_light_words(args))
+
+
+# The inputs: the paths, and the options that say which form they take (compositor/cli/inputs.py).
+INPUTS_ARG = Param(
+    "inputs",
+    list[str],
+    REQUIRED,
+    "T0 T1 W: the shadow-type painting T0, the lit painting T1 and the weights render W, each a directory, "
+    "a sequence pattern, a still image or a video. With --light: T0 alone. With --w-layers: T0 and the "
+    "multilayer W. With --ramp: the paintings P0 ... P(N-1), then W.",
+    argument=True,
+    typer_kw={"metavar": "INPUTS", "show_default": False},
+)
+# preview and tune show one light: T0, T1 and W.
+PATHS = (
+    arg("t0", "T0, the shadow-type painting: a directory, a sequence pattern or a still image."),
+    arg("t1", "T1, the lit painting (same forms as T0)."),
+    arg("w", "W, the weights render (same forms as T0)."),
+)
+INPUT_FORMS = (
+    opt(
+        "light",
+        list[str] | None,
+        None,
+        "A light over T0: its lit painting and its weights render (repeatable; C = T0 + sum of W_i*(T1_i - T0)). "
+        "Named 1, 2, ... by position, or NAME=T1 W, or in one word NAME=T1,W.",
+        metavar="[NAME=]T1 W",
+    ),
+    opt(
+        "light_filter",
+        list[str] | None,
+        None,
+        "One light's own W chain, in -w's syntax (repeatable, applied in order); -w, --chain and --preset "
+        "apply to every light without one.",
+        metavar="NAME=CHAIN",
+    ),
+    opt(
+        "light_layer",
+        list[str] | None,
+        None,
+        "EXR part or layer of one light's painting or weight (repeatable; default: --t1-layer, --w-layer).",
+        metavar="NAME:painting=LAYER|NAME:weight=LAYER",
+    ),
+    opt(
+        "light_colorspace",
+        list[str] | None,
+        None,
+        "Colour space of one light's painting or weight (repeatable; default: --t1-colorspace, --w-colorspace).",
+        metavar="NAME:painting=SPACE|NAME:weight=SPACE",
+    ),
+    setting(
+        "weights",
+        WeightPolicy,
+        WeightPolicy.normalize,
+        "Several lights, where a channel's weights sum past 1: divide them by their sum (C stays inside the box "
+        "of the paintings), clamp each to [0, 1] only, or no limit (HDR extrapolation).",
+    ),
+    opt(
+        "w_layers",
+        str | None,
+        None,
+        "Light groups: one light per layer or part of the multilayer W whose name matches GLOB, named by what "
+        "* matched (e.g. 'Combined_*' for Blender's ViewLayer.Combined_<group>).",
+        metavar="GLOB",
+    ),
+    opt(
+        "paintings",
+        str | None,
+        None,
+        "With --w-layers: each light's lit painting, {light} standing for its name, e.g. 'T1_{light}/'.",
+        metavar="TEMPLATE",
+    ),
+    opt(
+        "ramp",
+        bool,
+        False,
+        "The inputs are a tonal ramp P0 ... P(N-1) W: C = sum of B_k(W)*P_k, P0 at W = 0, P(N-1) at W = 1.",
+        "--ramp",
+    ),
+    opt(
+        "knots",
+        str | None,
+        None,
+        "With --ramp: the W value of each painting, increasing, e.g. 0,0.4,1 (default: evenly spaced).",
+    ),
+    opt(
+        "basis",
+        RampBasis,
+        RampBasis.linear,
+        "With --ramp: piecewise-linear hats (each painting exactly at its knot) or Bernstein polynomials (smooth).",
+    ),
+)
 
 # How the inputs are read and blended: the same in the render command and every tool.
 INPUTS = (

@@ -19,12 +19,15 @@ from compositor.cli.options import (
     CLAMP_W,
     DISPLAY_VIEW,
     FPS,
+    INPUT_FORMS,
     INPUTS,
+    INPUTS_ARG,
     MAX_PIXELS,
     PATHS,
     PRESET,
     REQUIRED,
     W_FILTER,
+    InputsCommand,
     Namespace,
     build_chain,
     command,
@@ -59,9 +62,10 @@ def filters_command(args: Namespace) -> None:
 
 
 INSPECT = (
-    *PATHS,
+    INPUTS_ARG,
     setting("frames", str | None, None, "Frames a render would do, a frame set: 1001-1048, 1,5,9. Default: all."),
     *INPUTS,
+    *INPUT_FORMS,
     *DISPLAY_VIEW,
     W_FILTER,
     CHAIN_FILE,
@@ -79,18 +83,23 @@ INSPECT = (
 )
 
 
-@tools_app.command("inspect", epilog="Exit status: 0 when a render would start, 2 when the pre-flight finds problems.")
+@tools_app.command(
+    "inspect",
+    cls=InputsCommand,
+    epilog="Exit status: 0 when a render would start, 2 when the pre-flight finds problems.",
+)
 @command(INSPECT)
 def inspect_command(args: Namespace) -> None:
     """Show what the inputs are (sequence, frames, gaps, size, windows, channels, layers, pixel
     type, colour space and why, fps) and what a render would do, with every problem found."""
+    from compositor.cli.inputs import inputs_from_args
     from compositor.errors import BaryCompError
-    from compositor.lookdev.inspect import format_report, inspect_inputs
+    from compositor.lookdev.inspect import format_report, inspect_for
 
     w_chain = build_chain(args.w_filter, args.chain, args.preset)
     opts = render_options(INSPECT, args, chain=w_chain)
     try:
-        report = inspect_inputs(args.t0, args.t1, args.w, opts, args.output)
+        report = inspect_for(inputs_from_args(args, opts), opts, args.output)
     except BaryCompError as exc:
         fail(str(exc), exc.exit_code)
     if args.as_json:
