@@ -1,13 +1,12 @@
 """The ``bary-comp`` command line.
 
 ``bary-comp T0 T1 W -o OUT`` renders (several lights and ramps too: ``cli/inputs.py``);
-``bary-comp inspect|preview|tune|filters ...`` are the tools beside it. Heavy modules are
-imported inside the commands, so ``--help`` starts fast.
+``bary-comp inspect|preview|tune|filters ...`` are the tools beside it. Modules --help does not
+need (numpy, OpenImageIO, even json) are imported inside the commands, so it starts fast.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import sys
@@ -272,6 +271,8 @@ def render_command(args: Namespace) -> None:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
     if args.json_summary:
+        import json  # here, not at the top: 3-4 ms of --help
+
         typer.echo(json.dumps(summary.to_dict(), indent=2))
     if not args.quiet:
         typer.echo(summary.line(), err=True)

@@ -7,8 +7,6 @@ between ``bary-comp`` and its tools by changing the first word.
 
 from __future__ import annotations
 
-import json
-import shlex
 from pathlib import Path
 
 import typer
@@ -53,6 +51,8 @@ def _render_args(options) -> list[str]:
 @command([opt("as_json", bool, False, "Machine-readable listing.", "--json")])
 def filters_command(args: Namespace) -> None:
     """List every W filter and preset with parameters, units, defaults, ranges and colour space."""
+    import json
+
     import filters
 
     if args.as_json:
@@ -92,6 +92,8 @@ INSPECT = (
 def inspect_command(args: Namespace) -> None:
     """Show what the inputs are (sequence, frames, gaps, size, windows, channels, layers, pixel
     type, colour space and why, fps) and what a render would do, with every problem found."""
+    import json
+
     from compositor.cli.inputs import inputs_from_args
     from compositor.errors import BaryCompError
     from compositor.lookdev.inspect import format_report, inspect_for
@@ -191,6 +193,8 @@ TUNE = (
 def tune_command(args: Namespace) -> None:
     """Tune the W chain live in a web page: sliders per filter parameter, frame scrubber, W / W after
     the chain / composite views, Save to a chain file. Prints the page's URL; Ctrl-C stops."""
+    import shlex
+
     from compositor.errors import BaryCompError
     from compositor.lookdev.tune import TuneSession, serve
 
