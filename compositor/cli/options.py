@@ -50,7 +50,7 @@ class Param:
 
     def parameter(self) -> inspect.Parameter:
         # Typer's older spelling, the declaration as the default (``x: int = Option(1, ...)``),
-        # costs --help less than ``Annotated`` (~3 ms for the tools' 120 parameters).
+        # costs --help less than ``Annotated`` (1.3 ms less for the 120 parameters of all commands).
         make = typer.Argument if self.argument else typer.Option
         default = ... if self.default is REQUIRED else self.default
         info = make(default, *self.decls, help=self.help, **self.typer_kw)
