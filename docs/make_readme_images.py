@@ -4,7 +4,10 @@
 
 docs/images/sample_frame.png: one frame of T0, T1, W and the composite;
 docs/images/blend_linear.png and blend_display.png: the same composite blended in linear light
-and on sRGB-encoded values.
+and on sRGB-encoded values;
+docs/images/lights.png: one light, two lights (the sun and the rim light) and a three-painting ramp
+(T0, Tmid, T1 along W);
+docs/images/weight_policy.png: the two lights under --weights normalize and clamp, and their difference.
 """
 
 from __future__ import annotations
@@ -18,8 +21,9 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from compositor.io.dtype import to_uint  # noqa: E402
+from compositor.pipeline.inputs import Inputs, Light, Ramp, light_inputs, ramp_inputs  # noqa: E402
 from compositor.pipeline.options import RenderOptions  # noqa: E402
-from compositor.pipeline.plan import make_plan  # noqa: E402
+from compositor.pipeline.plan import make_plan, make_plan_for  # noqa: E402
 from compositor.pipeline.runner import FrameRenderer  # noqa: E402
 
 FRAME = 1016
@@ -31,6 +35,27 @@ def renderer(blend_space: str) -> FrameRenderer:
     inputs = [os.path.join(SAMPLE, k) for k in ("T0", "T1", "W")]
     scratch = os.path.join(OUT, ".scratch.exr")
     return FrameRenderer(make_plan(*inputs, scratch, RenderOptions(frames=[FRAME], blend_space=blend_space)))
+
+
+def sample(name: str) -> str:
+    return os.path.join(SAMPLE, name)
+
+
+def two_lights(options: RenderOptions) -> Inputs:
+    lights = [Light("sun", sample("T1"), sample("W")), Light("rim", sample("T1_rim"), sample("W_rim"))]
+    return light_inputs(sample("T0"), lights, options)
+
+
+def composite_of(inputs: Inputs, options: RenderOptions) -> np.ndarray:
+    """One frame of a composite of any inputs, as an 8-bit render shows it."""
+    scratch = os.path.join(OUT, ".scratch.exr")
+    r = FrameRenderer(make_plan_for(inputs, scratch, options))
+    return r.to_display(r.stages(FRAME)["composite"])
+
+
+def row_of(tiles: list[np.ndarray]) -> np.ndarray:
+    gap = np.full((tiles[0].shape[0], 6, 3), 255, np.uint8)
+    return np.hstack([t for tile in tiles for t in (tile, gap)][:-1])
 
 
 def labelled(image: np.ndarray, text: str) -> np.ndarray:
@@ -53,12 +78,29 @@ def main() -> None:
             ("composite", "C = T1*W + T0*(1-W)"),
         )
     ]
-    gap = np.full((tiles[0].shape[0], 6, 3), 255, np.uint8)
-    row = np.hstack([t for tile in tiles for t in (tile, gap)][:-1])
-    cv2.imwrite(os.path.join(OUT, "sample_frame.png"), row)
+    cv2.imwrite(os.path.join(OUT, "sample_frame.png"), row_of(tiles))
     for space, r in (("linear", linear), ("display", renderer("display"))):
         composite = r.to_display(r.stages(FRAME)["composite"])
         cv2.imwrite(os.path.join(OUT, f"blend_{space}.png"), labelled(composite, f"--blend-space {space}"))
+
+    options = RenderOptions(frames=[FRAME])
+    ramp = ramp_inputs([sample("T0"), sample("Tmid"), sample("T1")], sample("W"), Ramp((0.0, 0.5, 1.0)), options)
+    tiles = [
+        labelled(linear.to_display(stages["composite"]), "one light: T0 T1 W"),
+        labelled(composite_of(two_lights(options), options), "two lights: + T1_rim W_rim"),
+        labelled(composite_of(ramp, options), "ramp: T0 Tmid T1 along W"),
+    ]
+    cv2.imwrite(os.path.join(OUT, "lights.png"), row_of(tiles))
+    shown = {}
+    for policy in ("normalize", "clamp"):
+        options = RenderOptions(frames=[FRAME], weights=policy)
+        shown[policy] = composite_of(two_lights(options), options)
+    # The sample's weights are 8-bit, in [0, 1]: free gives clamp's picture, so the third tile
+    # shows where the sum of the two lights' weights passed 1 and normalize pulled it back.
+    difference = np.abs(shown["clamp"] - shown["normalize"]) * 4.0
+    tiles = [labelled(image, f"--weights {policy}") for policy, image in shown.items()]
+    tiles.append(labelled(difference, "|clamp - normalize| x 4"))
+    cv2.imwrite(os.path.join(OUT, "weight_policy.png"), row_of(tiles))
 
 
 if __name__ == "__main__":
