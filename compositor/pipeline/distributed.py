@@ -15,7 +15,7 @@ import time
 from collections import deque
 
 from compositor.errors import BaryCompError, Interrupted, RenderError, UsageError
-from compositor.pipeline.inputs import Inputs, three_inputs
+from compositor.pipeline.inputs import Inputs
 from compositor.pipeline.malloc import keep_freed_memory
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.plan import Plan, make_plan_for
@@ -65,19 +65,15 @@ def _client(scheduler: str | None, workers: int):
 
 def run_distributed(
     plan: Plan,
-    inputs: Inputs | tuple[str, str, str] | None = None,
+    inputs: Inputs | None = None,
     *,
     scheduler: str | None,
     progress: Progress | None = None,
     cancel: threading.Event | None = None,
 ) -> RenderSummary:
-    """Render ``plan`` on a Dask cluster. The workers plan their frames from ``inputs``: the
-    plan's own ``specs`` by default; three paths (T0, T1, W) stand for the three-input form."""
-    if inputs is None:
-        inputs = plan.specs
-    elif not isinstance(inputs, Inputs):
-        t0, t1, w = inputs
-        inputs = three_inputs(t0, t1, w, plan.options)
+    """Render ``plan`` on a Dask cluster. The workers plan their frames from ``inputs`` (the
+    plan's own ``specs`` by default)."""
+    inputs = plan.specs if inputs is None else inputs
     out = plan.output
     summary, frames = new_summary(plan)
     client, cluster = _client(scheduler, plan.options.workers)

@@ -80,7 +80,7 @@ def test_worker_failure_names_the_frame(tmp_path, cluster):
     plan = make_plan(*inputs, str(tmp_path / "o" / "c.####.png"), RenderOptions())
     (tmp_path / "W" / "w.0004.png").write_bytes(b"garbage")
     with pytest.raises(BaryCompError) as info:
-        run_distributed(plan, tuple(inputs), scheduler=cluster.scheduler_address)
+        run_distributed(plan, scheduler=cluster.scheduler_address)
     assert "w.0004.png" in str(info.value)
 
 
