@@ -78,37 +78,40 @@ def loads_chain(text: str, source: str = "<string>") -> Chain:
         raise FilterError(f"{source}: 'filter' must be an array of tables ([[filter]]), got {type(tables).__name__}")
     filters: list[Filter] = []
     for i, table in enumerate(tables, 1):
-        where = f"{source}: filter #{i}"
-        if not isinstance(table, dict):
-            raise FilterError(f"{where}: must be a table ([[filter]]), got {type(table).__name__}")
-        name = table.get("name")
-        if not isinstance(name, str):
-            raise FilterError(f'{where}: needs name = "<filter or preset>", got {name!r}')
-        if name in PRESETS:
-            others = sorted(k for k in table if k != "name")
-            if others:
-                raise FilterError(f"{where} (preset {name}): presets take no options, got {', '.join(others)}")
-            filters.extend(PRESETS[name])
-            continue
-        cls = REGISTRY.get(name)
-        if cls is None:
-            shown = repr(name if len(name) <= 40 else name[:37] + "...")
-            raise FilterError(
-                f"{where}: unknown filter {shown}; filters: {', '.join(REGISTRY)}; presets: {', '.join(PRESETS)}"
-            )
-        pmap = param_map(cls)
-        kwargs = {}
-        for key, value in table.items():
-            if key == "name":
-                continue
-            if key not in pmap:
-                raise FilterError(f"{where} ({name}): unknown option {key!r}; options: {', '.join(pmap) or 'none'}")
-            kwargs[key] = value
-        try:
-            filters.append(cls(**kwargs))
-        except FilterError as exc:
-            raise FilterError(f"{where}: {exc}") from None
+        filters.extend(filters_of_table(table, f"{source}: filter #{i}"))
     return Chain(filters)
+
+
+def filters_of_table(table: object, where: str) -> list[Filter]:
+    """The filters of one ``[[filter]]`` table (a preset gives several); errors begin with ``where``."""
+    if not isinstance(table, dict):
+        raise FilterError(f"{where}: must be a table ([[filter]]), got {type(table).__name__}")
+    name = table.get("name")
+    if not isinstance(name, str):
+        raise FilterError(f'{where}: needs name = "<filter or preset>", got {name!r}')
+    if name in PRESETS:
+        others = sorted(k for k in table if k != "name")
+        if others:
+            raise FilterError(f"{where} (preset {name}): presets take no options, got {', '.join(others)}")
+        return list(PRESETS[name])
+    cls = REGISTRY.get(name)
+    if cls is None:
+        shown = repr(name if len(name) <= 40 else name[:37] + "...")
+        raise FilterError(
+            f"{where}: unknown filter {shown}; filters: {', '.join(REGISTRY)}; presets: {', '.join(PRESETS)}"
+        )
+    pmap = param_map(cls)
+    kwargs = {}
+    for key, value in table.items():
+        if key == "name":
+            continue
+        if key not in pmap:
+            raise FilterError(f"{where} ({name}): unknown option {key!r}; options: {', '.join(pmap) or 'none'}")
+        kwargs[key] = value
+    try:
+        return [cls(**kwargs)]
+    except FilterError as exc:
+        raise FilterError(f"{where}: {exc}") from None
 
 
 def load_chain(path: str | os.PathLike) -> Chain:
