@@ -202,7 +202,9 @@ class VideoWriter:
         self._tmp = temp_path_for(path)
         self.frames_written = 0
         try:
-            self._container = av.open(self._tmp, mode="w")
+            # mp4 and mov keep tags other than their own (the recipe) only with this flag.
+            mov = path.lower().endswith((".mp4", ".mov"))
+            self._container = av.open(self._tmp, mode="w", options={"movflags": "use_metadata_tags"} if mov else {})
         except (OSError, av.FFmpegError) as exc:
             done(self._tmp)
             raise RenderError(f"cannot create the video file ({exc})", path=path) from None

@@ -179,4 +179,8 @@ def _set_attribute(spec, name: str, value) -> None:
         import OpenImageIO as oiio
 
         spec.attribute(name, oiio.TypeDesc(f"float[{len(value)}]"), value)
-    # Other attribute types (matrices, rationals, byte blobs) are format-specific; skipped.
+    elif isinstance(value, bytes):  # DPX user data
+        import OpenImageIO as oiio
+
+        spec.attribute(name, oiio.TypeDesc(f"uint8[{len(value)}]"), np.frombuffer(value, np.uint8))
+    # Other attribute types (matrices) are format-specific; skipped.

@@ -26,6 +26,7 @@ from compositor.pipeline.inputs import Role, three_inputs
 from compositor.pipeline.options import ChainLike, RenderOptions
 from compositor.pipeline.output import OutputPlan, plan_output
 from compositor.pipeline.plan_video import map_video_frames, number_videos
+from compositor.recipe.record import with_recipe
 from compositor.settings import BlendSpace, Missing, one_of
 
 _MAX_LISTED = 12
@@ -199,6 +200,7 @@ def make_plan(t0: str, t1: str, w: str, output: str, options: RenderOptions = Re
         directory_inputs,
         origin=inputs.origin,
     )
+    out = with_recipe(out, three_inputs(t0, t1, w, options), options)
     note = matrix_note(out.from_working) if isinstance(out.from_working, Conversion) else None
     notes = inputs.notes + ((f"the working space to the output: {note}",) if note else ())
     parts = {f.name: getattr(inputs, f.name) for f in fields(InputsPlan)}

@@ -34,6 +34,7 @@ from compositor.pipeline.malloc import keep_freed_memory
 from compositor.pipeline.output import carried_metadata
 from compositor.pipeline.plan import InputsPlan, Plan
 from compositor.pipeline.wstage import LazyImages, WStage
+from compositor.recipe.record import video_tags
 from filters.base import FrameContext
 
 Progress = Callable[[int, int, int], None]  # (frames done, frames total, frame number)
@@ -416,7 +417,7 @@ def open_video(plan: Plan):
         preset=plan.options.encoder_preset,
         has_alpha=plan.has_alpha,
         transfer=out.transfer,
-        metadata={"comment": f"bary-comp {plan.chain}".strip()},
+        metadata={"comment": f"bary-comp {plan.chain}".strip(), **video_tags(out)},
     )
 
 
