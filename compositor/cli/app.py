@@ -41,6 +41,7 @@ from compositor.cli.options import (
     build_chain,
     fail,
 )
+from compositor.cli.recipe import is_output_inspect, recipe_app, save_command_recipe
 from compositor.cli.tools import tools_app
 from compositor.pipeline.malloc import keep_freed_memory
 from compositor.settings import DEFAULT_MAX_PIXELS, BlendSpace, CodecName, ExrCompression, ExrType, Missing
@@ -60,6 +61,7 @@ Examples:
   bary-comp T0/ T1/ W/ -o out/c.####.png --preset pointillist --blend-space display
 
 Other commands: bary-comp inspect T0 T1 W | preview | tune | filters  (each has --help)
+Recipes: bary-comp render shot.toml | inspect OUTPUT  (see bary-comp render --help)
 """
 
 
@@ -173,6 +175,9 @@ def render_command(
     chain: ChainOpt = None,
     save_chain: Annotated[Path | None, typer.Option(help="Write the W chain of this run to a TOML file.")] = None,
     preset: PresetOpt = None,
+    save_recipe: Annotated[
+        Path | None, typer.Option(help="Write the recipe of this command line (see bary-comp render --help).")
+    ] = None,
     exr_type: Annotated[ExrType, typer.Option(help="EXR pixel type.")] = ExrType.half,
     exr_compression: Annotated[ExrCompression, typer.Option(help="EXR compression.")] = ExrCompression.zip,
     bit_depth: Annotated[
@@ -234,6 +239,7 @@ def render_command(
 ) -> None:
     """Composite C = T1*W + T0*(1-W) per pixel, per channel, per frame."""
     from compositor.errors import BaryCompError
+    from compositor.pipeline.inputs import three_inputs
     from compositor.pipeline.options import RenderOptions
     from compositor.pipeline.plan import make_plan
     from compositor.pipeline.runner import run_plan
@@ -275,6 +281,8 @@ def render_command(
         plan = make_plan(t0, t1, w, output, options)
     except BaryCompError as exc:
         fail(str(exc), exc.exit_code)
+    if save_recipe is not None:
+        save_command_recipe(save_recipe, three_inputs(t0, t1, w, options), options, output)
     if save_chain is not None:
         import filters
 
@@ -322,7 +330,9 @@ def main(argv: list[str] | None = None) -> None:
     # Before any library starts a thread: threads created later share one malloc arena.
     keep_freed_memory()
     try:
-        if args and args[0] in SUBCOMMANDS:
+        if args[:1] == ["render"] or is_output_inspect(args):
+            recipe_app(args, prog_name="bary-comp", obj=render_app)
+        elif args and args[0] in SUBCOMMANDS:
             tools_app(args, prog_name="bary-comp")
         else:
             render_app(args, prog_name="bary-comp")

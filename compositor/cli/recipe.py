@@ -1,0 +1,156 @@
+"""``bary-comp render RECIPE`` and ``bary-comp inspect OUTPUT``: recipes on the command line.
+
+``render`` hands the recipe to the render command as the defaults of its options (click's
+``default_map``), so a recipe renders exactly as the same command line does, and any render
+option given after the recipe overrides the recipe's. The render command itself comes in as
+``ctx.obj`` (the caller, ``compositor.cli.app``, owns it).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from compositor.cli.options import APP_SETTINGS, fail
+
+RENDER_EPILOG = """\
+A recipe is a TOML file (data only: nothing in it is run or expanded). Paths in it are relative
+to its folder. Every key but the inputs is optional; a setting has the name of its render
+option (--blend-space is blend_space). For example:
+
+\b
+    version = 1
+    [inputs]
+    T0 = "T0"                 # or several lights: T0 and [[inputs.light]] tables
+    T1 = "T1"                 #   (name, painting, weight, chain, ..._layer, ..._colorspace),
+    W = "W"                   # or a ramp: paintings = [...], W, knots, basis
+    w_layer = "diffuse"
+    chain = "hue=shift_deg=30,blur=sigma_px=2"
+    [render]
+    frames = "1001-1048"
+    missing = "hold"
+    [output]
+    path = "comp/c.####.exr"
+    exr_type = "float"
+
+Any option of the render command (bary-comp --help) may follow RECIPE and overrides the
+recipe's: bary-comp render shot.toml --frames 1001-1010 -o test/c.####.png. A -w, --chain or
+--preset given there replaces the recipe's chain. --save-recipe FILE writes the recipe of the
+command line (recipe and overrides) once the pre-flight passes, then renders.
+
+Every output records its recipe (EXR header, PNG text, TIFF/JPEG description, DPX user data,
+video tags): bary-comp inspect OUTPUT prints it, --save-recipe FILE there writes it.
+"""
+
+recipe_app = typer.Typer(**APP_SETTINGS)
+
+_CHAIN_OPTIONS = ("--w-filter", "--chain", "--preset")
+_INSPECT_FLAGS = ("--json", "-h", "--help")
+
+
+@recipe_app.command(
+    "render",
+    context_settings={"allow_extra_args": True, "ignore_unknown_options": True},
+    epilog=RENDER_EPILOG,
+)
+def render_recipe_command(
+    ctx: typer.Context,
+    recipe: Annotated[Path, typer.Argument(help="The recipe (.toml), first; render options may follow it.")],
+) -> None:
+    """Render the shot a recipe names: its inputs, W chains, settings and output."""
+    from compositor.errors import BaryCompError
+    from compositor.recipe import load_recipe
+
+    try:
+        defaults = render_defaults(load_recipe(recipe), ctx.args)
+    except BaryCompError as exc:
+        fail(str(exc), exc.exit_code)
+    ctx.obj(list(ctx.args), prog_name=f"bary-comp render {recipe}", default_map=defaults)
+
+
+def render_defaults(recipe, args: list[str]) -> dict[str, object]:
+    """The render command's option values that give ``recipe`` (click's ``default_map``)."""
+    from dataclasses import fields
+
+    from compositor.errors import UsageError
+    from compositor.pipeline.options import RenderOptions
+    from compositor.recipe.model import normal_chain
+
+    inputs, opts = recipe.inputs, recipe.options
+    if not inputs.is_three or inputs.ramp is not None or inputs.weights[0].light is not None:
+        raise UsageError("this build renders recipes of T0, T1 and W only")
+    values: dict[str, object] = {"t0": inputs.base.path, "t1": inputs.paintings[0].path, "w": inputs.weights[0].path}
+    if recipe.output is not None:
+        values["output"] = recipe.output
+    default = RenderOptions()
+    for f in fields(RenderOptions):
+        value = getattr(opts, f.name)
+        if f.name != "chain" and value != getattr(default, f.name):
+            values[f.name] = value if not isinstance(value, (tuple, list)) else ",".join(map(str, value))
+    chain = normal_chain(opts.chain)
+    given = any(a.startswith(_CHAIN_OPTIONS) or (a.startswith("-w") and not a.startswith("--")) for a in args)
+    if chain is not None and not given:
+        values["w_filter"] = [str(chain)]
+    return values
+
+
+def is_output_inspect(args: list[str]) -> bool:
+    """``inspect OUTPUT [--json] [--save-recipe FILE]``: one argument, an output (the
+    three-argument ``inspect T0 T1 W`` takes the rest)."""
+    if args[:1] != ["inspect"]:
+        return False
+    rest, positional = iter(args[1:]), []
+    for arg in rest:
+        if arg == "--save-recipe":
+            next(rest, None)
+        elif arg.startswith("-") and arg not in _INSPECT_FLAGS and not arg.startswith("--save-recipe="):
+            return False
+        elif not arg.startswith("-"):
+            positional.append(arg)
+    return len(positional) == 1
+
+
+@recipe_app.command("inspect")
+def inspect_output_command(
+    output: Annotated[
+        str, typer.Argument(help="An output: a file, a sequence pattern or folder, or a video.", show_default=False)
+    ],
+    as_json: Annotated[bool, typer.Option("--json", help="Print the recipe as JSON.")] = False,
+    save_recipe: Annotated[Path | None, typer.Option(help="Write the recipe to this file.")] = None,
+) -> None:
+    """Print the recipe an output recorded: bary-comp render FILE renders that output again.
+    (bary-comp inspect T0 T1 W describes inputs.)"""
+    import tomllib
+
+    from compositor.errors import BaryCompError
+    from compositor.recipe import recipe_toml
+    from compositor.recipe import save_recipe as write
+    from compositor.recipe.embedded import recorded_recipe_of
+
+    try:
+        recipe = recorded_recipe_of(output)
+        if save_recipe is not None:
+            write(recipe, save_recipe)
+    except BaryCompError as exc:
+        fail(str(exc), exc.exit_code)
+    text = recipe_toml(recipe)
+    if as_json:
+        typer.echo(json.dumps({"output": recipe.output, "recipe": tomllib.loads(text), "toml": text}, indent=2))
+    else:
+        typer.echo(text, nl=False)
+    if save_recipe is not None:
+        typer.echo(f"bary-comp: wrote {save_recipe}", err=True)
+
+
+def save_command_recipe(path: Path, inputs, options, output: str) -> None:
+    """``--save-recipe`` of the render command: the recipe of its command line."""
+    from compositor.errors import BaryCompError
+    from compositor.recipe import Recipe, save_recipe
+
+    try:
+        save_recipe(Recipe(inputs, options, output), path)
+    except BaryCompError as exc:
+        fail(f"--save-recipe: {exc}", exc.exit_code)

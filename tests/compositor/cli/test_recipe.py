@@ -1,0 +1,221 @@
+"""Recipes on the command line: ``bary-comp render shot.toml`` against the same command line,
+``--save-recipe``, overrides, ``bary-comp inspect OUTPUT`` reading back the recipe that every
+output records (read here with OpenImageIO and PyAV directly) and rendering it again."""
+
+import json
+import os
+import tomllib
+
+import numpy as np
+import pytest
+
+from compositor.cli.app import main
+from tests.imagefiles import read_file
+from tests.videofiles import decoded_planes
+
+
+def bary(capsys, *args):
+    """Run the command line in process: (exit code, stdout, stderr)."""
+    with pytest.raises(SystemExit) as info:
+        main([str(a) for a in args])
+    out = capsys.readouterr()
+    assert "Traceback" not in out.err, out.err
+    return info.value.code or 0, out.out, out.err
+
+
+def same_files(a, b):
+    names = sorted(os.listdir(a))
+    assert names and names == sorted(os.listdir(b))
+    return all((a / n).read_bytes() == (b / n).read_bytes() for n in names)
+
+
+def inputs(root):
+    return [root / "T0", root / "T1", root / "W"]
+
+
+SETTINGS = ["-w", "hue=shift_deg=40,blur=sigma_px=1.5", "--missing", "hold", "--blend-space", "display"]
+
+
+def test_a_recipe_renders_the_bytes_of_its_command_line(seqs, capsys):
+    root, _ = seqs
+    recipe = root / "shot.toml"
+    code, _, err = bary(
+        capsys,
+        *inputs(root),
+        "-o",
+        root / "cli" / "c.####.exr",
+        *SETTINGS,
+        "--exr-type",
+        "float",
+        "--frames",
+        "1001-1003",
+        "--save-recipe",
+        recipe,
+        "-q",
+    )
+    assert code == 0, err
+    data = tomllib.loads(recipe.read_text())
+    assert data["inputs"] == {"T0": "T0", "T1": "T1", "W": "W", "chain": "hue=shift_deg=40.0,blur=sigma_px=1.5"}
+    assert data["render"] == {"frames": "1001-1003", "missing": "hold", "blend_space": "display"}
+    assert data["output"] == {"path": os.path.join("cli", "c.####.exr"), "exr_type": "float"}
+    os.rename(root / "cli", root / "first")
+    code, _, err = bary(capsys, "render", recipe, "-q")
+    assert code == 0, err
+    assert same_files(root / "first", root / "cli")
+
+
+def test_options_beside_the_recipe_override_it(seqs, capsys):
+    root, data = seqs
+    recipe = root / "shot.toml"
+    recipe.write_text(
+        'version = 1\n[inputs]\nT0 = "T0"\nT1 = "T1"\nW = "W"\nchain = "invert"\n[output]\npath = "never/c.####.png"\n'
+    )
+    code, _, err = bary(
+        capsys, "render", recipe, "-o", root / "out" / "c.####.png", "--frames", "1002", "-w", "blur=sigma_px=0", "-q"
+    )
+    assert code == 0, err
+    assert not (root / "never").exists() and os.listdir(root / "out") == ["c.1002.png"]
+    code, _, err = bary(
+        capsys, *inputs(root), "-o", root / "cli" / "c.####.png", "--frames", "1002", "-w", "blur=sigma_px=0", "-q"
+    )
+    assert same_files(root / "out", root / "cli")
+
+
+def test_a_recipe_without_output_needs_one(seqs, capsys):
+    root, _ = seqs
+    (root / "s.toml").write_text('[inputs]\nT0 = "T0"\nT1 = "T1"\nW = "W"\n')
+    code, _, err = bary(capsys, "render", root / "s.toml")
+    assert code == 2 and "--output" in err
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            '[inputs]\nT0 = "T0"\nT1 = "T1"\nW = "W"\n[output]\npath = "out/c.####.png"\ncrf = "high"\n',
+            "line 7: output.crf: must be an integer",
+        ),
+        (
+            '[inputs]\nT0 = "T0"\nT1 = "T1"\nWW = "W"\n[output]\npath = "out/c.####.png"\n',
+            "line 4: inputs.WW: unknown key",
+        ),
+        ('[inputs\nT0 = "T0"\n', "not a valid TOML recipe"),
+        ('[inputs]\nT0 = "T0"\nT1 = "T1"\nW = "nothing/"\n[output]\npath = "out/c.####.png"\n', "W: no such file"),
+    ],
+)
+def test_a_bad_recipe_writes_nothing(seqs, capsys, text, message):
+    root, _ = seqs
+    (root / "bad.toml").write_text(text)
+    code, _, err = bary(capsys, "render", root / "bad.toml", "--save-recipe", root / "again.toml")
+    assert code == 2 and message in err, err
+    assert "bad.toml" in err or str(root / "nothing") in err
+    assert not (root / "out").exists() and not (root / "again.toml").exists()
+
+
+def test_render_help_documents_recipes(capsys):
+    code, out, _ = bary(capsys, "render", "--help")
+    assert code == 0
+    for part in ("[inputs]", "[[inputs.light]]", "paintings", "--save-recipe", "overrides", "inspect OUTPUT"):
+        assert part in out
+
+
+def recorded(path):
+    """The recipe text as the file holds it, read without bary-comp."""
+    if str(path).endswith((".mp4", ".mkv")):
+        import av
+
+        with av.open(str(path)) as container:
+            return {k.lower(): v for k, v in container.metadata.items()}["bary-comp:recipe"]
+    import OpenImageIO as oiio
+
+    image = oiio.ImageInput.open(str(path))
+    spec = image.spec()
+    image.close()
+    if str(path).endswith(".dpx"):
+        return bytes(spec.getattribute("dpx:UserData")).decode()
+    return spec.getattribute("ImageDescription" if str(path).endswith((".tif", ".jpg")) else "bary-comp:recipe")
+
+
+def pixels(path) -> list[np.ndarray]:
+    """An image's pixels, or every plane of every frame of a video."""
+    if str(path).endswith((".mp4", ".mkv")):
+        return [plane for planes, *_ in decoded_planes(path) for plane in planes]
+    return [read_file(path)]
+
+
+@pytest.mark.parametrize(
+    ("output", "first"),
+    [
+        ("c.####.exr", "c.1001.exr"),
+        ("c.####.png", "c.1001.png"),
+        ("c.####.tif", "c.1001.tif"),
+        ("c.####.jpg", "c.1001.jpg"),
+        ("c.####.dpx", "c.1001.dpx"),
+        ("c.mp4", "c.mp4"),
+        ("c.mkv", "c.mkv"),
+    ],
+)
+def test_every_output_records_a_recipe_that_renders_it_again(seqs, capsys, monkeypatch, output, first):
+    root, _ = seqs
+    out = root / "a" / output
+    monkeypatch.chdir(root)  # relative inputs on the command line: the recorded recipe has them absolute
+    code, _, err = bary(capsys, "T0", "T1", "W", "-o", out, *SETTINGS, "-q")
+    assert code == 0, err
+    text = recorded(root / "a" / first)
+    data = tomllib.loads(text)
+    assert data["inputs"] == {
+        "T0": str(root / "T0"),
+        "T1": str(root / "T1"),
+        "W": str(root / "W"),
+        "chain": "hue=shift_deg=40.0,blur=sigma_px=1.5",
+    }
+    assert data["render"] == {"missing": "hold", "blend_space": "display"}
+    assert "output" not in data  # the file is where it is: inspect puts its path back
+
+    code, shown, err = bary(capsys, "inspect", out, "--save-recipe", root / "again.toml")
+    assert code == 0, err
+    assert tomllib.loads(shown)["output"] == {"path": str(out)}
+    if not output.endswith((".mp4", ".mkv")):
+        assert tomllib.loads(shown)["render"]["frames"] == "1001-1004"  # the frames on disk
+    code, _, err = bary(capsys, "render", root / "again.toml", "-o", root / "b" / output, "-q")
+    assert code == 0, err
+    for name in os.listdir(root / "a"):
+        again, first_time = pixels(root / "b" / name), pixels(root / "a" / name)
+        assert len(again) == len(first_time)
+        for a, b in zip(again, first_time, strict=True):
+            np.testing.assert_array_equal(a, b)
+
+
+def test_inspect_json_and_three_inputs_still_inspect(seqs, capsys):
+    root, _ = seqs
+    code, _, err = bary(capsys, *inputs(root), "-o", root / "a" / "c.####.png", "-q")
+    code, out, _ = bary(capsys, "inspect", root / "a" / "c.1002.png", "--json")
+    assert code == 0
+    report = json.loads(out)
+    assert report["output"] == str(root / "a" / "c.1002.png")
+    assert report["recipe"]["inputs"]["T0"] == str(root / "T0")
+    assert tomllib.loads(report["toml"]) == report["recipe"]
+    code, out, _ = bary(capsys, "inspect", *inputs(root))
+    assert code == 0 and "no problems: a render would start" in out
+
+
+def test_inspect_an_output_without_a_recipe(seqs, capsys):
+    root, _ = seqs
+    code, _, err = bary(capsys, "inspect", root / "T0" / "x.1001.png")
+    assert code == 2 and "holds no bary-comp recipe" in err and "x.1001.png" in err
+    code, _, err = bary(capsys, *inputs(root), "-o", root / "h" / "c.####.hdr", "-q")
+    assert code == 0, err
+    code, _, err = bary(capsys, "inspect", root / "h" / "c.####.hdr")
+    assert code == 2 and "holds no bary-comp recipe" in err
+    code, _, err = bary(capsys, "inspect", root / "none" / "c.####.exr")
+    assert code == 2 and "not an output bary-comp can read" in err
+
+
+def test_farm_chunks_and_other_folders_record_the_same_recipe(seqs, capsys):
+    root, _ = seqs
+    for folder, frames in (("one", "1001-1004"), ("chunks", "1001-1002"), ("chunks", "1003-1004")):
+        code, _, err = bary(
+            capsys, *inputs(root), "-o", root / folder / "c.####.exr", "--frames", frames, "-j", "1", "-q"
+        )
+        assert code == 0, err
+    assert same_files(root / "one", root / "chunks")
