@@ -131,7 +131,8 @@ def inspect_command(
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
 ) -> None:
     """Show what the inputs are (sequence, frames, gaps, size, windows, channels, layers, pixel
-    type, colour space and why, fps) and what a render would do, with every problem found."""
+    type, colour space and why, fps) and what a render would do, with every problem found.
+    (bary-comp inspect OUTPUT prints the recipe an output was rendered with.)"""
     from compositor.errors import BaryCompError
     from compositor.lookdev.inspect import format_report, inspect_inputs
 

@@ -66,11 +66,16 @@ class _Reader:
     def __init__(self, text: str, folder: str):
         self.lines = key_lines(text)
         self.folder = folder
-        self.problems: list[str] = []
+        self.found: list[tuple[int, str]] = []  # (line, problem)
 
     def problem(self, key: Key, what: str) -> None:
         line = line_of(self.lines, key)
-        self.problems.append(f"{'' if line is None else f'line {line}: '}{key_text(key)}: {what}")
+        self.found.append((line or 0, f"{'' if line is None else f'line {line}: '}{key_text(key)}: {what}"))
+
+    @property
+    def problems(self) -> list[str]:
+        """The problems in the order of their lines."""
+        return [text for _, text in sorted(self.found, key=lambda item: item[0])]
 
     def keys(self, table: dict, key: Key, valid: tuple[str, ...], where: str) -> None:
         for name in table:

@@ -81,6 +81,29 @@ def test_options_beside_the_recipe_override_it(seqs, capsys):
     assert same_files(root / "out", root / "cli")
 
 
+def test_save_recipe_beside_a_recipe_writes_recipe_and_overrides(seqs, capsys):
+    root, _ = seqs
+    (root / "s.toml").write_text(
+        '[inputs]\nT0 = "T0"\nT1 = "T1"\nW = "W"\nchain = "invert"\n[render]\nmissing = "hold"\n'
+    )
+    code, _, err = bary(
+        capsys,
+        "render",
+        root / "s.toml",
+        "-o",
+        root / "o.mp4",
+        "--frames",
+        "1001",
+        "--save-recipe",
+        root / "t.toml",
+        "-q",
+    )
+    assert code == 0, err
+    data = tomllib.loads((root / "t.toml").read_text())
+    assert data["inputs"]["chain"] == "invert" and data["render"] == {"missing": "hold", "frames": "1001"}
+    assert data["output"] == {"path": "o.mp4"}
+
+
 def test_a_recipe_without_output_needs_one(seqs, capsys):
     root, _ = seqs
     (root / "s.toml").write_text('[inputs]\nT0 = "T0"\nT1 = "T1"\nW = "W"\n')
@@ -121,7 +144,7 @@ def test_render_help_documents_recipes(capsys):
 
 def recorded(path):
     """The recipe text as the file holds it, read without bary-comp."""
-    if str(path).endswith((".mp4", ".mkv")):
+    if str(path).endswith((".mp4", ".mov", ".mkv")):
         import av
 
         with av.open(str(path)) as container:
@@ -138,7 +161,7 @@ def recorded(path):
 
 def pixels(path) -> list[np.ndarray]:
     """An image's pixels, or every plane of every frame of a video."""
-    if str(path).endswith((".mp4", ".mkv")):
+    if str(path).endswith((".mp4", ".mov", ".mkv")):
         return [plane for planes, *_ in decoded_planes(path) for plane in planes]
     return [read_file(path)]
 
@@ -152,6 +175,7 @@ def pixels(path) -> list[np.ndarray]:
         ("c.####.jpg", "c.1001.jpg"),
         ("c.####.dpx", "c.1001.dpx"),
         ("c.mp4", "c.mp4"),
+        ("c.mov", "c.mov"),
         ("c.mkv", "c.mkv"),
     ],
 )
@@ -175,7 +199,7 @@ def test_every_output_records_a_recipe_that_renders_it_again(seqs, capsys, monke
     code, shown, err = bary(capsys, "inspect", out, "--save-recipe", root / "again.toml")
     assert code == 0, err
     assert tomllib.loads(shown)["output"] == {"path": str(out)}
-    if not output.endswith((".mp4", ".mkv")):
+    if not output.endswith((".mp4", ".mov", ".mkv")):
         assert tomllib.loads(shown)["render"]["frames"] == "1001-1004"  # the frames on disk
     code, _, err = bary(capsys, "render", root / "again.toml", "-o", root / "b" / output, "-q")
     assert code == 0, err

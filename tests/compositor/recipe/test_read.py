@@ -245,11 +245,11 @@ def test_each_problem_names_the_file_the_line_and_the_key(text, expected):
 
 def test_every_problem_is_listed_at_once():
     with pytest.raises(UsageError) as info:
-        recipe('[inputs]\nT0 = 1\nT1 = "b"\nW = "c"\nx = 2\n[render]\nmissing = "skip"\n[output]\ncrf = -1\n')
+        recipe('[output]\ncrf = -1\n[inputs]\nT0 = 1\nT1 = "b"\nW = "c"\nx = 2\n[render]\nmissing = "skip"\n')
     message = str(info.value)
     assert message.startswith("shot.toml: 4 problems in the recipe:")
-    for part in ("line 2: inputs.T0", "line 5: inputs.x", "line 7: render.missing", "line 9: output.crf"):
-        assert part in message
+    parts = ("line 2: output.crf", "line 4: inputs.T0", "line 7: inputs.x", "line 9: render.missing")
+    assert [message.index(p) for p in parts] == sorted(message.index(p) for p in parts)  # in line order
 
 
 def test_bad_toml_names_the_line_and_column():
