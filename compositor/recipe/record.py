@@ -7,8 +7,8 @@ HDR keeps no text.
 
 Paths in it are absolute. It leaves out what belongs to one run rather than to the output: the
 output's own path (the file is where it is; ``bary-comp inspect`` puts it back), the frames of
-an image sequence (each file is one frame; a video records its frames), ``jobs``, ``overwrite``
-and ``skip_existing``. So farm chunks, resumed runs and renders into another folder write the
+an image sequence (each file is one frame; a video or a single image records its frames),
+``jobs``, ``overwrite`` and ``skip_existing``. So farm chunks, resumed runs and renders into another folder write the
 same bytes.
 """
 
@@ -17,7 +17,6 @@ from __future__ import annotations
 import os
 from dataclasses import replace
 
-from compositor.io.formats import is_video_name
 from compositor.pipeline.inputs import Inputs, InputSpec
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.output import OutputPlan
@@ -39,8 +38,9 @@ def _absolute(spec: InputSpec) -> InputSpec:
     return replace(spec, path=os.path.abspath(spec.path), chain=with_paths(normal_chain(spec.chain), os.path.abspath))
 
 
-def recorded_recipe(inputs: Inputs, options: RenderOptions, output: str) -> Recipe:
-    """The recipe a render of ``inputs`` to ``output`` records (see the module's notes)."""
+def recorded_recipe(inputs: Inputs, options: RenderOptions, *, one_file: bool) -> Recipe:
+    """The recipe a render of ``inputs`` records in its output, a video or single image
+    (``one_file``) or an image sequence (see the module's notes)."""
     specs = Inputs(
         base=_absolute(inputs.base),
         paintings=tuple(map(_absolute, inputs.paintings)),
@@ -49,7 +49,7 @@ def recorded_recipe(inputs: Inputs, options: RenderOptions, output: str) -> Reci
     )
     opts = replace(
         options,
-        frames=options.frames if is_video_name(output) else None,
+        frames=options.frames if one_file else None,
         ocio=None if options.ocio is None else os.path.abspath(options.ocio),
         chain=with_paths(normal_chain(options.chain), os.path.abspath),
         jobs=0,
@@ -61,7 +61,7 @@ def recorded_recipe(inputs: Inputs, options: RenderOptions, output: str) -> Reci
 
 def with_recipe(out: OutputPlan, inputs: Inputs, options: RenderOptions) -> OutputPlan:
     """``out`` with the recorded recipe in its metadata."""
-    text = recipe_toml(recorded_recipe(inputs, options, out.spec))
+    text = recipe_toml(recorded_recipe(inputs, options, one_file=out.pattern is None))
     entries: tuple[tuple[str, object], ...] = ((RECIPE_KEY, text),)
     field = _FORMAT_FIELDS.get(out.extension)
     if field == "dpx:UserData":

@@ -210,6 +210,17 @@ def test_every_output_records_a_recipe_that_renders_it_again(seqs, capsys, monke
             np.testing.assert_array_equal(a, b)
 
 
+def test_a_single_image_records_its_frame(seqs, capsys):
+    root, _ = seqs
+    code, _, err = bary(capsys, *inputs(root), "-o", root / "one.png", "--frames", "1003", *SETTINGS, "-q")
+    assert code == 0, err
+    assert tomllib.loads(recorded(root / "one.png"))["render"]["frames"] == "1003"
+    code, _, err = bary(capsys, "inspect", root / "one.png", "--save-recipe", root / "again.toml")
+    code, _, err = bary(capsys, "render", root / "again.toml", "-o", root / "two.png", "-q")
+    assert code == 0, err
+    np.testing.assert_array_equal(read_file(root / "two.png"), read_file(root / "one.png"))
+
+
 def test_inspect_json_and_three_inputs_still_inspect(seqs, capsys):
     root, _ = seqs
     code, _, err = bary(capsys, *inputs(root), "-o", root / "a" / "c.####.png", "-q")
