@@ -112,6 +112,16 @@ def _open(path: str):
     return container
 
 
+def container_tags(path: str) -> dict[str, str]:
+    """A video file's container tags (title, comment, ...), their names in lower case
+    (Matroska stores them in capitals)."""
+    container = _open(path)
+    try:
+        return {name.lower(): value for name, value in container.metadata.items()}
+    finally:
+        container.close()
+
+
 def av_error_text(exc: BaseException) -> str:
     """FFmpeg's words for an error, without PyAV's errno and function name."""
     return str(getattr(exc, "strerror", None) or exc).strip() or type(exc).__name__

@@ -44,8 +44,9 @@ _DROP_PREFIXES = (
     "Exif:",
     "IPTC:",
     "ICCProfile",
-    "cryptomatte/",
-)  # Cryptomatte's manifests describe channels the composite does not have
+    "cryptomatte/",  # Cryptomatte's manifests describe channels the composite does not have
+    "bary-comp:",  # a T1 rendered by bary-comp records its own inputs and recipe
+)
 _DROP_NAMES = {
     "compression",
     "planarconfig",

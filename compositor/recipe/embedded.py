@@ -6,57 +6,35 @@ from __future__ import annotations
 
 import os
 from dataclasses import replace
+from typing import Any
 
 from compositor.errors import BaryCompError, InputError
 from compositor.io.formats import is_video_name
+from compositor.io.probe import read_props
 from compositor.io.sequence import format_frames, resolve_source
+from compositor.io.video_probe import container_tags
 from compositor.recipe.model import MARKER, Recipe
 from compositor.recipe.read import loads_recipe
 from compositor.recipe.record import RECIPE_KEY
+from compositor.settings import DEFAULT_MAX_PIXELS
 
 
 def recorded_text(path: str) -> str:
     """The recipe text one output file holds; InputError when it holds none."""
-    text = _video_text(path) if is_video_name(path) else _image_text(path)
-    if text is None:
+    if is_video_name(path):
+        text = container_tags(path).get(RECIPE_KEY)
+    else:
+        attributes: dict[str, Any] = dict(read_props(path, max_pixels=DEFAULT_MAX_PIXELS).attributes)
+        text = attributes.get(RECIPE_KEY)
+        if text is None and "dpx:UserData" in attributes:
+            text = bytes(attributes["dpx:UserData"]).decode("utf-8", errors="replace")
+        elif text is None:
+            text = attributes.get("ImageDescription")
+    if not isinstance(text, str) or not text.startswith(MARKER):
         raise InputError(
             "holds no bary-comp recipe (written by another program, by an older bary-comp, or as HDR)", path=path
         )
     return text
-
-
-def _video_text(path: str) -> str | None:
-    import av
-
-    try:
-        with av.open(path) as container:
-            tags = dict(container.metadata)
-    except (OSError, av.FFmpegError) as exc:
-        raise InputError(f"cannot read the video ({exc})", path=path) from None
-    # Matroska stores tag names in capitals.
-    return next((v for k, v in tags.items() if k.lower() == RECIPE_KEY), None)
-
-
-def _image_text(path: str) -> str | None:
-    import numpy as np
-    import OpenImageIO as oiio
-
-    image = oiio.ImageInput.open(path)
-    if image is None:
-        raise InputError(f"cannot read the image ({oiio.geterror()})", path=path)
-    try:
-        spec = image.spec()
-        found = spec.getattribute(RECIPE_KEY)
-        if isinstance(found, str):
-            return found
-        data = spec.getattribute("dpx:UserData")
-        if data is not None:
-            found = np.asarray(data, dtype=np.uint8).tobytes().decode("utf-8", errors="replace")
-        else:
-            found = spec.getattribute("ImageDescription")
-        return found if isinstance(found, str) and found.startswith(MARKER) else None
-    finally:
-        image.close()
 
 
 def recorded_recipe_of(spec: str) -> Recipe:

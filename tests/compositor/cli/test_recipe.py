@@ -246,6 +246,17 @@ def test_inspect_an_output_without_a_recipe(seqs, capsys):
     assert code == 2 and "not an output bary-comp can read" in err
 
 
+def test_a_composite_of_a_composite_records_its_own_recipe_once(seqs, capsys):
+    root, _ = seqs
+    code, _, err = bary(capsys, *inputs(root), "-o", root / "p" / "c.####.png", "-q")
+    assert code == 0, err
+    code, _, err = bary(capsys, root / "T0", root / "p", root / "W", "-o", root / "q" / "c.####.png", "-q")
+    assert code == 0, err
+    data = (root / "q" / "c.1001.png").read_bytes()
+    assert data.count(b"iTXtbary-comp:recipe\0") == 1 and data.count(b"iTXtbary-comp:T1\0") == 1
+    assert tomllib.loads(recorded(root / "q" / "c.1001.png"))["inputs"]["T1"] == str(root / "p")
+
+
 def test_farm_chunks_and_other_folders_record_the_same_recipe(seqs, capsys):
     root, _ = seqs
     for folder, frames in (("one", "1001-1004"), ("chunks", "1001-1002"), ("chunks", "1003-1004")):
