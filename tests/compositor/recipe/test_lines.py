@@ -2,6 +2,9 @@
 
 import tomllib
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from compositor.recipe.lines import key_lines, key_text, line_of
 
 TEXT = '''# a comment = not a key
@@ -72,3 +75,57 @@ def test_keys_without_a_line_take_the_nearest_one():
 def test_key_text():
     assert key_text(("inputs", "light", 1, "weight")) == "inputs.light#2.weight"
     assert key_text(("inputs", "a b")) == 'inputs."a b"'
+
+
+# Documents made of tables, arrays of tables and keys whose values span lines, with comments and
+# odd spacing: every key's line is the line its text is written on.
+_name = st.from_regex(r"[a-z][a-z0-9_]{0,6}", fullmatch=True)
+_value = st.sampled_from(
+    [
+        "1",
+        '"s = [x]"',
+        "'lit # no comment'",
+        '"""\nmulti = 1\n[fake]\n"""',
+        "'''\n[[fake]]\n'''",
+        "[\n  1, # c = 2\n  [2, 3],\n]",
+        '{ a = 1, b = "}" }',
+        "2024-01-01",
+        "true",
+    ]
+)
+_pad = st.sampled_from(["", " ", "  "])
+_comment = st.sampled_from(["", "  # note = 3", " #[x]"])
+
+
+@st.composite
+def documents(draw):
+    lines: list[str] = []
+    expected: dict[tuple, int] = {}
+
+    def keys(table: tuple):
+        for name in draw(st.lists(_name, max_size=4, unique=True)):
+            lines.append(f"{draw(_pad)}{name}{draw(_pad)}={draw(_pad)}{draw(_value)}{draw(_comment)}")
+            # The key's line is where its text starts: one after the lines before it.
+            expected[table + (name,)] = len("\n".join(lines[:-1]).splitlines()) + 1 if lines[:-1] else 1
+
+    keys(())
+    tables = draw(st.lists(_name.map(lambda n: "T" + n), max_size=3, unique=True))  # never a key's name
+    for name in tables:
+        if draw(st.booleans()):
+            for i in range(draw(st.integers(1, 2))):
+                lines.append(f"[[{draw(_pad)}{name}{draw(_pad)}]]{draw(_comment)}")
+                keys((name, i))
+        else:
+            lines.append(f"[{name}]{draw(_comment)}")
+            keys((name,))
+    return "\n".join(lines) + "\n", expected
+
+
+@settings(max_examples=200)
+@given(documents())
+def test_the_line_of_every_key_in_generated_documents(doc):
+    text, expected = doc
+    tomllib.loads(text)  # the documents are valid TOML
+    found = key_lines(text)
+    for key, line in expected.items():
+        assert found[key] == line, (key, text)
