@@ -17,6 +17,7 @@ from typing import Any
 from compositor.errors import BaryCompError, UsageError
 from compositor.io.sequence import parse_frames
 from compositor.pipeline.inputs import Inputs, Light, Ramp, light_inputs, ramp_inputs, three_inputs
+from compositor.pipeline.light_groups import light_group_lights
 from compositor.pipeline.options import RenderOptions
 from compositor.recipe.lines import Key, key_lines, key_text, line_of
 from compositor.recipe.model import (
@@ -36,7 +37,8 @@ from filters.chainfile import filters_of_table
 _TOP_KEYS = ("version", "inputs", "render", "output")
 # The keys of [inputs] in each form; the form is told by "paintings" (a ramp) or "light" (lights).
 _THREE_KEYS = ("T0", "T1", "W", *INPUT_FIELDS)
-_LIGHTS_KEYS = ("T0", "t0_layer", "t0_colorspace", "light")
+_LIGHTS_KEYS = ("T0", "t0_layer", "t0_colorspace", "light", "light_group")
+_GROUP_KEYS = ("weight", "layers", "paintings", "chains")
 _RAMP_KEYS = ("paintings", "knots", "basis", "W", "w_layer", "w_colorspace", "chain")
 _MISSING = object()  # a key that is absent or whose value was refused (the problem is recorded)
 
@@ -195,7 +197,7 @@ class _Reader:
             return None
         if "paintings" in table:
             return self._ramp(table, key, values)
-        if "light" in table:
+        if "light" in table or "light_group" in table:
             return self._lights(table, key, values)
         self.keys(table, key, _THREE_KEYS, "[inputs] (T0, T1, W)")
         t0, t1, w = (self.value(table, key + (label,), "path", required=True) for label in ("T0", "T1", "W"))
@@ -211,11 +213,12 @@ class _Reader:
         for name in ("t0_layer", "t0_colorspace"):
             if (got := self.value(table, key + (name,), "str")) is not _MISSING:
                 values[name] = got
-        tables = table["light"]
-        if not isinstance(tables, list) or not tables or not all(isinstance(t, dict) for t in tables):
+        tables = table.get("light", [])
+        if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
             self.problem(key + ("light",), "must be one or more [[inputs.light]] tables")
             return None
-        lights, names = [], set()
+        lights: list[Light] = []
+        names: set[str] = set()
         for i, light in enumerate(tables):
             at = key + ("light", i)
             self.keys(light, at, LIGHT_KEYS, "[[inputs.light]]")
@@ -228,7 +231,31 @@ class _Reader:
                 if (got := self.value(light, at + (k,), "str")) is not _MISSING:
                     fields[k] = got
             lights.append(Light(name=name, chain=self.chain(light, at + ("chain",)), **fields))
+        if "light_group" in table:
+            for light in self._light_group(self.table(table, key + ("light_group",)), key + ("light_group",)):
+                if light.name in names:
+                    self.problem(key + ("light_group",), f"gives a light {light.name!r}, named in [[inputs.light]] too")
+                lights.append(light)
+        if not lights and not self.found:
+            self.problem(key, "names no light: give [[inputs.light]] tables or an [inputs.light_group]")
         return lambda opts: light_inputs(t0, lights, opts)
+
+    def _light_group(self, table: dict, key: Key) -> list[Light]:
+        """The lights of one multilayer weight render, one per layer matching a glob (read from
+        its first frame's header)."""
+        self.keys(table, key, _GROUP_KEYS, "[inputs.light_group]")
+        w = self.value(table, key + ("weight",), "path", required=True)
+        glob = self.value(table, key + ("layers",), "str", required=True)
+        template = self.value(table, key + ("paintings",), "path", required=True)
+        given = self.table(table, key + ("chains",))
+        chains = {name: self.chain(given, key + ("chains", name)) for name in given}
+        if _MISSING in (w, glob, template):
+            return []
+        try:
+            return light_group_lights(w, glob, template, chains={k: v for k, v in chains.items() if v})
+        except BaryCompError as exc:
+            self.problem(key, str(exc))
+            return []
 
     def _ramp(self, table: dict, key: Key, values: dict):
         self.keys(table, key, _RAMP_KEYS, "[inputs] of a ramp (paintings)")

@@ -4,6 +4,7 @@ kind of problem reported with the file, the line and the key, all at once."""
 import os
 import textwrap
 
+import numpy as np
 import pytest
 
 import filters
@@ -12,6 +13,7 @@ from compositor.pipeline.inputs import Light, Ramp, light_inputs, ramp_inputs, t
 from compositor.pipeline.options import RenderOptions
 from compositor.recipe import Recipe, load_recipe, loads_recipe
 from compositor.settings import BlendSpace, ExrType, Missing, RampBasis
+from tests.exrfiles import write_exr
 
 
 def recipe(text, folder="/shot"):
@@ -272,3 +274,69 @@ def test_nothing_is_expanded_or_run(tmp_path, monkeypatch):
     got = recipe('[inputs]\nT0 = "${SHOT}/T0"\nT1 = "~/T1"\nW = "$(touch x)"\n', folder=tmp_path)
     assert [s.path for s in got.inputs] == [os.path.join(tmp_path, p) for p in ("${SHOT}/T0", "~/T1", "$(touch x)")]
     assert not (tmp_path / "x").exists()
+
+
+def light_group_shot(tmp_path, names=("key", "rim")):
+    """A multilayer W with a Blender light group per name, and a painting folder per light."""
+    channels = [f"ViewLayer.Combined{s}.{c}" for s in ("", *(f"_{n}" for n in names)) for c in "RGB"]
+    pixels = np.random.default_rng(3).random((4, 6, len(channels)), dtype=np.float32)
+    write_exr(tmp_path / "W" / "w.1001.exr", pixels, channels=channels)
+    for name in names:
+        (tmp_path / f"T1_{name}").mkdir()
+
+
+def test_a_light_group_expands_to_its_lights(tmp_path):
+    light_group_shot(tmp_path)
+    got = recipe(
+        """
+        [inputs]
+        T0 = "T0"
+        [[inputs.light]]
+        name = "fill"
+        painting = "T1_fill"
+        weight = "W_fill"
+        [inputs.light_group]
+        weight = "W/w.####.exr"
+        layers = "Combined_*"
+        paintings = "T1_{light}"
+        chains = { rim = "blur=sigma_px=2" }
+        """,
+        folder=tmp_path,
+    )
+    w = str(tmp_path / "W" / "w.####.exr")
+    lights = [
+        Light("fill", str(tmp_path / "T1_fill"), str(tmp_path / "W_fill")),
+        Light("key", str(tmp_path / "T1_key"), w, weight_layer="ViewLayer.Combined_key"),
+        Light(
+            "rim", str(tmp_path / "T1_rim"), w, filters.parse("blur=sigma_px=2"), weight_layer="ViewLayer.Combined_rim"
+        ),
+    ]
+    opts = RenderOptions()
+    assert got == Recipe(light_inputs(str(tmp_path / "T0"), lights, opts), opts, None)
+
+
+@pytest.mark.parametrize(
+    ("group", "expected"),
+    [
+        ('layers = "Diffuse_*"\npaintings = "T1_{light}"', "line 3: inputs.light_group: "),
+        ('layers = "Combined_*"\npaintings = "P_{light}"', "light groups without a painting"),
+        ('layers = "Combined_*"\npaintings = "T1_{light}"\nchains = { back = "blur" }', "a W chain for 'back'"),
+        ('layers = "Combined_*"', "line 3: inputs.light_group.paintings: missing"),
+        ('layers = "Combined_*"\npaintings = "T1_{light}"\nglob = 1', "line 7: inputs.light_group.glob: unknown key"),
+    ],
+)
+def test_light_group_problems_name_the_line(tmp_path, group, expected):
+    light_group_shot(tmp_path)
+    text = f'[inputs]\nT0 = "T0"\n[inputs.light_group]\nweight = "W/w.####.exr"\n{group}\n'
+    with pytest.raises(UsageError) as info:
+        loads_recipe(text, "shot.toml", folder=tmp_path)
+    assert expected in str(info.value), str(info.value)
+    assert str(info.value).startswith("shot.toml: line ")
+
+
+def test_a_light_group_and_a_light_of_the_same_name(tmp_path):
+    light_group_shot(tmp_path)
+    text = '[inputs]\nT0 = "T0"\n[[inputs.light]]\nname = "key"\npainting = "a"\nweight = "b"\n'
+    text += '[inputs.light_group]\nweight = "W/w.1001.exr"\nlayers = "Combined_*"\npaintings = "T1_{light}"\n'
+    with pytest.raises(UsageError, match="line 7: inputs.light_group: gives a light 'key', named in"):
+        loads_recipe(text, "shot.toml", folder=tmp_path)
