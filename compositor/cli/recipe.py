@@ -25,8 +25,9 @@ option (--blend-space is blend_space). For example:
     version = 1
     [inputs]
     T0 = "T0"                 # or several lights: T0 and [[inputs.light]] tables
-    T1 = "T1"                 #   (name, painting, weight, chain, ..._layer, ..._colorspace),
-    W = "W"                   # or a ramp: paintings = [...], W, knots, basis
+    T1 = "T1"                 #   (name, painting, weight, chain, ..._layer, ..._colorspace)
+    W = "W"                   #   and/or [inputs.light_group] (weight, layers, paintings, chains);
+                              # or a ramp: paintings = [...], W, knots, basis
     w_layer = "diffuse"
     chain = "hue=shift_deg=30,blur=sigma_px=2"
     [render]
