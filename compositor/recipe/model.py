@@ -17,7 +17,7 @@ from enum import StrEnum
 
 from compositor.pipeline.inputs import Inputs
 from compositor.pipeline.options import ChainLike, RenderOptions
-from compositor.settings import BlendSpace, CodecName, ExrCompression, ExrType, Missing
+from compositor.settings import BlendSpace, CodecName, ExrCompression, ExrType, Missing, WeightPolicy
 from filters import Chain, parse
 from filters.params import params_of
 
@@ -62,6 +62,7 @@ SETTINGS: tuple[Setting, ...] = (
     Setting("blend_space", "render", BlendSpace),
     Setting("working_space", "render", "str", optional=True),
     Setting("clamp_w", "render", "bool"),
+    Setting("weights", "render", WeightPolicy),
     Setting("max_pixels", "render", "int", low=1),
     Setting("jobs", "render", "int", low=0),
     Setting("overwrite", "render", "bool"),

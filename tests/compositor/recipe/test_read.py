@@ -83,9 +83,11 @@ def test_lights_as_data():
         painting = "T1_rim"
         weight = "W_rim"
         painting_colorspace = "sRGB"
+        [render]
+        weights = "clamp"
         """
     )
-    opts = RenderOptions(t0_layer="beauty")
+    opts = RenderOptions(t0_layer="beauty", weights="clamp")
     lights = [
         Light("key", "/shot/T1_key", "/shot/W_key", filters.parse("hue=shift_deg=20"), weight_layer="Combined_key"),
         Light("rim", "/shot/T1_rim", "/shot/W_rim", painting_colorspace="sRGB"),
