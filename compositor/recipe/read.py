@@ -16,7 +16,7 @@ from typing import Any
 
 from compositor.errors import BaryCompError, UsageError
 from compositor.io.sequence import parse_frames
-from compositor.pipeline.inputs import Inputs, Light, Ramp, light_inputs, ramp_inputs, three_inputs
+from compositor.pipeline.inputs import Inputs, Light, Ramp, even_knots, light_inputs, ramp_inputs, three_inputs
 from compositor.pipeline.light_groups import light_group_lights
 from compositor.pipeline.options import RenderOptions
 from compositor.recipe.lines import Key, key_lines, key_text, line_of
@@ -274,7 +274,7 @@ class _Reader:
                 values[name] = got
         values["chain"] = self.chain(table, key + ("chain",))
         count = len(paintings)
-        knots = tuple(k / (count - 1) for k in range(count))
+        knots = even_knots(count)
         given = table.get("knots", _MISSING)
         if given is not _MISSING:
             numbers = isinstance(given, list) and all(

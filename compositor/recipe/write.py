@@ -70,7 +70,7 @@ def _input_lines(inputs: Inputs, path: Callable[[str], str]) -> list[str]:
         return _pairs(
             [
                 ("paintings", [path(s.path) for s in (base, *paintings)]),
-                ("knots", list(inputs.ramp.knots)),
+                ("knots", [float(k) for k in inputs.ramp.knots]),
                 ("basis", str(inputs.ramp.basis)),
                 ("W", path(w.path)),
                 ("w_layer", w.layer),
@@ -136,14 +136,22 @@ def recipe_toml(recipe: Recipe, *, folder: str | os.PathLike | None = None) -> s
         for s in SETTINGS:
             value = getattr(opts, s.name)
             if s.table == table and value != getattr(_DEFAULTS, s.name):
-                pairs.append((s.name, path(value) if s.kind == "path" and value is not None else _plain(value)))
+                pairs.append((s.name, _plain(value, s.kind, path)))
         if body := _pairs(pairs):
             lines += ["", f"[{table}]", *body]
     return "\n".join(lines) + "\n"
 
 
-def _plain(value: object) -> object:
-    """Enum members as their strings, frame sequences as lists."""
+def _plain(value: object, kind: type | str, path: Callable[[str], str]) -> object:
+    """A setting's value as written: paths rebased, numbers of float settings as floats (the API
+    takes ``fps=24``, the command line gives 24.0: one text), enum members as their strings,
+    frame sequences as lists."""
+    if value is None:
+        return None
+    if kind == "path":
+        return path(str(value))
+    if kind == "float" and isinstance(value, (int, float)):
+        return float(value)
     if isinstance(value, str):
         return str(value)
     if isinstance(value, (tuple, list)):

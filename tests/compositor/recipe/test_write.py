@@ -14,7 +14,7 @@ from compositor.pipeline.options import RenderOptions
 from compositor.recipe import Recipe, load_recipe, loads_recipe, recipe_toml, save_recipe
 from compositor.recipe.model import INPUT_FIELDS, SETTINGS
 from compositor.recipe.write import toml_string
-from compositor.settings import RampBasis
+from compositor.settings import Missing, RampBasis
 
 text = st.text(st.characters(blacklist_categories=("Cs",)), min_size=1, max_size=12)
 segment = st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters="/\0"), min_size=1, max_size=8)
@@ -131,3 +131,18 @@ def test_an_empty_chain_is_no_chain():
 def test_strings_with_quotes_controls_and_non_ascii():
     for value in ['a "b" \\ c', "tab\there\nnew", "\x00\x1f\x7f", "é字😀"]:
         assert tomllib.loads(f"k = {toml_string(value)}")["k"] == value
+
+
+def test_one_text_for_equal_values_of_other_types():
+    """fps=24 from the API and 24.0 from the command line, knots (0, 1) and (0.0, 1.0): the
+    recorded recipe, hence the output's bytes, must not depend on which."""
+
+    def text(fps, knots):
+        opts = RenderOptions(fps=fps, missing="hold")
+        return recipe_toml(Recipe(ramp_inputs(["/a", "/b"], "/w", Ramp(knots), opts), opts))
+
+    assert text(24, (0, 1)) == text(24.0, (0.0, 1.0))
+    opts = RenderOptions(missing="hold")
+    assert recipe_toml(Recipe(three_inputs("/a", "/b", "/c", opts), opts)) == recipe_toml(
+        Recipe(three_inputs("/a", "/b", "/c", replace(opts, missing=Missing.hold)), replace(opts, missing=Missing.hold))
+    )
