@@ -73,29 +73,57 @@ def render_recipe_command(
 
 
 def render_defaults(recipe, args: list[str]) -> dict[str, object]:
-    """The render command's option values that give ``recipe`` (click's ``default_map``)."""
+    """The render command's option values that give ``recipe`` (click's ``default_map``): the
+    paths and input-form options of its inputs, and every setting off its default."""
     from dataclasses import fields
 
-    from compositor.errors import UsageError
     from compositor.pipeline.options import RenderOptions
     from compositor.recipe.model import normal_chain
 
-    inputs, opts = recipe.inputs, recipe.options
-    if not inputs.is_three or inputs.ramp is not None or inputs.weights[0].light is not None:
-        raise UsageError("this build renders recipes of T0, T1 and W only")
-    values: dict[str, object] = {"t0": inputs.base.path, "t1": inputs.paintings[0].path, "w": inputs.weights[0].path}
+    values = _input_values(recipe.inputs)
     if recipe.output is not None:
         values["output"] = recipe.output
-    default = RenderOptions()
+    opts, default = recipe.options, RenderOptions()
     for f in fields(RenderOptions):
         value = getattr(opts, f.name)
         if f.name != "chain" and value != getattr(default, f.name):
-            values[f.name] = value if not isinstance(value, (tuple, list)) else ",".join(map(str, value))
-    chain = normal_chain(opts.chain)
+            values[f.name] = ",".join(map(str, value)) if isinstance(value, (tuple, list)) else value
     given = any(a.startswith(_CHAIN_OPTIONS) or (a.startswith("-w") and not a.startswith("--")) for a in args)
-    if chain is not None and not given:
+    if (chain := normal_chain(opts.chain)) is not None and not given:
         values["w_filter"] = [str(chain)]
     return values
+
+
+def _input_values(inputs) -> dict[str, object]:
+    """The paths and the input-form options (--light, --light-filter, ..., --ramp) of ``inputs``."""
+    import re
+
+    from compositor.cli.options import LIGHT_NAME, TWO_WORDS
+    from compositor.errors import UsageError
+    from compositor.recipe.model import normal_chain
+
+    if inputs.ramp is not None:
+        paths = [s.path for s in (inputs.base, *inputs.paintings, *inputs.weights)]
+        knots = ",".join(repr(float(k)) for k in inputs.ramp.knots)
+        return {"inputs": paths, "ramp": True, "knots": knots, "basis": inputs.ramp.basis}
+    if all(s.light is None for s in inputs.weights):
+        return {"inputs": [s.path for s in inputs]}
+    values: dict[str, list[str]] = {"light": [], "light_filter": [], "light_layer": [], "light_colorspace": []}
+    for painting, weight in zip(inputs.paintings, inputs.weights, strict=True):
+        name = weight.light
+        if not re.fullmatch(LIGHT_NAME, name):
+            raise UsageError(
+                f"the light {name!r}: a light rendered from the command line is named with letters, digits, _ . -"
+            )
+        values["light"].append(f"{name}={painting.path}{TWO_WORDS}{weight.path}")
+        if (chain := normal_chain(weight.chain)) is not None:
+            values["light_filter"].append(f"{name}={chain}")
+        for spec, role in ((painting, "painting"), (weight, "weight")):
+            if spec.layer is not None:
+                values["light_layer"].append(f"{name}:{role}={spec.layer}")
+            if spec.colorspace is not None:
+                values["light_colorspace"].append(f"{name}:{role}={spec.colorspace}")
+    return {"inputs": [inputs.base.path], **{k: v for k, v in values.items() if v}}
 
 
 def is_output_inspect(args: list[str]) -> bool:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from compositor.cli.app import main
-from tests.imagefiles import read_file
+from tests.imagefiles import read_file, write_sequence
 from tests.videofiles import decoded_planes
 
 
@@ -265,3 +265,76 @@ def test_farm_chunks_and_other_folders_record_the_same_recipe(seqs, capsys):
         )
         assert code == 0, err
     assert same_files(root / "one", root / "chunks")
+
+
+def more_sequences(root, *labels):
+    rng = np.random.default_rng(9)
+    for label in labels:
+        frames = {f: rng.integers(0, 256, (12, 16, 3)).astype(np.uint8) for f in range(1001, 1004)}
+        write_sequence(root / label, "x", frames)
+
+
+def test_a_recipe_of_several_lights_renders_the_bytes_of_its_command_line(tmp_path, capsys):
+    more_sequences(tmp_path, "T0", "T1 key", "W_key", "T1_rim", "W_rim")  # a space in a path, too
+    (tmp_path / "lights.toml").write_text(
+        '[inputs]\nT0 = "T0"\n'
+        '[[inputs.light]]\nname = "key"\npainting = "T1 key"\nweight = "W_key"\nchain = "hue=shift_deg=25"\n'
+        'weight_colorspace = "sRGB"\n'
+        '[[inputs.light]]\nname = "rim"\npainting = "T1_rim"\nweight = "W_rim"\n'
+        '[render]\nweights = "free"\n[output]\npath = "a/c.####.exr"\n'
+    )
+    code, _, err = bary(capsys, "render", tmp_path / "lights.toml", "-q")
+    assert code == 0, err
+    code, _, err = bary(
+        capsys,
+        tmp_path / "T0",
+        "--light",
+        f"key={tmp_path / 'T1 key'}",
+        tmp_path / "W_key",
+        "--light",
+        f"rim={tmp_path / 'T1_rim'},{tmp_path / 'W_rim'}",
+        "--light-filter",
+        "key=hue=shift_deg=25",
+        "--light-colorspace",
+        "key:weight=sRGB",
+        "--weights",
+        "free",
+        "-o",
+        tmp_path / "cli" / "c.####.exr",
+        "-q",
+    )
+    assert code == 0, err
+    assert same_files(tmp_path / "a", tmp_path / "cli")
+    # Rendered again from what it recorded, through the command line.
+    code, _, err = bary(capsys, "inspect", tmp_path / "a" / "c.####.exr", "--save-recipe", tmp_path / "again.toml")
+    code, _, err = bary(capsys, "render", tmp_path / "again.toml", "-o", tmp_path / "b" / "c.####.exr", "-q")
+    assert code == 0, err
+    for name in os.listdir(tmp_path / "a"):
+        np.testing.assert_array_equal(read_file(tmp_path / "b" / name), read_file(tmp_path / "a" / name))
+
+
+def test_a_ramp_recipe_renders_the_bytes_of_its_command_line(tmp_path, capsys):
+    more_sequences(tmp_path, "shadow", "mid", "lit", "W")
+    (tmp_path / "ramp.toml").write_text(
+        '[inputs]\npaintings = ["shadow", "mid", "lit"]\nW = "W"\nknots = [0, 0.35, 1]\nbasis = "bernstein"\n'
+        'chain = "blur=sigma_px=1"\n[output]\npath = "a/c.####.png"\n'
+    )
+    code, _, err = bary(capsys, "render", tmp_path / "ramp.toml", "-q")
+    assert code == 0, err
+    paths = [tmp_path / p for p in ("shadow", "mid", "lit", "W")]
+    code, _, err = bary(
+        capsys, "--ramp", *paths, "--knots", "0,0.35,1", "--basis", "bernstein", "-w", "blur=sigma_px=1",
+        "-o", tmp_path / "cli" / "c.####.png", "-q",
+    )  # fmt: skip
+    assert code == 0, err
+    assert same_files(tmp_path / "a", tmp_path / "cli")
+
+
+def test_a_light_name_the_command_line_cannot_take(tmp_path, capsys):
+    more_sequences(tmp_path, "T0", "T1", "W")
+    (tmp_path / "s.toml").write_text(
+        '[inputs]\nT0 = "T0"\n[[inputs.light]]\nname = "key light"\npainting = "T1"\nweight = "W"\n'
+        '[output]\npath = "a/c.####.png"\n'
+    )
+    code, _, err = bary(capsys, "render", tmp_path / "s.toml")
+    assert code == 2 and "'key light'" in err and not (tmp_path / "a").exists()
