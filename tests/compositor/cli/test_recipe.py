@@ -301,10 +301,16 @@ def test_a_recipe_of_several_lights_renders_the_bytes_of_its_command_line(tmp_pa
         "free",
         "-o",
         tmp_path / "cli" / "c.####.exr",
+        "--save-recipe",
+        tmp_path / "saved.toml",
         "-q",
     )
     assert code == 0, err
     assert same_files(tmp_path / "a", tmp_path / "cli")
+    # The recipe of that command line renders the same bytes.
+    code, _, err = bary(capsys, "render", tmp_path / "saved.toml", "-o", tmp_path / "saved" / "c.####.exr", "-q")
+    assert code == 0, err
+    assert same_files(tmp_path / "saved", tmp_path / "cli")
     # Rendered again from what it recorded, through the command line.
     code, _, err = bary(capsys, "inspect", tmp_path / "a" / "c.####.exr", "--save-recipe", tmp_path / "again.toml")
     code, _, err = bary(capsys, "render", tmp_path / "again.toml", "-o", tmp_path / "b" / "c.####.exr", "-q")
