@@ -66,21 +66,22 @@ def render_recipe_command(
     from compositor.recipe import load_recipe
 
     try:
-        defaults = render_defaults(load_recipe(recipe), ctx.args)
+        defaults = render_defaults(load_recipe(recipe), ctx.args, source=str(recipe))
     except BaryCompError as exc:
         fail(str(exc), exc.exit_code)
     ctx.obj(list(ctx.args), prog_name=f"bary-comp render {recipe}", default_map=defaults)
 
 
-def render_defaults(recipe, args: list[str]) -> dict[str, object]:
+def render_defaults(recipe, args: list[str], *, source: str) -> dict[str, object]:
     """The render command's option values that give ``recipe`` (click's ``default_map``): the
-    paths and input-form options of its inputs, and every setting off its default."""
+    paths and input-form options of its inputs, and every setting off its default; errors name
+    the recipe file ``source``."""
     from dataclasses import fields
 
     from compositor.pipeline.options import RenderOptions
     from compositor.recipe.model import normal_chain
 
-    values = _input_values(recipe.inputs)
+    values = _input_values(recipe.inputs, source)
     if recipe.output is not None:
         values["output"] = recipe.output
     opts, default = recipe.options, RenderOptions()
@@ -94,7 +95,7 @@ def render_defaults(recipe, args: list[str]) -> dict[str, object]:
     return values
 
 
-def _input_values(inputs) -> dict[str, object]:
+def _input_values(inputs, source: str) -> dict[str, object]:
     """The paths and the input-form options (--light, --light-filter, ..., --ramp) of ``inputs``."""
     import re
 
@@ -113,7 +114,8 @@ def _input_values(inputs) -> dict[str, object]:
         name = weight.light
         if not re.fullmatch(LIGHT_NAME, name):
             raise UsageError(
-                f"the light {name!r}: a light rendered from the command line is named with letters, digits, _ . -"
+                f"the light {name!r}: a light rendered from the command line is named with letters, digits, _ . -",
+                path=source,
             )
         values["light"].append(f"{name}={painting.path}{TWO_WORDS}{weight.path}")
         if (chain := normal_chain(weight.chain)) is not None:

@@ -343,4 +343,4 @@ def test_a_light_name_the_command_line_cannot_take(tmp_path, capsys):
         '[output]\npath = "a/c.####.png"\n'
     )
     code, _, err = bary(capsys, "render", tmp_path / "s.toml")
-    assert code == 2 and "'key light'" in err and not (tmp_path / "a").exists()
+    assert code == 2 and f"{tmp_path / 's.toml'}: the light 'key light'" in err and not (tmp_path / "a").exists()
