@@ -259,10 +259,14 @@ def test_a_composite_of_a_composite_records_its_own_recipe_once(seqs, capsys):
 
 def test_farm_chunks_and_other_folders_record_the_same_recipe(seqs, capsys):
     root, _ = seqs
-    for folder, frames in (("one", "1001-1004"), ("chunks", "1001-1002"), ("chunks", "1003-1004")):
-        code, _, err = bary(
-            capsys, *inputs(root), "-o", root / folder / "c.####.exr", "--frames", frames, "-j", "1", "-q"
-        )
+    # Settings of one run (frames, jobs, overwrite, resume) differ; the recorded recipe may not.
+    runs = (
+        ("one", ["--frames", "1001-1004", "-j", "2", "--overwrite"]),
+        ("chunks", ["--frames", "1001-1002", "-j", "1"]),
+        ("chunks", ["--frames", "1003-1004", "--resume"]),
+    )
+    for folder, settings in runs:
+        code, _, err = bary(capsys, *inputs(root), "-o", root / folder / "c.####.exr", *settings, "-q")
         assert code == 0, err
     assert same_files(root / "one", root / "chunks")
 
