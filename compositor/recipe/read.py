@@ -337,7 +337,7 @@ def load_recipe(path: str | os.PathLike) -> Recipe:
     except OSError as exc:
         raise UsageError(f"cannot read the recipe ({exc.strerror or exc})", path=path) from None
     try:
-        text = raw.decode("utf-8")
+        text = raw.decode("utf-8-sig")  # editors on Windows start UTF-8 files with a BOM
     except UnicodeDecodeError:
         raise UsageError("the recipe is not UTF-8 text", path=path) from None
     return loads_recipe(text, os.fspath(path), folder=os.path.dirname(os.path.abspath(path)))

@@ -271,6 +271,14 @@ def test_unreadable_and_non_utf8_files(tmp_path):
         load_recipe(tmp_path / "latin.toml")
 
 
+def test_a_byte_order_mark_and_crlf_line_ends(tmp_path):
+    (tmp_path / "s.toml").write_bytes(
+        b'\xef\xbb\xbf[inputs]\r\nT0 = "a"\r\nT1 = "b"\r\nW = "c"\r\n[render]\r\nmissing = 1\r\n'
+    )
+    with pytest.raises(UsageError, match=r"s.toml: line 6: render.missing: must be one of"):
+        load_recipe(tmp_path / "s.toml")
+
+
 def test_nothing_is_expanded_or_run(tmp_path, monkeypatch):
     monkeypatch.setenv("SHOT", "/elsewhere")
     got = recipe('[inputs]\nT0 = "${SHOT}/T0"\nT1 = "~/T1"\nW = "$(touch x)"\n', folder=tmp_path)
