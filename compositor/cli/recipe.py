@@ -147,13 +147,18 @@ def is_output_inspect(args: list[str]) -> bool:
 @recipe_app.command("inspect")
 def inspect_output_command(
     output: Annotated[
-        str, typer.Argument(help="An output: a file, a sequence pattern or folder, or a video.", show_default=False)
+        str,
+        typer.Argument(
+            help="An output: a file, a sequence pattern or folder, or a video; or a recipe (.toml).",
+            show_default=False,
+        ),
     ],
     as_json: Annotated[bool, typer.Option("--json", help="Print the recipe as JSON.")] = False,
     save_recipe: Annotated[Path | None, typer.Option(help="Write the recipe to this file.")] = None,
 ) -> None:
     """Print the recipe an output recorded: bary-comp render FILE renders that output again.
-    (bary-comp inspect T0 T1 W describes inputs.)"""
+    Given a recipe, describe its inputs and what a render of it would do, as bary-comp inspect
+    T0 T1 W does (exit status 2 when the pre-flight finds problems)."""
     import tomllib
 
     from compositor.errors import BaryCompError
@@ -161,6 +166,8 @@ def inspect_output_command(
     from compositor.recipe import save_recipe as write
     from compositor.recipe.embedded import recorded_recipe_of
 
+    if output.lower().endswith(".toml"):
+        _inspect_recipe(output, as_json, save_recipe)
     try:
         recipe = recorded_recipe_of(output)
         if save_recipe is not None:
@@ -174,6 +181,27 @@ def inspect_output_command(
         typer.echo(text, nl=False)
     if save_recipe is not None:
         typer.echo(f"bary-comp: wrote {save_recipe}", err=True)
+
+
+def _inspect_recipe(path: str, as_json: bool, save: Path | None) -> None:
+    """The inspect report of a recipe's inputs, settings and output; exits with its status.
+    ``save`` gets the recipe as read (a light group as its lights)."""
+    from compositor.errors import BaryCompError
+    from compositor.lookdev.inspect import format_report, inspect_for
+    from compositor.recipe import load_recipe, save_recipe
+
+    try:
+        recipe = load_recipe(path)
+        if save is not None:
+            save_recipe(recipe, save)
+        report = inspect_for(recipe.inputs, recipe.options, recipe.output)
+    except BaryCompError as exc:
+        fail(str(exc), exc.exit_code)
+    if as_json:
+        typer.echo(json.dumps(report.to_dict(), indent=2))
+    else:
+        typer.echo(format_report(report), nl=False)
+    raise typer.Exit(report.exit_code)
 
 
 def save_command_recipe(path: Path, inputs, options, output: str) -> None:

@@ -234,6 +234,20 @@ def test_inspect_json_and_three_inputs_still_inspect(seqs, capsys):
     assert code == 0 and "no problems: a render would start" in out
 
 
+def test_inspect_a_recipe_runs_its_pre_flight(seqs, capsys):
+    root, _ = seqs
+    (root / "s.toml").write_text('[inputs]\nT0 = "T0"\nT1 = "T1"\nW = "none"\n[output]\npath = "o.mp4"\n')
+    code, out, _ = bary(capsys, "inspect", root / "s.toml")
+    assert code == 2 and f"{root / 'none'}: W: no such file" in out
+    (root / "s.toml").write_text('[inputs]\nT0 = "T0"\nT1 = "T1"\nW = "W"\n[output]\npath = "o.mp4"\n')
+    code, out, _ = bary(capsys, "inspect", root / "s.toml", "--json", "--save-recipe", root / "t.toml")
+    assert code == 0 and json.loads(out)["render"]["output"]["spec"] == str(root / "o.mp4")
+    assert tomllib.loads((root / "t.toml").read_text())["inputs"] == {"T0": "T0", "T1": "T1", "W": "W"}
+    (root / "s.toml").write_text('[inputs]\nT0 = "T0"\n')
+    code, _, err = bary(capsys, "inspect", root / "s.toml")
+    assert code == 2 and "line 1: inputs.T1: missing" in err
+
+
 def test_inspect_an_output_without_a_recipe(seqs, capsys):
     root, _ = seqs
     code, _, err = bary(capsys, "inspect", root / "T0" / "x.1001.png")
