@@ -37,6 +37,7 @@ from compositor.cli.options import (
     render_options,
     setting,
 )
+from compositor.cli.recipe import is_output_inspect, recipe_app, save_command_recipe
 from compositor.cli.tools import tools_app
 from compositor.settings import CodecName, ExrCompression, ExrType
 from compositor.version import __version__
@@ -65,6 +66,7 @@ Several lights (C = T0 + sum of W_i*(T1_i - T0)), light groups of a multilayer W
   bary-comp --ramp shadow/ halftone/ lit/ W/ --knots 0,0.4,1 -o out.mp4
 
 Other commands: bary-comp inspect INPUTS | preview | tune | filters  (each has --help)
+Recipes: bary-comp render shot.toml | inspect OUTPUT  (see bary-comp render --help)
 """
 
 
@@ -161,6 +163,7 @@ RENDER = (
     CHAIN_FILE,
     opt("save_chain", Path | None, None, "Write the W chain of this run to a TOML file."),
     PRESET,
+    opt("save_recipe", Path | None, None, "Write the recipe of this command line (see bary-comp render --help)."),
     setting("exr_type", ExrType, ExrType.half, "EXR pixel type."),
     setting("exr_compression", ExrCompression, ExrCompression.zip, "EXR compression."),
     setting(
@@ -244,6 +247,8 @@ def render_command(args: Namespace) -> None:
         plan = make_plan_for(inputs, args.output, options)
     except BaryCompError as exc:
         fail(str(exc), exc.exit_code)
+    if args.save_recipe is not None:
+        save_command_recipe(args.save_recipe, inputs, options, args.output)
     if args.save_chain is not None:
         import filters
 
@@ -293,8 +298,11 @@ def main(argv: list[str] | None = None) -> None:
     # before numpy loads, and an explicit setting in the environment wins.
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     try:
-        app = TOOLS.get(args[0], render_app) if args else render_app
-        app(args, prog_name="bary-comp")
+        if args[:1] == ["render"] or is_output_inspect(args):
+            recipe_app(args, prog_name="bary-comp", obj=render_app)
+        else:
+            app = TOOLS.get(args[0], render_app) if args else render_app
+            app(args, prog_name="bary-comp")
     except Exception as exc:  # noqa: BLE001 - a user sees one line, a developer can ask for more
         if os.environ.get("BARY_COMP_DEBUG"):
             raise

@@ -91,7 +91,8 @@ INSPECT = (
 @command(INSPECT)
 def inspect_command(args: Namespace) -> None:
     """Show what the inputs are (sequence, frames, gaps, size, windows, channels, layers, pixel
-    type, colour space and why, fps) and what a render would do, with every problem found."""
+    type, colour space and why, fps) and what a render would do, with every problem found.
+    (bary-comp inspect OUTPUT prints the recipe an output was rendered with.)"""
     import json
 
     from compositor.cli.inputs import inputs_from_args

@@ -26,6 +26,7 @@ from compositor.pipeline.inputs import Inputs, InputSpec, Role, three_inputs
 from compositor.pipeline.options import ChainLike, RenderOptions
 from compositor.pipeline.output import OutputPlan, plan_output
 from compositor.pipeline.plan_video import map_video_frames, number_videos
+from compositor.recipe.record import with_recipe
 from compositor.settings import BlendSpace, Missing, RampBasis, WeightPolicy, one_of
 
 _MAX_LISTED = 12
@@ -228,6 +229,7 @@ def make_plan_for(inputs: Inputs, output: str, options: RenderOptions = RenderOp
         directory_inputs,
         origin=part.origin,
     )
+    out = with_recipe(out, inputs, options)
     note = matrix_note(out.from_working) if isinstance(out.from_working, Conversion) else None
     notes = part.notes + ((f"the working space to the output: {note}",) if note else ())
     parts = {f.name: getattr(part, f.name) for f in fields(InputsPlan)}

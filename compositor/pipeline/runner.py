@@ -35,6 +35,7 @@ from compositor.pipeline.malloc import keep_freed_memory
 from compositor.pipeline.output import carried_metadata
 from compositor.pipeline.plan import InputsPlan, Plan
 from compositor.pipeline.wstage import LazyImages, WStage
+from compositor.recipe.record import video_tags
 from compositor.settings import WeightPolicy
 from filters.base import FrameContext
 
@@ -487,7 +488,7 @@ def open_video(plan: Plan):
         preset=plan.options.encoder_preset,
         has_alpha=plan.has_alpha,
         transfer=out.transfer,
-        metadata={"comment": f"bary-comp {plan.chain_text}".strip()},
+        metadata={"comment": f"bary-comp {plan.chain_text}".strip(), **video_tags(out)},
     )
 
 
