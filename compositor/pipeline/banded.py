@@ -32,6 +32,7 @@ import numpy as np
 
 from compositor.errors import BaryCompError
 from compositor.pipeline.input_plan import InputPlan
+from compositor.pipeline.inputs import Inputs
 from compositor.pipeline.load import Bands, DecodedFrame, InputLoader
 from compositor.pipeline.sinks import FrameSink
 from compositor.pipeline.wstage import LazyImages, WStage
@@ -78,16 +79,23 @@ def chunk_rows(inputs: Mapping[str, InputPlan]) -> int:
     return chunk
 
 
-def chain_footprint(chain: Chain, height: int, width: int) -> Footprint:
-    """The chain's footprint on frames of ``height x width`` (none without a chain)."""
-    return chain.footprint(height, width) if chain else Footprint()
+def chains_footprint(chains: Sequence[Chain], height: int, width: int) -> Footprint:
+    """The footprint of the weights' chains on frames of ``height x width``: the largest halo;
+    whole-frame (named by its filter) if one of them is."""
+    rows = 0
+    for chain in chains:
+        fp = chain.footprint(height, width) if chain else Footprint()
+        if fp.whole_frame:
+            return fp
+        rows = max(rows, fp.rows)
+    return Footprint(rows=rows)
 
 
-def whole_frame_reason(chain: Chain, height: int, width: int) -> str | None:
-    """Why frames of this chain go through whole, naming the filter (None: in bands)."""
+def whole_frame_reason(chains: Sequence[Chain], height: int, width: int) -> str | None:
+    """Why frames of these chains go through whole, naming the filter (None: in bands)."""
     if whole_frames_forced():
         return f"{WHOLE_FRAMES_ENV} is set"
-    fp = chain_footprint(chain, height, width)
+    fp = chains_footprint(chains, height, width)
     if fp.whole_frame:
         return f"{fp.by}: {fp.reason}"
     return None
@@ -104,15 +112,16 @@ class BandLayout:
     blend_rows: int  # rows blended and written at a time (``rows`` or fewer)
 
     @classmethod
-    def of(cls, chain: Chain, height: int, width: int, chunk_rows: int = 1) -> BandLayout:
+    def of(cls, chains: Sequence[Chain], height: int, width: int, chunk_rows: int = 1) -> BandLayout:
         """Bands of ``BAND_PIXELS`` pixels (``BAND_ROWS`` at most), at least ``HALO_FACTOR``
         halos high, in whole compression chunks (``chunk_rows``: EXR PIZ/DWA chunks are 32 or
         256 rows)."""
-        halo = chain_footprint(chain, height, width).rows
+        halo = chains_footprint(chains, height, width).rows
         budget = min(BAND_ROWS, max(MIN_BAND_ROWS, BAND_PIXELS // max(1, width)))
         budget = -(-budget // chunk_rows) * chunk_rows
         rows = -(-max(budget, HALO_FACTOR * halo) // chunk_rows) * chunk_rows
-        return cls(rows=rows, halo=halo, radius=chain.radius_frames if chain else 0, blend_rows=budget)
+        radius = max((chain.radius_frames for chain in chains if chain), default=0)
+        return cls(rows=rows, halo=halo, radius=radius, blend_rows=budget)
 
     def describe(self) -> str:
         """The layout in words, for ``inspect``."""
@@ -205,8 +214,8 @@ class _Windows:
             window = self._open[key] = RowWindow(self._loaders[label], frame)
         return window
 
-    def nonfinite(self, frame: int) -> dict[str, int]:
-        counts = {label: self._open[(frame, label)].nonfinite for label in ("T0", "T1", "W")}
+    def nonfinite(self, frame: int, labels: Sequence[str]) -> dict[str, int]:
+        counts = {label: self._open[(frame, label)].nonfinite for label in labels}
         return {label: n for label, n in counts.items() if n}
 
     def keep_from(self, row: int, frame: int | None = None) -> None:
@@ -226,14 +235,17 @@ Blend = Callable[..., dict]
 class BandedFrames:
     """Renders groups of frames band by band into their sinks (see the module's docstring).
 
+    ``specs`` are the inputs (a base, paintings, weights) and ``chains`` the weights' chains;
     ``make_context(frame, guides, neighbours, neighbour_guides=...)`` is the whole frame's
-    FrameContext, ``blend(frame, t0, t1, w, guides, keep_inputs=..., filtered=...)`` the
-    renderer's blend of a band, ``open_sink(frame)`` a frame's sink.
+    FrameContext, ``blend(frame, layers, guides, keep_inputs=..., filtered=...)`` the
+    renderer's blend of a band (layers in the order of the specs, each weight after its chain
+    or None), ``open_sink(frame)`` a frame's sink.
     """
 
     def __init__(
         self,
-        chain: Chain,
+        specs: Inputs,
+        chains: Sequence[Chain],
         timeline: Sequence[int],
         size: tuple[int, int],
         layout: BandLayout,
@@ -243,7 +255,9 @@ class BandedFrames:
         blend: Blend,
         open_sink: Callable[[int], FrameSink],
     ):
-        self.chain, self.timeline, self.layout = chain, tuple(timeline), layout
+        self.specs, self.chains = specs, tuple(chains)
+        self.labels = tuple(spec.label for spec in specs)
+        self.timeline, self.layout = tuple(timeline), layout
         self.width, self.height = size
         self.loaders = loaders
         self.make_context, self.blend, self.open_sink = make_context, blend, open_sink
@@ -258,11 +272,14 @@ class BandedFrames:
                 sinks[frame] = self.open_sink(frame)
             spans = self.layout.spans(self.height)
             for j, (y0, y1, a, b) in enumerate(spans):
-                stage = self._band_stage(windows, a, b) if self.chain else None
+                stages = [
+                    self._band_stage(windows, a, b, chain, spec.label) if chain else None
+                    for spec, chain in zip(self.specs.weights, self.chains, strict=True)
+                ]
                 next_a = spans[j + 1][2] if j + 1 < len(spans) else self.height
                 for frame in frames:
                     try:
-                        self._write_band(frame, windows, stage, (y0, y1, a, b), sinks[frame])
+                        self._write_band(frame, windows, stages, (y0, y1, a, b), sinks[frame])
                     except BaryCompError as exc:
                         if exc.frame is None:
                             exc.frame = frame
@@ -272,7 +289,7 @@ class BandedFrames:
             results = []
             for frame in frames:
                 sink = sinks.pop(frame)
-                results.append((frame, sink.close(), windows.nonfinite(frame)))
+                results.append((frame, sink.close(), windows.nonfinite(frame, self.labels)))
             return results
         finally:
             for sink in sinks.values():
@@ -280,43 +297,54 @@ class BandedFrames:
             windows.close()
 
     def _write_band(
-        self, frame: int, windows: _Windows, stage: WStage | None, span: tuple[int, int, int, int], sink: FrameSink
+        self,
+        frame: int,
+        windows: _Windows,
+        stages: Sequence[WStage | None],
+        span: tuple[int, int, int, int],
+        sink: FrameSink,
     ) -> None:
-        """Filter one band of one frame's W, then blend and write it in strips of
-        ``layout.blend_rows`` (a band as high as a large halo needs would hold T0, T1 and the
-        composite of all its rows at once)."""
+        """Filter one band of one frame's weights, then blend and write it in strips of
+        ``layout.blend_rows`` (a band as high as a large halo needs would hold the inputs and
+        the composite of all its rows at once)."""
         y0, y1, a, b = span
-        filtered = None
-        if stage is not None:
-            w = windows(frame, "W").rows(a, b)
-            filtered = stage(frame, self._band_guides(windows, frame, a, b), w=w.pixels)[y0 - a : y1 - a]
+        filtered: list[np.ndarray | None] = []
+        for spec, stage in zip(self.specs.weights, stages, strict=True):
+            if stage is None:
+                filtered.append(None)
+                continue
+            w = windows(frame, spec.label).rows(a, b)
+            guides = self._band_guides(windows, frame, spec.label, a, b)
+            filtered.append(stage(frame, guides, w=w.pixels)[y0 - a : y1 - a])
         for s0 in range(y0, y1, self.layout.blend_rows):
             s1 = min(y1, s0 + self.layout.blend_rows)
-            t0, t1, w_own = (windows(frame, label).rows(s0, s1) for label in ("T0", "T1", "W"))
-            own = None if filtered is None else filtered[s0 - y0 : s1 - y0]
-            sink.write(s0, self.blend(frame, t0, t1, w_own, None, keep_inputs=False, filtered=own))
+            layers = [windows(frame, label).rows(s0, s1) for label in self.labels]
+            own = [None if f is None else f[s0 - y0 : s1 - y0] for f in filtered]
+            sink.write(s0, self.blend(frame, layers, None, keep_inputs=False, filtered=own))
 
-    def _band_guides(self, windows: _Windows, frame: int, a: int, b: int) -> LazyImages:
-        """The guide images of a frame's rows ``[a, b)``, read when a filter asks."""
+    def _band_guides(self, windows: _Windows, frame: int, weight: str, a: int, b: int) -> LazyImages:
+        """The guide images of a weight's rows ``[a, b)``, read when a filter asks: the base
+        (t0), the first painting (t1) and the weight itself (w)."""
+        base, painting = self.specs.base.label, self.specs.paintings[0].label
         return LazyImages(
             {
-                "t0": lambda: np.ascontiguousarray(windows(frame, "T0").rows(a, b).colour),
-                "t1": lambda: np.ascontiguousarray(windows(frame, "T1").rows(a, b).colour),
-                "w": lambda: windows(frame, "W").rows(a, b).pixels,
+                "t0": lambda: np.ascontiguousarray(windows(frame, base).rows(a, b).colour),
+                "t1": lambda: np.ascontiguousarray(windows(frame, painting).rows(a, b).colour),
+                "w": lambda: windows(frame, weight).rows(a, b).pixels,
             }
         )
 
-    def _band_stage(self, windows: _Windows, a: int, b: int) -> WStage:
-        """The W stage of the rows ``[a, b)`` of every frame: its memo of neighbours' bands lives
-        as long as the band."""
+    def _band_stage(self, windows: _Windows, a: int, b: int, chain: Chain, weight: str) -> WStage:
+        """The W stage of one weight's rows ``[a, b)`` in every frame: its memo of neighbours'
+        bands lives as long as the band."""
 
         def band_context(*args, **kwargs) -> FrameContext:
             return replace(self.make_context(*args, **kwargs), row0=a, frame_height=self.height)
 
         return WStage(
-            self.chain,
+            chain,
             self.timeline,
-            lambda g: windows(g, "W").rows(a, b).pixels,
+            lambda g: windows(g, weight).rows(a, b).pixels,
             band_context,
-            lambda g: self._band_guides(windows, g, a, b),
+            lambda g: self._band_guides(windows, g, weight, a, b),
         )
