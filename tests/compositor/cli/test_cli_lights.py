@@ -52,6 +52,14 @@ def lights_reference(data, names, frame, policy="normalize"):
     return t0 + sum(w * (data[f"T1_{n}"][frame] - t0) for n, w in zip(names, weights))
 
 
+def assert_key_and_rim(result, tmp_path, data):
+    """The render exited 0 and every frame is the key and rim lights' composite."""
+    assert result.exit_code == 0, result.output
+    for f in FRAMES:
+        got = read_file(tmp_path / "o" / f"c.{f:04d}.exr")
+        np.testing.assert_allclose(got, lights_reference(data, ("key", "rim"), f), rtol=1e-5, atol=1e-5)
+
+
 def test_two_lights_match_the_formula(tmp_path):
     data = exr_inputs(tmp_path, ("key", "rim"))
     out = tmp_path / "o" / "c.####.exr"
@@ -67,10 +75,7 @@ def test_two_lights_match_the_formula(tmp_path):
         "--exr-type",
         "float",
     )
-    assert r.exit_code == 0, r.output
-    for f in FRAMES:
-        got = read_file(tmp_path / "o" / f"c.{f:04d}.exr")
-        np.testing.assert_allclose(got, lights_reference(data, ("key", "rim"), f), rtol=1e-5, atol=1e-5)
+    assert_key_and_rim(r, tmp_path, data)
 
 
 @pytest.mark.parametrize("policy", ["normalize", "clamp", "free"])
@@ -183,10 +188,7 @@ def test_light_groups_of_a_multilayer_w(tmp_path):
         "--exr-type",
         "float",
     )
-    assert r.exit_code == 0, r.output
-    for f in FRAMES:
-        got = read_file(tmp_path / "o" / f"c.{f:04d}.exr")
-        np.testing.assert_allclose(got, lights_reference(data, ("key", "rim"), f), rtol=1e-5, atol=1e-5)
+    assert_key_and_rim(r, tmp_path, data)
     group = [tmp_path / "T0", tmp_path / "render", "--w-layers", "Combined_*"]
     missing = run(*group, "--paintings", "none_{light}/", "-o", tmp_path / "n" / "c.####.exr")
     assert missing.exit_code == 2 and "none_key/" in missing.output and not (tmp_path / "n").exists()

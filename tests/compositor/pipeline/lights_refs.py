@@ -75,3 +75,12 @@ def ramp_reference(paintings, w, knots):
     """C = sum_k B_k(W) P_k with the hats at ``knots``, W clamped to [0, 1]."""
     w = np.broadcast_to(np.clip(w, 0.0, 1.0), paintings[0].shape)
     return sum(hat(w, knots, k) * p for k, p in enumerate(paintings))
+
+
+def policy_weights(w):
+    """The W policy of blend_weights, written out: NaN as 0, +Inf as 1, -Inf as 0."""
+    w = np.asarray(w, np.float64).copy()
+    w[np.isnan(w)] = 0.0
+    w[np.isposinf(w)] = 1.0
+    w[np.isneginf(w)] = 0.0
+    return w

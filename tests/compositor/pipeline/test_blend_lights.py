@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from compositor.pipeline.blend import blend_weights, composite, composite_lights, limit_weights
+from tests.compositor.pipeline.lights_refs import policy_weights
 
 SHAPE = (3, 4, 3)
 values = st.floats(-4, 4, width=32)
@@ -32,15 +33,6 @@ def light_sets(min_lights=1, max_lights=4, weight_elements=raw_weights):
         return base, paintings, weights
 
     return build()
-
-
-def policy_weights(w):
-    """The W policy of blend_weights, written out: NaN as 0, +Inf as 1, -Inf as 0."""
-    w = np.asarray(w, np.float64).copy()
-    w[np.isnan(w)] = 0.0
-    w[np.isposinf(w)] = 1.0
-    w[np.isneginf(w)] = 0.0
-    return w
 
 
 def reference_lights(base, paintings, weights):

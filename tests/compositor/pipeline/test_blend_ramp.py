@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from compositor.pipeline.blend import composite, composite_ramp
+from tests.compositor.pipeline.lights_refs import policy_weights
 
 SHAPE = (3, 4, 3)
 values = st.floats(-4, 4, width=32)
@@ -40,15 +41,6 @@ def ramps(draw, w_elements=raw_weights, min_paintings=2, max_paintings=5):
     return paintings, w, draw(knot_lists(n))
 
 
-def policy_weight(w):
-    """The W policy of blend_weights, written out: NaN as 0, +Inf as 1, -Inf as 0."""
-    w = np.asarray(w, np.float64).copy()
-    w[np.isnan(w)] = 0.0
-    w[np.isposinf(w)] = 1.0
-    w[np.isneginf(w)] = 0.0
-    return w
-
-
 def end_extrapolation(w, knots, values):
     """The piecewise-linear function through (knots, values), continued along its first and
     last segments beyond the end knots."""
@@ -74,7 +66,7 @@ def bernstein(w, knots, k, clamp):
 def reference_ramp(paintings, w, knots, basis, clamp, *, magnitude=False):
     """sum_k B_k(W) P_k in float64; with ``magnitude`` also sum_k |B_k(W) P_k| (what the
     rounding of the float32 sum scales with)."""
-    w = policy_weight(w)
+    w = policy_weights(w)
     functions = {"linear": hat, "bernstein": bernstein}[basis]
     terms = [functions(w, knots, k, clamp) * p.astype(np.float64) for k, p in enumerate(paintings)]
     return (sum(terms), sum(np.abs(t) for t in terms)) if magnitude else sum(terms)
@@ -224,7 +216,7 @@ def test_nan_and_inf_in_the_weight_follow_the_w_policy(basis, clamp, ramp, speci
     y, x, c = (data.draw(st.integers(0, n - 1)) for n in w.shape)
     broken = w.copy()
     broken[y, x, c] = special
-    replaced = policy_weight(broken).astype(np.float32)
+    replaced = policy_weights(broken).astype(np.float32)
     got = composite_ramp(paintings, broken, knots, basis, clamp=clamp)
     np.testing.assert_array_equal(got, composite_ramp(paintings, replaced, knots, basis, clamp=clamp))
     assert np.isfinite(got).all()
