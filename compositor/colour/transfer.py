@@ -78,6 +78,7 @@ def linear_to_srgb_uint8(linear: np.ndarray) -> np.ndarray:
     flat = x.reshape(x.shape[0], -1)
     curve = cv2.pow(flat, 1 / 2.4)
     codes = cv2.addWeighted(curve, 1.055 * 255, curve, 0.0, -0.055 * 255, dtype=cv2.CV_8U)
-    toe = flat <= _LIN_CUT
-    np.copyto(codes, cv2.multiply(flat, 12.92 * 255, dtype=cv2.CV_8U), where=toe)
+    # The toe by OpenCV's masked copy: numpy's copyto(where=) took as long as the rest together.
+    toe = (flat <= _LIN_CUT).view(np.uint8)
+    codes = cv2.copyTo(cv2.multiply(flat, 12.92 * 255, dtype=cv2.CV_8U), toe, codes)
     return codes.reshape(linear.shape)

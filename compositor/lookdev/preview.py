@@ -20,6 +20,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from compositor.colour.config import SRGB
+from compositor.colour.convert import conversion
+from compositor.colour.transfer import linear_to_srgb, linear_to_srgb_uint8
 from compositor.errors import RenderError, UsageError
 from compositor.io import tempfiles
 from compositor.io.dtype import to_uint
@@ -79,11 +82,15 @@ def cached_loaders(plan) -> dict:
 
 
 def display_uint8(renderer, array: np.ndarray) -> np.ndarray:
-    """A working-space stage as 8-bit sRGB RGB (grey stages repeated to three channels)."""
-    shown = renderer.to_display(np.ascontiguousarray(array, dtype=np.float32))
-    if shown.shape[2] == 1:
-        shown = np.repeat(shown, 3, axis=2)
-    return to_uint(shown, 8)
+    """A working-space stage as 8-bit sRGB RGB (grey stages repeated to three channels), the codes
+    an 8-bit sRGB render writes: from linear Rec.709 by the render's fused encoder."""
+    array = np.ascontiguousarray(array, dtype=np.float32)
+    plan = renderer.plan
+    if conversion(plan.config, plan.working.name, SRGB).kernel is linear_to_srgb:
+        codes = linear_to_srgb_uint8(array)
+    else:
+        codes = to_uint(renderer.to_display(array), 8)
+    return np.repeat(codes, 3, axis=2) if codes.shape[2] == 1 else codes
 
 
 def downscale(image: np.ndarray, max_width: int | None) -> np.ndarray:

@@ -26,7 +26,6 @@ import numpy as np
 import pytest
 
 import filters
-from compositor.io.dtype import to_uint
 from compositor.lookdev.tune import TuneSession, make_server
 from compositor.lookdev.tune.server import url_of
 from compositor.pipeline.options import RenderOptions
@@ -53,17 +52,17 @@ def decode_png(data: bytes) -> np.ndarray:
 
 
 def direct_composite(root, chain_text: str, frame: int, tmp_path) -> np.ndarray:
-    """The composite of ``frame`` computed through FrameRenderer.stages, apart from the tuner."""
+    """The composite of ``frame`` as an 8-bit sRGB PNG render stores it (FrameRenderer.stages,
+    then its encode), apart from the tuner."""
     plan = make_plan(
         str(root / "T0"),
         str(root / "T1"),
         str(root / "W"),
-        str(tmp_path / "none" / "c.####.exr"),
+        str(tmp_path / "none" / "c.####.png"),
         RenderOptions(chain=filters.parse(chain_text)),
     )
     renderer = FrameRenderer(plan)
-    shown = renderer.to_display(renderer.stages(frame)["composite"])
-    return to_uint(shown, 8)
+    return renderer.encode(renderer.stages(frame))[:, :, :3]
 
 
 class Tuner:
