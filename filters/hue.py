@@ -37,15 +37,21 @@ class Hue(ParamFilter):
     shift_deg: float = param(30.0, "hue rotation angle", unit="deg", range=(-720.0, 720.0))
     space: str = param("oklch", "colour space of the rotation", choices=("oklch", "hsv"))
 
+    def oklab_ab_matrix(self) -> np.ndarray | None:
+        """The rotation of the Oklab (a, b) plane (``space=oklch``), else None (see
+        ``filters.oklab_plane``)."""
+        if self.space != "oklch":
+            return None
+        t = math.radians(math.remainder(self.shift_deg, 360.0))
+        return np.array([[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]])
+
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         turn = math.remainder(self.shift_deg, 360.0)
         if w.shape[2] == 1 or turn == 0.0:
             return w.copy()
         if self.space == "hsv":
             return colour.from_display(colour.hsv_hue_shift(colour.to_display(w, ctx), turn), ctx)
-        t = math.radians(turn)
-        rot = np.array([[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]])
-        lin = colour.oklab_ab_transform(colour.to_linear(w, ctx), ctx.rgb_to_xyz, rot)
+        lin = colour.oklab_ab_transform(colour.to_linear(w, ctx), ctx.rgb_to_xyz, self.oklab_ab_matrix())
         return colour.from_linear(lin, ctx)
 
 

@@ -35,12 +35,17 @@ class Saturation(ParamFilter):
     factor: float = param(1.5, "chroma multiplier (0 = grey)", unit="x", range=(0.0, 10.0))
     space: str = param("oklch", "colour space of the scaling", choices=("oklch", "hsv"))
 
+    def oklab_ab_matrix(self) -> np.ndarray | None:
+        """The scaling of the Oklab (a, b) plane (``space=oklch``), else None (see
+        ``filters.oklab_plane``)."""
+        return np.eye(2) * self.factor if self.space == "oklch" else None
+
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if w.shape[2] == 1 or self.factor == 1.0:
             return w.copy()
         if self.space == "hsv":
             return colour.from_display(colour.hsv_saturation(colour.to_display(w, ctx), self.factor), ctx)
-        lin = colour.oklab_ab_transform(colour.to_linear(w, ctx), ctx.rgb_to_xyz, np.eye(2) * self.factor)
+        lin = colour.oklab_ab_transform(colour.to_linear(w, ctx), ctx.rgb_to_xyz, self.oklab_ab_matrix())
         return colour.from_linear(lin, ctx)
 
 

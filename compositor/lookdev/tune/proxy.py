@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 import filters
+from filters.oklab_plane import fuse_oklab_plane
 from filters.params import params_of
 
 #: The unit that marks a parameter as a size in pixels (``sigma_px``, ``dot_px``, ``scale_px``).
@@ -27,8 +28,9 @@ PIXEL_UNIT = "px"
 
 
 def proxy_chain(chain, scale: float):
-    """``chain`` with every pixel size multiplied by ``scale``, or None when one would leave its
-    parameter's range (the chain then has no faithful proxy)."""
+    """``chain`` with every pixel size multiplied by ``scale`` and adjacent Oklab-plane filters
+    fused (``hue,saturation`` in one pass: the same values but for float32 rounding), or None
+    when a pixel size would leave its parameter's range (the chain then has no faithful proxy)."""
     scaled = []
     for f in chain:
         changes = {}
@@ -46,7 +48,7 @@ def proxy_chain(chain, scale: float):
             scaled.append(dataclasses.replace(f, **changes) if changes else f)
         except filters.FilterError:
             return None
-    return filters.Chain(scaled)
+    return fuse_oklab_plane(filters.Chain(scaled))
 
 
 class ProxyLoader:
