@@ -264,7 +264,10 @@ class TuneSession:
             return encode_png(image, level=1), by is not None
         import cv2
 
-        ok, data = cv2.imencode(".jpg", np.ascontiguousarray(image[:, :, ::-1]), [cv2.IMWRITE_JPEG_QUALITY, 90])
+        # No chroma subsampling: W's colour is a weight per channel, and halving its colour
+        # resolution would blur what the chain does to it.
+        params = [cv2.IMWRITE_JPEG_QUALITY, 90, cv2.IMWRITE_JPEG_SAMPLING_FACTOR, cv2.IMWRITE_JPEG_SAMPLING_FACTOR_444]
+        _, data = cv2.imencode(".jpg", cv2.cvtColor(image, cv2.COLOR_RGB2BGR), params)
         return data.tobytes(), by is not None
 
     # -- API ----------------------------------------------------------------------------------

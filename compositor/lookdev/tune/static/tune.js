@@ -20,8 +20,10 @@ const state = {
 };
 let inflight = false, pending = false, renders = 0, paints = 0;
 // Input-to-paint times (ms) of the latest changes: the first picture (a proxy or the exact
-// view) and the exact one. Read by the latency benchmark; bounded.
-const latency = { first: [], exact: [], proxies: 0 };
+// view) and the exact one; ``fetched``: input to the first picture's bytes received (the rest
+// of ``first`` is the browser decoding and painting them). Read by the latency benchmark;
+// bounded.
+const latency = { first: [], exact: [], fetched: [], proxies: 0 };
 window.tunerLatency = latency;
 const LATENCY_KEEP = 500;
 
@@ -146,19 +148,24 @@ function proxyHelps() {
 // chain finds the one on screen already and fetches nothing.
 const PLAIN = new Set(["t0", "t1", "w"]);
 
+// A proxy comes as JPEG (encoded and decoded in a fraction of a PNG's time, and shown only until
+// the exact view replaces it, or for a frame of playback); the exact view as PNG.
 function renderURL(frame, text, view, { full = false, proxy = false } = {}) {
   const plain = PLAIN.has(view);
   const q = new URLSearchParams({ frame: String(frame), chain: plain ? "" : text, view });
   if (full || state.width === "full") q.set("full", "1");
   else q.set("width", String(state.width));
-  if (proxy && !plain) q.set("proxy", "1");
+  if (proxy && !plain) { q.set("proxy", "1"); q.set("format", "jpeg"); }
   return `/render?${q.toString()}`;
 }
 
-// The image on screen when it is the one ``url`` names; otherwise it is fetched.
-function fetchUnlessShown(img, url) {
-  if (img.dataset.url === url && img.complete && img.naturalWidth > 0) {
-    return Promise.resolve({ url, chain: img.dataset.chain, proxy: img.dataset.proxy === "1", painted: true });
+// The image on screen when it is the one ``url`` names, or the exact view of what a proxy URL
+// asks for (the side of an A/B comparison that did not change keeps its exact view); otherwise
+// it is fetched.
+function fetchUnlessShown(img, url, exactURL = url) {
+  const shown = img.dataset.url;
+  if ((shown === url || shown === exactURL) && img.complete && img.naturalWidth > 0) {
+    return Promise.resolve({ url: shown, chain: img.dataset.chain, proxy: img.dataset.proxy === "1", painted: true });
   }
   return fetchImage(url);
 }
@@ -247,9 +254,10 @@ async function pump() {
   const texts = list.map((slot) => chainText(slot.side));
   try {
     const proxy = proxyHelps();
-    let results = await Promise.all(list.map((slot, i) => fetchUnlessShown(slot.img, renderURL(frame, texts[i], slot.view,
-                                                                                            { proxy }))));
+    let results = await Promise.all(list.map((slot, i) => fetchUnlessShown(
+      slot.img, renderURL(frame, texts[i], slot.view, { proxy }), renderURL(frame, texts[i], slot.view))));
     if (player.playing) throw new Error("superseded");
+    record("fetched", since);
     await paint(list, results);
     const first = record("first", since);
     const proxied = results.some((r) => r.proxy);
