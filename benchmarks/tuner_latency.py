@@ -8,12 +8,16 @@ the input handler, and again in the ``requestAnimationFrame`` after the new imag
 ``first`` is the first new picture (a proxy where the preview is narrower than the frame;
 ``proxies`` counts them), ``exact`` the exact view that replaces it once the slider rests (80 ms
 after the proxy is painted). Each change is waited for before the next (nothing
-queues), and every value is new (no cached view is reused). ``cpu/chg`` is the tuner process's
-CPU time per change (user + system), which the machine's load does not inflate.
+queues), and every value is new (no cached view is reused). ``fetch`` is the time to the first
+picture's bytes received (the rest of ``first`` is the browser decoding and painting them).
+``cpu/chg`` is the tuner process's CPU time per change (user + system), which the machine's
+load does not inflate; ``benchmarks/tuner_steps.py`` splits it into the steps of the request.
 
     python -m benchmarks.tuner_latency                      # sample and 1920x1080 EXR, both layouts
     python -m benchmarks.tuner_latency --cases exr --changes 20 --json tuner.json
     python -m benchmarks.tuner_latency --changes 0 --playback-s 20     # playback fps only
+    git archive --prefix=base/ HEAD~3 | tar -x -C /tmp     # before and after, in turns
+    python -m benchmarks.tuner_latency --cases exr --trees base=/tmp/base,new=. --rounds 3
 
 The 1080p EXR frames come from benchmarks/data.py (8 frames, cached in benchmarks/.data/).
 Chromium and its driver are installed with apt-get when missing and running as root. The load
@@ -44,7 +48,9 @@ CHAINS = {
     "pointwise": ("hue=shift_deg=30,saturation=factor=1.4", 0, "shift_deg"),
     "blur": ("hue=shift_deg=30,blur=sigma_px=3", 1, "sigma_px"),
 }
-LAYOUTS = ("single", "side")  # the composite alone; W | W after the chain | composite
+#: The composite alone; W | W after the chain | composite; A | B side by side (B a copy of A,
+#: A's slider moves).
+LAYOUTS = ("single", "side", "ab")
 
 
 def _have_browser() -> bool:
@@ -83,7 +89,7 @@ def inputs(case: str, log=print) -> tuple[list[str], str]:
 class TunerProcess:
     """``bary-comp tune`` in its own process, as a user runs it."""
 
-    def __init__(self, folders: list[str], chain: str, preview_width: int, workdir: str):
+    def __init__(self, folders: list[str], chain: str, preview_width: int, workdir: str, tree: Path = REPO):
         cmd = [
             sys.executable,
             "-m",
@@ -98,11 +104,15 @@ class TunerProcess:
             "--save",
             os.path.join(workdir, "look.toml"),
         ]
-        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=workdir)
+        # ``tree``: the checkout whose code runs (another one is put ahead of the installed one).
+        env = dict(os.environ, PYTHONPATH=str(tree))
+        self.proc = subprocess.Popen(
+            cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=workdir, env=env
+        )
         self.url = self.proc.stdout.readline().strip()
         if not self.url.startswith("http://"):
             self.close()
-            raise SystemExit(f"the tuner did not start: {self.proc.stderr.read()}")
+            raise SystemExit(f"the tuner of {tree} did not start")
 
     def cpu_s(self) -> float:
         """CPU seconds the tuner process has used (user + system, all its threads)."""
@@ -178,6 +188,11 @@ def measure(driver, tuner: TunerProcess, layout: str, index: int, param: str, ch
         count = driver.execute_script("return Number(document.body.dataset.rendered);")
         Select(driver.find_element(By.ID, "layout")).select_by_value("single")
         wait_for(driver, f"Number(document.body.dataset.rendered) > {count}")
+    elif layout == "ab":
+        count = driver.execute_script("return Number(document.body.dataset.rendered);")
+        driver.find_element(By.ID, "b-from-a").click()
+        Select(driver.find_element(By.ID, "compare")).select_by_value("side")
+        wait_for(driver, f"Number(document.body.dataset.rendered) > {count} && document.body.dataset.busy === '0'")
     slider = driver.find_element(
         By.CSS_SELECTOR, f'.filter[data-index="{index}"] input[type=range][data-param="{param}"]'
     )
@@ -192,6 +207,8 @@ def measure(driver, tuner: TunerProcess, layout: str, index: int, param: str, ch
     return {
         "first": got["first"][-changes:],
         "exact": got["exact"][-changes:],
+        # A page from before ``fetched`` was recorded has none.
+        "fetched": got.get("fetched", [])[-changes:],
         "proxies": got["proxies"] - proxies,
         "cpu_s": cpu,
     }
@@ -212,13 +229,84 @@ def playback(driver, tuner: TunerProcess, seconds: float) -> dict:
     return got
 
 
+def parse_trees(text: str) -> list[tuple[str, Path]]:
+    """``label=PATH,...`` (a bare PATH is labelled by its folder name); empty: this checkout."""
+    trees = []
+    for item in filter(None, text.split(",")):
+        label, _, path = item.rpartition("=")
+        folder = Path(path).resolve()
+        if not (folder / "compositor" / "__main__.py").exists():
+            sys.exit(f"--trees: {folder} is not a checkout of bary-comp")
+        trees.append((label or folder.name, folder))
+    return trees or [("current", REPO)]
+
+
+def latency_row(case, described, name, param, layout, tree, round_, args, got, loads, busy) -> dict:
+    row = {
+        "case": case,
+        "inputs": described,
+        "chain_name": name,
+        "chain": CHAINS[name][0],
+        "moved": param,
+        "layout": layout,
+        "tree": tree,
+        "round": round_,
+        "changes": args.changes,
+        "preview_width": args.preview_width,
+        "proxies_first": got["proxies"],
+        **{f"{k}_p{q}_ms": round(percentile(got[k], q), 1) for k in ("first", "exact") for q in (50, 95)},
+        "fetched_p50_ms": round(percentile(got["fetched"], 50), 1) if got["fetched"] else None,
+        # Load-independent: what the tuner's process computes per change.
+        "server_cpu_ms_per_change": round(got["cpu_s"] * 1000 / args.changes, 1),
+        "load_average": [round(v, 2) for v in loads],
+        "machine_busy_share": None if busy is None else round(busy, 2),
+        "first_ms": [round(v, 1) for v in got["first"]],
+        "exact_ms": [round(v, 1) for v in got["exact"]],
+        "fetched_ms": [round(v, 1) for v in got["fetched"]],
+    }
+    fetched = "-" if row["fetched_p50_ms"] is None else row["fetched_p50_ms"]
+    print(
+        f"{case:<6} {name:<10} {layout:<7} {tree:<8} {got['proxies']:>7} "
+        f"{row['first_p50_ms']:>10} {row['first_p95_ms']:>10} {fetched:>10} "
+        f"{row['exact_p50_ms']:>10} {row['exact_p95_ms']:>10} {row['server_cpu_ms_per_change']:>8}"
+        f"  load {loads[0]:.1f}->{loads[1]:.1f}, cores busy {'?' if busy is None else f'{busy:.0%}'}",
+        flush=True,
+    )
+    return row
+
+
+def summary(rows: list[dict]) -> list[dict]:
+    """Medians over the rounds of each case, chain, layout and tree."""
+    import statistics
+
+    groups: dict = {}
+    for r in rows:
+        if "layout" in r:
+            groups.setdefault((r["case"], r["chain_name"], r["layout"], r["tree"]), []).append(r)
+    out = []
+    for (case, chain, layout, tree), rs in groups.items():
+        med = {
+            k: round(statistics.median(r[k] for r in rs), 1)
+            for k in ("first_p50_ms", "first_p95_ms", "exact_p95_ms", "server_cpu_ms_per_change")
+        }
+        out.append({"case": case, "chain": chain, "layout": layout, "tree": tree, "rounds": len(rs), **med})
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.tuner_latency", description=__doc__.split("\n\n")[0])
     ap.add_argument("--cases", default="sample,exr", help="comma-separated: sample, exr")
     ap.add_argument("--chains", default=",".join(CHAINS), help=f"comma-separated: {', '.join(CHAINS)}")
-    ap.add_argument("--layouts", default=",".join(LAYOUTS), help="comma-separated: single, side")
+    ap.add_argument("--layouts", default=",".join(LAYOUTS), help="comma-separated: single, side, ab")
     ap.add_argument("--changes", type=int, default=50)
     ap.add_argument("--preview-width", type=int, default=960)
+    ap.add_argument(
+        "--trees",
+        default="",
+        help="label=PATH,...: checkouts to compare (e.g. a `git archive` of an earlier commit), "
+        "run one after the other within each round (default: this checkout)",
+    )
+    ap.add_argument("--rounds", type=int, default=1, help="repeat everything this many times (medians at the end)")
     ap.add_argument(
         "--playback-s",
         type=float,
@@ -227,96 +315,96 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--json", help="write the results here")
     args = ap.parse_args(argv)
+    trees = parse_trees(args.trees)
     ensure_browser()
     results = []
     print(
-        f"{'case':<8} {'chain':<10} {'layout':<7} {'proxies':>7} {'first p50':>10} {'first p95':>10} "
-        f"{'exact p50':>10} {'exact p95':>10} {'cpu/chg':>8}  machine"
+        f"{'case':<6} {'chain':<10} {'layout':<7} {'tree':<8} {'proxies':>7} {'first p50':>10} {'first p95':>10} "
+        f"{'fetch p50':>10} {'exact p50':>10} {'exact p95':>10} {'cpu/chg':>8}  machine"
     )
     with tempfile.TemporaryDirectory(prefix="bary-tuner-bench-") as work:
         driver = open_browser(os.path.join(work, "profile"))
         try:
-            for case in args.cases.split(",") if args.changes > 0 else ():
-                folders, described = inputs(case)
-                for name in args.chains.split(","):
-                    chain, index, param = CHAINS[name]
-                    tuner = TunerProcess(folders, chain, args.preview_width, work)
-                    try:
-                        for layout in args.layouts.split(","):
-                            load0, busy0 = load_state()
-                            t0 = time.monotonic()
-                            got = measure(driver, tuner, layout, index, param, args.changes)
-                            wall = time.monotonic() - t0
-                            load1, busy1 = load_state()
-                            cores = os.cpu_count() or 1
-                            busy = None if busy0 is None else (busy1 - busy0) / (wall * cores)
-                            row = {
-                                "case": case,
-                                "inputs": described,
-                                "chain": chain,
-                                "moved": param,
-                                "layout": layout,
-                                "changes": args.changes,
-                                "preview_width": args.preview_width,
-                                "proxies_first": got["proxies"],
-                                **{
-                                    f"{k}_p{q}_ms": round(percentile(got[k], q), 1)
-                                    for k in ("first", "exact")
-                                    for q in (50, 95)
-                                },
-                                # Load-independent: what the tuner's process computes per change.
-                                "server_cpu_ms_per_change": round(got["cpu_s"] * 1000 / args.changes, 1),
-                                "load_average": [round(load0, 2), round(load1, 2)],
-                                "machine_busy_share": None if busy is None else round(busy, 2),
-                                "first_ms": [round(v, 1) for v in got["first"]],
-                                "exact_ms": [round(v, 1) for v in got["exact"]],
-                            }
-                            results.append(row)
-                            print(
-                                f"{case:<8} {name:<10} {layout:<7} {got['proxies']:>7} "
-                                f"{row['first_p50_ms']:>10} {row['first_p95_ms']:>10} "
-                                f"{row['exact_p50_ms']:>10} {row['exact_p95_ms']:>10} {row['server_cpu_ms_per_change']:>8}"
-                                f"  load {load0:.1f}->{load1:.1f}, "
-                                f"cores busy {'?' if busy is None else f'{busy:.0%}'}",
-                                flush=True,
-                            )
-                    finally:
-                        tuner.close()
+            for round_ in range(args.rounds):
+                for case in args.cases.split(",") if args.changes > 0 else ():
+                    folders, described = inputs(case)
+                    for name in args.chains.split(","):
+                        chain, index, param = CHAINS[name]
+                        for label, tree in trees:
+                            tuner = TunerProcess(folders, chain, args.preview_width, work, tree)
+                            try:
+                                for layout in args.layouts.split(","):
+                                    load0, busy0 = load_state()
+                                    t0 = time.monotonic()
+                                    got = measure(driver, tuner, layout, index, param, args.changes)
+                                    wall = time.monotonic() - t0
+                                    load1, busy1 = load_state()
+                                    cores = os.cpu_count() or 1
+                                    busy = None if busy0 is None else (busy1 - busy0) / (wall * cores)
+                                    results.append(
+                                        latency_row(
+                                            case,
+                                            described,
+                                            name,
+                                            param,
+                                            layout,
+                                            label,
+                                            round_,
+                                            args,
+                                            got,
+                                            (load0, load1),
+                                            busy,
+                                        )
+                                    )
+                            finally:
+                                tuner.close()
             for case in args.cases.split(",") if args.playback_s > 0 else ():
                 folders, _ = inputs(case)
-                tuner = TunerProcess(folders, CHAINS["pointwise"][0], args.preview_width, work)
-                try:
-                    load0, _ = load_state()
-                    got = playback(driver, tuner, args.playback_s)
-                    load1, _ = load_state()
-                finally:
-                    tuner.close()
-                results.append(
-                    {
-                        "case": case,
-                        "playback_s": args.playback_s,
-                        **got,
-                        "load_average": [round(load0, 2), round(load1, 2)],
-                    }
-                )
-                due = got["shown"] + got["dropped"]
-                mean = got["shown"] / due * got["sequence_fps"] if due else 0.0
-                results[-1]["mean_fps"] = round(mean, 2)
-                print(
-                    f"{case:<8} playback {args.playback_s:g} s at {got['sequence_fps']:g} fps: {got['shown']} frames "
-                    f"shown, {got['dropped']} dropped ({mean:.1f} fps; {got['fps']:.1f} in the last second)  "
-                    f"load {load0:.1f}->{load1:.1f}",
-                    flush=True,
-                )
+                for label, tree in trees:
+                    tuner = TunerProcess(folders, CHAINS["pointwise"][0], args.preview_width, work, tree)
+                    try:
+                        load0, _ = load_state()
+                        got = playback(driver, tuner, args.playback_s)
+                        load1, _ = load_state()
+                    finally:
+                        tuner.close()
+                    due = got["shown"] + got["dropped"]
+                    mean = got["shown"] / due * got["sequence_fps"] if due else 0.0
+                    results.append(
+                        {
+                            "case": case,
+                            "tree": label,
+                            "playback_s": args.playback_s,
+                            **got,
+                            "mean_fps": round(mean, 2),
+                            "load_average": [round(load0, 2), round(load1, 2)],
+                        }
+                    )
+                    print(
+                        f"{case:<6} {label:<8} playback {args.playback_s:g} s at {got['sequence_fps']:g} fps: "
+                        f"{got['shown']} frames shown, {got['dropped']} dropped ({mean:.1f} fps; "
+                        f"{got['fps']:.1f} in the last second)  load {load0:.1f}->{load1:.1f}",
+                        flush=True,
+                    )
         finally:
             driver.quit()
+    medians = summary(results)
+    if args.rounds > 1 or len(trees) > 1:
+        print(f"\nmedians over {args.rounds} round(s): first p50, first p95, exact p95, cpu/chg (ms)")
+        for m in medians:
+            print(
+                f"{m['case']:<6} {m['chain']:<10} {m['layout']:<7} {m['tree']:<8} {m['first_p50_ms']:>8} "
+                f"{m['first_p95_ms']:>8} {m['exact_p95_ms']:>8} {m['server_cpu_ms_per_change']:>8}"
+            )
     if args.json:
         Path(args.json).write_text(
             json.dumps(
                 {
                     "time_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                     "cores": os.cpu_count(),
+                    "trees": {label: str(tree) for label, tree in trees},
                     "results": results,
+                    "medians": medians,
                 },
                 indent=2,
             )
