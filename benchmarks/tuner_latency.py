@@ -7,9 +7,10 @@ times. The page itself measures each change (``window.tunerLatency``): ``perform
 the input handler, and again in the ``requestAnimationFrame`` after the new images' ``load``.
 ``first`` is the first new picture (a proxy where the preview is narrower than the frame;
 ``proxies`` counts them), ``exact`` the exact view that replaces it once the slider rests (80 ms
-after the proxy is painted). Each change is waited for before the next (nothing
-queues), and every value is new (no cached view is reused). ``fetch`` is the time to the first
-picture's bytes received (the rest of ``first`` is the browser decoding and painting them).
+after the proxy is painted). Each change is waited for before the next (nothing queues), and
+every value is new (no cached view is reused: each layout gets a tuner of its own). ``fetch``
+is the time to the first picture's bytes received (the rest of ``first`` is the browser
+decoding and painting them).
 ``cpu/chg`` is the tuner process's CPU time per change (user + system), which the machine's
 load does not inflate; ``benchmarks/tuner_steps.py`` splits it into the steps of the request.
 
@@ -31,6 +32,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -316,6 +318,8 @@ def main(argv=None) -> int:
     ap.add_argument("--json", help="write the results here")
     args = ap.parse_args(argv)
     trees = parse_trees(args.trees)
+    # Stopped with SIGTERM, the browser and the tuner are still closed (the finally blocks run).
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(1))
     ensure_browser()
     results = []
     print(
@@ -330,34 +334,37 @@ def main(argv=None) -> int:
                     folders, described = inputs(case)
                     for name in args.chains.split(","):
                         chain, index, param = CHAINS[name]
-                        for label, tree in trees:
-                            tuner = TunerProcess(folders, chain, args.preview_width, work, tree)
-                            try:
-                                for layout in args.layouts.split(","):
+                        for layout in args.layouts.split(","):
+                            # Trees in turns, the first one alternating between rounds.
+                            for label, tree in trees[:: -1 if round_ % 2 else 1]:
+                                # A tuner of its own per layout: the page starts again from the
+                                # chain's first values, whose views another layout's run has cached.
+                                tuner = TunerProcess(folders, chain, args.preview_width, work, tree)
+                                try:
                                     load0, busy0 = load_state()
                                     t0 = time.monotonic()
                                     got = measure(driver, tuner, layout, index, param, args.changes)
                                     wall = time.monotonic() - t0
                                     load1, busy1 = load_state()
-                                    cores = os.cpu_count() or 1
-                                    busy = None if busy0 is None else (busy1 - busy0) / (wall * cores)
-                                    results.append(
-                                        latency_row(
-                                            case,
-                                            described,
-                                            name,
-                                            param,
-                                            layout,
-                                            label,
-                                            round_,
-                                            args,
-                                            got,
-                                            (load0, load1),
-                                            busy,
-                                        )
+                                finally:
+                                    tuner.close()
+                                cores = os.cpu_count() or 1
+                                busy = None if busy0 is None else (busy1 - busy0) / (wall * cores)
+                                results.append(
+                                    latency_row(
+                                        case,
+                                        described,
+                                        name,
+                                        param,
+                                        layout,
+                                        label,
+                                        round_,
+                                        args,
+                                        got,
+                                        (load0, load1),
+                                        busy,
                                     )
-                            finally:
-                                tuner.close()
+                                )
             for case in args.cases.split(",") if args.playback_s > 0 else ():
                 folders, _ = inputs(case)
                 for label, tree in trees:
