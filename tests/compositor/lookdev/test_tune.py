@@ -66,14 +66,18 @@ def direct_composite(root, chain_text: str, frame: int, tmp_path) -> np.ndarray:
 
 
 class Tuner:
-    def __init__(self, root, tmp_path, chain="blur=sigma_px=1.0", preview_width=640):
+    """The tuner's server on ``root``'s T0, T1 and W folders (``inputs``: three other paths,
+    video files)."""
+
+    def __init__(self, root, tmp_path, chain="blur=sigma_px=1.0", preview_width=640, inputs=None):
         self.root = root
         self.save_path = tmp_path / "look.toml"
         opts = RenderOptions(chain=filters.parse(chain))
+        t0, t1, w = inputs or (root / "T0", root / "T1", root / "W")
         self.session = TuneSession(
-            str(root / "T0"),
-            str(root / "T1"),
-            str(root / "W"),
+            str(t0),
+            str(t1),
+            str(w),
             opts,
             save_path=self.save_path,
             preview_width=preview_width,
