@@ -2,7 +2,9 @@
 
 Each row is one frame: T0, T1, W, W after the chain and the composite, labelled, in display
 colour (sRGB-encoded, as a PNG or video output shows them). ``--compare`` adds W and the
-composite of a second chain to each row, for a before/after. Only the frames shown (and the W
+composite of a second chain to each row, for a before/after. Several lights or a ramp
+(:func:`make_preview_for`) give one column per painting and weight, each weight after its
+chain, and the composite. Only the frames shown (and the W
 neighbours a temporal filter needs) are decoded: the plan is made for those frames alone.
 
 The stages come from :meth:`FrameStages.stages`, the code path of a real render, at full
@@ -28,8 +30,9 @@ from compositor.io import tempfiles
 from compositor.io.dtype import to_uint
 from compositor.io.output_safety import check_outputs
 from compositor.io.png import encode_png
+from compositor.pipeline.inputs import Inputs, three_inputs
 from compositor.pipeline.load import InputLoader
-from compositor.pipeline.plan import as_chain, plan_inputs
+from compositor.pipeline.plan import as_chain, plan_for
 from compositor.pipeline.runner import FrameStages
 
 #: Background and label colours of the sheet (8-bit RGB).
@@ -174,20 +177,30 @@ def _chain_label(chain) -> str:
 
 
 def sheet_rows(plan, frames: Sequence[int], chains: Sequence, tile_width: int | None):
-    """Render the stages of each frame for each chain; rows of (label, tile)."""
+    """Render the stages of each frame for each chain; rows of (label, tile).
+
+    A row holds the inputs as read (the base, each painting, each weight: T0, T1, W with one
+    light), then for each chain the weights after it and the composite. ``chains`` replace the
+    first weight's chain (W's); the other weights keep their own."""
     loaders = cached_loaders(plan)  # decoded inputs are shared between the chains
     renderers = [FrameStages(dataclasses.replace(plan, chain=chain), loaders=loaders) for chain in chains]
     names = ("A", "B") if len(chains) > 1 else ("",)
+    specs = plan.specs
+    weights = [spec.label for spec in specs.weights]
+    # "after chain": after the clamp too; with several lights, after the weight policy as well.
+    after = "after chain" if specs.is_three or specs.ramp is not None else "as blended"
     rows = []
     for frame in frames:
         row = []
         for i, (renderer, name) in enumerate(zip(renderers, names)):
             stages = renderer.stages(frame)
             if i == 0:
-                for key, label in (("t0", "T0"), ("t1", "T1"), ("w", "W")):
-                    row.append((f"{label}  {frame}", downscale(display_uint8(renderer, stages[key]), tile_width)))
+                shown = [stages["t0"], *stages["paintings"], *stages["weights"]]
+                for spec, image in zip(specs, shown, strict=True):
+                    row.append((f"{spec.label}  {frame}", downscale(display_uint8(renderer, image), tile_width)))
             suffix = f" {name}" if name else ""
-            row.append((f"W after chain{suffix}", downscale(display_uint8(renderer, stages["w_filtered"]), tile_width)))
+            for label, image in zip(weights, stages["weights_filtered"], strict=True):
+                row.append((f"{label} {after}{suffix}", downscale(display_uint8(renderer, image), tile_width)))
             row.append((f"composite{suffix}", downscale(display_uint8(renderer, stages["composite"]), tile_width)))
         rows.append(row)
     return rows
@@ -234,22 +247,60 @@ def make_preview(
     tile_width: int | None = 640,
     overwrite: bool = False,
 ) -> dict:
-    """Write the contact sheet; return a summary (path, frames, chains, size)."""
+    """Write the contact sheet of T0, T1 and W (W's chain: ``options.chain``); return a summary
+    (path, frames, chains, size)."""
+    return make_preview_for(
+        three_inputs(t0, t1, w, options),
+        output,
+        frames,
+        options,
+        compare=compare,
+        tile_width=tile_width,
+        overwrite=overwrite,
+    )
+
+
+def make_preview_for(
+    inputs: Inputs,
+    output: str,
+    frames: Sequence[int],
+    options,
+    *,
+    compare=None,
+    tile_width: int | None = 640,
+    overwrite: bool = False,
+) -> dict:
+    """Write the contact sheet of any inputs (one light, several lights, a ramp: one column per
+    input, per weight after its chain and the composite); ``compare``: a second chain for the
+    one weight (W), beside the first. Return a summary (path, frames, chains, size)."""
     frames = list(dict.fromkeys(int(f) for f in frames))
     if not frames:
         raise UsageError("--frame: give at least one frame")
+    if compare is not None and len(inputs.weights) > 1:
+        raise UsageError("--compare: a second chain is compared for one weight (W), not several lights")
 
-    chain = as_chain(options.chain)
+    first = inputs.weights[0]
+    chain = as_chain(first.chain)
     chains = [chain] if compare is None else [chain, compare]
     # The plan reads the W neighbours of the widest temporal window of the chains shown.
     widest = max(chains, key=lambda c: c.radius_frames)
-    plan = plan_inputs(t0, t1, w, dataclasses.replace(options, frames=frames, chain=widest))
-    check_sheet_path(output, plan, (t0, t1, w), overwrite)
+    specs = dataclasses.replace(inputs, weights=(dataclasses.replace(first, chain=widest), *inputs.weights[1:]))
+    plan = plan_for(specs, dataclasses.replace(options, frames=frames))
+    check_sheet_path(output, plan, [spec.path for spec in inputs], overwrite)
     rows = sheet_rows(plan, frames, chains, tile_width)
-    if compare is None:
+    if len(inputs.weights) > 1:
+        footer = [f"W chains: {plan.chain_text or '(no filters)'}"]
+    elif compare is None:
         footer = [f"W chain: {_chain_label(chain)}"]
     else:
         footer = [f"A: {_chain_label(chain)}", f"B: {_chain_label(compare)}"]
+    if inputs.ramp is not None:
+        knots = ", ".join(
+            f"{spec.label} at {k:g}" for spec, k in zip([inputs.base, *inputs.paintings], inputs.ramp.knots)
+        )
+        footer.append(f"ramp ({inputs.ramp.basis}): {knots}")
+    elif len(inputs.weights) > 1:
+        footer.append(f"weights: {plan.options.weights}")
     footer.append(f"blend {plan.options.blend_space} in {plan.working.name}; shown in sRGB")
     sheet = compose_sheet(rows, footer)
     write_atomic(output, encode_png(sheet, level=6))

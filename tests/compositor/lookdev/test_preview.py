@@ -1,10 +1,12 @@
 """``bary-comp preview``: the sheet's tiles are the render's stages (checked against an independent
-computation), only the frames shown are decoded, and the sheet never replaces an input."""
+computation), only the frames shown are decoded, and the sheet never replaces an input; sheets of
+several lights and of a ramp (``make_preview_for``) show every painting and weight."""
 
 import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+import filters
 from compositor.cli.tools import tools_app
 from compositor.lookdev.preview import _GAP, _LABEL_H
 from tests.imagefiles import read_file, srgb_decode, srgb_encode, write_file
@@ -134,3 +136,68 @@ def test_tile_width_downscales(seqs):
     out = root / "small.png"
     assert run(*inputs(root), "--frame", 1001, "-o", out, "--tile-width", 8).exit_code == 0
     assert read_file(out).shape[1] == _GAP + 5 * (8 + _GAP)
+
+
+# ---- several lights and ramps (compositor.lookdev.preview.make_preview_for) ---------------------
+
+
+def display_codes(linear):
+    """8-bit sRGB values (float) of linear light, clipped as the sheet shows it."""
+    return np.clip(srgb_encode(np.clip(linear, 0, 1)), 0, 1) * 255
+
+
+def test_a_sheet_of_two_lights_shows_each_painting_and_weight_and_the_composite(tmp_path):
+    from compositor.lookdev.preview import make_preview_for
+    from compositor.pipeline.inputs import Light, light_inputs
+    from compositor.pipeline.options import RenderOptions
+    from tests.compositor.pipeline.lights_refs import lights_reference, values, write_inputs
+
+    base, (key, rim) = write_inputs(tmp_path, ["key", "rim"], frames=(2,))
+    lights = [key, Light("rim", rim.painting, rim.weight, chain="invert")]
+    out = tmp_path / "lights.png"
+    summary = make_preview_for(light_inputs(base, lights, RenderOptions()), str(out), [2], RenderOptions())
+    sheet = read_file(out)
+    # T0, T1:key, T1:rim, W:key, W:rim, both weights as blended, the composite
+    assert sheet.shape[1] == summary["width"] == _GAP + 8 * (16 + _GAP)
+    t0, (t1_key, t1_rim), (w_key, w_rim) = (
+        values(base, 2),
+        *zip(*[(values(x.painting, 2), values(x.weight, 2)) for x in lights]),
+    )
+    for col, want in enumerate((t0, t1_key, t1_rim, w_key, w_rim)):
+        assert np.abs(tile(sheet, 0, col) - display_codes(want)).max() <= 1, col
+    # The weights as blended: rim's chain inverts it, then both are clamped and normalised.
+    weights = [np.clip(w_key, 0, 1), np.clip(1 - w_rim, 0, 1)]
+    total = weights[0] + weights[1]
+    scale = np.where(total > 1, 1 / np.maximum(total, 1e-300), 1)
+    assert np.abs(tile(sheet, 0, 5) - display_codes(weights[0] * scale)).max() <= 1
+    assert np.abs(tile(sheet, 0, 6) - display_codes(weights[1] * scale)).max() <= 1
+    want = lights_reference(t0, [t1_key, t1_rim], [w_key, 1 - w_rim], "normalize")
+    assert np.abs(tile(sheet, 0, 7) - display_codes(want)).max() <= 1
+
+
+def test_a_ramp_sheet_shows_its_paintings_and_a_compare_needs_one_weight(tmp_path):
+    from compositor.errors import UsageError
+    from compositor.lookdev.preview import make_preview_for
+    from compositor.pipeline.inputs import Ramp, light_inputs, ramp_inputs
+    from compositor.pipeline.options import RenderOptions
+    from tests.compositor.pipeline.lights_refs import ramp_reference, values, write_inputs
+
+    base, lights = write_inputs(tmp_path, ["a", "b"], frames=(1,))
+    paintings = [base, lights[0].painting, lights[1].painting]
+    knots = (0.0, 0.3, 1.0)
+    inputs = ramp_inputs(paintings, lights[0].weight, Ramp(knots), RenderOptions())
+    out = tmp_path / "ramp.png"
+    make_preview_for(inputs, str(out), [1], RenderOptions(), compare=filters.parse("invert"))
+    sheet = read_file(out)
+    # P0, P1, P2, W, then W after chain and the composite for A (no chain) and B (invert)
+    assert sheet.shape[1] == _GAP + 8 * (16 + _GAP)
+    p = [values(x, 1) for x in paintings]
+    w = values(lights[0].weight, 1)
+    for col, want in enumerate((*p, w)):
+        assert np.abs(tile(sheet, 0, col) - display_codes(want)).max() <= 1, col
+    assert np.abs(tile(sheet, 0, 5) - display_codes(ramp_reference(p, w, knots))).max() <= 1
+    assert np.abs(tile(sheet, 0, 7) - display_codes(ramp_reference(p, 1 - w, knots))).max() <= 1
+    with pytest.raises(UsageError, match="one weight"):
+        lit = light_inputs(base, lights, RenderOptions())
+        make_preview_for(lit, str(tmp_path / "no.png"), [1], RenderOptions(), compare=filters.parse("invert"))
+    assert not (tmp_path / "no.png").exists()
