@@ -7,7 +7,9 @@ Routes (exact paths; anything else is 404, so no path can reach a file outside t
 - ``GET /render?frame=N&chain=TEXT&view=composite|w|w_filtered|t0|t1&width=PX&full=0|1&proxy=0|1&format=png|jpeg``:
   the image, ``width`` pixels wide (default: the preview width; ``full=1``: full resolution;
   ``proxy=1``: rendered on downscaled inputs where the chain allows, see ``proxy.py``);
-  ``X-Bary-Chain`` holds the canonical chain text, ``X-Bary-Proxy`` 1 for a proxy;
+  ``X-Bary-Chain`` holds the canonical chain text, ``X-Bary-Proxy`` 1 for a proxy. Several
+  lights: ``chains=["TEXT", ...]`` (JSON, one per weight) instead of ``chain``; a ramp:
+  ``knots=0,0.5,1``; ``X-Bary-Look`` holds them all;
 - ``GET /api/state``, ``GET /api/filters``, ``GET /api/parse?chain=TEXT``;
 - ``POST /api/save`` with JSON ``{"chain": TEXT}``: writes the chain file.
 
@@ -157,7 +159,7 @@ class TuneHandler(BaseHTTPRequestHandler):
     def _render(self, query) -> None:
         session = self.server.session
         frame = session.frame_number(_one(query, "frame"))
-        chain = session.parse_chain(_one(query, "chain"))
+        chain = session.parse_look(_one(query, "chain"), _one(query, "chains"), _one(query, "knots"))
         view = _one(query, "view") or "composite"
         full = _flag(_one(query, "full"))
         proxy = _flag(_one(query, "proxy"))
@@ -168,7 +170,12 @@ class TuneHandler(BaseHTTPRequestHandler):
             200,
             body,
             FORMATS[fmt],
-            {"X-Bary-Chain": str(chain), "X-Bary-Frame": str(frame), "X-Bary-Proxy": "1" if is_proxy else "0"},
+            {
+                "X-Bary-Chain": str(chain.chain),
+                "X-Bary-Look": str(chain),
+                "X-Bary-Frame": str(frame),
+                "X-Bary-Proxy": "1" if is_proxy else "0",
+            },
         )
 
     def _save(self) -> None:

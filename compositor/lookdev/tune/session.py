@@ -18,6 +18,8 @@ of the rendered pixels it covers and a full-resolution view is the render's pixe
 from __future__ import annotations
 
 import dataclasses
+import json
+import math
 import shlex
 import threading
 from collections import OrderedDict
@@ -31,10 +33,12 @@ from compositor.io.png import encode_png
 from compositor.io.sequence import format_frames
 from compositor.lookdev.preview import CachedLoader, display_uint8
 from compositor.lookdev.tune.cache import ByteLRU
+from compositor.lookdev.tune.look import Look, plan_of
 from compositor.lookdev.tune.proxy import ProxyLoader, proxy_chain
+from compositor.pipeline.inputs import Inputs, three_inputs
 from compositor.pipeline.load import InputLoader
 from compositor.pipeline.output import frame_rate
-from compositor.pipeline.plan import plan_inputs
+from compositor.pipeline.plan import plan_for
 from compositor.pipeline.runner import FrameStages
 from compositor.version import __version__
 from filters.params import params_of
@@ -42,7 +46,7 @@ from filters.params import params_of
 VIEWS = ("composite", "w", "w_filtered", "t0", "t1")
 #: Views that do not depend on the chain (computed once per frame and width, from the input
 #: they show).
-PLAIN_VIEWS = {"t0": "T0", "t1": "T1", "w": "W"}
+PLAIN_VIEWS = frozenset({"t0", "t1", "w"})
 FORMATS = {"png": "image/png", "jpeg": "image/jpeg"}
 #: The preview widths the page offers besides full resolution (and the --preview-width given).
 PREVIEW_WIDTHS = (480, 960)
@@ -95,10 +99,49 @@ class TuneSession:
         command_prefix: str | None = None,
         view_budget: int = _VIEW_BUDGET,
     ):
+        self._setup(
+            three_inputs(t0, t1, w, options),
+            options,
+            save_path=save_path,
+            preview_width=preview_width,
+            command_prefix=command_prefix or f"bary-comp {t0} {t1} {w} -o out.mp4",
+            view_budget=view_budget,
+        )
+
+    @classmethod
+    def for_inputs(
+        cls,
+        inputs: Inputs,
+        options,
+        *,
+        save_path: str | Path = "look.toml",
+        preview_width: int = 640,
+        command_prefix: str | None = None,
+        view_budget: int = _VIEW_BUDGET,
+    ) -> TuneSession:
+        """A session of any inputs: several lights (a chain per weight) or a ramp (its knots
+        tunable too). ``command_prefix``: the render command the page shows (default: none)."""
+        session = cls.__new__(cls)
+        session._setup(
+            inputs,
+            options,
+            save_path=save_path,
+            preview_width=preview_width,
+            command_prefix=command_prefix or "",
+            view_budget=view_budget,
+        )
+        return session
+
+    def _setup(self, inputs: Inputs, options, *, save_path, preview_width, command_prefix, view_budget) -> None:
         # Every frame of the sequence: the page may scrub anywhere and add a temporal filter,
         # so W's frame map must cover the whole timeline.
-        self.plan = plan_inputs(t0, t1, w, dataclasses.replace(options, frames=None))
+        self.plan = plan_for(inputs, dataclasses.replace(options, frames=None))
         self.initial_chain = self.plan.chain
+        specs = self.plan.specs
+        self.initial_look = Look(self.plan.weight_chains, specs.ramp.knots if specs.ramp else None)
+        #: The labels of the inputs the views t0, t1 and w show: the base, the first painting
+        #: and the first weight (T0, T1 and W with one light).
+        self.plain_labels = {"t0": specs.base.label, "t1": specs.paintings[0].label, "w": specs.weights[0].label}
         # The page shows colour only, and a composite's colour does not depend on alpha (each
         # channel is blended alone): inputs are read without alpha and blended in three channels.
         self.loaders = {
@@ -107,8 +150,8 @@ class TuneSession:
         }
         self.save_path = Path(save_path)
         self.preview_width = int(preview_width)
-        self.inputs = (t0, t1, w)
-        self.command_prefix = command_prefix or f"bary-comp {t0} {t1} {w} -o out.mp4"
+        self.inputs = tuple(spec.path for spec in specs)
+        self.command_prefix = command_prefix
         self._views = ByteLRU(view_budget, lambda image: image.nbytes)
         self._stages = ByteLRU(_STAGE_BUDGET, _stage_bytes)
         self._renderers: OrderedDict = OrderedDict()
@@ -126,6 +169,52 @@ class TuneSession:
             return filters.parse(text)
         except filters.FilterError as exc:
             raise RequestError(str(exc)) from None
+
+    def parse_look(self, chain: str | None, chains: str | None = None, knots: str | None = None) -> Look:
+        """The look a request names: ``chain`` for the first weight (W), or ``chains`` a JSON
+        list of one filtergraph per weight; ``knots`` a ramp's knots, comma-separated. What is
+        not given is the look the tuner started with; RequestError if bad."""
+        weights = self.plan.specs.weights
+        if chains is None:
+            picked = (self.parse_chain(chain), *self.initial_look.chains[1:])
+        else:
+            try:
+                texts = json.loads(chains)
+            except ValueError:
+                raise RequestError("chains must be a JSON list of filtergraphs") from None
+            if not isinstance(texts, list) or len(texts) != len(weights) or not all(isinstance(t, str) for t in texts):
+                labels = ", ".join(spec.label for spec in weights)
+                raise RequestError(f"chains must list {len(weights)} filtergraph(s), one per weight ({labels})")
+            picked = tuple(self._labelled(spec.label, t) for spec, t in zip(weights, texts, strict=True))
+        return Look(picked, self._knots(knots))
+
+    def _labelled(self, label: str, text: str):
+        try:
+            return filters.parse(text)
+        except filters.FilterError as exc:
+            raise RequestError(f"{label}: {exc}") from None
+
+    def _knots(self, text: str | None) -> tuple[float, ...] | None:
+        ramp = self.plan.specs.ramp
+        if text is None or ramp is None:
+            if text is not None:
+                raise RequestError("knots: these inputs are not a ramp")
+            return self.initial_look.knots
+        try:
+            knots = tuple(float(k) for k in text.split(","))
+        except ValueError:
+            raise RequestError(f"knots must be numbers separated by commas, got {text!r}") from None
+        if len(knots) != len(ramp.knots) or not all(math.isfinite(k) for k in knots):
+            raise RequestError(f"knots: give {len(ramp.knots)} finite numbers, one per painting, got {text!r}")
+        if any(not b > a for a, b in zip(knots, knots[1:])):
+            raise RequestError(f"knots must increase strictly, got {text!r}")
+        return knots
+
+    def look_of(self, chain) -> Look:
+        """``chain`` (W's chain: the other weights keep theirs) or a look, as a look."""
+        if isinstance(chain, Look):
+            return chain
+        return dataclasses.replace(self.initial_look, chains=(chain, *self.initial_look.chains[1:]))
 
     def command(self, chain) -> str:
         """The render command line that gives this chain's look."""
@@ -149,15 +238,16 @@ class TuneSession:
     # -- rendering ----------------------------------------------------------------------------
 
     def renderer(self, chain, width: int | None = None):
-        """The renderer of ``chain`` (at the proxy ``width``: on downscaled inputs), shared by
-        the requests for its frames."""
-        key = (str(chain), width)
+        """The renderer of ``chain`` or a look (at the proxy ``width``: on downscaled inputs),
+        shared by the requests for its frames."""
+        look = self.look_of(chain)
+        key = (str(look), width)
         with self._renderers_lock:
             renderer = self._renderers.get(key)
             if renderer is None:
                 loaders = self.loaders if width is None else self._proxy_loaders_of(width)
                 # The loaders hold colour only (see __init__).
-                renderer = FrameStages(dataclasses.replace(self.plan, chain=chain), loaders=loaders, has_alpha=False)
+                renderer = FrameStages(plan_of(self.plan, look), loaders=loaders, has_alpha=False)
                 self._renderers[key] = renderer
                 while len(self._renderers) > _RENDERERS:
                     self._renderers.popitem(last=False)
@@ -182,7 +272,9 @@ class TuneSession:
         resolution, or a pixel size that cannot be scaled)."""
         if width >= self.plan.width:
             return None
-        return proxy_chain(chain, width / self.plan.width)
+        look = self.look_of(chain)
+        chains = [proxy_chain(c, width / self.plan.width) for c in look.chains]
+        return None if None in chains else dataclasses.replace(look, chains=tuple(chains))
 
     def width_of(self, width: int | None, full: bool = False) -> int:
         """The width a view is shown at: ``width`` (default: the preview width), never wider
@@ -209,11 +301,12 @@ class TuneSession:
 
         def compute():
             stages = renderer.stages(frame)
-            if renderer.wstage.radius:
-                renderer.wstage.release_outside(frame, _MEMO_WINDOW)
+            for wstage in renderer.wstages:
+                if wstage.radius:
+                    wstage.release_outside(frame, _MEMO_WINDOW)
             return stages
 
-        key = (frame, str(chain), width if proxy is not None else None)
+        key = (frame, str(self.look_of(chain)), width if proxy is not None else None)
         return renderer, self._stages.get(key, compute)
 
     def view(self, frame: int, chain, view: str, width: int | None = None, proxy=None) -> np.ndarray:
@@ -224,7 +317,7 @@ class TuneSession:
         if view in PLAIN_VIEWS:
             # As read: no chain to run, and a proxy would be the same pixels (one area average).
             def plain():
-                layer = self.loaders[PLAIN_VIEWS[view]].load(frame)
+                layer = self.loaders[self.plain_labels[view]].load(frame)
                 return self._shown(self.renderer(chain), layer.colour, width)
 
             return self._views.get((frame, view, width), plain)
@@ -233,7 +326,7 @@ class TuneSession:
             renderer, stages = self.stages(frame, chain, width, proxy)
             return self._shown(renderer, stages[view], width)
 
-        return self._views.get((frame, str(chain), view, width, proxy is not None), compute)
+        return self._views.get((frame, str(self.look_of(chain)), view, width, proxy is not None), compute)
 
     def render(
         self,
@@ -288,6 +381,18 @@ class TuneSession:
             "working_space": str(plan.working),
             "chain": str(self.initial_chain),
             "filters": chain_json(self.initial_chain),
+            # Every weight with its chain (one, W, for T0, T1 and W), and a ramp's knots.
+            "weights": [
+                {"label": spec.label, "light": spec.light, "chain": str(chain), "filters": chain_json(chain)}
+                for spec, chain in zip(plan.specs.weights, plan.weight_chains, strict=True)
+            ],
+            "ramp": None
+            if plan.specs.ramp is None
+            else {
+                "knots": list(plan.specs.ramp.knots),
+                "basis": str(plan.specs.ramp.basis),
+                "paintings": [spec.label for spec in (plan.specs.base, *plan.specs.paintings)],
+            },
             "save_path": str(self.save_path),
             "command_prefix": self.command_prefix,
             "command": self.command(self.initial_chain),
