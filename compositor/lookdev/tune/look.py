@@ -30,7 +30,9 @@ class Look:
     def __str__(self) -> str:
         if len(self.chains) == 1 and self.knots is None:
             return str(self.chains[0])
-        text = "; ".join(str(c) for c in self.chains)
+        # "(no filters)" for an empty chain: the text goes in an HTTP header, which drops the
+        # blank a last empty chain would leave.
+        text = "; ".join(str(c) or "(no filters)" for c in self.chains)
         return text if self.knots is None else f"{text}; knots={','.join(f'{k:g}' for k in self.knots)}"
 
 

@@ -70,7 +70,7 @@ def test_each_light_has_its_own_chain(lights):
     ):
         status, headers, body = render(tuner, frame=2, chains=json.dumps(chains))
         assert status == 200, body
-        assert headers["X-Bary-Look"] == "; ".join(chains)
+        assert headers["X-Bary-Look"] == "; ".join(c or "(no filters)" for c in chains)
         want = display_codes(lights_reference(t0, t1, weights, "normalize"))
         assert np.abs(decode_png(body) - want).max() <= 0.5 + 1e-3, chains
     # Without chains, the started look; T1 and W are the first light's.

@@ -1,6 +1,7 @@
 // bary-comp tune: edits W chains and shows the server's renders of them, still or in playback.
 //
-// Two chains live here as [{name, values}], A and B; the controls edit one of them. Paused,
+// Two looks live here, A and B: a chain ([{name, values}]) per weight (one, W, for T0, T1 and W;
+// one per light for several lights) and a ramp's knots; the controls edit one of them. Paused,
 // every change turns the chains into filtergraph text and asks the server for the visible
 // views of the current frame: a proxy first where the preview is smaller than the frame (the
 // chain run on downscaled inputs, fast), then the exact view. One request set is in flight at
@@ -14,7 +15,8 @@
 const $ = (id) => document.getElementById(id);
 const SIDES = ["A", "B"];
 const state = {
-  frames: [], chains: { A: [], B: [] }, edit: "A", filters: {}, presets: [], prefix: "",
+  frames: [], chains: { A: [[]], B: [[]] }, edit: "A", filters: {}, presets: [], prefix: "",
+  weights: [{ label: "W", light: null }], weight: 0, ramp: null, knots: { A: null, B: null },
   canonical: { A: "", B: "" }, fps: 24, frameWidth: 0, width: 0, inIndex: 0, outIndex: 0, split: 0.5,
   inputAt: null,
 };
@@ -41,8 +43,13 @@ function showError(message) {
   document.body.dataset.error = message ? "1" : "0";
 }
 
+// The chain the controls add filters and presets to: that of the edited side's chosen weight.
 function edited() {
-  return state.chains[state.edit];
+  return state.chains[state.edit][state.weight];
+}
+
+function several() {
+  return state.weights.length > 1;
 }
 
 // ---- chain text -------------------------------------------------------------------------
@@ -53,15 +60,28 @@ function valueText(param, value) {
   return String(value).trim();
 }
 
-function chainText(side) {
-  return state.chains[side].map((f) => {
+function chainOf(list) {
+  return list.map((f) => {
     const decl = state.filters[f.name];
     const opts = decl.params.map((p) => `${p.name}=${valueText(p, f.values[p.name])}`);
     return opts.length ? `${f.name}=${opts.join(":")}` : f.name;
   }).join(",");
 }
 
+// The chain Save writes: the edited side's chain of the chosen weight.
+function chainText(side) {
+  return chainOf(state.chains[side][state.weight]);
+}
+
+// The query of a side's look: W's chain, or one chain per weight; and a ramp's knots.
+function lookQuery(side, q) {
+  if (several()) q.set("chains", JSON.stringify(state.chains[side].map(chainOf)));
+  else q.set("chain", chainOf(state.chains[side][0]));
+  if (state.ramp) q.set("knots", state.knots[side].join(","));
+}
+
 function commandFor(canonical) {
+  if (!state.prefix) return "(no command line for these inputs: see the Python API)";
   return state.prefix + (canonical ? ` -w "${canonical}"` : "");
 }
 
@@ -150,9 +170,11 @@ const PLAIN = new Set(["t0", "t1", "w"]);
 
 // A proxy comes as JPEG (encoded and decoded in a fraction of a PNG's time, and shown only until
 // the exact view replaces it, or for a frame of playback); the exact view as PNG.
-function renderURL(frame, text, view, { full = false, proxy = false } = {}) {
+function renderURL(frame, side, view, { full = false, proxy = false } = {}) {
   const plain = PLAIN.has(view);
-  const q = new URLSearchParams({ frame: String(frame), chain: plain ? "" : text, view });
+  const q = new URLSearchParams({ frame: String(frame), view });
+  if (plain) q.set("chain", "");
+  else lookQuery(side, q);
   if (full || state.width === "full") q.set("full", "1");
   else q.set("width", String(state.width));
   if (proxy && !plain) { q.set("proxy", "1"); q.set("format", "jpeg"); }
@@ -177,7 +199,8 @@ async function fetchImage(url) {
     throw new Error(data.error || `HTTP ${response.status}`);
   }
   return {
-    url, chain: response.headers.get("X-Bary-Chain") || "", proxy: response.headers.get("X-Bary-Proxy") === "1",
+    url, chain: response.headers.get("X-Bary-Look") || response.headers.get("X-Bary-Chain") || "",
+    proxy: response.headers.get("X-Bary-Proxy") === "1",
     blob: await response.blob(),
   };
 }
@@ -251,11 +274,11 @@ async function pump() {
   state.inputAt = null;
   const frame = currentFrame();
   const list = slots();
-  const texts = list.map((slot) => chainText(slot.side));
+  const sides = list.map((slot) => slot.side);
   try {
     const proxy = proxyHelps();
     let results = await Promise.all(list.map((slot, i) => fetchUnlessShown(
-      slot.img, renderURL(frame, texts[i], slot.view, { proxy }), renderURL(frame, texts[i], slot.view))));
+      slot.img, renderURL(frame, sides[i], slot.view, { proxy }), renderURL(frame, sides[i], slot.view))));
     if (player.playing) throw new Error("superseded");
     record("fetched", since);
     await paint(list, results);
@@ -266,7 +289,7 @@ async function pump() {
     if (proxied && !pending) {
       // The exact view of the same frame replaces the proxy, once the slider rests.
       results = await Promise.all(list.map((slot, i) => (results[i].proxy
-        ? fetchImage(renderURL(frame, texts[i], slot.view)) : results[i])));
+        ? fetchImage(renderURL(frame, sides[i], slot.view)) : results[i])));
       if (!pending && !player.playing) await paint(list, results);
     }
     if (!pending && !player.playing) {
@@ -276,7 +299,7 @@ async function pump() {
       }
       list.forEach((slot, i) => { if (!PLAIN.has(slot.view)) state.canonical[slot.side] = results[i].chain; });
       showChain();
-      $("full-link").href = renderURL(frame, texts[texts.length - 1], list[list.length - 1].view, { full: true });
+      $("full-link").href = renderURL(frame, sides[sides.length - 1], list[list.length - 1].view, { full: true });
       showError("");
       renders += 1;
       document.body.dataset.rendered = String(renders);
@@ -367,7 +390,7 @@ async function fetchAhead(index) {
   try {
     const list = slots();
     const frame = state.frames[index];
-    const results = await Promise.all(list.map((slot) => fetchImage(renderURL(frame, chainText(slot.side), slot.view,
+    const results = await Promise.all(list.map((slot) => fetchImage(renderURL(frame, slot.side, slot.view,
                                                                               { proxy: proxyHelps() }))));
     const urls = results.map((r) => URL.createObjectURL(r.blob));
     entry.urls = urls;
@@ -493,7 +516,7 @@ function setEdit(side) {
   state.edit = side;
   for (const s of SIDES) $(`edit-${s.toLowerCase()}`).setAttribute("aria-pressed", String(s === side));
   document.body.dataset.edit = side;
-  $("save").textContent = `Save ${side}`;
+  setSaveLabel();
   buildControls();
   showChain();
   if (side === "B" && !comparing()) { $("compare").value = "wipe"; applyLayout(); scheduleRender(); }
@@ -615,24 +638,23 @@ function paramRow(f, p) {
   return row;
 }
 
-function moveFilter(i, delta) {
+function moveFilter(list, i, delta) {
   const j = i + delta;
-  if (j < 0 || j >= edited().length) return;
-  [edited()[i], edited()[j]] = [edited()[j], edited()[i]];
+  if (j < 0 || j >= list.length) return;
+  [list[i], list[j]] = [list[j], list[i]];
   buildControls();
   scheduleRender();
 }
 
-function buildControls() {
-  const host = $("chain");
-  host.replaceChildren();
-  if (!edited().length) {
+// The controls of one chain (``list``, edited in place) into ``host``.
+function chainControls(list, host) {
+  if (!list.length) {
     const empty = document.createElement("p");
     empty.className = "muted";
     empty.textContent = "No filters: W is used as rendered. Add a filter or apply a preset.";
     host.append(empty);
   }
-  edited().forEach((f, i) => {
+  list.forEach((f, i) => {
     const decl = state.filters[f.name];
     const box = document.createElement("div");
     box.className = "filter";
@@ -643,9 +665,9 @@ function buildControls() {
     const title = document.createElement("b");
     title.textContent = `${i + 1}. ${f.name}`;
     head.append(title);
-    for (const [text, label, action] of [["\u2191", "move up", () => moveFilter(i, -1)],
-                                         ["\u2193", "move down", () => moveFilter(i, 1)],
-                                         ["\u2715", "remove", () => { edited().splice(i, 1); buildControls(); scheduleRender(); }]]) {
+    for (const [text, label, action] of [["\u2191", "move up", () => moveFilter(list, i, -1)],
+                                         ["\u2193", "move down", () => moveFilter(list, i, 1)],
+                                         ["\u2715", "remove", () => { list.splice(i, 1); buildControls(); scheduleRender(); }]]) {
       const b = document.createElement("button");
       b.textContent = text;
       b.title = label;
@@ -662,6 +684,78 @@ function buildControls() {
   });
 }
 
+// Several lights: a group of controls per light, labelled by its name; the chosen one is where
+// Add filter and Apply preset go (and what Save writes).
+function lightGroup(k) {
+  const weight = state.weights[k];
+  const group = document.createElement("fieldset");
+  group.className = "light";
+  group.dataset.light = weight.light || weight.label;
+  const legend = document.createElement("legend");
+  const pick = document.createElement("button");
+  pick.className = "side-button";
+  pick.textContent = weight.light || weight.label;
+  pick.title = `Add filter and Apply preset go to ${weight.label}`;
+  pick.setAttribute("aria-pressed", String(k === state.weight));
+  pick.addEventListener("click", () => { state.weight = k; buildControls(); setSaveLabel(); });
+  legend.append(pick);
+  group.append(legend);
+  chainControls(state.chains[state.edit][k], group);
+  return group;
+}
+
+// A ramp: a slider per painting's knot (the W value that gives it), kept strictly increasing.
+function knotControls(host) {
+  const knots = state.knots[state.edit];
+  const group = document.createElement("fieldset");
+  group.className = "knots";
+  const legend = document.createElement("legend");
+  legend.textContent = `ramp knots (${state.ramp.basis})`;
+  group.append(legend);
+  const lo = Math.min(0, knots[0]), hi = Math.max(1, knots[knots.length - 1]);
+  knots.forEach((value, k) => {
+    const row = document.createElement("div");
+    row.className = "param";
+    const label = document.createElement("label");
+    label.textContent = state.ramp.paintings[k];
+    const slider = document.createElement("input");
+    slider.type = "range";
+    slider.name = `knot-${k}`;
+    slider.dataset.knot = String(k);
+    slider.min = String(lo);
+    slider.max = String(hi);
+    slider.step = "0.01";
+    slider.value = String(value);
+    const shown = document.createElement("span");
+    shown.className = "unit";
+    shown.textContent = String(value);
+    slider.addEventListener("input", () => {
+      const below = k > 0 ? knots[k - 1] + 0.01 : -Infinity, above = k < knots.length - 1 ? knots[k + 1] - 0.01 : Infinity;
+      const v = Number(Math.min(above, Math.max(below, Number(slider.value))).toFixed(2));
+      slider.value = String(v);
+      knots[k] = v;
+      shown.textContent = String(v);
+      scheduleRender();
+    });
+    row.append(label, slider, shown);
+    group.append(row);
+  });
+  host.append(group);
+}
+
+function buildControls() {
+  const host = $("chain");
+  host.replaceChildren();
+  if (several()) state.weights.forEach((_, k) => host.append(lightGroup(k)));
+  else chainControls(edited(), host);
+  if (state.ramp) knotControls(host);
+}
+
+function setSaveLabel() {
+  const weight = several() ? ` ${state.weights[state.weight].label}` : "";
+  $("save").textContent = `Save ${state.edit}${weight}`;
+}
+
 function defaults(name) {
   const values = {};
   for (const p of state.filters[name].params) values[p.name] = Array.isArray(p.default) ? [...p.default] : p.default;
@@ -672,7 +766,7 @@ async function applyPreset() {
   const name = $("preset").value;
   try {
     const data = await getJSON(`/api/parse?${new URLSearchParams({ chain: name })}`);
-    state.chains[state.edit] = data.filters;
+    state.chains[state.edit][state.weight] = data.filters;
     buildControls();
     scheduleRender();
   } catch (err) {
@@ -732,14 +826,19 @@ async function init() {
   try {
     const [st, listing] = await Promise.all([getJSON("/api/state"), getJSON("/api/filters")]);
     state.frames = st.frames;
-    state.chains.A = st.filters;
+    state.weights = st.weights.map((w) => ({ label: w.label, light: w.light }));
+    state.chains.A = st.weights.map((w) => w.filters);
+    state.chains.B = st.weights.map(() => []);
+    state.ramp = st.ramp;
+    if (st.ramp) state.knots = { A: [...st.ramp.knots], B: [...st.ramp.knots] };
     state.prefix = st.command_prefix;
     state.canonical.A = st.chain;
     state.fps = st.fps;
     state.frameWidth = st.width;
     state.outIndex = st.frames.length - 1;
     for (const f of listing.filters) state.filters[f.name] = f;
-    $("inputs").textContent = `T0 ${st.inputs.T0} | T1 ${st.inputs.T1} | W ${st.inputs.W} | ${st.width}x${st.height}, ${st.fps} fps, blend ${st.blend_space} in ${st.working_space}`;
+    const named = Object.entries(st.inputs).map(([label, path]) => `${label} ${path}`).join(" | ");
+    $("inputs").textContent = `${named} | ${st.width}x${st.height}, ${st.fps} fps, blend ${st.blend_space} in ${st.working_space}`;
     resolutionOptions(st);
     const slider = $("frame");
     slider.max = String(Math.max(0, state.frames.length - 1));
@@ -764,11 +863,12 @@ async function init() {
     $("edit-b").addEventListener("click", () => setEdit("B"));
     $("b-from-a").addEventListener("click", () => {
       state.chains.B = structuredClone(state.chains.A);
+      if (state.ramp) state.knots.B = [...state.knots.A];
       if (!comparing()) { $("compare").value = "wipe"; applyLayout(); }
       buildControls();
       scheduleRender();
     });
-    $("b-none").addEventListener("click", () => { state.chains.B = []; buildControls(); scheduleRender(); });
+    $("b-none").addEventListener("click", () => { state.chains.B = state.weights.map(() => []); buildControls(); scheduleRender(); });
     $("resolution").addEventListener("change", () => {
       state.width = $("resolution").value === "full" ? "full" : Number($("resolution").value);
       scheduleRender();
