@@ -75,10 +75,6 @@ def setting(name: str, type_: Any, default: Any, help: str, *decls: str, **typer
     return Param(name, type_, default, help, decls, True, False, typer_kw)
 
 
-def arg(name: str, help: str) -> Param:
-    return Param(name, str, REQUIRED, help, argument=True, typer_kw={"show_default": False})
-
-
 def command(params: Sequence[Param]) -> Callable[[Callable[[Namespace], None]], Callable[..., None]]:
     """Give ``body(args)`` the signature of ``params``: Typer builds the command from it and
     calls it with every parameter by name; ``body`` gets them as the attributes of ``args``."""
@@ -171,12 +167,6 @@ INPUTS_ARG = Param(
     "multilayer W. With --ramp: the paintings P0 ... P(N-1), then W.",
     argument=True,
     typer_kw={"metavar": "INPUTS", "show_default": False},
-)
-# preview and tune show one light: T0, T1 and W.
-PATHS = (
-    arg("t0", "T0, the shadow-type painting: a directory, a sequence pattern or a still image."),
-    arg("t1", "T1, the lit painting (same forms as T0)."),
-    arg("w", "W, the weights render (same forms as T0)."),
 )
 INPUT_FORMS = (
     opt(

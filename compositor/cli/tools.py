@@ -21,7 +21,6 @@ from compositor.cli.options import (
     INPUTS,
     INPUTS_ARG,
     MAX_PIXELS,
-    PATHS,
     PRESET,
     REQUIRED,
     W_FILTER,
@@ -113,11 +112,12 @@ def inspect_command(args: Namespace) -> None:
 
 
 PREVIEW = (
-    *PATHS,
+    INPUTS_ARG,
     opt("output", str, REQUIRED, "The contact sheet to write (.png).", "-o", "--output", show_default=False),
     opt("frame", list[int], REQUIRED, "Frame to show (repeatable: one row per frame).", "--frame", show_default=False),
     opt("compare", str | None, None, "A second W chain (filtergraph) shown beside the first, for a before/after."),
     *INPUTS,
+    *INPUT_FORMS,
     CLAMP_W,
     W_FILTER,
     CHAIN_FILE,
@@ -128,14 +128,16 @@ PREVIEW = (
 )
 
 
-@tools_app.command("preview")
+@tools_app.command("preview", cls=InputsCommand)
 @command(PREVIEW)
 def preview_command(args: Namespace) -> None:
-    """Write a PNG contact sheet of FRAME: T0, T1, W, W after the chain and the composite, labelled,
-    in display colour (decodes only that frame and the neighbours temporal filters need)."""
+    """Write a PNG contact sheet of FRAME: T0, T1, W, W after the chain and the composite (several
+    lights or a ramp: every painting and weight), labelled, in display colour (decodes only that
+    frame and the neighbours temporal filters need)."""
     import filters
+    from compositor.cli.inputs import inputs_from_args
     from compositor.errors import BaryCompError
-    from compositor.lookdev.preview import make_preview
+    from compositor.lookdev.preview import make_preview_for
 
     w_chain = build_chain(args.w_filter, args.chain, args.preset)
     second = None
@@ -146,10 +148,8 @@ def preview_command(args: Namespace) -> None:
             fail(f"--compare: {exc}", 2)
     opts = render_options(PREVIEW, args, chain=w_chain)
     try:
-        summary = make_preview(
-            args.t0,
-            args.t1,
-            args.w,
+        summary = make_preview_for(
+            inputs_from_args(args, opts),
             args.output,
             args.frame,
             opts,
@@ -167,8 +167,9 @@ def preview_command(args: Namespace) -> None:
 
 
 TUNE = (
-    *PATHS,
+    INPUTS_ARG,
     *INPUTS,
+    *INPUT_FORMS,
     CLAMP_W,
     W_FILTER,
     opt("chain", Path | None, None, "W chain file to start from and to save to (created on Save if missing)."),
@@ -189,13 +190,14 @@ TUNE = (
 )
 
 
-@tools_app.command("tune")
+@tools_app.command("tune", cls=InputsCommand)
 @command(TUNE)
 def tune_command(args: Namespace) -> None:
     """Tune the W chain live in a web page: sliders per filter parameter, frame scrubber, W / W after
     the chain / composite views, Save to a chain file. Prints the page's URL; Ctrl-C stops."""
     import shlex
 
+    from compositor.cli.inputs import inputs_from_args
     from compositor.errors import BaryCompError
     from compositor.lookdev.tune import TuneSession, serve
 
@@ -203,18 +205,17 @@ def tune_command(args: Namespace) -> None:
     start_file = chain if chain is not None and chain.exists() else None
     w_chain = build_chain(args.w_filter, start_file, args.preset)
     opts = render_options(TUNE, args, chain=w_chain)
-    t0, t1, w = args.t0, args.t1, args.w
     save_path = args.save or chain or Path("look.toml")
-    command_line = ["bary-comp", t0, t1, w, "-o", "out.mp4", *_render_args(opts)]
     try:
-        session = TuneSession(
-            t0,
-            t1,
-            w,
+        inputs = inputs_from_args(args, opts)
+        # The command the page completes with -w: T0 T1 W's (several lights set chains per light).
+        command_line = ["bary-comp", *args.inputs, "-o", "out.mp4", *_render_args(opts)]
+        session = TuneSession.for_inputs(
+            inputs,
             opts,
             save_path=save_path,
             preview_width=args.preview_width,
-            command_prefix=shlex.join(command_line),
+            command_prefix=shlex.join(command_line) if inputs.is_three and inputs.ramp is None else None,
         )
         code = serve(session, host=args.host, port=args.port, open_browser=not args.no_browser)
     except BaryCompError as exc:

@@ -201,3 +201,22 @@ def test_a_ramp_sheet_shows_its_paintings_and_a_compare_needs_one_weight(tmp_pat
         lit = light_inputs(base, lights, RenderOptions())
         make_preview_for(lit, str(tmp_path / "no.png"), [1], RenderOptions(), compare=filters.parse("invert"))
     assert not (tmp_path / "no.png").exists()
+
+
+def test_the_command_line_takes_lights_and_ramps(tmp_path):
+    from tests.compositor.pipeline.lights_refs import values, write_inputs
+
+    base, (key, rim) = write_inputs(tmp_path, ["key", "rim"], frames=(3,))
+    out = tmp_path / "lights.png"
+    r = run(base, "--light", f"key={key.painting},{key.weight}", "--light", f"rim={rim.painting},{rim.weight}",
+            "--light-filter", "rim=invert", "--frame", 3, "-o", out)  # fmt: skip
+    assert r.exit_code == 0, r.output
+    sheet = read_file(out)
+    assert sheet.shape[1] == _GAP + 8 * (16 + _GAP)
+    assert np.abs(tile(sheet, 0, 4) - display_codes(values(rim.weight, 3))).max() <= 1  # W:rim as read
+    out = tmp_path / "ramp.png"
+    r = run("--ramp", base, key.painting, rim.painting, key.weight, "--knots", "0,0.4,1", "--frame", 3, "-o", out)
+    assert r.exit_code == 0, r.output
+    assert read_file(out).shape[1] == _GAP + 6 * (16 + _GAP)  # P0, P1, P2, W, W after chain, composite
+    r = run(base, "--light", f"{key.painting},{key.weight}", "--frame", 3, "-o", tmp_path / "c.png", "--compare", "x")
+    assert r.exit_code == 2 and "--compare" in r.output

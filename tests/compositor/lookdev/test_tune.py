@@ -288,6 +288,31 @@ def test_cli_prints_url_and_stops_on_ctrl_c(seqs, tmp_path, inherited):
     assert "tuner stopped" in err and "Traceback" not in err
 
 
+def test_cli_tunes_several_lights(tmp_path):
+    from tests.compositor.pipeline.lights_refs import write_inputs
+
+    base, (key, rim) = write_inputs(tmp_path, ["key", "rim"], frames=(1,))
+    cmd = [sys.executable, "-m", "compositor", "tune", base, "--light", f"key={key.painting},{key.weight}"]
+    cmd += ["--light", f"rim={rim.painting},{rim.weight}", "--light-filter", "rim=invert", "--no-browser"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    try:
+        url = proc.stdout.readline().strip()
+        assert url.startswith("http://127.0.0.1:"), (url, proc.stderr.read() if proc.poll() is not None else "")
+        conn = http.client.HTTPConnection("127.0.0.1", int(url.rsplit(":", 1)[1].rstrip("/")), timeout=SAFETY_NET_S)
+        conn.request("GET", "/api/state")
+        state = json.loads(conn.getresponse().read())
+        conn.close()
+        assert [(w["light"], w["chain"]) for w in state["weights"]] == [("key", ""), ("rim", "invert")]
+        assert state["command_prefix"] == ""  # the page gives no one-chain command for several lights
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=SAFETY_NET_S)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert "tuner stopped" in err and "Traceback" not in err
+
+
 def test_cli_bad_inputs_exit_2(tmp_path):
     r = subprocess.run(
         [

@@ -81,7 +81,7 @@ function lookQuery(side, q) {
 }
 
 function commandFor(canonical) {
-  if (!state.prefix) return "(no command line for these inputs: see the Python API)";
+  if (!state.prefix) return "(a render command is shown for T0 T1 W; with several lights or a ramp, see the chains above)";
   return state.prefix + (canonical ? ` -w "${canonical}"` : "");
 }
 
