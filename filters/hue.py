@@ -40,8 +40,9 @@ class Hue(ParamFilter):
     def oklab_ab_matrix(self) -> np.ndarray | None:
         """The rotation of the Oklab (a, b) plane (``space=oklch``), else None (see
         ``filters.oklab_plane``)."""
-        if self.space != "oklch":
-            return None
+        return self._rotation() if self.space == "oklch" else None
+
+    def _rotation(self) -> np.ndarray:
         t = math.radians(math.remainder(self.shift_deg, 360.0))
         return np.array([[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]])
 
@@ -51,7 +52,7 @@ class Hue(ParamFilter):
             return w.copy()
         if self.space == "hsv":
             return colour.from_display(colour.hsv_hue_shift(colour.to_display(w, ctx), turn), ctx)
-        lin = colour.oklab_ab_transform(colour.to_linear(w, ctx), ctx.rgb_to_xyz, self.oklab_ab_matrix())
+        lin = colour.oklab_ab_transform(colour.to_linear(w, ctx), ctx.rgb_to_xyz, self._rotation())
         return colour.from_linear(lin, ctx)
 
 

@@ -39,7 +39,9 @@ class OklabPlane(Filter):
     def matrix(self) -> np.ndarray:
         ab = np.eye(2)
         for f in self.parts:
-            ab = f.oklab_ab_matrix() @ ab  # the later filter applies to the earlier one's result
+            m = _matrix_of(f)
+            assert m is not None, "only maps of the Oklab plane are fused"
+            ab = m @ ab  # the later filter applies to the earlier one's result
         return ab
 
     def apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
@@ -54,9 +56,10 @@ class OklabPlane(Filter):
         return ",".join(str(f) for f in self.parts)
 
 
-def _plane_map(f: Filter) -> bool:
-    matrix = getattr(f, "oklab_ab_matrix", None)
-    return matrix is not None and matrix() is not None
+def _matrix_of(f: Filter) -> np.ndarray | None:
+    """The filter's map of the Oklab (a, b) plane, None when it offers none."""
+    method = getattr(f, "oklab_ab_matrix", None)
+    return None if method is None else method()
 
 
 def fuse_oklab_plane(chain: Chain) -> Chain:
@@ -65,7 +68,7 @@ def fuse_oklab_plane(chain: Chain) -> Chain:
     out: list[Filter] = []
     run: list[Filter] = []
     for f in [*chain, None]:
-        if f is not None and _plane_map(f):
+        if f is not None and _matrix_of(f) is not None:
             run.append(f)
             continue
         out.extend([OklabPlane(tuple(run))] if len(run) > 1 else run)

@@ -45,7 +45,7 @@ class Saturation(ParamFilter):
             return w.copy()
         if self.space == "hsv":
             return colour.from_display(colour.hsv_saturation(colour.to_display(w, ctx), self.factor), ctx)
-        lin = colour.oklab_ab_transform(colour.to_linear(w, ctx), ctx.rgb_to_xyz, self.oklab_ab_matrix())
+        lin = colour.oklab_ab_transform(colour.to_linear(w, ctx), ctx.rgb_to_xyz, np.eye(2) * self.factor)
         return colour.from_linear(lin, ctx)
 
 
