@@ -13,6 +13,10 @@ pixels); only the finished stage is downscaled for the page, in the working spac
 averaging of light) and then converted to display, so a preview pixel is the mean of the light
 of the rendered pixels it covers and a full-resolution view is the render's pixels. Proxies
 (``proxy.py``) run the chain on downscaled inputs instead: the page shows one first.
+
+With several lights or a ramp (:meth:`TuneSession.for_inputs`) the page asks for a look
+(``look.py``: a chain per weight, a ramp's knots) where it asks for W's chain otherwise; the
+views T0, T1 and W show the base, the first painting and the first weight.
 """
 
 from __future__ import annotations
