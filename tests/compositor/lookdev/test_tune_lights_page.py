@@ -53,6 +53,8 @@ def test_a_group_of_controls_per_light(browser, lights):
     assert [g.find_element(By.TAG_NAME, "legend").text for g in groups] == ["key", "rim"]
     assert [f.get_attribute("data-filter") for f in groups[1].find_elements(By.CSS_SELECTOR, ".filter")] == ["invert"]
     assert not groups[0].find_elements(By.CSS_SELECTOR, ".filter")
+    captions = [c.text for c in browser.find_elements(By.CSS_SELECTOR, "#images figure:not([hidden]) figcaption")]
+    assert captions == ["W:key", "W:key as blended", "composite"]  # the views show the first light
     shows(browser, display_codes(lights_reference(t0, t1, [w_key, 1 - w_rim], "normalize")))
 
     # The first light is chosen: a filter added goes to key's chain.

@@ -838,6 +838,14 @@ async function init() {
     state.outIndex = st.frames.length - 1;
     for (const f of listing.filters) state.filters[f.name] = f;
     const named = Object.entries(st.inputs).map(([label, path]) => `${label} ${path}`).join(" | ");
+    if (several()) {
+      // The views T1 and W show the first light's painting and weight (W as blended: after its
+      // chain and the weight policy).
+      const caption = (view, text) => { document.querySelector(`figure[data-view="${view}"] figcaption`).textContent = text; };
+      caption("w", state.weights[0].label);
+      caption("w_filtered", `${state.weights[0].label} as blended`);
+      caption("t1", Object.keys(st.inputs)[1]);
+    }
     $("inputs").textContent = `${named} | ${st.width}x${st.height}, ${st.fps} fps, blend ${st.blend_space} in ${st.working_space}`;
     resolutionOptions(st);
     const slider = $("frame");
