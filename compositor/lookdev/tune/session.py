@@ -221,8 +221,11 @@ class TuneSession:
         return dataclasses.replace(self.initial_look, chains=(chain, *self.initial_look.chains[1:]))
 
     def command(self, chain) -> str:
-        """The render command line that gives this chain's look."""
+        """The render command line that gives this chain's look ("" without a command prefix:
+        several lights and ramps set a chain per light)."""
         text = str(chain)
+        if not self.command_prefix:
+            return ""
         return self.command_prefix + (f' -w "{text}"' if text else "")
 
     def frame_number(self, text: str | None) -> int:
@@ -422,7 +425,9 @@ class TuneSession:
             "saved": str(self.save_path),
             "chain": str(chain),
             "command": self.command(chain),
-            "chain_file_command": f"{self.command_prefix} --chain {shlex.quote(str(self.save_path))}",
+            "chain_file_command": f"{self.command_prefix} --chain {shlex.quote(str(self.save_path))}"
+            if self.command_prefix
+            else "",
         }
 
 
