@@ -154,7 +154,6 @@ class TuneSession:
         }
         self.save_path = Path(save_path)
         self.preview_width = int(preview_width)
-        self.inputs = tuple(spec.path for spec in specs)
         self.command_prefix = command_prefix
         self._views = ByteLRU(view_budget, lambda image: image.nbytes)
         self._stages = ByteLRU(_STAGE_BUDGET, _stage_bytes)
@@ -200,10 +199,10 @@ class TuneSession:
 
     def _knots(self, text: str | None) -> tuple[float, ...] | None:
         ramp = self.plan.specs.ramp
-        if text is None or ramp is None:
-            if text is not None:
-                raise RequestError("knots: these inputs are not a ramp")
+        if text is None:
             return self.initial_look.knots
+        if ramp is None:
+            raise RequestError("knots: these inputs are not a ramp")
         try:
             knots = tuple(float(k) for k in text.split(","))
         except ValueError:
