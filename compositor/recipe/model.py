@@ -78,6 +78,8 @@ SETTINGS: tuple[Setting, ...] = (
     Setting("crf", "output", "int", low=0, high=63),
     Setting("codec", "output", CodecName, optional=True),
     Setting("encoder_preset", "output", "str"),
+    Setting("encoder_threads", "output", "int", low=0),
+    Setting("encoder_lookahead_frames", "output", "int", optional=True, low=0, high=250),
 )
 
 #: The per-input fields of RenderOptions: written in ``[inputs]`` beside the input they belong to.

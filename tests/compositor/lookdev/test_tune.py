@@ -31,6 +31,7 @@ from compositor.lookdev.tune.server import url_of
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.plan import make_plan
 from compositor.pipeline.runner import FrameRenderer
+from compositor.pipeline.sinks import encode_pixels
 from tests.environment import unavailable
 from tests.filters import references as ref
 
@@ -53,7 +54,7 @@ def decode_png(data: bytes) -> np.ndarray:
 
 def direct_composite(root, chain_text: str, frame: int, tmp_path) -> np.ndarray:
     """The composite of ``frame`` as an 8-bit sRGB PNG render stores it (FrameRenderer.stages,
-    then its encode), apart from the tuner."""
+    then the render's encode_pixels), apart from the tuner."""
     plan = make_plan(
         str(root / "T0"),
         str(root / "T1"),
@@ -62,7 +63,7 @@ def direct_composite(root, chain_text: str, frame: int, tmp_path) -> np.ndarray:
         RenderOptions(chain=filters.parse(chain_text)),
     )
     renderer = FrameRenderer(plan)
-    return renderer.encode(renderer.stages(frame))[:, :, :3]
+    return encode_pixels(plan.output, renderer.stages(frame))[:, :, :3]
 
 
 class Tuner:

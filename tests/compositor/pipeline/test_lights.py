@@ -4,16 +4,17 @@ the three-input render, each weight has its own chain."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 
 import numpy as np
 import pytest
 
-from compositor.pipeline import runner
+from compositor.pipeline import banded
 from compositor.pipeline.inputs import Light, light_inputs, three_inputs
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.plan import make_plan, make_plan_for, plan_for
-from compositor.pipeline.runner import FrameRenderer, FrameStages, run_plan
+from compositor.pipeline.runner import FrameStages, run_plan
 from tests.compositor.pipeline.lights_refs import (
     FRAMES,
     lights_reference,
@@ -131,12 +132,19 @@ def test_stages_list_every_painting_and_weight(tmp_path):
     assert stages["weights_filtered"][0].max() <= 1.0
 
 
-def test_banded_lights_equal_whole_frames(tmp_path, monkeypatch):
-    monkeypatch.setattr(runner, "BAND_ROWS", 4)  # three bands per 12-row frame
+@pytest.mark.parametrize(
+    "chains",
+    [(None, None), ("blur=sigma_px=1.5", "temporal=radius_frames=1,dither=dot_px=3")],
+    ids=["no-chain", "halo-and-temporal"],
+)
+def test_banded_lights_equal_whole_frames(tmp_path, monkeypatch, chains):
+    monkeypatch.setattr(banded, "BAND_ROWS", 4)  # three bands per 12-row frame
+    monkeypatch.setattr(banded, "HALO_FACTOR", 1)
     base, lights = write_inputs(tmp_path, ["key", "rim"])
+    lights = [dataclasses.replace(light, chain=c) for light, c in zip(lights, chains, strict=True)]
     inputs = light_inputs(base, lights, RenderOptions())
     render(inputs, tmp_path / "banded" / "c.####.exr")
-    monkeypatch.setattr(FrameRenderer, "streams_in_bands", lambda self: False)
+    monkeypatch.setenv(banded.WHOLE_FRAMES_ENV, "1")
     render(inputs, tmp_path / "whole" / "c.####.exr")
     for f in FRAMES:
         name = f"c.{f:04d}.exr"
