@@ -26,12 +26,12 @@ import numpy as np
 import pytest
 
 import filters
-from compositor.io.dtype import to_uint
 from compositor.lookdev.tune import TuneSession, make_server
 from compositor.lookdev.tune.server import url_of
 from compositor.pipeline.options import RenderOptions
 from compositor.pipeline.plan import make_plan
 from compositor.pipeline.runner import FrameRenderer
+from compositor.pipeline.sinks import encode_pixels
 from tests.environment import unavailable
 from tests.filters import references as ref
 
@@ -53,28 +53,32 @@ def decode_png(data: bytes) -> np.ndarray:
 
 
 def direct_composite(root, chain_text: str, frame: int, tmp_path) -> np.ndarray:
-    """The composite of ``frame`` computed through FrameRenderer.stages, apart from the tuner."""
+    """The composite of ``frame`` as an 8-bit sRGB PNG render stores it (FrameRenderer.stages,
+    then the render's encode_pixels), apart from the tuner."""
     plan = make_plan(
         str(root / "T0"),
         str(root / "T1"),
         str(root / "W"),
-        str(tmp_path / "none" / "c.####.exr"),
+        str(tmp_path / "none" / "c.####.png"),
         RenderOptions(chain=filters.parse(chain_text)),
     )
     renderer = FrameRenderer(plan)
-    shown = renderer.to_display(renderer.stages(frame)["composite"])
-    return to_uint(shown, 8)
+    return encode_pixels(plan.output, renderer.stages(frame))[:, :, :3]
 
 
 class Tuner:
-    def __init__(self, root, tmp_path, chain="blur=sigma_px=1.0", preview_width=640):
+    """The tuner's server on ``root``'s T0, T1 and W folders (``inputs``: three other paths,
+    video files)."""
+
+    def __init__(self, root, tmp_path, chain="blur=sigma_px=1.0", preview_width=640, inputs=None):
         self.root = root
         self.save_path = tmp_path / "look.toml"
         opts = RenderOptions(chain=filters.parse(chain))
+        t0, t1, w = inputs or (root / "T0", root / "T1", root / "W")
         self.session = TuneSession(
-            str(root / "T0"),
-            str(root / "T1"),
-            str(root / "W"),
+            str(t0),
+            str(t1),
+            str(w),
             opts,
             save_path=self.save_path,
             preview_width=preview_width,
@@ -282,6 +286,31 @@ def test_cli_prints_url_and_stops_on_ctrl_c(seqs, tmp_path, inherited):
             proc.kill()
             proc.communicate()
     assert proc.returncode == 0, err
+    assert "tuner stopped" in err and "Traceback" not in err
+
+
+def test_cli_tunes_several_lights(tmp_path):
+    from tests.compositor.pipeline.lights_refs import write_inputs
+
+    base, (key, rim) = write_inputs(tmp_path, ["key", "rim"], frames=(1,))
+    cmd = [sys.executable, "-m", "compositor", "tune", base, "--light", f"key={key.painting},{key.weight}"]
+    cmd += ["--light", f"rim={rim.painting},{rim.weight}", "--light-filter", "rim=invert", "--no-browser"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    try:
+        url = proc.stdout.readline().strip()
+        assert url.startswith("http://127.0.0.1:"), (url, proc.stderr.read() if proc.poll() is not None else "")
+        conn = http.client.HTTPConnection("127.0.0.1", int(url.rsplit(":", 1)[1].rstrip("/")), timeout=SAFETY_NET_S)
+        conn.request("GET", "/api/state")
+        state = json.loads(conn.getresponse().read())
+        conn.close()
+        assert [(w["light"], w["chain"]) for w in state["weights"]] == [("key", ""), ("rim", "invert")]
+        assert state["command_prefix"] == ""  # the page gives no one-chain command for several lights
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=SAFETY_NET_S)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
     assert "tuner stopped" in err and "Traceback" not in err
 
 
