@@ -105,6 +105,11 @@ class Footprint:
     finite_only:
         The band form holds for frames without NaN/Inf only: a non-finite pixel is filled with
         its channel's finite mean over the whole frame before its neighbours read it.
+    halo_read_only:
+        The filter reads its halo rows but filters only the rows it makes exact, so a short
+        band costs it no more per row than a tall one (the band form of the large Gaussian).
+        A chain of several filters never is: each filter but the last works on the halo of
+        the ones after it, and the last one on the halo rows the others leave inexact.
     """
 
     rows: int = 0
@@ -112,6 +117,7 @@ class Footprint:
     reason: str = ""
     by: str = ""
     finite_only: bool = False
+    halo_read_only: bool = False
 
     @property
     def pointwise(self) -> bool:

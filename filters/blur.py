@@ -70,8 +70,12 @@ def band_radius_px(sigma: float) -> int:
     return int(math.ceil(_BAND_SIGMAS * sigma))
 
 
-#: Output rows per matrix product of the band form's vertical pass.
-_BAND_BLOCK_ROWS = 256
+#: Rows (and columns) of output per matrix product of the band form: each product reads
+#: ``2 r`` more, so small blocks waste fewer multiplications; below 64 BLAS slows down.
+_BAND_BLOCK = 64
+#: Columns per strip of the band form: a strip's passes hold the band's rows of these columns
+#: (and ``r`` more each side), so the working set of a band is its rows x this, not x the width.
+_BAND_STRIP_COLS = 2048
 
 
 @lru_cache(maxsize=8)
@@ -83,7 +87,7 @@ def _band_taps(sigma: float) -> np.ndarray:
     return (g / g.sum()).astype(np.float32)
 
 
-@lru_cache(maxsize=8)
+@lru_cache(maxsize=16)
 def _band_toeplitz(sigma: float, rows: int) -> np.ndarray:
     """``rows x (rows + 2 r)``: row ``i`` holds the taps from column ``i`` on."""
     g = _band_taps(sigma)
@@ -93,31 +97,54 @@ def _band_toeplitz(sigma: float, rows: int) -> np.ndarray:
     return out
 
 
-def _gaussian_band(x: np.ndarray, sigma: float) -> np.ndarray:
+def _tap_rows(x: np.ndarray, r: int, i0: int, m: int, n: int, offset: int) -> np.ndarray:
+    """The rows of ``x`` that outputs ``[i0, i0 + m)`` of a convolution of radius ``r`` down
+    axis 0 read, on a line of ``n`` samples reflected at its ends (period ``2 n``: the DCT's
+    even extension) of which ``x`` holds ``[offset, offset + len(x))``: a view inside, a
+    copy where the taps reach past an end."""
+    if i0 - r >= offset and i0 + m + r <= min(n, offset + len(x)):
+        return x[i0 - r - offset : i0 + m + r - offset]
+    i = np.arange(i0 - r, i0 + m + r) % (2 * n)
+    return x[np.where(i >= n, 2 * n - 1 - i, i) - offset]
+
+
+def _gaussian_band(x: np.ndarray, sigma: float, lo: int, hi: int) -> np.ndarray:
     """The band form of a Gaussian above ``_DCT_SIGMA``: the sampled kernel truncated at
     ``band_radius_px``, reflected borders (reflected again where the band is shorter than the
-    kernel, as the DCT's even extension is). Along the rows OpenCV's separable filter; down
-    the columns matrix products over reflected rows, as OpenCV's vertical pass of a long
-    float kernel is several times slower than BLAS."""
-    import cv2
+    kernel, as the DCT's even extension is). Only rows ``[lo, hi)`` are blurred, down the
+    columns first, so the halo rows are read but never filtered along; the rows outside are
+    ``x``'s own (a band's inner halo, which no kept row of the band depends on).
 
-    g = _band_taps(sigma)
-    r = (len(g) - 1) // 2
+    Both passes are matrix products with the taps (OpenCV's pass of a long float kernel is
+    several times slower than BLAS), over strips of ``_BAND_STRIP_COLS`` columns (read with
+    ``r`` columns either side) and blocks of ``_BAND_BLOCK`` rows. The pass down the columns
+    gives each block transposed, columns first, which is the layout the pass along the rows
+    needs."""
+    r = band_radius_px(sigma)
     h, w, c = x.shape
-    rows = as3d(cv2.sepFilter2D(x, -1, g, np.ones(1, np.float32), borderType=cv2.BORDER_REFLECT)).reshape(h, w * c)
-    out = np.empty((h, w * c), np.float32)
-    for i0 in range(0, h, _BAND_BLOCK_ROWS):
-        n = min(_BAND_BLOCK_ROWS, h - i0)
-        if i0 >= r and i0 + n + r <= h:
-            block = rows[i0 - r : i0 + n + r]
-        else:  # the rows reflected at the band's edges (period 2 h: the DCT's even extension)
-            i = np.arange(i0 - r, i0 + n + r) % (2 * h)
-            block = rows[np.where(i >= h, 2 * h - 1 - i, i)]
-        np.matmul(_band_toeplitz(float(sigma), n), block, out=out[i0 : i0 + n])
-    return out.reshape(h, w, c)
+    out = np.empty_like(x)
+    out[:lo], out[hi:] = x[:lo], x[hi:]
+    for x0 in range(0, w, _BAND_STRIP_COLS):
+        x1 = min(w, x0 + _BAND_STRIP_COLS)
+        c0, c1 = max(0, x0 - r), min(w, x1 + r)  # the columns this strip reads
+        strip = x[:, c0:c1].reshape(h, -1)
+        along = np.empty((x1 - x0, c * _BAND_BLOCK), np.float32)
+        for i0 in range(lo, hi, _BAND_BLOCK):
+            m = min(_BAND_BLOCK, hi - i0)
+            down = (_tap_rows(strip, r, i0, m, h, 0).T @ _band_toeplitz(float(sigma), m).T).reshape(c1 - c0, c * m)
+            for j0 in range(x0, x1, _BAND_BLOCK):
+                k = min(_BAND_BLOCK, x1 - j0)
+                taps = _band_toeplitz(float(sigma), k)
+                np.matmul(taps, _tap_rows(down, r, j0, k, w, c0), out=along[j0 - x0 : j0 - x0 + k, : c * m])
+            out[i0 : i0 + m, x0:x1] = along[:, : c * m].reshape(x1 - x0, c, m).transpose(2, 0, 1)
+    return out
 
 
-def _linear_filter(kind: str, sigma: float, band: bool = False) -> Callable[[np.ndarray], np.ndarray] | None:
+def _linear_filter(
+    kind: str, sigma: float, band: tuple[int, int] | None = None
+) -> Callable[[np.ndarray], np.ndarray] | None:
+    """The blur of ``kind``; ``band``: the rows ``[lo, hi)`` of a band that its footprint makes
+    exact (the band form of a Gaussian above ``_DCT_SIGMA`` blurs only those)."""
     import cv2
 
     if kind == "box":
@@ -126,12 +153,13 @@ def _linear_filter(kind: str, sigma: float, band: bool = False) -> Callable[[np.
             return None
         return lambda x: as3d(cv2.blur(x, (k, k), borderType=cv2.BORDER_REFLECT))
     if sigma > _DCT_SIGMA:
-        if not band:
+        if band is None:
             return lambda x: _gaussian_dct(x, sigma)
         # The band form: the sampled Gaussian truncated at band_radius_px, reflected (and
         # reflected again, as the DCT's even extension is, where a frame is smaller than the
         # kernel): equal to the DCT path within float32 rounding on the rows the halo covers.
-        return lambda x: _gaussian_band(x, sigma)
+        lo, hi = band
+        return lambda x: _gaussian_band(x, sigma, lo, hi)
     ksize = 2 * int(math.ceil(4.0 * sigma)) + 1
     if ksize == 1:  # pragma: no cover - sigma_px > 0 always gives ksize >= 3
         return None
@@ -182,7 +210,8 @@ class Blur(ParamFilter):
         frame (normalised convolution divides by a kernel sum of about 1); above 10 px the
         whole frame is blurred untruncated in the DCT domain and a band by the kernel truncated
         at ``ceil(6 sigma_px)`` (its halo), within 3e-6 (each is within 1e-6 of the exact
-        blur); whole-frame when that halo is over a quarter of the frame height. ``box`` halo ``width // 2``, within 1e-6 (running
+        blur), its halo rows read and not filtered (``halo_read_only``); whole-frame when
+        that halo is over a quarter of the frame height. ``box`` halo ``width // 2``, within 1e-6 (running
         sums). ``median`` halo ``round(sigma_px)``, bit-identical; ``guided`` halo
         ``2 round(sigma_px)`` (two box means), within 1e-6; both on finite frames only (a
         non-finite pixel is filled with the frame's mean for its neighbours). ``bilateral``:
@@ -199,7 +228,7 @@ class Blur(ParamFilter):
                         f"reads {rows} rows above and below a band: most of a frame of "
                         f"{height} rows, which the DCT path blurs faster whole",
                     )
-                return Footprint(rows=rows)
+                return Footprint(rows=rows, halo_read_only=True)
             return Footprint(rows=int(math.ceil(4.0 * self.sigma_px)))
         if self.kind == "box":
             return Footprint(rows=box_width(self.sigma_px) // 2)
@@ -245,8 +274,15 @@ class Blur(ParamFilter):
         return colour.from_display(restore_nonfinite(out, d, bad), ctx)
 
     def _linear(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
-        # A band (ctx.frame_height set) of a Gaussian above _DCT_SIGMA takes the band form.
-        run = _linear_filter(self.kind, self.sigma_px, band=bool(ctx.frame_height))
+        # A band (ctx.frame_height set) of a Gaussian above _DCT_SIGMA takes the band form, on
+        # the rows its halo makes exact: all but the halo at the band's inner edges.
+        band = None
+        if ctx.frame_height and self.kind == "gaussian" and self.sigma_px > _DCT_SIGMA:
+            h, r = w.shape[0], band_radius_px(self.sigma_px)
+            lo = r if ctx.row0 > 0 else 0
+            hi = h - r if ctx.row0 + h < ctx.frame_height else h
+            band = (lo, max(lo, hi))
+        run = _linear_filter(self.kind, self.sigma_px, band=band)
         if run is None:
             return w.copy()
         lin = np.ascontiguousarray(colour.to_linear(w, ctx))
@@ -259,7 +295,14 @@ class Blur(ParamFilter):
             den = run(ok)
             out = np.where(den > 1e-6, num / np.maximum(den, np.float32(1e-6)), lin)
             out = restore_nonfinite(out, lin, bad)
-        return colour.from_linear(out, ctx)
+        if band is None:
+            return colour.from_linear(out, ctx)
+        # The inner halo rows stay W's own: encoding them (display blend space) would cost
+        # each band its halo again.
+        lo, hi = band
+        out[lo:hi] = colour.from_linear(out[lo:hi], ctx)
+        out[:lo], out[hi:] = w[:lo], w[hi:]
+        return out
 
     def _guided(self, src: np.ndarray, w: np.ndarray, ctx: FrameContext, radius: int) -> np.ndarray:
         # One-channel guides only: OpenCV's three-channel guide path degrades to a plain box

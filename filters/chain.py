@@ -83,8 +83,10 @@ class Chain:
         """The filters' footprints combined: halos add up (each filter's output is exact on
         fewer rows of the band than its input), and any whole-frame filter makes the chain
         whole-frame, naming the first such filter in ``by``."""
-        fp = Footprint()
-        for f in self.filters:
+        if not self.filters:
+            return Footprint()
+        fp = self.filters[0].footprint(height, width)
+        for f in self.filters[1:]:
             fp = fp.then(f.footprint(height, width))
         return fp
 

@@ -53,7 +53,9 @@ BAND_ROWS = 128
 BAND_PIXELS = 128 * 1920
 MIN_BAND_ROWS = 16
 # With a halo, a band's own rows are at least this many times the halo, so that the rows read
-# twice (the halo) cost at most half as much again as the band itself.
+# twice (the halo) cost at most half as much again as the band itself. Not where the halo is
+# read and not filtered (``Footprint.halo_read_only``: the large Gaussian): there the halo costs
+# memory only, and the bands keep the pixel budget.
 HALO_FACTOR = 4
 # Frames rendered together, band by band, when the chain is temporal: the neighbours of the
 # frames at a group's ends are read again by the next group, (group + 2 radius) / group times
@@ -81,14 +83,17 @@ def chunk_rows(inputs: Mapping[str, InputPlan]) -> int:
 
 def chains_footprint(chains: Sequence[Chain], height: int, width: int) -> Footprint:
     """The footprint of the weights' chains on frames of ``height x width``: the largest halo;
-    whole-frame (named by its filter) if one of them is."""
-    rows = 0
+    whole-frame (named by its filter) if one of them is; ``halo_read_only`` if it is for every
+    chain (each chain runs on the rows of the largest halo)."""
+    rows, read_only = 0, True
     for chain in chains:
-        fp = chain.footprint(height, width) if chain else Footprint()
+        if not chain:
+            continue
+        fp = chain.footprint(height, width)
         if fp.whole_frame:
             return fp
-        rows = max(rows, fp.rows)
-    return Footprint(rows=rows)
+        rows, read_only = max(rows, fp.rows), read_only and fp.halo_read_only
+    return Footprint(rows=rows, halo_read_only=read_only and rows > 0)
 
 
 def whole_frame_reason(chains: Sequence[Chain], height: int, width: int) -> str | None:
@@ -114,12 +119,14 @@ class BandLayout:
     @classmethod
     def of(cls, chains: Sequence[Chain], height: int, width: int, chunk_rows: int = 1) -> BandLayout:
         """Bands of ``BAND_PIXELS`` pixels (``BAND_ROWS`` at most), at least ``HALO_FACTOR``
-        halos high, in whole compression chunks (``chunk_rows``: EXR PIZ/DWA chunks are 32 or
-        256 rows)."""
-        halo = chains_footprint(chains, height, width).rows
+        halos high unless the halo is read only, in whole compression chunks (``chunk_rows``:
+        EXR PIZ/DWA chunks are 32 or 256 rows)."""
+        fp = chains_footprint(chains, height, width)
+        halo = fp.rows
         budget = min(BAND_ROWS, max(MIN_BAND_ROWS, BAND_PIXELS // max(1, width)))
         budget = -(-budget // chunk_rows) * chunk_rows
-        rows = -(-max(budget, HALO_FACTOR * halo) // chunk_rows) * chunk_rows
+        least = 0 if fp.halo_read_only else HALO_FACTOR * halo
+        rows = -(-max(budget, least) // chunk_rows) * chunk_rows
         radius = max((chain.radius_frames for chain in chains if chain), default=0)
         return cls(rows=rows, halo=halo, radius=radius, blend_rows=budget)
 

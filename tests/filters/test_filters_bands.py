@@ -8,6 +8,7 @@ Tolerances are those of docs/filters-in-bands.md: 0 means bit-identical.
 
 from __future__ import annotations
 
+import importlib
 import math
 
 import numpy as np
@@ -230,6 +231,32 @@ def test_large_gaussian_bands_equal_the_dct_path(sigma_px, special):
             assert_same(forced_bands(f, w, ctx, band_rows, halo), want, 3e-6)
             if not fp.whole_frame:
                 assert_same(run_in_bands(f, w, ctx, band_rows=band_rows), want, 3e-6)
+
+
+@pytest.mark.parametrize("blend_space", ["linear", "display"])
+@pytest.mark.parametrize("special", [False, True], ids=["finite", "nan-inf"])
+def test_large_gaussian_band_form_in_strips_and_blocks(monkeypatch, special, blend_space):
+    # The band form blurs in strips of columns (each read with the halo's columns either
+    # side) and blocks of rows; small strips and blocks put their edges all over a small frame.
+    # Only the rows a band keeps are blurred and encoded (display blend space).
+    blur = importlib.import_module("filters.blur")
+    monkeypatch.setattr(blur, "_BAND_STRIP_COLS", 16)
+    monkeypatch.setattr(blur, "_BAND_BLOCK", 5)
+    f = F.Blur(sigma_px=10.5)
+    ctx = FrameContext(blend_space=blend_space)
+    w = np.concatenate([np.concatenate([frame(14, 3, special)] * 9)[:301]] * 2, axis=1)[:, :90]
+    want = f(w, ctx)
+    for band_rows in (1, 16, 64):
+        assert_same(run_in_bands(f, w, ctx, band_rows=band_rows), want, 3e-6)
+
+
+def test_only_the_large_gaussian_alone_reads_its_halo_without_filtering_it():
+    # Short bands cost the band form of the large Gaussian nothing more per row: it filters
+    # only the rows its halo makes exact. Any other filter, or a chain, works on the halo.
+    assert F.Blur(sigma_px=12.0).footprint(1080, 1920).halo_read_only
+    assert not F.Blur(sigma_px=10.0).footprint(1080, 1920).halo_read_only
+    assert not F.parse("blur=sigma_px=12,levels=gamma=2").footprint(1080, 1920).halo_read_only
+    assert not F.parse("blur=sigma_px=12,blur=sigma_px=11").footprint(1080, 1920).halo_read_only
 
 
 def test_scanned_paper_in_bands(tmp_path):

@@ -153,6 +153,17 @@ def test_inspect_names_the_bands(tmp_path, monkeypatch):
     assert f"in bands of {banded.BAND_ROWS} rows, reading 12 rows above and below" in format_report(report)
 
 
+def test_bands_are_short_where_the_halo_is_read_only():
+    # The large Gaussian reads its halo without filtering it: its bands keep the pixel budget
+    # at any width, so memory does not grow with the picture; other halos make bands 4 high.
+    soft = banded.BandLayout.of([F.parse("blur=sigma_px=12")], 4320, 7680)
+    assert (soft.rows, soft.halo) == (banded.BAND_PIXELS // 7680, 72)
+    chained = banded.BandLayout.of([F.parse("blur=sigma_px=12,levels=gamma=2")], 4320, 7680)
+    assert chained.rows == banded.HALO_FACTOR * 72
+    two = banded.BandLayout.of([F.parse("blur=sigma_px=12"), F.parse("blur=sigma_px=2")], 4320, 7680)
+    assert two.rows == banded.HALO_FACTOR * 72
+
+
 def test_temporal_groups_cover_the_frames_in_order_one_per_worker_at_least():
     layout = banded.BandLayout(rows=64, halo=0, radius=2, blend_rows=64)
     frames = list(range(1001, 1021))
