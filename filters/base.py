@@ -108,8 +108,8 @@ class Footprint:
     halo_read_only:
         The filter reads its halo rows but filters only the rows it makes exact, so a short
         band costs it no more per row than a tall one (the band form of the large Gaussian).
-        A chain of several filters never is: each filter but the last works on the halo of
-        the ones after it, and the last one on the halo rows the others leave inexact.
+        A chain of several filters never is: a filter before another one filters the later
+        one's halo, and a filter after the large Gaussian works on the band's halo rows too.
     """
 
     rows: int = 0
