@@ -41,7 +41,7 @@ tools_app = typer.Typer(no_args_is_help=True, **APP_SETTINGS)
 _RENDER_SETTINGS = (*INPUTS, CLAMP_W, FPS)
 
 
-def _render_args(options) -> list[str]:
+def render_settings_args(options) -> list[str]:
     """The render command's options that reproduce these input settings (non-defaults only)."""
     return render_args(_RENDER_SETTINGS, options)
 
@@ -175,6 +175,12 @@ TUNE = (
     opt("chain", Path | None, None, "W chain file to start from and to save to (created on Save if missing)."),
     PRESET,
     opt("save", Path | None, None, "Where Save writes the chain (default: the --chain file, else ./look.toml)."),
+    opt(
+        "save_recipe",
+        Path | None,
+        None,
+        "Where Save recipe writes the whole look, every input and chain (default: beside the chain file, NAME.recipe.toml).",
+    ),
     opt("port", int, 0, "Port to listen on (0: a free one).", min=0, max=65535),
     opt("host", str, "127.0.0.1", "Address to listen on; keep the loopback default unless you trust the network."),
     opt(
@@ -195,8 +201,6 @@ TUNE = (
 def tune_command(args: Namespace) -> None:
     """Tune the W chain live in a web page: sliders per filter parameter, frame scrubber, W / W after
     the chain / composite views, Save to a chain file. Prints the page's URL; Ctrl-C stops."""
-    import shlex
-
     from compositor.cli.inputs import inputs_from_args
     from compositor.errors import BaryCompError
     from compositor.lookdev.tune import TuneSession, serve
@@ -207,15 +211,12 @@ def tune_command(args: Namespace) -> None:
     opts = render_options(TUNE, args, chain=w_chain)
     save_path = args.save or chain or Path("look.toml")
     try:
-        inputs = inputs_from_args(args, opts)
-        # The command the page completes with -w: T0 T1 W's (several lights set chains per light).
-        command_line = ["bary-comp", *args.inputs, "-o", "out.mp4", *_render_args(opts)]
         session = TuneSession.for_inputs(
-            inputs,
+            inputs_from_args(args, opts),
             opts,
             save_path=save_path,
+            recipe_path=args.save_recipe,
             preview_width=args.preview_width,
-            command_prefix=shlex.join(command_line) if inputs.is_three and inputs.ramp is None else None,
         )
         code = serve(session, host=args.host, port=args.port, open_browser=not args.no_browser)
     except BaryCompError as exc:

@@ -11,7 +11,12 @@ Routes (exact paths; anything else is 404, so no path can reach a file outside t
   lights: ``chains=["TEXT", ...]`` (JSON, one per weight) instead of ``chain``; a ramp:
   ``knots=0,0.5,1``; ``X-Bary-Look`` holds them all;
 - ``GET /api/state``, ``GET /api/filters``, ``GET /api/parse?chain=TEXT``;
-- ``POST /api/save`` with JSON ``{"chain": TEXT}``: writes the chain file.
+- ``GET /api/command`` with the look of ``/render`` (``chain``, ``chains``, ``knots``): the
+  render command line of that look;
+- ``POST /api/save`` with JSON ``{"chain": TEXT}``: writes the chain file; with
+  ``{"target": "recipe", "chain": TEXT}`` or ``{"target": "recipe", "chains": [TEXT, ...],
+  "knots": "0,0.5,1"}``: writes the whole look as a recipe. The only two files ever written,
+  both named when the tuner started.
 
 Bad requests are 400 with ``{"error": message}``. The server binds to loopback by default and
 checks the Host header against the addresses it listens on (a web page elsewhere cannot reach
@@ -130,6 +135,11 @@ class TuneHandler(BaseHTTPRequestHandler):
                     self._json(filters.describe_all())
                 elif path == "/api/parse":
                     self._json(self.server.session.parsed(_one(query, "chain") or ""))
+                elif path == "/api/command":
+                    look = self.server.session.parse_look(
+                        _one(query, "chain"), _one(query, "chains"), _one(query, "knots")
+                    )
+                    self._json({"command": self.server.session.command(look), "look": str(look)})
                 else:
                     self._not_found()
             elif method == "POST" and path == "/api/save":
@@ -192,9 +202,24 @@ class TuneHandler(BaseHTTPRequestHandler):
             data = json.loads(self.rfile.read(length))
         except (ValueError, UnicodeDecodeError):
             raise RequestError("the body is not JSON") from None
+        if isinstance(data, dict) and data.get("target") == "recipe":
+            self._json(self.server.session.save_recipe(_look_of_body(self.server.session, data)))
+            return
         if not isinstance(data, dict) or not isinstance(data.get("chain"), str):
             raise RequestError('the body must be {"chain": "<filtergraph>"}')
         self._json(self.server.session.save(data["chain"]))
+
+
+def _look_of_body(session: TuneSession, data: dict):
+    """The look a recipe Save names: as ``/render``'s query, ``chains`` a JSON list here."""
+    chain, chains, knots = data.get("chain"), data.get("chains"), data.get("knots")
+    if not all(v is None or isinstance(v, str) for v in (chain, knots)) or not (
+        chains is None or isinstance(chains, list)
+    ):
+        raise RequestError(
+            'the body must be {"target": "recipe", "chains": ["<filtergraph>", ...], "knots": "0,0.5,1"}'
+        )
+    return session.parse_look(chain, None if chains is None else json.dumps(chains), knots)
 
 
 def _flag(text: str | None) -> bool:

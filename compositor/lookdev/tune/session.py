@@ -16,7 +16,9 @@ of the rendered pixels it covers and a full-resolution view is the render's pixe
 
 With several lights or a ramp (:meth:`TuneSession.for_inputs`) the page asks for a look
 (``look.py``: a chain per weight, a ramp's knots) where it asks for W's chain otherwise; the
-views T0, T1 and W show the base, the first painting and the first weight.
+views T0, T1 and W show the base, the first painting and the first weight. Whatever the inputs,
+the page shows the command line of the whole look (``command.py``), and Save writes either the
+chain file or the whole look as a recipe.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from compositor.io.png import encode_png
 from compositor.io.sequence import format_frames
 from compositor.lookdev.preview import CachedLoader, display_uint8
 from compositor.lookdev.tune.cache import ByteLRU
+from compositor.lookdev.tune.command import look_recipe, render_command
 from compositor.lookdev.tune.look import Look, plan_of
 from compositor.lookdev.tune.proxy import ProxyLoader, proxy_chain
 from compositor.pipeline.inputs import Inputs, three_inputs
@@ -44,6 +47,7 @@ from compositor.pipeline.load import InputLoader
 from compositor.pipeline.output import frame_rate
 from compositor.pipeline.plan import plan_for
 from compositor.pipeline.runner import FrameStages
+from compositor.recipe import save_recipe
 from compositor.version import __version__
 from filters.params import params_of
 
@@ -99,16 +103,16 @@ class TuneSession:
         options,
         *,
         save_path: str | Path = "look.toml",
+        recipe_path: str | Path | None = None,
         preview_width: int = 640,
-        command_prefix: str | None = None,
         view_budget: int = _VIEW_BUDGET,
     ):
         self._setup(
             three_inputs(t0, t1, w, options),
             options,
             save_path=save_path,
+            recipe_path=recipe_path,
             preview_width=preview_width,
-            command_prefix=command_prefix or f"bary-comp {t0} {t1} {w} -o out.mp4",
             view_budget=view_budget,
         )
 
@@ -119,24 +123,27 @@ class TuneSession:
         options,
         *,
         save_path: str | Path = "look.toml",
+        recipe_path: str | Path | None = None,
         preview_width: int = 640,
-        command_prefix: str | None = None,
         view_budget: int = _VIEW_BUDGET,
     ) -> TuneSession:
         """A session of any inputs: several lights (a chain per weight) or a ramp (its knots
-        tunable too). ``command_prefix``: the render command the page shows (default: none)."""
+        tunable too). Save writes the chain file ``save_path`` or the recipe ``recipe_path``
+        (default: beside the chain file, ``<name>.recipe.toml``)."""
         session = cls.__new__(cls)
         session._setup(
             inputs,
             options,
             save_path=save_path,
+            recipe_path=recipe_path,
             preview_width=preview_width,
-            command_prefix=command_prefix or "",
             view_budget=view_budget,
         )
         return session
 
-    def _setup(self, inputs: Inputs, options, *, save_path, preview_width, command_prefix, view_budget) -> None:
+    def _setup(self, inputs: Inputs, options, *, save_path, recipe_path, preview_width, view_budget) -> None:
+        #: What the printed command and the saved recipe name: the inputs and settings as given.
+        self.inputs, self.options = inputs, options
         # Every frame of the sequence: the page may scrub anywhere and add a temporal filter,
         # so W's frame map must cover the whole timeline.
         self.plan = plan_for(inputs, dataclasses.replace(options, frames=None))
@@ -153,8 +160,12 @@ class TuneSession:
             for label, p in self.plan.inputs.items()
         }
         self.save_path = Path(save_path)
+        self.recipe_path = (
+            Path(recipe_path)
+            if recipe_path is not None
+            else self.save_path.with_name(self.save_path.stem + ".recipe.toml")
+        )
         self.preview_width = int(preview_width)
-        self.command_prefix = command_prefix
         self._views = ByteLRU(view_budget, lambda image: image.nbytes)
         self._stages = ByteLRU(_STAGE_BUDGET, _stage_bytes)
         self._renderers: OrderedDict = OrderedDict()
@@ -219,13 +230,15 @@ class TuneSession:
             return chain
         return dataclasses.replace(self.initial_look, chains=(chain, *self.initial_look.chains[1:]))
 
-    def command(self, chain) -> str:
-        """The render command line that gives this chain's look ("" without a command prefix:
-        several lights and ramps set a chain per light)."""
-        text = str(chain)
-        if not self.command_prefix:
-            return ""
-        return self.command_prefix + (f' -w "{text}"' if text else "")
+    def command(self, chain, chain_file: str | None = None) -> str:
+        """The render command line that renders this chain's (or look's) pictures (see
+        :func:`~compositor.lookdev.tune.command.render_command`)."""
+        return render_command(self.inputs, self.options, self.look_of(chain), chain_file)
+
+    def _chain_command(self, chain, chain_file: str | None = None) -> str:
+        """The command of one chain alone: W's with one weight; "" with several lights, where a
+        chain is one light's and the page asks for the whole look's (``/api/command``)."""
+        return self.command(chain, chain_file) if len(self.inputs.weights) == 1 else ""
 
     def frame_number(self, text: str | None) -> int:
         if text is None:
@@ -400,18 +413,19 @@ class TuneSession:
                 "paintings": [spec.label for spec in (plan.specs.base, *plan.specs.paintings)],
             },
             "save_path": str(self.save_path),
-            "command_prefix": self.command_prefix,
-            "command": self.command(self.initial_chain),
+            "recipe_path": str(self.recipe_path),
+            "command": self.command(self.initial_look),
             "presets": filters.describe_presets(),
         }
 
     def parsed(self, text: str) -> dict:
         chain = self.parse_chain(text)
-        return {"chain": str(chain), "filters": chain_json(chain), "command": self.command(chain)}
+        return {"chain": str(chain), "filters": chain_json(chain), "command": self._chain_command(chain)}
 
     def save(self, text: str) -> dict:
-        """Write the chain file (atomically); RequestError for a bad chain, BaryCompError if
-        the file cannot be written."""
+        """Write the chain file (atomically): the chain of W, or of the weight the page edits
+        (the other weights keep theirs in the command); RequestError for a bad chain,
+        BaryCompError if the file cannot be written."""
         chain = self.parse_chain(text)
         with self._save_lock:
             try:
@@ -423,10 +437,20 @@ class TuneSession:
         return {
             "saved": str(self.save_path),
             "chain": str(chain),
-            "command": self.command(chain),
-            "chain_file_command": f"{self.command_prefix} --chain {shlex.quote(str(self.save_path))}"
-            if self.command_prefix
-            else "",
+            "command": self._chain_command(chain),
+            "chain_file_command": self._chain_command(chain, str(self.save_path)),
+        }
+
+    def save_recipe(self, look: Look) -> dict:
+        """Write the whole look as a recipe (atomically): every input, each weight's chain, a
+        ramp's knots and the settings; BaryCompError if the file cannot be written."""
+        with self._save_lock:
+            save_recipe(look_recipe(self.inputs, self.options, look), self.recipe_path)  # BaryCompError if not
+        return {
+            "saved": str(self.recipe_path),
+            "look": str(look),
+            "command": self.command(look),
+            "recipe_command": shlex.join(["bary-comp", "render", str(self.recipe_path)]),
         }
 
 

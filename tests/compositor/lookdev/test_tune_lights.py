@@ -61,7 +61,7 @@ def test_each_light_has_its_own_chain(lights):
         ("W:rim", "rim", "invert"),
     ]
     assert state["ramp"] is None and set(state["inputs"]) == {"T0", "T1:key", "T1:rim", "W:key", "W:rim"}
-    assert state["command"] == ""  # no one-chain command line for several lights
+    assert state["command"].endswith("--light-filter rim=invert -o out.mp4")  # test_tune_save.py renders it
     t0, t1 = values(base, 2), [values(x.painting, 2) for x in (key, rim)]
     w_key, w_rim = values(key.weight, 2), values(rim.weight, 2)
     for chains, weights in (
