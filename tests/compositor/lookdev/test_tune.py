@@ -14,6 +14,7 @@ import base64
 import http.client
 import json
 import os
+import shlex
 import shutil
 import signal
 import subprocess
@@ -187,7 +188,9 @@ def test_page_assets_and_api(tuner):
     state = json.loads(tuner.get("/api/state")[2])
     assert state["frames"] == [1001, 1002, 1003, 1004] and state["chain"] == "blur=sigma_px=1.0"
     assert state["filters"][0]["values"]["sigma_px"] == 1.0
-    assert state["command"].endswith('-o out.mp4 -w "blur=sigma_px=1.0"')
+    assert state["command"] == shlex.join(
+        ["bary-comp", *(str(tuner.root / x) for x in ("T0", "T1", "W")), "-w", "blur=sigma_px=1.0", "-o", "out.mp4"]
+    )
     listing = json.loads(tuner.get("/api/filters")[2])
     assert {f["name"] for f in listing["filters"]} >= {"hue", "blur", "temporal"}
     parsed = json.loads(tuner.get("/api/parse?chain=vivid")[2])
@@ -220,7 +223,9 @@ def test_save(tuner):
     status, _, out = tuner.request("POST", "/api/save", body, {"Content-Type": "application/json"})
     assert status == 200, out
     assert filters.load_chain(tuner.save_path) == filters.parse("hue=shift_deg=12,temporal=radius_frames=1")
-    assert json.loads(out)["command"].endswith('-w "hue=shift_deg=12.0,temporal=radius_frames=1"')
+    saved = json.loads(out)
+    assert "-w hue=shift_deg=12.0,temporal=radius_frames=1 -o out.mp4" in saved["command"]
+    assert f"--chain {tuner.save_path} -o out.mp4" in saved["chain_file_command"]
     status, _, out = tuner.request(
         "POST", "/api/save", json.dumps({"chain": "nope"}).encode(), {"Content-Type": "application/json"}
     )
@@ -295,6 +300,7 @@ def test_cli_tunes_several_lights(tmp_path):
     base, (key, rim) = write_inputs(tmp_path, ["key", "rim"], frames=(1,))
     cmd = [sys.executable, "-m", "compositor", "tune", base, "--light", f"key={key.painting},{key.weight}"]
     cmd += ["--light", f"rim={rim.painting},{rim.weight}", "--light-filter", "rim=invert", "--no-browser"]
+    cmd += ["--save-recipe", "shot.toml"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
     try:
         url = proc.stdout.readline().strip()
@@ -304,7 +310,9 @@ def test_cli_tunes_several_lights(tmp_path):
         state = json.loads(conn.getresponse().read())
         conn.close()
         assert [(w["light"], w["chain"]) for w in state["weights"]] == [("key", ""), ("rim", "invert")]
-        assert state["command_prefix"] == ""  # the page gives no one-chain command for several lights
+        # The command of the whole look: each light with its chain (test_tune_save.py renders it).
+        assert f"--light rim={rim.painting},{rim.weight} --light-filter rim=invert -o out.mp4" in state["command"]
+        assert state["recipe_path"] == "shot.toml"
         proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=SAFETY_NET_S)
     finally:
@@ -449,7 +457,7 @@ def test_tuner_in_a_browser(browser, tuner, tmp_path):
     assert after != before
     shown_chain = browser.find_element(By.ID, "chain-text").text
     assert shown_chain == "blur=sigma_px=1.5"
-    assert browser.find_element(By.ID, "command").text.endswith('-w "blur=sigma_px=1.5"')
+    wait_for(browser, "document.getElementById('command').textContent.includes('-w blur=sigma_px=1.5 -o out.mp4')")
 
     # The page shows what a render computes (16 px wide: the preview is not downscaled).
     np.testing.assert_array_equal(decode_png(after), direct_composite(tuner.root, shown_chain, 1001, tmp_path))

@@ -1,6 +1,7 @@
 """The tuner's page on several lights and on a ramp, in a real headless Chromium (as test_tune.py):
 a group of controls per light, labelled by its name, edits that light's chain; a ramp's knots
-are sliders; the composite shown is numpy's (tests/compositor/pipeline/lights_refs.py).
+are sliders; the command shown and the recipe saved are the whole look's; two lights play back;
+the composite shown is numpy's (tests/compositor/pipeline/lights_refs.py).
 
 Every wait has one generous safety-net ceiling (test_tune.SAFETY_NET_S), never a speed limit.
 """
@@ -21,6 +22,7 @@ from tests.compositor.lookdev.test_tune import (  # noqa: F401 - browser and chr
     wait_for,
 )
 from tests.compositor.lookdev.test_tune_lights import InputsTuner, display_codes
+from tests.compositor.lookdev.test_tune_player import frames_seen, press, watch_frames
 from tests.compositor.pipeline.lights_refs import lights_reference, ramp_reference, values, write_inputs
 
 
@@ -39,7 +41,7 @@ def lights(tmp_path):
     t.close()
 
 
-def test_a_group_of_controls_per_light(browser, lights):
+def test_a_group_of_controls_per_light(browser, lights, tmp_path):
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import Select
 
@@ -79,6 +81,16 @@ def test_a_group_of_controls_per_light(browser, lights):
     wait_for(browser, "document.body.dataset.saved === 'invert'")
     assert filters.load_chain(tuner.save_path) == filters.parse("invert")
 
+    # The command shown is the whole look's, and Save recipe writes that look, nothing else.
+    wait_for(browser, "document.body.dataset.commandLook === 'invert; (no filters)'")
+    command = browser.find_element(By.ID, "command").text
+    assert "--light-filter key=invert" in command and "--light-filter rim" not in command
+    recipe = tmp_path / "look.recipe.toml"
+    assert not recipe.exists()
+    browser.find_element(By.ID, "save-recipe").click()
+    wait_for(browser, "document.body.dataset.savedRecipe === 'invert; (no filters)'")
+    assert recipe.read_text().count('chain = "invert"') == 1
+
 
 def test_a_ramp_s_knots_are_sliders(browser, tmp_path):
     from selenium.webdriver.common.by import By
@@ -100,11 +112,45 @@ def test_a_ramp_s_knots_are_sliders(browser, tmp_path):
         settled(browser, count)
         wait_for(browser, "document.getElementById('img-composite').dataset.chain.endsWith('knots=0,0.3,1')")
         shows(browser, display_codes(ramp_reference(p, w, (0.0, 0.3, 1.0))))
+        wait_for(browser, "document.getElementById('command').textContent.includes('--knots 0.0,0.3,1.0')")
         # A knot stops short of its neighbour: the knots stay strictly increasing.
         count = renders(browser)
         sliders[1].send_keys(Keys.ARROW_LEFT * 40)
         settled(browser, count)
         wait_for(browser, "document.getElementById('img-composite').dataset.chain.endsWith('knots=0,0.01,1')")
         assert browser.execute_script("return document.body.dataset.error") != "1"
+    finally:
+        tuner.close()
+
+
+def test_playback_of_two_lights(browser, tmp_path):
+    from selenium.webdriver.common.by import By
+
+    frames = range(1, 9)
+    base, (key, rim) = write_inputs(tmp_path, ["key", "rim"], frames=frames)
+    rim = Light("rim", rim.painting, rim.weight, chain="invert")
+    tuner = InputsTuner(light_inputs(base, [key, rim], RenderOptions()), tmp_path)
+    try:
+        browser.get(tuner.url)
+        settled(browser, 0)
+        watch_frames(browser)
+        browser.find_element(By.ID, "play").click()
+        wait_for(browser, "document.body.dataset.playing === '1' && Number(document.body.dataset.shown) >= 20")
+        wait_for(browser, "Number(document.body.dataset.fps) > 0")
+        assert "of 24 fps" in browser.find_element(By.ID, "fps-label").text
+        seen = frames_seen(browser)
+        # A loaded machine drops frames (the playhead keeps time), so only a few distinct frames are sure.
+        assert len(set(seen)) >= 3 and set(seen) <= set(frames)
+        assert all(b != a for a, b in zip(seen, seen[1:]))
+        # Played frames are of both lights' chains.
+        assert browser.find_element(By.ID, "img-composite").get_attribute("data-chain") == "(no filters); invert"
+        press(browser, " ")
+        wait_for(browser, "document.body.dataset.playing === '0' && document.body.dataset.busy === '0'")
+        wait_for(browser, "document.getElementById('img-composite').dataset.proxy === '0'")
+        # Paused, the frame it stopped on is numpy's composite of that frame.
+        frame = int(browser.execute_script("return document.body.dataset.frame"))
+        t1 = [values(x.painting, frame) for x in (key, rim)]
+        weights = [values(key.weight, frame), 1 - values(rim.weight, frame)]
+        shows(browser, display_codes(lights_reference(values(base, frame), t1, weights, "normalize")))
     finally:
         tuner.close()

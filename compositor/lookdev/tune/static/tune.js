@@ -15,7 +15,7 @@
 const $ = (id) => document.getElementById(id);
 const SIDES = ["A", "B"];
 const state = {
-  frames: [], chains: { A: [[]], B: [[]] }, edit: "A", filters: {}, presets: [], prefix: "",
+  frames: [], chains: { A: [[]], B: [[]] }, edit: "A", filters: {}, presets: [],
   weights: [{ label: "W", light: null }], weight: 0, ramp: null, knots: { A: null, B: null },
   canonical: { A: "", B: "" }, fps: 24, frameWidth: 0, width: 0, inIndex: 0, outIndex: 0, split: 0.5,
   inputAt: null,
@@ -80,15 +80,27 @@ function lookQuery(side, q) {
   if (state.ramp) q.set("knots", state.knots[side].join(","));
 }
 
-function commandFor(canonical) {
-  if (!state.prefix) return "(a render command is shown for T0 T1 W; with several lights or a ramp, see the chains above)";
-  return state.prefix + (canonical ? ` -w "${canonical}"` : "");
+// The render command of the edited side's whole look, as the server prints it (every light's
+// chain, a ramp's knots); a later look's answer wins over an earlier one still on its way.
+let commandAsked = 0;
+async function showCommand() {
+  const asked = ++commandAsked;
+  const q = new URLSearchParams();
+  lookQuery(state.edit, q);
+  try {
+    const data = await getJSON(`/api/command?${q}`);
+    if (asked !== commandAsked) return;
+    $("command").textContent = data.command;
+    document.body.dataset.commandLook = data.look;
+  } catch (err) {
+    if (asked === commandAsked) $("command").textContent = `(no command: ${err.message})`;
+  }
 }
 
 function showChain() {
   const text = state.canonical[state.edit];
   $("chain-text").textContent = text || "(no filters)";
-  $("command").textContent = commandFor(text);
+  showCommand();
   $("caption-a").textContent = state.canonical.A || "(no filters)";
   $("caption-b").textContent = state.canonical.B || "(no filters)";
 }
@@ -794,6 +806,26 @@ async function save() {
   }
 }
 
+// Save recipe writes the edited side's whole look (every input, each weight's chain, a ramp's
+// knots) as a recipe that `bary-comp render` renders.
+async function saveRecipe() {
+  $("save-status").textContent = "saving...";
+  const side = state.edit;
+  const look = { target: "recipe", chains: state.chains[side].map(chainOf) };
+  if (state.ramp) look.knots = state.knots[side].join(",");
+  try {
+    const data = await getJSON("/api/save", {
+      method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(look),
+    });
+    $("save-status").textContent = `saved ${side} as the recipe ${data.saved}: ${data.recipe_command}`;
+    document.body.dataset.savedRecipe = data.look;
+    showError("");
+  } catch (err) {
+    $("save-status").textContent = "not saved";
+    showError(err.message);
+  }
+}
+
 function onKey(event) {
   const target = event.target;
   const tag = target && target.tagName;
@@ -831,7 +863,6 @@ async function init() {
     state.chains.B = st.weights.map(() => []);
     state.ramp = st.ramp;
     if (st.ramp) state.knots = { A: [...st.ramp.knots], B: [...st.ramp.knots] };
-    state.prefix = st.command_prefix;
     state.canonical.A = st.chain;
     state.fps = st.fps;
     state.frameWidth = st.width;
@@ -859,6 +890,8 @@ async function init() {
     $("apply-preset").addEventListener("click", applyPreset);
     $("save").addEventListener("click", save);
     $("save").title = `write ${st.save_path}`;
+    $("save-recipe").addEventListener("click", saveRecipe);
+    $("save-recipe").title = `write ${st.recipe_path}`;
     $("play").addEventListener("click", togglePlay);
     $("prev").addEventListener("click", () => step(-1));
     $("next").addEventListener("click", () => step(1));
