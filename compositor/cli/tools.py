@@ -41,7 +41,7 @@ tools_app = typer.Typer(no_args_is_help=True, **APP_SETTINGS)
 _RENDER_SETTINGS = (*INPUTS, CLAMP_W, FPS)
 
 
-def render_settings_args(options) -> list[str]:
+def _render_args(options) -> list[str]:
     """The render command's options that reproduce these input settings (non-defaults only)."""
     return render_args(_RENDER_SETTINGS, options)
 
@@ -217,6 +217,7 @@ def tune_command(args: Namespace) -> None:
             save_path=save_path,
             recipe_path=args.save_recipe,
             preview_width=args.preview_width,
+            settings_args=_render_args,
         )
         code = serve(session, host=args.host, port=args.port, open_browser=not args.no_browser)
     except BaryCompError as exc:

@@ -1,9 +1,9 @@
 """The render command line and the recipe of what the tuner shows: its inputs through a look.
 
 One function, :func:`render_command`, prints the command for every input form (T0 T1 W, several
-lights, a ramp); the settings come from the CLI's own printing of render arguments
-(``compositor.cli.tools.render_settings_args``), so the tuner and the CLI cannot disagree about
-an option's name. :func:`look_inputs` gives the inputs with the look's chains and knots in place,
+lights, a ramp); the settings are printed by the function it is given, the CLI's own printing of
+render arguments where ``bary-comp tune`` starts the tuner (``compositor.cli.tools``: passed in,
+as the CLI imports the tuner), so the tuner and the CLI cannot disagree about an option's name. :func:`look_inputs` gives the inputs with the look's chains and knots in place,
 which is what Save writes as a recipe.
 """
 
@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import shlex
+from collections.abc import Callable, Sequence
 
 from compositor.lookdev.tune.look import Look
 from compositor.pipeline.inputs import Inputs
@@ -19,6 +20,9 @@ from compositor.recipe import Recipe
 
 #: The output the printed command and the saved recipe name (the artist edits it).
 OUTPUT = "out.mp4"
+
+#: Prints the render command's options of a RenderOptions' settings (non-defaults only).
+SettingsArgs = Callable[[RenderOptions], Sequence[str]]
 
 
 def look_inputs(inputs: Inputs, look: Look) -> Inputs:
@@ -37,12 +41,12 @@ def look_recipe(inputs: Inputs, options: RenderOptions, look: Look) -> Recipe:
     return Recipe(look_inputs(inputs, look), dataclasses.replace(options, chain=None), OUTPUT)
 
 
-def render_command(inputs: Inputs, options: RenderOptions, look: Look, chain_file: str | None = None) -> str:
-    """The ``bary-comp`` command line that renders ``inputs`` through ``look``. With
-    ``chain_file``, the first weight's chain is read from that file (``--chain``) instead of
-    written out (T0 T1 W and ramps: the file Save wrote)."""
-    from compositor.cli.tools import render_settings_args
-
+def render_command(
+    inputs: Inputs, options: RenderOptions, look: Look, settings_args: SettingsArgs, chain_file: str | None = None
+) -> str:
+    """The ``bary-comp`` command line that renders ``inputs`` through ``look``, ``options``'
+    settings printed by ``settings_args``. With ``chain_file``, the first weight's chain is read
+    from that file (``--chain``) instead of written out (T0 T1 W and ramps: the file Save wrote)."""
     inputs = look_inputs(inputs, look)
     # The per-input settings are written per input below; the rest as the CLI prints them.
     settings = dataclasses.replace(
@@ -87,7 +91,7 @@ def render_command(inputs: Inputs, options: RenderOptions, look: Look, chain_fil
                 for role, spec in (("painting", painting), ("weight", weight)):
                     if (value := getattr(spec, what)) is not None:
                         words += [option, f"{name}:{role}={value}"]
-    words += ["-o", OUTPUT, *render_settings_args(settings)]
+    words += ["-o", OUTPUT, *settings_args(settings)]
     return shlex.join(words)
 
 
@@ -101,4 +105,4 @@ def _chain_words(chain, chain_file: str | None) -> list[str]:
     return ["-w", str(chain)] if chain else []
 
 
-__all__ = ["OUTPUT", "look_inputs", "look_recipe", "render_command"]
+__all__ = ["OUTPUT", "SettingsArgs", "look_inputs", "look_recipe", "render_command"]

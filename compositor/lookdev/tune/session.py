@@ -39,7 +39,7 @@ from compositor.io.png import encode_png
 from compositor.io.sequence import format_frames
 from compositor.lookdev.preview import CachedLoader, display_uint8
 from compositor.lookdev.tune.cache import ByteLRU
-from compositor.lookdev.tune.command import look_recipe, render_command
+from compositor.lookdev.tune.command import SettingsArgs, look_recipe, render_command
 from compositor.lookdev.tune.look import Look, plan_of
 from compositor.lookdev.tune.proxy import ProxyLoader, proxy_chain
 from compositor.pipeline.inputs import Inputs, three_inputs
@@ -76,6 +76,11 @@ def _stage_bytes(stages: dict) -> int:
     return sum(stages[k].nbytes for k in ("t0", "t1", "w", "result", "w_filtered") if stages.get(k) is not None)
 
 
+def _no_settings(options) -> tuple[str, ...]:
+    """A command line without settings: for sessions made outside the CLI with default settings."""
+    return ()
+
+
 class RequestError(Exception):
     """A bad request from the page (HTTP 400): the message is shown to the user."""
 
@@ -105,6 +110,7 @@ class TuneSession:
         save_path: str | Path = "look.toml",
         recipe_path: str | Path | None = None,
         preview_width: int = 640,
+        settings_args: SettingsArgs = _no_settings,
         view_budget: int = _VIEW_BUDGET,
     ):
         self._setup(
@@ -113,6 +119,7 @@ class TuneSession:
             save_path=save_path,
             recipe_path=recipe_path,
             preview_width=preview_width,
+            settings_args=settings_args,
             view_budget=view_budget,
         )
 
@@ -125,11 +132,13 @@ class TuneSession:
         save_path: str | Path = "look.toml",
         recipe_path: str | Path | None = None,
         preview_width: int = 640,
+        settings_args: SettingsArgs = _no_settings,
         view_budget: int = _VIEW_BUDGET,
     ) -> TuneSession:
         """A session of any inputs: several lights (a chain per weight) or a ramp (its knots
         tunable too). Save writes the chain file ``save_path`` or the recipe ``recipe_path``
-        (default: beside the chain file, ``<name>.recipe.toml``)."""
+        (default: beside the chain file, ``<name>.recipe.toml``). ``settings_args`` prints the
+        settings in the command line shown (bary-comp tune passes the CLI's; default: none)."""
         session = cls.__new__(cls)
         session._setup(
             inputs,
@@ -137,13 +146,16 @@ class TuneSession:
             save_path=save_path,
             recipe_path=recipe_path,
             preview_width=preview_width,
+            settings_args=settings_args,
             view_budget=view_budget,
         )
         return session
 
-    def _setup(self, inputs: Inputs, options, *, save_path, recipe_path, preview_width, view_budget) -> None:
+    def _setup(
+        self, inputs: Inputs, options, *, save_path, recipe_path, preview_width, settings_args, view_budget
+    ) -> None:
         #: What the printed command and the saved recipe name: the inputs and settings as given.
-        self.inputs, self.options = inputs, options
+        self.inputs, self.options, self.settings_args = inputs, options, settings_args
         # Every frame of the sequence: the page may scrub anywhere and add a temporal filter,
         # so W's frame map must cover the whole timeline.
         self.plan = plan_for(inputs, dataclasses.replace(options, frames=None))
@@ -233,7 +245,7 @@ class TuneSession:
     def command(self, chain, chain_file: str | None = None) -> str:
         """The render command line that renders this chain's (or look's) pictures (see
         :func:`~compositor.lookdev.tune.command.render_command`)."""
-        return render_command(self.inputs, self.options, self.look_of(chain), chain_file)
+        return render_command(self.inputs, self.options, self.look_of(chain), self.settings_args, chain_file)
 
     def _chain_command(self, chain, chain_file: str | None = None) -> str:
         """The command of one chain alone: W's with one weight; "" with several lights, where a

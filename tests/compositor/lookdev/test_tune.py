@@ -300,7 +300,7 @@ def test_cli_tunes_several_lights(tmp_path):
     base, (key, rim) = write_inputs(tmp_path, ["key", "rim"], frames=(1,))
     cmd = [sys.executable, "-m", "compositor", "tune", base, "--light", f"key={key.painting},{key.weight}"]
     cmd += ["--light", f"rim={rim.painting},{rim.weight}", "--light-filter", "rim=invert", "--no-browser"]
-    cmd += ["--save-recipe", "shot.toml"]
+    cmd += ["--save-recipe", "shot.toml", "--missing", "hold"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
     try:
         url = proc.stdout.readline().strip()
@@ -311,7 +311,11 @@ def test_cli_tunes_several_lights(tmp_path):
         conn.close()
         assert [(w["light"], w["chain"]) for w in state["weights"]] == [("key", ""), ("rim", "invert")]
         # The command of the whole look: each light with its chain (test_tune_save.py renders it).
-        assert f"--light rim={rim.painting},{rim.weight} --light-filter rim=invert -o out.mp4" in state["command"]
+        # The settings printed by the CLI's own printer of render arguments.
+        assert (
+            f"--light rim={rim.painting},{rim.weight} --light-filter rim=invert -o out.mp4 --missing hold"
+            in (state["command"])
+        )
         assert state["recipe_path"] == "shot.toml"
         proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=SAFETY_NET_S)
