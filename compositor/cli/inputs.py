@@ -24,7 +24,7 @@ from types import SimpleNamespace as Namespace
 
 from compositor.cli.options import LIGHT_NAME, ONE_WORD_LIGHT, TWO_WORDS
 from compositor.errors import UsageError
-from compositor.pipeline.inputs import Inputs, Light, Ramp, light_inputs, ramp_inputs, three_inputs
+from compositor.pipeline.inputs import Inputs, Light, Ramp, even_knots, light_inputs, ramp_inputs, three_inputs
 from compositor.pipeline.light_groups import light_group_lights
 from compositor.pipeline.options import RenderOptions
 from compositor.settings import RampBasis
@@ -107,7 +107,7 @@ def _with_settings(lights: list[Light], args: Namespace, options: RenderOptions)
 def _knots(text: str | None, count: int) -> tuple[float, ...]:
     """``--knots 0,0.4,1`` (default: ``count`` knots evenly spaced from 0 to 1)."""
     if text is None:
-        return tuple(k / (count - 1) for k in range(count))
+        return even_knots(count)
     try:
         return tuple(float(part) for part in text.split(","))
     except ValueError:
