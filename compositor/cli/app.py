@@ -45,26 +45,22 @@ from compositor.version import __version__
 EXAMPLES = """\
 Examples:
 
+\b
   bary-comp T0/ T1/ W/ -o out.mp4
-
   bary-comp shot/t0.####.exr shot/t1.####.exr shot/w.####.exr -o comp/c.####.exr --frames 1001-1048
-
   bary-comp painting.png T1/ W/ -o out.mov --codec prores4444
-
   bary-comp T0/ T1/ W/ -o out.mp4 -w "hue=shift_deg=30,saturation=factor=1.6,blur=sigma_px=3"
-
   bary-comp T0/ T1/ W/ -o out/c.####.png --preset pointillist --blend-space display
 
 Several lights (C = T0 + sum of W_i*(T1_i - T0)), light groups of a multilayer W, a tonal ramp:
 
+\b
   bary-comp T0/ --light T1_key/ W_key/ --light T1_rim/ W_rim/ -o out.mp4
-
   bary-comp T0/ --light key=T1_key/,W_key/ --light rim=T1_rim/,W_rim/ --light-filter rim="blur=sigma_px=4" -o out.mp4
-
   bary-comp T0/ render.####.exr --w-layers 'Combined_*' --paintings 'T1_{light}/' -o out.mp4
-
   bary-comp --ramp shadow/ halftone/ lit/ W/ --knots 0,0.4,1 -o out.mp4
 
+\b
 Other commands: bary-comp inspect INPUTS | preview | tune | filters  (each has --help)
 Recipes: bary-comp render shot.toml | inspect OUTPUT  (see bary-comp render --help)
 """

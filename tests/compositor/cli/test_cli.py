@@ -240,6 +240,15 @@ def test_help_shows_examples():
     assert r.exit_code == 0 and "Examples" in r.output and "out.mp4" in r.output
 
 
+def test_help_examples_are_whole_lines_to_paste():
+    # Click rewraps epilog paragraphs to the terminal; a command cut in two does not paste.
+    from compositor.cli.app import EXAMPLES
+
+    examples = [line.strip() for line in EXAMPLES.splitlines() if line.strip().startswith("bary-comp ")]
+    shown = {line.strip() for line in CliRunner().invoke(render_app, ["--help"], terminal_width=80).output.splitlines()}
+    assert len(examples) >= 9 and [e for e in examples if e not in shown] == []
+
+
 def test_hostile_but_valid_names_work(tmp_path):
     rng = np.random.default_rng(9)
     root = tmp_path / "shot $(rm -rf x); ü 'q' & \"d\""

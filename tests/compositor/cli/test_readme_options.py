@@ -15,8 +15,8 @@ README = Path(__file__).resolve().parents[3] / "README.md"
 def table_rows() -> list[str]:
     """The first column of each row of the README's ``### Options`` table."""
     lines = README.read_text(encoding="utf-8").split("### Options\n", 1)[1].splitlines()
-    rows = [line for line in lines[: next(i for i, l in enumerate(lines) if l.startswith("###"))] if line.startswith("| `")]
-    return [row.split(" | ")[0] for row in rows]
+    table = lines[: next(i for i, line in enumerate(lines) if line.startswith("###"))]
+    return [line.split(" | ")[0] for line in table if line.startswith("| `")]
 
 
 def flags(param) -> list[str]:
