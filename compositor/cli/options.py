@@ -244,7 +244,12 @@ INPUT_FORMS = (
 
 # How the inputs are read and blended: the same in the render command and every tool.
 INPUTS = (
-    setting("missing", Missing, Missing.error, "Gaps inside a sequence: error, hold the previous frame, or black."),
+    setting(
+        "missing",
+        Missing,
+        Missing.error,
+        "Gaps inside a sequence, frames past a video's ends: error, hold the previous (nearest) frame, or black.",
+    ),
     setting(
         "video_start",
         int | None,

@@ -59,7 +59,9 @@ _INSPECT_FLAGS = ("--json", "-h", "--help")
 )
 def render_recipe_command(
     ctx: typer.Context,
-    recipe: Annotated[Path, typer.Argument(help="The recipe (.toml), first; render options may follow it.")],
+    recipe: Annotated[
+        Path, typer.Argument(metavar="RECIPE", help="The recipe (.toml), first; render options may follow it.")
+    ],
 ) -> None:
     """Render the shot a recipe names: its inputs, W chains, settings and output."""
     from compositor.errors import BaryCompError
