@@ -11,8 +11,10 @@ same pages. Peak memory is unchanged: the same buffers are reused.
 
 from __future__ import annotations
 
-_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD, _M_ARENA_MAX = -1, -3, -8
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD, _M_PERTURB, _M_ARENA_MAX = -1, -3, -6, -8
 _done = False
+# The byte glibc fills allocated and freed blocks with under M_PERTURB.
+_PERTURB_BYTE = 0x5A
 
 
 def keep_freed_memory() -> None:
@@ -21,6 +23,23 @@ def keep_freed_memory() -> None:
     if _done:
         return
     _done = True
+    _mallopt((_M_ARENA_MAX, 1), (_M_MMAP_THRESHOLD, 1 << 30), (_M_TRIM_THRESHOLD, 1 << 31))
+
+
+def fill_reused_memory() -> None:
+    """Fill every block malloc hands out with one byte instead of what it held before.
+
+    libx264 (through libavcodec) reads some bytes it never wrote. Fresh mappings are zero, but
+    with freed buffers kept for reuse those bytes are whatever an earlier frame left there,
+    which depends on the order the threads ran in: the same frames gave a different H.264 file,
+    up to 28 code values apart, on every run. Set before a video encoder opens; the memset per
+    allocation costs about 8% of the CPU time of a 1080p EXR -> mp4 render (14.2 s against 13.2 s
+    for 24 frames).
+    """
+    _mallopt((_M_PERTURB, _PERTURB_BYTE))
+
+
+def _mallopt(*settings: tuple[int, int]) -> None:
     import ctypes
     import ctypes.util
 
@@ -29,8 +48,7 @@ def keep_freed_memory() -> None:
         return
     try:
         libc = ctypes.CDLL(name)
-        libc.mallopt(_M_ARENA_MAX, 1)
-        libc.mallopt(_M_MMAP_THRESHOLD, 1 << 30)
-        libc.mallopt(_M_TRIM_THRESHOLD, 1 << 31)
+        for option, value in settings:
+            libc.mallopt(option, value)
     except (OSError, AttributeError):
         pass

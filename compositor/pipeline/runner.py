@@ -29,7 +29,7 @@ from compositor.io.video_write import VideoWriter
 from compositor.pipeline.banded import BandedFrames, BandLayout, chunk_rows, whole_frame_reason
 from compositor.pipeline.blend import blend_weights, composite, composite_lights, composite_ramp, limit_weights
 from compositor.pipeline.load import DecodedFrame, InputLoader
-from compositor.pipeline.malloc import keep_freed_memory
+from compositor.pipeline.malloc import fill_reused_memory, keep_freed_memory
 from compositor.pipeline.output import carried_metadata
 from compositor.pipeline.plan import InputsPlan, Plan
 from compositor.pipeline.sinks import FrameSink, open_sink
@@ -416,6 +416,7 @@ def open_video(plan: Plan):
     """The video writer of a plan whose output is a video."""
     out = plan.output
     assert out.codec is not None, "a video output has a codec"
+    fill_reused_memory()
     return VideoWriter(
         out.spec,
         width=plan.width,

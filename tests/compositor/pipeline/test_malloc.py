@@ -3,8 +3,11 @@
 import platform
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
+
+ROOT = Path(__file__).resolve().parents[3]
 
 SCRIPT = """
 import resource, sys, threading
@@ -37,3 +40,17 @@ def test_threads_reuse_freed_frame_buffers():
     assert later < first / 2, (first, later)  # ten more frames per thread, almost no new pages
     first, later = faults("off")
     assert later > 2 * first, (first, later)  # without it every frame maps fresh pages
+
+
+@pytest.mark.skipif(platform.system() != "Linux" or platform.libc_ver()[0] != "glibc", reason="glibc only")
+def test_an_h264_render_gives_the_same_bytes_every_run(tmp_path):
+    # With freed buffers kept for reuse, libx264 read bytes an earlier frame left behind: the
+    # sample's frames 9 on came out different on every run until fill_reused_memory.
+    sample = [f"sample_sequences/{name}" for name in ("T0", "T1", "W")]
+    outputs = []
+    for run in range(3):
+        out = tmp_path / f"c{run}.mp4"
+        command = [sys.executable, "-m", "compositor", *sample, "-o", str(out), "--frames", "1001-1016", "-q"]
+        subprocess.run(command, check=True, cwd=ROOT)
+        outputs.append(out.read_bytes())
+    assert outputs[0] == outputs[1] == outputs[2]
