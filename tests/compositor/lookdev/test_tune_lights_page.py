@@ -22,7 +22,7 @@ from tests.compositor.lookdev.test_tune import (  # noqa: F401 - browser and chr
     wait_for,
 )
 from tests.compositor.lookdev.test_tune_lights import InputsTuner, display_codes
-from tests.compositor.lookdev.test_tune_player import frames_seen, press, watch_frames
+from tests.compositor.lookdev.test_tune_player import play_and_watch, press
 from tests.compositor.pipeline.lights_refs import lights_reference, ramp_reference, values, write_inputs
 
 
@@ -133,15 +133,7 @@ def test_playback_of_two_lights(browser, tmp_path):
     try:
         browser.get(tuner.url)
         settled(browser, 0)
-        watch_frames(browser)
-        browser.find_element(By.ID, "play").click()
-        wait_for(browser, "document.body.dataset.playing === '1' && Number(document.body.dataset.shown) >= 20")
-        wait_for(browser, "Number(document.body.dataset.fps) > 0")
-        assert "of 24 fps" in browser.find_element(By.ID, "fps-label").text
-        seen = frames_seen(browser)
-        # A loaded machine drops frames (the playhead keeps time), so only a few distinct frames are sure.
-        assert len(set(seen)) >= 3 and set(seen) <= set(frames)
-        assert all(b != a for a, b in zip(seen, seen[1:]))
+        play_and_watch(browser, frames, shown=20)
         # Played frames are of both lights' chains.
         assert browser.find_element(By.ID, "img-composite").get_attribute("data-chain") == "(no filters); invert"
         press(browser, " ")

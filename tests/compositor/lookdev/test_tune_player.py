@@ -63,6 +63,22 @@ def frames_seen(driver) -> list[int]:
     return driver.execute_script("return window.framesSeen;")
 
 
+def play_and_watch(driver, frames, *, shown: int) -> None:
+    """Press play, wait for ``shown`` frames and a reported fps, and check that the frames shown
+    advance through ``frames``."""
+    from selenium.webdriver.common.by import By
+
+    watch_frames(driver)
+    driver.find_element(By.ID, "play").click()
+    wait_for(driver, f"document.body.dataset.playing === '1' && Number(document.body.dataset.shown) >= {shown}")
+    wait_for(driver, "Number(document.body.dataset.fps) > 0")
+    assert "of 24 fps" in driver.find_element(By.ID, "fps-label").text
+    seen = frames_seen(driver)
+    # A loaded machine drops frames (the playhead keeps time), so only a few distinct frames are sure.
+    assert len(set(seen)) >= 3 and set(seen) <= set(frames)
+    assert all(b != a for a, b in zip(seen, seen[1:]))  # each frame shown once, then the next
+
+
 def press(driver, *keys):
     """Keys as a person types them with the page (not a control) focused."""
     from selenium.webdriver.common.action_chains import ActionChains
@@ -76,15 +92,7 @@ def test_playback_advances_frames_and_reports_fps(browser, player):
 
     browser.get(player.url)
     settled(browser, 0)
-    watch_frames(browser)
-    browser.find_element(By.ID, "play").click()
-    wait_for(browser, "document.body.dataset.playing === '1' && Number(document.body.dataset.shown) >= 30")
-    wait_for(browser, "Number(document.body.dataset.fps) > 0")
-    assert "of 24 fps" in browser.find_element(By.ID, "fps-label").text
-    seen = frames_seen(browser)
-    # A loaded machine drops frames (the playhead keeps time), so only a few distinct frames are sure.
-    assert len(set(seen)) >= 3 and set(seen) <= set(FRAMES)
-    assert all(b != a for a, b in zip(seen, seen[1:]))  # each frame shown once, then the next
+    play_and_watch(browser, FRAMES, shown=30)
     # Played frames are the proxies of the current chain at the preview width.
     img = browser.find_element(By.ID, "img-composite")
     assert img.get_attribute("data-proxy") == "1" and "width=32" in img.get_attribute("data-url")
