@@ -25,7 +25,7 @@ import numpy as np
 from ._flow import flow_field, sample_along
 from .base import Footprint, FrameContext, whole_frame
 from .errors import FilterError
-from .params import param
+from .params import ParamFilter, param
 
 MOTIONS = ("fixed", "flow", "boil")
 
@@ -59,6 +59,25 @@ def motion_footprint(filt, rows: int = 0) -> Footprint:
             filt.name, "motion=flow: the pattern is carried along optical flow computed on the whole frame, downscaled"
         )
     return Footprint(rows=rows)
+
+
+class ModulatingPattern(ParamFilter):
+    """A pattern that modulates W by ``strength`` (grain, granulate, paper): ``strength=0`` is
+    the identity, needs no neighbour frames and has no footprint."""
+
+    strength: float  # a param field of each subclass
+
+    @property
+    def radius_frames(self) -> int:
+        return motion_radius(self) if self.strength > 0 else 0
+
+    def footprint(self, height: int, width: int) -> Footprint:
+        """No halo, bit-identical: a band takes its rows of the whole frame's pattern (which
+        depends on the frame size, the settings and the pattern frame only, and is made once
+        per pattern frame); ``motion=flow``: whole-frame."""
+        if self.strength == 0.0:
+            return Footprint()
+        return motion_footprint(self)
 
 
 def pattern_time(filt, w: np.ndarray, ctx: FrameContext) -> tuple[int, np.ndarray | None]:

@@ -10,17 +10,16 @@ import numpy as np
 
 from . import colour
 from ._motion import (
+    ModulatingPattern,
     anchor_param,
     boil_param,
     flow_guide_param,
-    motion_footprint,
     motion_param,
-    motion_radius,
     pattern_rows,
 )
 from ._random import frame_rng
-from .base import Footprint, FrameContext
-from .params import ParamFilter, param
+from .base import FrameContext
+from .params import param
 
 
 @lru_cache(maxsize=2)
@@ -52,7 +51,7 @@ def grain_texture(h: int, w: int, scale_px: float, seed: int, frame: int) -> np.
 
 
 @dataclass(frozen=True)
-class Grain(ParamFilter):
+class Grain(ModulatingPattern):
     """Modulate W with a paper-grain texture: ``v * (1 + strength * g)``.
 
     ``g`` is a zero-mean, unit-variance texture of feature size ``scale_px`` (see
@@ -76,18 +75,6 @@ class Grain(ParamFilter):
     boil_frames: int = boil_param()
     anchor_frames: int = anchor_param()
     flow_guide: str = flow_guide_param()
-
-    @property
-    def radius_frames(self) -> int:
-        return motion_radius(self) if self.strength > 0 else 0
-
-    def footprint(self, height: int, width: int) -> Footprint:
-        """No halo, bit-identical: a band takes its rows of the whole frame's texture (which
-        depends on the frame size, seed and pattern frame only, and is made once per pattern
-        frame); ``motion=flow``: whole-frame."""
-        if self.strength == 0.0:
-            return Footprint()
-        return motion_footprint(self)
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0:

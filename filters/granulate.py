@@ -9,21 +9,20 @@ import numpy as np
 
 from . import colour
 from ._motion import (
+    ModulatingPattern,
     anchor_param,
     boil_param,
     flow_guide_param,
-    motion_footprint,
     motion_param,
-    motion_radius,
     pattern_rows,
 )
-from .base import Footprint, FrameContext
+from .base import FrameContext
 from .grain import grain_texture
-from .params import ParamFilter, param
+from .params import param
 
 
 @dataclass(frozen=True)
-class Granulate(ParamFilter):
+class Granulate(ModulatingPattern):
     """Pigment granulation: ``v + strength * g * 4 c (1 - c)``, ``c = clip(v, 0, 1)``.
 
     Pigment settles in clumps where a wash is thin or medium, so the texture ``g`` (zero-mean,
@@ -48,18 +47,6 @@ class Granulate(ParamFilter):
     boil_frames: int = boil_param()
     anchor_frames: int = anchor_param()
     flow_guide: str = flow_guide_param()
-
-    @property
-    def radius_frames(self) -> int:
-        return motion_radius(self) if self.strength > 0 else 0
-
-    def footprint(self, height: int, width: int) -> Footprint:
-        """No halo, bit-identical: a band takes its rows of the whole frame's texture (which
-        depends on the frame size, seed and pattern frame only, and is made once per pattern
-        frame); ``motion=flow``: whole-frame."""
-        if self.strength == 0.0:
-            return Footprint()
-        return motion_footprint(self)
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0:

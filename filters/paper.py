@@ -11,19 +11,18 @@ import numpy as np
 
 from . import colour
 from ._motion import (
+    ModulatingPattern,
     anchor_param,
     boil_param,
     flow_guide_param,
-    motion_footprint,
     motion_param,
-    motion_radius,
     pattern_rows,
 )
 from ._random import frame_rng
 from ._texture import fitted_texture
-from .base import Footprint, FrameContext
+from .base import FrameContext
 from .errors import FilterError
-from .params import ParamFilter, param
+from .params import param
 
 #: Fibre directions of the procedural paper (degrees): four, so no direction dominates.
 FIBRE_ANGLES_DEG = (0.0, 45.0, 90.0, 135.0)
@@ -83,7 +82,7 @@ def paper_texture(h: int, w: int, scale_px: float, fibres: float, seed: int, fra
 
 
 @dataclass(frozen=True)
-class Paper(ParamFilter):
+class Paper(ModulatingPattern):
     """Modulate W with a paper or canvas texture: ``v * (1 + strength * p)``.
 
     ``p`` is a zero-mean, unit-std texture, the same on every channel: procedural paper (see
@@ -120,10 +119,6 @@ class Paper(ParamFilter):
     anchor_frames: int = anchor_param()
     flow_guide: str = flow_guide_param()
 
-    @property
-    def radius_frames(self) -> int:
-        return motion_radius(self) if self.strength > 0 else 0
-
     def preflight(self, width: int, height: int) -> None:
         if self.texture:
             self._scan(width, height)
@@ -142,13 +137,6 @@ class Paper(ParamFilter):
             return t
         dy, dx = (int(v) for v in frame_rng(self.seed, frame).integers(0, (h, w)))
         return np.roll(t, (dy, dx), axis=(0, 1))
-
-    def footprint(self, height: int, width: int) -> Footprint:
-        """No halo, bit-identical: a band takes its rows of the whole frame's paper (procedural
-        or scanned, made once per pattern frame); ``motion=flow``: whole-frame."""
-        if self.strength == 0.0:
-            return Footprint()
-        return motion_footprint(self)
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0:
