@@ -228,6 +228,11 @@ def describe_input(spec: InputSpec, options: RenderOptions, cfg, video_start: in
         report.selection = select_channels(props, spec.layer, label=label)
     except BaryCompError as exc:
         report.errors.append(str(exc))
+    return _with_space(report, props, spec, cfg)
+
+
+def _with_space(report: InputReport, props, spec: InputSpec, cfg) -> InputReport:
+    """The report with the input's colour space (or the reason there is none) where a config is given."""
     if cfg is not None:
         try:
             report.space = detect_input_space(props, cfg, spec.colorspace, spec.colorspace_option)
@@ -249,12 +254,7 @@ def _describe_video(
     report.frames = tuple(range(start, start + props.frame_count))
     report.resolutions = [((props.width, props.height), (0,))]
     report.selection = select_channels(props, None, label=report.label)
-    if cfg is not None:
-        try:
-            report.space = detect_input_space(props, cfg, spec.colorspace, spec.colorspace_option)
-        except BaryCompError as exc:
-            report.errors.append(str(exc))
-    return report
+    return _with_space(report, props, spec, cfg)
 
 
 def _render_summary(plan, output_given: bool) -> dict:
