@@ -35,7 +35,7 @@ from compositor.pipeline.input_plan import InputPlan
 from compositor.pipeline.inputs import Inputs
 from compositor.pipeline.load import Bands, DecodedFrame, InputLoader
 from compositor.pipeline.sinks import FrameSink
-from compositor.pipeline.wstage import LazyImages, WStage
+from compositor.pipeline.wstage import LazyImages, WStage, guide_images
 from filters.bands import band_spans
 from filters.base import Footprint, FrameContext
 from filters.chain import Chain
@@ -333,12 +333,10 @@ class BandedFrames:
         """The guide images of a weight's rows ``[a, b)``, read when a filter asks: the base
         (t0), the first painting (t1) and the weight itself (w)."""
         base, painting = self.specs.base.label, self.specs.paintings[0].label
-        return LazyImages(
-            {
-                "t0": lambda: np.ascontiguousarray(windows(frame, base).rows(a, b).colour),
-                "t1": lambda: np.ascontiguousarray(windows(frame, painting).rows(a, b).colour),
-                "w": lambda: windows(frame, weight).rows(a, b).pixels,
-            }
+        return guide_images(
+            lambda: windows(frame, base).rows(a, b).colour,
+            lambda: windows(frame, painting).rows(a, b).colour,
+            lambda: windows(frame, weight).rows(a, b).pixels,
         )
 
     def _band_stage(self, windows: _Windows, a: int, b: int, chain: Chain, weight: str) -> WStage:

@@ -33,7 +33,7 @@ from compositor.pipeline.malloc import fill_reused_memory, keep_freed_memory
 from compositor.pipeline.output import carried_metadata
 from compositor.pipeline.plan import InputsPlan, Plan
 from compositor.pipeline.sinks import FrameSink, open_sink
-from compositor.pipeline.wstage import LazyImages, WStage
+from compositor.pipeline.wstage import LazyImages, WStage, guide_images
 from compositor.recipe.record import video_tags
 from compositor.settings import WeightPolicy
 from filters.base import FrameContext
@@ -148,14 +148,11 @@ class FrameStages:
         return self.loaders[label].load(frame).colour
 
     def _guides(self, weight: str, frame: int) -> LazyImages:
-        """The guide images of a weight's chain: the base (t0), the first painting (t1) and the
-        weight itself (w)."""
-        return LazyImages(
-            {
-                "t0": lambda: np.ascontiguousarray(self._load(self.specs.base.label, frame)),
-                "t1": lambda: np.ascontiguousarray(self._load(self.specs.paintings[0].label, frame)),
-                "w": lambda: self._load(weight, frame),
-            }
+        """The guide images of a weight's chain on any frame, through the loaders."""
+        return guide_images(
+            partial(self._load, self.specs.base.label, frame),
+            partial(self._load, self.specs.paintings[0].label, frame),
+            partial(self._load, weight, frame),
         )
 
     def _context(self, frame, guides, neighbours, neighbour_guides=None):
@@ -283,13 +280,7 @@ class FrameStages:
 
 def _decoded_guides(base: DecodedFrame, painting: DecodedFrame, weight: DecodedFrame) -> LazyImages:
     """The guides of a weight's chain from decoded frames: the base, the first painting, the weight."""
-    return LazyImages(
-        {
-            "t0": lambda: np.ascontiguousarray(base.colour),
-            "t1": lambda: np.ascontiguousarray(painting.colour),
-            "w": lambda: weight.pixels,
-        }
-    )
+    return guide_images(lambda: base.colour, lambda: painting.colour, lambda: weight.pixels)
 
 
 class FrameRenderer(FrameStages):

@@ -46,6 +46,12 @@ class LazyImages(Mapping):
         return len(self._loaders)
 
 
+def guide_images(t0: Callable[[], np.ndarray], t1: Callable[[], np.ndarray], w: Callable[[], np.ndarray]) -> LazyImages:
+    """The guides a weight's chain may ask for, each read on first access: the base (``t0``),
+    the first painting (``t1``) and the weight being filtered (``w``)."""
+    return LazyImages({"t0": lambda: np.ascontiguousarray(t0()), "t1": lambda: np.ascontiguousarray(t1()), "w": w})
+
+
 class WStage:
     """Evaluate a filter chain on W for any frame of ``timeline``.
 
