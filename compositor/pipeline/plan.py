@@ -183,15 +183,22 @@ def _map_frames(src: Source, needed: tuple[int, ...], missing: str, problems: Pr
     return mapping
 
 
-def _read_headers(paths: dict[int, str], max_pixels: int, problems: Problems) -> dict[int, ImageProps]:
+def _read_headers(
+    paths: dict[int, str], max_pixels: int, problems: Problems, read: dict[str, tuple] | None = None
+) -> dict[int, ImageProps]:
+    """The headers of ``paths`` by frame; ``read`` holds what earlier inputs of the plan read, by
+    path (the lights of one multilayer W share its files), so each file is read once."""
     found: dict[int, ImageProps] = {}
+    read = {} if read is None else read
 
     def one(item):
         frame, path = item
-        try:
-            return frame, read_props(path, max_pixels=max_pixels), None
-        except BaryCompError as exc:
-            return frame, None, exc
+        if path not in read:
+            try:
+                read[path] = (read_props(path, max_pixels=max_pixels), None)
+            except BaryCompError as exc:
+                read[path] = (None, exc)
+        return (frame, *read[path])
 
     workers = min(8, max(1, len(paths)))
     with ThreadPoolExecutor(max_workers=workers) as pool:
@@ -284,6 +291,7 @@ def plan_for(specs: Inputs, options: RenderOptions = RenderOptions()) -> InputsP
 
     cfg = load_config(opts.ocio)
     plans: dict[str, dict] = {}
+    headers_read: dict[str, tuple] = {}
     for label, src in sources.items():
         weight = specs[label].role is Role.weight
         needed = w_needed[label] if weight else frames
@@ -307,7 +315,7 @@ def plan_for(specs: Inputs, options: RenderOptions = RenderOptions()) -> InputsP
                 sf: video_props[label] for sf in set(frame_map.values()) if sf is not None
             }
         else:
-            headers = _read_headers(paths, opts.max_pixels, problems)
+            headers = _read_headers(paths, opts.max_pixels, problems, headers_read)
         plans[label] = {"source": src, "frame_map": frame_map, "props": headers}
     # Frames that are missing or unreadable are problems, but the frames read are checked too,
     # so that one pass lists every input's problems.

@@ -108,3 +108,23 @@ def test_one_channel_inputs_keep_their_name_or_say_why_not(tmp_path):
     assert "T0's channel is 'Z', T1:key's 'Z' and T1:rim's 'G': the output channel is named 'Y'" in plan.notes
     same = plan_for(light_inputs(str(tmp_path / "T0"), lights[:1] * 1, RenderOptions()))
     assert same.colour_names == ("Z",)
+
+
+def test_files_several_inputs_share_have_their_headers_read_once(tmp_path, monkeypatch):
+    # The lights of one multilayer W (light groups) name the same files.
+    import compositor.pipeline.plan as plan_module
+
+    base, (key,) = write_inputs(tmp_path, ["key"])
+    lights = [Light("key", key.painting, key.weight), Light("rim", key.painting, key.weight)]
+    reads: list[str] = []
+    real = plan_module.read_props
+
+    def counted(path, **kwargs):
+        reads.append(path)
+        return real(path, **kwargs)
+
+    monkeypatch.setattr(plan_module, "read_props", counted)
+    plan = plan_for(light_inputs(base, lights, RenderOptions()), RenderOptions())
+    assert sorted(reads) == sorted(set(reads))
+    assert len(reads) == 3 * len(plan.frames)  # T0, the painting and the weight: each file once
+    assert plan.inputs["W:rim"].props == plan.inputs["W:key"].props
