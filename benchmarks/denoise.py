@@ -101,9 +101,9 @@ def flicker(cs: list[np.ndarray], masks: list[np.ndarray]) -> float:
 
 def run_chain(text: str, ws, t0s, t1s) -> tuple[list[np.ndarray], float]:
     """The chain on every frame, as the pipeline runs it (WStage, raw neighbours); s per frame."""
-    import filters
-    from compositor.pipeline.wstage import WStage
-    from filters import FrameContext
+    from bary_comp import filters
+    from bary_comp.filters import FrameContext
+    from bary_comp.pipeline.wstage import WStage
 
     chain = filters.parse(text)
     index = range(len(ws))
@@ -138,8 +138,8 @@ def cost_1080p(text: str, width: int, height: int) -> float:
     """Seconds per frame of the chain on a synthetic noisy W of the given size."""
     import cv2
 
-    import filters
-    from filters import FrameContext
+    from bary_comp import filters
+    from bary_comp.filters import FrameContext
 
     rng = np.random.default_rng(5)
     yy, xx = np.mgrid[0:height, 0:width].astype(np.float32)

@@ -4,7 +4,7 @@
 
 Times are the minimum of N calls (``time.perf_counter``), one frame each, in one process.
 
-blend: ``compositor.pipeline.blend.composite(t0, t1, w, out=out)`` on float32 H x W x 3. It must at least
+blend: ``bary_comp.pipeline.blend.composite(t0, t1, w, out=out)`` on float32 H x W x 3. It must at least
 read three frames and write one; the floor is ``np.copyto`` of a two-frame buffer into another
 (two frames read, two written: the same four frames of memory traffic). ``x floor`` is the
 kernel's time over the floor's, ``GB/s`` counts the four frames of minimum traffic.
@@ -55,7 +55,7 @@ def frames(width: int, height: int):
 
 def blend(width: int, height: int, repeats: int, log=print) -> dict:
     try:
-        from compositor import composite
+        from bary_comp import composite
     except Exception as e:  # noqa: BLE001
         log(f"  blend: skipped ({type(e).__name__}: {e})")
         return {"skipped": str(e)}
@@ -89,7 +89,7 @@ def blend(width: int, height: int, repeats: int, log=print) -> dict:
 
 
 def lights_and_ramps(width: int, height: int, repeats: int, log=print) -> dict:
-    from compositor.pipeline.blend import composite, composite_lights, composite_ramp, limit_weights
+    from bary_comp.pipeline.blend import composite, composite_lights, composite_ramp, limit_weights
 
     t0, t1, w = frames(width, height)
     rng = np.random.default_rng(1)
@@ -137,8 +137,8 @@ def lights_and_ramps(width: int, height: int, repeats: int, log=print) -> dict:
 
 def w_filters(width: int, height: int, repeats: int, log=print) -> dict:
     try:
-        import filters
-        from filters.base import FrameContext
+        from bary_comp import filters
+        from bary_comp.filters.base import FrameContext
     except Exception as e:  # noqa: BLE001 - ImportError, or a library that fails while importing
         log(f"  filters: skipped ({type(e).__name__}: {e})")
         return {"skipped": str(e)}

@@ -13,7 +13,7 @@ OPENBLAS_NUM_THREADS=1, as bary-comp sets it, and OpenCV on one thread: the figu
 time of one frame on one core (``time.process_time``), which a loaded machine changes far less
 than the wall time (printed beside it). A render runs ``--jobs`` such frames at once.
 
-memory: ``python -m compositor`` renders PNG -> EXR, 960x540, the ``MEMORY_CHAIN`` (every new
+memory: ``python -m bary_comp`` renders PNG -> EXR, 960x540, the ``MEMORY_CHAIN`` (every new
 filter, every pattern carried by the flow: a window of 7 + 7 + 3 + 3 frames), over the first
 N frames of one sequence for each N of ``--memory-frames``; peak RSS of that process from
 ``os.wait4``. Flat means no filter keeps state that grows with the sequence.
@@ -72,8 +72,8 @@ def frame(seq: str, f: int, width: int = 1920, height: int = 1080) -> np.ndarray
 def cost(repeats: int, log=print) -> list[tuple[str, float, float]]:
     import cv2
 
-    import filters
-    from filters import FrameContext
+    from bary_comp import filters
+    from bary_comp.filters import FrameContext
 
     cv2.setNumThreads(1)
     # Frame 1015: 7 frames after its anchor (1008) with the default anchor_frames=8, so a
@@ -137,7 +137,7 @@ def memory(lengths: list[int], log=print) -> list[tuple[int, float, float]]:
                 [
                     sys.executable,
                     "-m",
-                    "compositor",
+                    "bary_comp",
                     *inputs,
                     "-o",
                     str(out),

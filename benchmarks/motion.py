@@ -99,8 +99,8 @@ def composite(w: np.ndarray, t1: np.ndarray | float = 0.9) -> np.ndarray:
 
 
 def measure(text: str | None, frames: int, flat: bool = False) -> tuple[float, float]:
-    import filters
-    from filters import FrameContext
+    from bary_comp import filters
+    from bary_comp.filters import FrameContext
 
     chain = filters.parse(text) if text else filters.Chain([])
     r = chain.radius_frames

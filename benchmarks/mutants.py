@@ -48,11 +48,11 @@ class Target:
 
 
 def _test(name: str) -> str:
-    """``tests/compositor/.../NAME[::node]``: the test folders mirror the packages, so the file is
+    """``tests/.../NAME[::node]``: the test folders mirror the packages, so the file is
     looked up by its name (a file not written yet is left out when the tests run)."""
     file, sep, node = name.partition("::")
-    found = sorted((ROOT / "tests" / "compositor").rglob(file))
-    path = found[0].relative_to(ROOT).as_posix() if found else f"tests/compositor/{file}"
+    found = sorted((ROOT / "tests").rglob(file))
+    path = found[0].relative_to(ROOT).as_posix() if found else f"tests/{file}"
     return path + sep + node
 
 
@@ -67,19 +67,19 @@ def _tests(key: str, *own: str) -> tuple[str, ...]:
 TARGETS = (
     Target(
         "blend",
-        "compositor/pipeline/blend.py",
+        "bary_comp/pipeline/blend.py",
         ("composite", "_strips", "_blend_rows", "blend_weights"),
         _tests("blend", "test_blend.py"),
     ),
     Target(
         "dtype",
-        "compositor/io/dtype.py",
+        "bary_comp/io/dtype.py",
         ("to_float32", "to_half", "_half_cast", "to_uint", "codes_to_float32"),
         _tests("dtype", "test_dtype.py", "test_images.py", "test_png_read.py"),
     ),
     Target(
         "loader",
-        "compositor/pipeline/load.py",
+        "bary_comp/pipeline/load.py",
         (
             "DecodedFrame.colour",
             "DecodedFrame.alpha",
@@ -96,73 +96,73 @@ TARGETS = (
     ),
     Target(
         "transfer",
-        "compositor/colour/transfer.py",
+        "bary_comp/colour/transfer.py",
         ("_decode", "_encode", "decode_lut", "linear_to_srgb_uint8", "_by_strips"),
         _tests("transfer", "test_colour.py"),
     ),
     Target(
         "convert",
-        "compositor/colour/convert.py",
+        "bary_comp/colour/convert.py",
         ("_through_imagebuf", "Conversion.__call__", "Conversion.decode_lut", "conversion"),
         _tests("convert", "test_colour.py", "test_inspect.py", "test_kills_loader.py"),
     ),
     Target(
         "spaces",
-        "compositor/colour/spaces.py",
+        "bary_comp/colour/spaces.py",
         ("detect_input_space", "linear_counterpart", "srgb_counterpart", "choose_working_space"),
         _tests("spaces", "test_colour.py", "test_inspect.py", "test_kills_convert.py"),
     ),
     Target(
         "read",
-        "compositor/io/read.py",
+        "bary_comp/io/read.py",
         ("_pixel_format", "_select", "read_pixels", "RowReader.__init__", "RowReader.rows", "_place_in_display_window"),
         _tests("read", "test_images.py", "test_png_read.py"),
     ),
     Target(
         "png_read",
-        "compositor/io/png_read.py",
+        "bary_comp/io/png_read.py",
         ("decode", "_unfilter", "_stored_stream"),
         _tests("png_read", "test_png_read.py", "test_images.py"),
     ),
     Target(
         "channels",
-        "compositor/io/channels.py",
+        "bary_comp/io/channels.py",
         ("Selection.indices", "_pick", "select_channels"),
         _tests("channels", "test_images.py", "test_inspect.py"),
     ),
     Target(
         "sequence",
-        "compositor/io/sequence.py",
+        "bary_comp/io/sequence.py",
         ("parse_frames", "FramePattern.path", "FramePattern.matches_digits", "FramePattern.scan", "_group_directory"),
         _tests("sequence", "test_sequence.py", "test_inspect.py"),
     ),
     Target(
         "plan",
-        "compositor/pipeline/plan.py",
+        "bary_comp/pipeline/plan.py",
         ("_timeline", "_map_frames"),
         _tests("plan", "test_sequence.py", "test_inspect.py"),
     ),
     Target(
         "input_plan",
-        "compositor/pipeline/input_plan.py",
+        "bary_comp/pipeline/input_plan.py",
         ("InputPlan.source_frame",),
         _tests("plan", "test_sequence.py", "test_inspect.py"),
     ),
     Target(
         "write",
-        "compositor/io/write.py",
+        "bary_comp/io/write.py",
         ("ImageWriter._open_oiio", "_set_attribute"),
         _tests("write", "test_images.py"),
     ),
     Target(
         "png",
-        "compositor/io/png.py",
+        "bary_comp/io/png.py",
         ("sub_filtered", "_header", "_text_chunk", "PngStream.write_rows"),
         _tests("png", "test_png.py", "test_images.py"),
     ),
     Target(
         "video",
-        "compositor/io/video_write.py",
+        "bary_comp/io/video_write.py",
         ("_pad_even", "encoded_size", "to_planes", "planes_from_codes"),
         _tests("video", "test_video.py"),
     ),

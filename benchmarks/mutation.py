@@ -6,7 +6,7 @@
     python -m benchmarks.mutation --list              # the mutants, without running anything
     python -m benchmarks.mutation --jobs 2 --full-suite
     python -m benchmarks.mutation --survivors-of benchmarks/.data/mutation.json   # after new tests
-    python -m benchmarks.mutation --without 'tests/compositor/**/test_kills_*.py'    # score without them
+    python -m benchmarks.mutation --without 'tests/**/test_kills_*.py'    # score without them
 
 Each mutant (``benchmarks/mutants.py``) is applied to a private copy of the repository in a
 temporary folder, never to the working tree, and the tests that exercise its module run there
@@ -49,7 +49,7 @@ _COPY_IGNORE = shutil.ignore_patterns(
     ".git", ".venv", ".v", "__pycache__", ".pytest_cache", ".hypothesis", "*.egg-info", ".data", "docs"
 )
 # A mutant that must be killed: the blend computing T0 - T1 instead of T1 - T0.
-_CANARY = ("compositor/pipeline/blend.py", "diff = np.subtract(t1, t0)", "diff = np.subtract(t0, t1)")
+_CANARY = ("bary_comp/pipeline/blend.py", "diff = np.subtract(t1, t0)", "diff = np.subtract(t0, t1)")
 
 
 def _pytest_command(tests: list[str], basetemp: Path) -> list[str]:
@@ -82,7 +82,7 @@ class Copy:
 
     def imports_itself(self) -> bool:
         out = subprocess.run(
-            [sys.executable, "-c", "import compositor; print(compositor.__file__)"],
+            [sys.executable, "-c", "import bary_comp; print(bary_comp.__file__)"],
             cwd=self.root,
             env=self.env,
             capture_output=True,
@@ -138,7 +138,7 @@ def _tests_for(module: str, full: bool, copy: Copy) -> list[str]:
 def _check_copy(copy: Copy, modules: list[str], full: bool) -> dict[str, float]:
     """Baseline seconds per module's tests; raises SystemExit when the copy is not sound."""
     if not copy.imports_itself():
-        raise SystemExit("mutation: the copy does not import its own compositor package")
+        raise SystemExit("mutation: the copy does not import its own bary_comp package")
     baseline = {}
     for module in modules:
         result = copy.run(_tests_for(module, full, copy), timeout_s=1800)
@@ -197,8 +197,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--without",
         metavar="GLOB",
-        help="test files left out of the copy, e.g. 'tests/compositor/**/test_kills_*.py' for the "
-        "score before those tests",
+        help="test files left out of the copy, e.g. 'tests/**/test_kills_*.py' for the score before those tests",
     )
     parser.add_argument("--json", default=str(DATA / "mutation.json"), help="machine-readable results")
     parser.add_argument("--no-docs", action="store_true", help="do not add a section to docs/testing.md")

@@ -20,7 +20,7 @@ python -m benchmarks.mutation --module blend,loader # some modules (names: --hel
 python -m benchmarks.mutation --list                # the mutant list, with ids
 python -m benchmarks.mutation --only ID --show      # replay one mutant (no section written here)
 python -m benchmarks.mutation --jobs 2 --full-suite # the whole suite for each mutant
-python -m benchmarks.mutation --without 'tests/compositor/**/test_kills_*.py'  # score without those tests
+python -m benchmarks.mutation --without 'tests/**/test_kills_*.py'  # score without those tests
 python -m benchmarks.mutation --survivors-of benchmarks/.data/mutation.json # only the last survivors again
 ```
 
@@ -36,7 +36,7 @@ python -m benchmarks.mutation --survivors-of benchmarks/.data/mutation.json # on
   with `PYTHONPATH` at the copy and no bytecode written. A run past 4x the unmutated time (at
   least 60 s) counts as killed. Before the mutants, the unmutated copy must pass and a blend
   computing `T0 - T1` must be killed, which proves that the tests import the copy.
-- A survivor is either killed by a new test (`tests/compositor/test_kills_<module>.py`, each
+- A survivor is either killed by a new test (`tests/test_kills_<module>.py`, each
   comparing with an independent numpy computation) or explained as equivalent in
   `benchmarks/mutation_equivalent.toml` (why it cannot change any output); the reason is shown
   beside it below.

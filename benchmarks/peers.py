@@ -32,7 +32,7 @@ JOBS = tuple(f"{i}-{o}" for i in IN_FORMATS[:3] for o in OUT_FORMATS) + ("exrtil
 TOOLS = ("bary-comp", "floor", "ffmpeg", "oiiotool")
 FPS = 24
 X264 = {"crf": "18", "preset": "medium", "pix_fmt": "yuv420p"}
-# bary-comp's PNG defaults (compositor/pipeline/output.py): zlib level 1, SUB prediction (libpng's
+# bary-comp's PNG defaults (bary_comp/pipeline/output.py): zlib level 1, SUB prediction (libpng's
 # PNG_FILTER_SUB = 16, passed as OIIO's "png:filter"). Every tool writes PNG with these by default.
 BARY_PNG_LEVEL = 1
 BARY_PNG_FILTER = 16
@@ -84,12 +84,12 @@ def out_target(outdir: Path, out: str) -> str:
 
 
 def bary_comp_argv0() -> list[str]:
-    """``bary-comp`` on PATH or beside this interpreter, else ``python -m compositor``."""
+    """``bary-comp`` on PATH or beside this interpreter, else ``python -m bary_comp``."""
     beside = Path(sys.executable).with_name("bary-comp")
     if beside.exists():
         return [str(beside)]
     found = shutil.which("bary-comp")
-    return [found] if found else [sys.executable, "-m", "compositor"]
+    return [found] if found else [sys.executable, "-m", "bary_comp"]
 
 
 # --------------------------------------------------------------------------------------------

@@ -207,7 +207,7 @@ def print_tables(results, sets, args, log) -> None:
 
 
 def filter_chains() -> list[tuple[str, list[str]]]:
-    from filters import PRESETS
+    from bary_comp.filters import PRESETS
 
     chains = [("baseline", [])] + [(f"--preset {name}", ["--preset", name]) for name in PRESETS]
     return chains + [("-w temporal=motion=flow", ["-w", "temporal=motion=flow"])]

@@ -3,7 +3,7 @@
     git worktree add --detach ../bary-old REV
     python -m benchmarks.trees ../bary-old [--new .] [--repeats 3]
 
-Each tree runs as ``python -m compositor`` from its own folder (so it imports its own code) with
+Each tree runs as ``python -m bary_comp`` from its own folder (so it imports its own code) with
 this interpreter and its packages, on the 1080p EXR set of ``benchmarks.data`` (generated once).
 Per job it prints the medians of wall time, CPU (user + system of the process, from
 ``os.wait4``: the figure to compare on a shared machine) and peak RSS, and the new/old ratios.
@@ -40,7 +40,7 @@ def jobs(s: data.SeqSet, out: Path) -> dict[str, list[str]]:
 
 def run_once(tree: Path, argv: list[str]) -> tuple[float, float, float]:
     start = time.perf_counter()
-    p = subprocess.Popen([sys.executable, "-m", "compositor", *argv, "--quiet", "--overwrite"], cwd=tree)
+    p = subprocess.Popen([sys.executable, "-m", "bary_comp", *argv, "--quiet", "--overwrite"], cwd=tree)
     _, status, usage = os.wait4(p.pid, 0)
     wall = time.perf_counter() - start
     if os.waitstatus_to_exitcode(status) != 0:

@@ -95,7 +95,7 @@ class TunerProcess:
         cmd = [
             sys.executable,
             "-m",
-            "compositor",
+            "bary_comp",
             "tune",
             *folders,
             "--no-browser",
@@ -237,7 +237,7 @@ def parse_trees(text: str) -> list[tuple[str, Path]]:
     for item in filter(None, text.split(",")):
         label, _, path = item.rpartition("=")
         folder = Path(path).resolve()
-        if not (folder / "compositor" / "__main__.py").exists():
+        if not (folder / "bary_comp" / "__main__.py").exists():
             sys.exit(f"--trees: {folder} is not a checkout of bary-comp")
         trees.append((label or folder.name, folder))
     return trees or [("current", REPO)]

@@ -35,12 +35,12 @@ from pathlib import Path
 #: step -> (file suffix, function name) whose cumulative time it is. A function may appear in
 #: one step only; the first match of a call path counts (see _steps).
 STEPS = {
-    "decode": [("compositor/pipeline/load.py", "load")],
-    "downscale": [("compositor/lookdev/tune/proxy.py", "load")],
-    "chain": [("filters/base.py", "__call__"), ("filters/params.py", "__call__")],
-    "blend": [("compositor/pipeline/blend.py", "blend_weights"), ("compositor/pipeline/blend.py", "composite")],
-    "display": [("compositor/lookdev/tune/session.py", "_shown")],
-    "encode": [("compositor/io/png.py", "encode_png"), ("~", "<imencode>")],
+    "decode": [("bary_comp/pipeline/load.py", "load")],
+    "downscale": [("bary_comp/lookdev/tune/proxy.py", "load")],
+    "chain": [("bary_comp/filters/base.py", "__call__"), ("bary_comp/filters/params.py", "__call__")],
+    "blend": [("bary_comp/pipeline/blend.py", "blend_weights"), ("bary_comp/pipeline/blend.py", "composite")],
+    "display": [("bary_comp/lookdev/tune/session.py", "_shown")],
+    "encode": [("bary_comp/io/png.py", "encode_png"), ("~", "<imencode>")],
 }
 #: The filters' own ``_apply`` (one line each, inside ``chain``; a fused run's ``apply``).
 APPLY = ("_apply", "apply")
@@ -70,10 +70,10 @@ def _steps(stats: pstats.Stats, changes: int) -> dict[str, float]:
 
 
 def run(args) -> dict:
-    import filters
+    from bary_comp import filters
+    from bary_comp.lookdev.tune import TuneSession
+    from bary_comp.pipeline.options import RenderOptions
     from benchmarks import data
-    from compositor.lookdev.tune import TuneSession
-    from compositor.pipeline.options import RenderOptions
 
     sets = data.ensure(("exr",), width=args.width, height=args.height, frames=8, log=lambda *a: None)
     folders = [str(sets["exr"].dir(k)) for k in data.SEQUENCES]
@@ -115,7 +115,7 @@ def run(args) -> dict:
 
 
 def _values(f) -> dict:
-    from filters.params import params_of
+    from bary_comp.filters.params import params_of
 
     return {p.name: getattr(f, p.name) for p in params_of(type(f))}
 

@@ -28,9 +28,9 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-import filters  # noqa: E402
-from compositor.pipeline.blend import composite  # noqa: E402
-from filters import FrameContext, colour  # noqa: E402
+from bary_comp import filters  # noqa: E402
+from bary_comp.filters import FrameContext, colour  # noqa: E402
+from bary_comp.pipeline.blend import composite  # noqa: E402
 
 #: One representative setting per filter (filtergraph text), in listing order.
 FILTER_EXAMPLES = {

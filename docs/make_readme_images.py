@@ -20,11 +20,11 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from compositor.io.dtype import to_uint  # noqa: E402
-from compositor.pipeline.inputs import Inputs, Light, Ramp, light_inputs, ramp_inputs  # noqa: E402
-from compositor.pipeline.options import RenderOptions  # noqa: E402
-from compositor.pipeline.plan import make_plan, make_plan_for  # noqa: E402
-from compositor.pipeline.runner import FrameRenderer  # noqa: E402
+from bary_comp.io.dtype import to_uint  # noqa: E402
+from bary_comp.pipeline.inputs import Inputs, Light, Ramp, light_inputs, ramp_inputs  # noqa: E402
+from bary_comp.pipeline.options import RenderOptions  # noqa: E402
+from bary_comp.pipeline.plan import make_plan, make_plan_for  # noqa: E402
+from bary_comp.pipeline.runner import FrameRenderer  # noqa: E402
 
 FRAME = 1016
 SAMPLE = "sample_sequences"

@@ -19,9 +19,9 @@ def _forbidden(what):
 
 
 def render_by(path: str, monkeypatch, t0, t1, w, out, **options):
-    from compositor import render
-    from compositor.pipeline import banded
-    from compositor.pipeline import load as loader
+    from bary_comp import render
+    from bary_comp.pipeline import banded
+    from bary_comp.pipeline import load as loader
 
     monkeypatch.setattr(banded, "BAND_ROWS", BAND_ROWS)
     if path == "bands":

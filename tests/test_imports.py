@@ -1,4 +1,4 @@
-"""The import graph of compositor/ and filters/: no cycles, dependencies stated at the top of each
+"""The import graph of bary_comp/: no cycles, dependencies stated at the top of each
 module, and a command line whose ``--help`` loads none of the heavy libraries.
 
 The graph is read from the source with ast (every ``import``, at any depth), not from
@@ -15,10 +15,10 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-PACKAGES = ("compositor", "filters")
+PACKAGES = ("bary_comp",)
 # The command line and the package's lazy API import the rest on first use: `bary-comp --help` must
 # not pay for numpy, OpenImageIO, OpenCV and PyAV (about a second on a busy machine).
-LAZY = ("compositor/__init__.py", "compositor/cli/")
+LAZY = ("bary_comp/__init__.py", "bary_comp/cli/")
 HEAVY = ("numpy", "OpenImageIO", "cv2", "av", "pyspng")
 
 
@@ -47,7 +47,7 @@ def _imports(name: str, path: Path, modules: dict[str, Path]):
         else:
             continue
         for target in targets:
-            while target and target not in modules:  # "compositor.io.read.x" -> the module it names
+            while target and target not in modules:  # "bary_comp.io.read.x" -> the module it names
                 target = target.rpartition(".")[0]
             if target and target != name:
                 yield target, node
@@ -125,9 +125,64 @@ def test_project_imports_are_at_the_top_of_modules():
 @pytest.mark.parametrize("argv", [["--help"], ["inspect", "--help"], ["--version"]])
 def test_help_loads_no_heavy_library(argv):
     code = (
-        "import sys\nfrom compositor.cli.app import main\n"
+        "import sys\nfrom bary_comp.cli.app import main\n"
         f"try:\n    main({argv!r})\nexcept SystemExit as exc:\n    assert exc.code in (0, None), exc.code\n"
         f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))"
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, check=True)
     assert result.stdout.strip().splitlines()[-1] == "[]", result.stdout
+
+
+# docs/architecture.md's layer order, lowest first: a module imports modules of its own layer or of
+# a lower one, never of a higher one. colour and io share a layer (colour detection reads headers, a
+# video header names its colour space); the module graph above keeps them free of cycles.
+LAYERS = (
+    ("errors", "settings", "version"),
+    ("colour", "io"),
+    ("filters",),
+    ("pipeline",),
+    ("recipe",),
+    ("lookdev",),
+    ("cli",),
+    ("", "__main__"),  # the public API in bary_comp/__init__.py, and python -m bary_comp
+)
+# The imports against the order, by design: the plan writes the render's recipe into an image
+# output's metadata and the runner into a video's tags (docs/architecture.md); no other pipeline
+# module imports the recipe package.
+UPWARD = {
+    ("bary_comp.pipeline.plan", "bary_comp.recipe.record"),
+    ("bary_comp.pipeline.runner", "bary_comp.recipe.record"),
+}
+
+
+def _layer(module: str) -> int:
+    part = module.split(".")[1] if "." in module else ""
+    for number, names in enumerate(LAYERS):
+        if part in names:
+            return number
+    raise AssertionError(f"{module}: its package {part!r} is in no layer of LAYERS (docs/architecture.md)")
+
+
+def _upward_imports(graph: dict[str, set[str]]) -> list[str]:
+    return sorted(
+        f"{a} imports {b}"
+        for a, targets in graph.items()
+        for b in targets
+        if _layer(b) > _layer(a) and (a, b) not in UPWARD
+    )
+
+
+def test_the_layer_check_finds_an_upward_import():
+    assert _upward_imports({"bary_comp.io.read": {"bary_comp.pipeline.load"}}) == [
+        "bary_comp.io.read imports bary_comp.pipeline.load"
+    ]
+    assert _upward_imports({"bary_comp.pipeline.load": {"bary_comp.io.read"}}) == []
+
+
+def test_imports_follow_the_layer_order():
+    assert _upward_imports(_graph()) == []
+
+
+def test_the_layers_are_the_documented_ones():
+    text = (REPO / "docs" / "architecture.md").read_text(encoding="utf-8")
+    assert "`cli` -> `lookdev` -> `recipe` -> `pipeline` -> `filters` -> `colour`, `io` -> `settings`, `errors`" in text

@@ -1,4 +1,4 @@
-"""Shared pieces of the value tests (tests/compositor/test_values_*.py).
+"""Shared pieces of the value tests (tests/test_values_*.py).
 
 Every expected value is computed here with numpy on the values stored in the files, or with
 OpenImageIO (and the OCIO inside it) called directly; nothing here calls the code under test
@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from typer.testing import CliRunner
 
-from compositor.cli.app import render_app
+from bary_comp.cli.app import render_app
 
 _runner = CliRunner()
 

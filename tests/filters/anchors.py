@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 from typer.testing import CliRunner
 
-from compositor.cli.app import render_app
+from bary_comp.cli.app import render_app
 from tests.imagefiles import read_file, write_sequence
 
 from . import references as ref

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from filters import FrameContext
+from bary_comp.filters import FrameContext
 
 
 @pytest.fixture

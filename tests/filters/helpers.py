@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import filters as F
+from bary_comp import filters as F
 
 H, W = 48, 64
 

@@ -57,7 +57,7 @@ _M2 = np.array(
 
 
 def _rgb_to_lms(rgb_to_xyz=REC709_TO_XYZ):
-    # Documented in filters/colour.py: M1 is rescaled so that the working white RGB (1, 1, 1)
+    # Documented in bary_comp/filters/colour.py: M1 is rescaled so that the working white RGB (1, 1, 1)
     # lands on LMS (1, 1, 1), the achromatic axis (Oklab's own M1 misses it by about 1e-4).
     m = _M1 @ rgb_to_xyz
     return m / m.sum(axis=1, keepdims=True)

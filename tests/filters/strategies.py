@@ -5,8 +5,8 @@ from __future__ import annotations
 from hypothesis import assume
 from hypothesis import strategies as st
 
-import filters as F
-from filters import FilterError
+from bary_comp import filters as F
+from bary_comp.filters import FilterError
 
 
 def _value(p):

@@ -8,7 +8,7 @@ import pytest
 from skimage import restoration
 from typer.testing import CliRunner
 
-from compositor.cli.app import render_app
+from bary_comp.cli.app import render_app
 
 from . import references as ref
 from .anchors import assert_composite, random_inputs, render

@@ -5,8 +5,7 @@ import tracemalloc
 
 import numpy as np
 
-import filters
-from compositor import render
+from bary_comp import filters, render
 from tests.imagefiles import write_sequence
 
 H, W = 96, 128

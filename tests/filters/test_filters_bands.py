@@ -14,9 +14,9 @@ import math
 import numpy as np
 import pytest
 
-import filters as F
-from filters import FrameContext, run_in_bands
-from filters.bands import band_context, band_spans
+from bary_comp import filters as F
+from bary_comp.filters import FrameContext, run_in_bands
+from bary_comp.filters.bands import band_context, band_spans
 from tests.filters.helpers import EXAMPLES
 from tests.imagefiles import write_file
 
@@ -239,7 +239,7 @@ def test_large_gaussian_band_form_in_strips_and_blocks(monkeypatch, special, ble
     # The band form blurs in strips of columns (each read with the halo's columns either
     # side) and blocks of rows; small strips and blocks put their edges all over a small frame.
     # Only the rows a band keeps are blurred and encoded (display blend space).
-    blur = importlib.import_module("filters.blur")
+    blur = importlib.import_module("bary_comp.filters.blur")
     monkeypatch.setattr(blur, "_BAND_STRIP_COLS", 16)
     monkeypatch.setattr(blur, "_BAND_BLOCK", 5)
     f = F.Blur(sigma_px=10.5)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from filters import Blur, FilterError, FrameContext, colour
-from filters.blur import box_width
+from bary_comp.filters import Blur, FilterError, FrameContext, colour
+from bary_comp.filters.blur import box_width
 from tests.filters.helpers import smooth
 
 KINDS = ("gaussian", "box", "median", "bilateral", "guided")

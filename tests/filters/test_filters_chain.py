@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from filters import Blur, Chain, FilterError, FrameContext, Hue, Invert, Temporal, parse
+from bary_comp.filters import Blur, Chain, FilterError, FrameContext, Hue, Invert, Temporal, parse
 from tests.filters.helpers import smooth
 
 

@@ -7,8 +7,8 @@ import os
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-import filters as F
-from filters import Blur, Chain, FilterError, Hue, Ramp, dumps_chain, load_chain, loads_chain, save_chain
+from bary_comp import filters as F
+from bary_comp.filters import Blur, Chain, FilterError, Hue, Ramp, dumps_chain, load_chain, loads_chain, save_chain
 from tests.filters.strategies import chains
 
 

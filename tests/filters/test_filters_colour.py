@@ -7,7 +7,7 @@ import colorsys
 import numpy as np
 import pytest
 
-from filters import REC709_TO_XYZ, colour
+from bary_comp.filters import REC709_TO_XYZ, colour
 
 
 def test_srgb_round_trip_and_known_points():

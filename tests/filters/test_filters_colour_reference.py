@@ -4,8 +4,8 @@ import warnings
 
 import numpy as np
 
-from filters.base import REC709_TO_XYZ
-from filters.colour import linear_to_oklab, oklab_to_linear
+from bary_comp.filters.base import REC709_TO_XYZ
+from bary_comp.filters.colour import linear_to_oklab, oklab_to_linear
 
 
 def _colour():
@@ -25,7 +25,7 @@ def test_oklab_matches_colour_science():
 
 
 def test_rec709_matrices_match_colour_science():
-    from compositor.colour.primaries import rgb_to_xyz
+    from bary_comp.colour.primaries import rgb_to_xyz
 
     colour = _colour()
     bt709 = colour.RGB_COLOURSPACES["ITU-R BT.709"]

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import filters as F
-from filters import FilterError, FrameContext
-from filters.denoise import noise_sigma
+from bary_comp import filters as F
+from bary_comp.filters import FilterError, FrameContext
+from bary_comp.filters.denoise import noise_sigma
 from tests.filters.helpers import smooth
 
 METHODS = ("guided", "bilateral", "nlmeans", "tv", "wavelet")

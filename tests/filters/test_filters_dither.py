@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from filters import Dither, FrameContext, colour
-from filters.bluenoise import blue_noise_mask
-from filters.dither import KERNELS, bayer_matrix, error_diffuse
+from bary_comp.filters import Dither, FrameContext, colour
+from bary_comp.filters.bluenoise import blue_noise_mask
+from bary_comp.filters.dither import KERNELS, bayer_matrix, error_diffuse
 from tests.filters.helpers import box_mean, smooth
 
 METHODS = ("bayer", "floyd-steinberg", "atkinson", "blue-noise", "random")
@@ -139,7 +139,7 @@ def test_blue_noise_mask_properties():
 @pytest.mark.parametrize("d", [2, 3, 4, 7, 49])
 @pytest.mark.parametrize("shape", [(30, 45, 3), (49, 98, 1), (5, 200, 3), (100, 3, 3)])
 def test_cell_mean_is_the_box_mean_of_each_cell(d, shape):
-    from filters.dither import cell_mean
+    from bary_comp.filters.dither import cell_mean
 
     v = np.random.default_rng(d).random(shape, dtype=np.float32)
     h, w, c = shape
@@ -153,7 +153,7 @@ def test_cell_mean_is_the_box_mean_of_each_cell(d, shape):
 
 @pytest.mark.parametrize("d", list(range(1, 65)))
 def test_cell_repeat_replicates_each_cell_exactly(d):
-    from filters.dither import cell_repeat
+    from bary_comp.filters.dither import cell_repeat
 
     g = np.random.default_rng(d).random((3, 5, 3), dtype=np.float32)
     h, w = 3 * d - (d > 1), 5 * d - (d > 2)  # cropped: partial cells at the edges

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from filters import FrameContext, Grain
-from filters.grain import grain_texture
+from bary_comp.filters import FrameContext, Grain
+from bary_comp.filters.grain import grain_texture
 from tests.filters.helpers import smooth
 
 

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-import filters as F
-from filters import FrameContext
+from bary_comp import filters as F
+from bary_comp.filters import FrameContext
 
 DISPLAY = FrameContext(frame=0, blend_space="display")
 

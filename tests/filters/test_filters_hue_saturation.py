@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from filters import REC709_TO_XYZ, FrameContext, Hue, Saturation, colour
+from bary_comp.filters import REC709_TO_XYZ, FrameContext, Hue, Saturation, colour
 from tests.filters.helpers import smooth
 
 # Display P3 (D65) primaries, to check that ctx.rgb_to_xyz is honoured.

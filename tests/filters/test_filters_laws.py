@@ -8,8 +8,8 @@ import inspect
 import numpy as np
 import pytest
 
-import filters as F
-from filters import FilterError, FrameContext
+from bary_comp import filters as F
+from bary_comp.filters import FilterError, FrameContext
 from tests.filters.helpers import EXAMPLES, IDENTITIES, POINTWISE, all_examples, all_identities, smooth
 
 

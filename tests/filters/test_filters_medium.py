@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import filters as F
-from filters import FilterError, FrameContext
+from bary_comp import filters as F
+from bary_comp.filters import FilterError, FrameContext
 from tests.imagefiles import write_file
 
 DISPLAY = FrameContext(frame=0, blend_space="display")
@@ -112,7 +112,7 @@ def test_granulation_is_the_grain_texture_scaled_by_coverage():
 
 @pytest.mark.parametrize("width_px", [1.0, 2.5])
 def test_edge_darkening_changes_w_only_near_edges(width_px):
-    from filters.edges import edge_radius_px
+    from bary_comp.filters.edges import edge_radius_px
 
     w = steps()
     out = F.darken_edges(w, strength=0.6, width_px=width_px, ctx=DISPLAY)
@@ -140,7 +140,7 @@ def test_edge_darkening_leaves_ramps_alone():
 
 
 def test_regions_make_w_constant_in_each_region(rng):
-    from filters.regions import region_labels
+    from bary_comp.filters.regions import region_labels
 
     t1 = np.clip(steps() + rng.normal(0, 0.02, steps().shape), 0, 1).astype(np.float32)
     w = rng.random((64, 80, 3)).astype(np.float32)
@@ -157,7 +157,7 @@ def test_regions_make_w_constant_in_each_region(rng):
 def test_region_labels_are_scikit_image_slic_on_a_small_guide(rng):
     from skimage.segmentation import slic
 
-    from filters.regions import region_labels
+    from bary_comp.filters.regions import region_labels
 
     g = rng.random((40, 50, 3))
     want = slic(g, n_segments=20, compactness=10.0, start_label=0, channel_axis=-1)

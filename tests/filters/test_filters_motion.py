@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import filters as F
-from filters import FrameContext
+from bary_comp import filters as F
+from bary_comp.filters import FrameContext
 
 PATTERN_FILTERS = {
     "dither": lambda **kw: F.Dither(method="blue-noise", **kw),

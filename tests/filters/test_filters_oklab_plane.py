@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import filters
-from filters import FrameContext, Hue, Saturation
-from filters.oklab_plane import OklabPlane, fuse_oklab_plane
+from bary_comp import filters
+from bary_comp.filters import FrameContext, Hue, Saturation
+from bary_comp.filters.oklab_plane import OklabPlane, fuse_oklab_plane
 from tests.filters import references as ref
 from tests.filters.helpers import smooth
 from tests.filters.test_filters_hue_saturation import P3_TO_XYZ

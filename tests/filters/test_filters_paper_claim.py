@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from compositor.pipeline.blend import composite
-from filters import Blur
+from bary_comp.filters import Blur
+from bary_comp.pipeline.blend import composite
 from tests.filters.helpers import box_mean
 
 

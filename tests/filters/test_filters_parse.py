@@ -8,8 +8,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import filters as F
-from filters import Blur, Chain, Dither, FilterError, Hue, Invert, Ramp, parse
+from bary_comp import filters as F
+from bary_comp.filters import Blur, Chain, Dither, FilterError, Hue, Invert, Ramp, parse
 from tests.filters.strategies import chains, filters_
 
 

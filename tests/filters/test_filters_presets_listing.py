@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
-import filters as F
-from filters import FilterError, FrameContext, parse
+from bary_comp import filters as F
+from bary_comp.filters import FilterError, FrameContext, parse
 from tests.filters.helpers import smooth
 
 
@@ -71,7 +71,7 @@ def test_import_is_light():
     import subprocess
     import sys
 
-    code = "import sys, filters; print(sorted(m for m in ('cv2', 'scipy', 'colour', 'skimage', 'tomllib') if m in sys.modules))"
+    code = "import sys, bary_comp.filters; print(sorted(m for m in ('cv2', 'scipy', 'colour', 'skimage', 'tomllib') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
 

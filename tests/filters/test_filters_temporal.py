@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from filters import Chain, FilterError, FrameContext, Temporal
-from filters.temporal import warp_to
+from bary_comp.filters import Chain, FilterError, FrameContext, Temporal
+from bary_comp.filters.temporal import warp_to
 from tests.filters.helpers import smooth
 
 

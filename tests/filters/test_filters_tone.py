@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from compositor.pipeline.blend import composite
-from filters import (
+from bary_comp.filters import (
     Clamp,
     Contrast,
     FilterError,
@@ -18,6 +17,7 @@ from filters import (
     Ramp,
     colour,
 )
+from bary_comp.pipeline.blend import composite
 from tests.filters.helpers import smooth
 
 DISPLAY = FrameContext(blend_space="display")

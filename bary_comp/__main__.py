@@ -1,0 +1,3 @@
+from bary_comp.cli import main
+
+main()

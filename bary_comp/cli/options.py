@@ -1,0 +1,333 @@
+"""The command-line parameters of ``bary-comp`` and its tools, each defined once.
+
+A command lists the parameters it takes (:func:`command` gives its function that signature, which
+Typer reads); the parameters marked ``setting`` are fields of ``RenderOptions`` of the same name,
+and :func:`render_options` and :func:`render_args` map between the two, so a new setting is one
+``Param`` and one entry in a command's list.
+"""
+
+from __future__ import annotations
+
+import inspect
+import re
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+from types import SimpleNamespace as Namespace
+from typing import Any
+
+import typer
+from typer.core import TyperCommand
+
+from bary_comp.pipeline.malloc import keep_freed_memory
+from bary_comp.settings import DEFAULT_MAX_PIXELS, BlendSpace, Missing, RampBasis, WeightPolicy
+
+APP_SETTINGS: dict[str, Any] = dict(
+    add_completion=False,
+    rich_markup_mode=None,
+    pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+REQUIRED = inspect.Parameter.empty  # the default of a parameter without one
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter of a command: its Python name, type, default and help; its flags (default
+    ``--name-with-dashes``); further ``typer.Option`` keywords; and whether it is the
+    ``RenderOptions`` field of the same name (``setting``)."""
+
+    name: str
+    type: Any
+    default: Any
+    help: str
+    decls: tuple[str, ...] = ()
+    setting: bool = False
+    argument: bool = False
+    typer_kw: Mapping[str, Any] = field(default_factory=dict)
+
+    def parameter(self) -> inspect.Parameter:
+        # Typer's older spelling, the declaration as the default (``x: int = Option(1, ...)``),
+        # costs --help less than ``Annotated`` (1.3 ms less for the 120 parameters of all commands).
+        make = typer.Argument if self.argument else typer.Option
+        default = ... if self.default is REQUIRED else self.default
+        info = make(default, *self.decls, help=self.help, **self.typer_kw)
+        return inspect.Parameter(self.name, inspect.Parameter.KEYWORD_ONLY, default=info, annotation=self.type)
+
+    def flags(self, value: Any) -> list[str]:
+        """The command-line words that give this parameter ``value``."""
+        long = next((d for d in self.decls if d.startswith("--")), "--" + self.name.replace("_", "-"))
+        if "/" in long:  # a --on/--off pair
+            on, off = long.split("/")
+            return [on.strip() if value else off.strip()]
+        return [long, str(value)]
+
+
+def opt(name: str, type_: Any, default: Any, help: str, *decls: str, **typer_kw: Any) -> Param:
+    """An option of the command alone; ``default`` ``REQUIRED`` makes it required."""
+    return Param(name, type_, default, help, decls, False, False, typer_kw)
+
+
+def setting(name: str, type_: Any, default: Any, help: str, *decls: str, **typer_kw: Any) -> Param:
+    """An option that sets the RenderOptions field of the same name."""
+    return Param(name, type_, default, help, decls, True, False, typer_kw)
+
+
+def command(params: Sequence[Param]) -> Callable[[Callable[[Namespace], None]], Callable[..., None]]:
+    """Give ``body(args)`` the signature of ``params``: Typer builds the command from it and
+    calls it with every parameter by name; ``body`` gets them as the attributes of ``args``."""
+
+    def wrap(body: Callable[[Namespace], None]) -> Callable[..., None]:
+        def run(**values: Any) -> None:
+            # Before any library starts a thread (threads created later share one malloc arena);
+            # here rather than at start-up, as ctypes alone costs --help 5-10 ms.
+            keep_freed_memory()
+            body(Namespace(**values))
+
+        run.__signature__ = inspect.Signature([p.parameter() for p in params])  # type: ignore[attr-defined]
+        run.__doc__ = body.__doc__
+        run.__name__ = body.__name__
+        return run
+
+    return wrap
+
+
+def _plain(value: Any) -> Any:
+    """An option's value as RenderOptions has always held it: an enum's value, a path as text."""
+    if isinstance(value, Enum):
+        return value.value
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def render_options(params: Sequence[Param], args: Namespace, **extra: Any):
+    """RenderOptions from a command's settings, plus ``extra`` fields (the W chain)."""
+    from bary_comp.pipeline.options import RenderOptions
+
+    settings = {p.name: _plain(getattr(args, p.name)) for p in params if p.setting}
+    return RenderOptions(**settings, **extra)
+
+
+def render_args(params: Sequence[Param], options) -> list[str]:
+    """The render command's options that give these settings (those that differ from the default)."""
+    from bary_comp.pipeline.options import RenderOptions
+
+    default = RenderOptions()
+    args: list[str] = []
+    for p in params:
+        value = getattr(options, p.name)
+        if value is not None and value != getattr(default, p.name):
+            args += p.flags(value)
+    return args
+
+
+#: Joins the two words of ``--light T1 W`` into one value (no command-line word holds a NUL).
+TWO_WORDS = "\0"
+LIGHT_NAME = r"[\w.-]+"  # letters, digits, _ . -
+ONE_WORD_LIGHT = re.compile(rf"({LIGHT_NAME})=([^,]+),([^,]+)")  # --light NAME=T1,W
+
+
+def join_light_words(argv: Sequence[str]) -> list[str]:
+    """``--light T1 W`` as ``--light T1<NUL>W``: click gives an option a fixed number of words,
+    and ``--light`` takes two, or one in the form ``NAME=T1,W``."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        word = argv[i]
+        if word == "--":
+            return out + list(argv[i:])
+        out.append(word)
+        i += 1
+        if word != "--light" or i >= len(argv):
+            continue
+        first = argv[i]
+        two = i + 1 < len(argv) and not argv[i + 1].startswith("-") and not ONE_WORD_LIGHT.fullmatch(first)
+        out.append(first + TWO_WORDS + argv[i + 1] if two else first)
+        i += 2 if two else 1
+    return out
+
+
+class InputsCommand(TyperCommand):
+    """A command that takes the input forms (``--light``, see join_light_words)."""
+
+    def parse_args(self, ctx, args):
+        return super().parse_args(ctx, join_light_words(args))
+
+
+# The inputs: the paths, and the options that say which form they take (bary_comp/cli/inputs.py).
+INPUTS_ARG = Param(
+    "inputs",
+    list[str],
+    REQUIRED,
+    "T0 T1 W: the shadow-type painting T0, the lit painting T1 and the weights render W, each a directory, "
+    "a sequence pattern, a still image or a video. With --light: T0 alone. With --w-layers: T0 and the "
+    "multilayer W. With --ramp: the paintings P0 ... P(N-1), then W.",
+    argument=True,
+    typer_kw={"metavar": "INPUTS", "show_default": False},
+)
+INPUT_FORMS = (
+    opt(
+        "light",
+        list[str] | None,
+        None,
+        "A light over T0: its lit painting and its weights render (repeatable; C = T0 + sum of W_i*(T1_i - T0)). "
+        "Named 1, 2, ... by position, or NAME=T1 W, or in one word NAME=T1,W.",
+        metavar="[NAME=]T1 W",
+    ),
+    opt(
+        "light_filter",
+        list[str] | None,
+        None,
+        "One light's own W chain, in -w's syntax (repeatable, applied in order); -w, --chain and --preset "
+        "apply to every light without one.",
+        metavar="NAME=CHAIN",
+    ),
+    opt(
+        "light_layer",
+        list[str] | None,
+        None,
+        "EXR part or layer of one light's painting or weight (repeatable; default: --t1-layer, --w-layer).",
+        metavar="NAME:painting=LAYER|NAME:weight=LAYER",
+    ),
+    opt(
+        "light_colorspace",
+        list[str] | None,
+        None,
+        "Colour space of one light's painting or weight (repeatable; default: --t1-colorspace, --w-colorspace).",
+        metavar="NAME:painting=SPACE|NAME:weight=SPACE",
+    ),
+    setting(
+        "weights",
+        WeightPolicy,
+        WeightPolicy.normalize,
+        "Several lights, where a channel's weights sum past 1: divide them by their sum (C stays inside the box "
+        "of the paintings), clamp each to [0, 1] only, or no limit (HDR extrapolation).",
+    ),
+    opt(
+        "w_layers",
+        str | None,
+        None,
+        "Light groups: one light per layer or part of the multilayer W whose name matches GLOB, named by what "
+        "* matched (e.g. 'Combined_*' for Blender's ViewLayer.Combined_<group>).",
+        metavar="GLOB",
+    ),
+    opt(
+        "paintings",
+        str | None,
+        None,
+        "With --w-layers: each light's lit painting, {light} standing for its name, e.g. 'T1_{light}/'.",
+        metavar="TEMPLATE",
+    ),
+    opt(
+        "ramp",
+        bool,
+        False,
+        "The inputs are a tonal ramp P0 ... P(N-1) W: C = sum of B_k(W)*P_k, P0 at W = 0, P(N-1) at W = 1.",
+        "--ramp",
+    ),
+    opt(
+        "knots",
+        str | None,
+        None,
+        "With --ramp: the W value of each painting, increasing, e.g. 0,0.4,1 (default: evenly spaced).",
+    ),
+    opt(
+        "basis",
+        RampBasis,
+        RampBasis.linear,
+        "With --ramp: piecewise-linear hats (each painting exactly at its knot) or Bernstein polynomials (smooth).",
+    ),
+)
+
+# How the inputs are read and blended: the same in the render command and every tool.
+INPUTS = (
+    setting(
+        "missing",
+        Missing,
+        Missing.error,
+        "Gaps inside a sequence, frames past a video's ends: error, hold the previous (nearest) frame, or black.",
+    ),
+    setting(
+        "video_start",
+        int | None,
+        None,
+        "Frame number of a video input's first frame (default: the first frame of the image-sequence inputs, else 1).",
+    ),
+    setting(
+        "video_fps",
+        float | None,
+        None,
+        "A fixed frame rate for video inputs: numbers a variable-rate video's frames in order (default: the video's own constant rate).",
+    ),
+    setting("t0_layer", str | None, None, "EXR part or layer of T0 (default: RGB(A) of the first part)."),
+    setting("t1_layer", str | None, None, "EXR part or layer of T1."),
+    setting("w_layer", str | None, None, "EXR part or layer of W, e.g. diffuse."),
+    setting(
+        "t0_colorspace",
+        str | None,
+        None,
+        "Colour space of T0 (an OCIO name); default from metadata or convention.",
+    ),
+    setting("t1_colorspace", str | None, None, "Colour space of T1."),
+    setting("w_colorspace", str | None, None, "Colour space of W (Raw: take the values as they are)."),
+    setting("ocio", Path | None, None, "OCIO config file (default: $OCIO, else OIIO's built-in config)."),
+    setting(
+        "blend_space",
+        BlendSpace,
+        BlendSpace.linear,
+        "Blend scene-linear values (as Nuke, Blender) or sRGB-encoded values (as a plain After Effects project).",
+    ),
+    setting(
+        "working_space",
+        str | None,
+        None,
+        "OCIO colour space to blend in (default: the inputs' own primaries).",
+    ),
+)
+CLAMP_W = setting("clamp_w", bool, True, "Clamp W to [0, 1] per channel after the filters.", "--clamp-w/--no-clamp-w")
+DISPLAY_VIEW = (
+    setting("display", str | None, None, "OCIO display for display-referred outputs (with --view)."),
+    setting("view", str | None, None, "OCIO view for display-referred outputs (with --display)."),
+)
+FPS = setting("fps", float | None, None, "Video frame rate (default: input metadata, else 24).")
+MAX_PIXELS = setting("max_pixels", int, DEFAULT_MAX_PIXELS, "Refuse images larger than this many pixels.", min=1)
+
+# The W chain: --chain, then --preset, then -w (build_chain); not a setting until built.
+W_FILTER = opt(
+    "w_filter",
+    list[str] | None,
+    None,
+    "W filter chain in FFmpeg syntax, e.g. hue=shift_deg=30,blur=sigma_px=2 (repeatable, applied in order).",
+    "-w",
+    "--w-filter",
+)
+CHAIN_FILE = opt("chain", Path | None, None, "Load a W chain from a TOML file (applied first).")
+PRESET = opt(
+    "preset", list[str] | None, None, "A W preset: greenish, vivid, soft, pointillist, ink, watercolour (repeatable)."
+)
+
+
+def fail(message: str, code: int) -> None:
+    """One line on stderr, then the exit code."""
+    typer.echo(f"bary-comp: error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def build_chain(w_filter: list[str] | None, chain_file: Path | None, presets: list[str] | None):
+    """The W chain from --chain, then --preset, then -w, in that order."""
+    from bary_comp import filters
+
+    try:
+        chain = filters.Chain([])
+        if chain_file is not None:
+            chain = chain + filters.load_chain(chain_file)
+        for name in presets or []:
+            chain = chain + filters.preset(name)
+        for text in w_filter or []:
+            chain = chain + filters.parse(text)
+    except filters.FilterError as exc:
+        raise typer.BadParameter(str(exc), param_hint="-w/--w-filter, --preset or --chain") from None
+    return chain

@@ -1,0 +1,89 @@
+"""The closed sets of choices a render takes, and its shared defaults, each defined once.
+
+The command line offers these members, the pre-flight checks values against them and the code
+compares with them. They are ``StrEnum``: a member is its value (``BlendSpace.linear ==
+"linear"``, ``str(Missing.hold) == "hold"``), so the Python API takes plain strings too.
+
+This module imports nothing, so that the command line's ``--help`` can use it.
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+
+#: Images larger than this many pixels (data or display window) are refused (``--max-pixels``).
+DEFAULT_MAX_PIXELS = 100_000_000
+
+
+class Missing(StrEnum):
+    """What a gap inside a sequence gives: an error, the previous frame held, or black."""
+
+    error = "error"
+    hold = "hold"
+    black = "black"
+
+
+class BlendSpace(StrEnum):
+    """Blend scene-linear values, or display-encoded (sRGB) values."""
+
+    linear = "linear"
+    display = "display"
+
+
+class ExrType(StrEnum):
+    half = "half"
+    float = "float"
+
+
+class ExrCompression(StrEnum):
+    """OpenEXR's compressions, by OpenImageIO's names."""
+
+    none = "none"
+    rle = "rle"
+    zips = "zips"
+    zip = "zip"
+    piz = "piz"
+    pxr24 = "pxr24"
+    b44 = "b44"
+    b44a = "b44a"
+    dwaa = "dwaa"
+    dwab = "dwab"
+
+
+class CodecName(StrEnum):
+    """The video codecs bary-comp writes (their settings: ``bary_comp.io.video_write.CODECS``)."""
+
+    h264 = "h264"
+    h265 = "h265"
+    prores = "prores"
+    prores4444 = "prores4444"
+    vp9 = "vp9"
+    ffv1 = "ffv1"
+
+
+class WeightPolicy(StrEnum):
+    """What several lights' weights may do when a channel's weights sum past 1.
+
+    ``normalize`` clamps each weight to [0, 1] and divides the weights of a channel by their sum
+    where it exceeds 1, so the composite stays inside the box of the paintings (the barycentric
+    property); ``clamp`` clamps each weight to [0, 1] only; ``free`` sets no limit (HDR
+    extrapolation). With one light ``normalize`` and ``clamp`` are today's clamp of W.
+    """
+
+    normalize = "normalize"
+    clamp = "clamp"
+    free = "free"
+
+
+class RampBasis(StrEnum):
+    """How a tonal ramp turns one weight into the weights of N paintings: piecewise-linear
+    hats at the knots (the knot's painting at a knot), or Bernstein polynomials (smooth)."""
+
+    linear = "linear"
+    bernstein = "bernstein"
+
+
+def one_of(choices: type[StrEnum]) -> str:
+    """``"error, hold or black"``: the members for a message."""
+    names = [str(m) for m in choices]
+    return ", ".join(names[:-1]) + " or " + names[-1]

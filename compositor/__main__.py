@@ -1,3 +1,0 @@
-from compositor.cli import main
-
-main()
