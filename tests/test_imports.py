@@ -137,12 +137,14 @@ def test_help_loads_no_heavy_library(argv):
 # a lower one, never of a higher one. colour and io share a layer (colour detection reads headers, a
 # video header names its colour space); the module graph above keeps them free of cycles.
 LAYERS = (
-    ("errors", "settings", "version"),
+    ("errors", "settings", "version", "objects"),
     ("colour", "io"),
     ("filters",),
     ("pipeline",),
     ("recipe",),
     ("lookdev",),
+    ("proxy",),
+    ("scene",),
     ("cli",),
     ("", "__main__"),  # the public API in bary_comp/__init__.py, and python -m bary_comp
 )
@@ -185,4 +187,4 @@ def test_imports_follow_the_layer_order():
 
 def test_the_layers_are_the_documented_ones():
     text = (REPO / "docs" / "architecture.md").read_text(encoding="utf-8")
-    assert "`cli` -> `lookdev` -> `recipe` -> `pipeline` -> `filters` -> `colour`, `io` -> `settings`, `errors`" in text
+    assert "`cli` -> `scene` -> `proxy` -> `lookdev` -> `recipe` -> `pipeline` -> `filters` -> `colour`, `io` -> `settings`, `errors`" in text
