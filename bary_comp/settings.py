@@ -11,6 +11,15 @@ from __future__ import annotations
 
 from enum import StrEnum
 
+#: The proxy camera's vertical field of view (glTF's yfov), about a 32 mm lens on a full-frame camera.
+DEFAULT_FOV_DEG = 40.0
+#: How far the proxy camera looks down: with a 40 degree field of view its horizon is 13 % of the
+#: image's height below the top, so a ground (water, a table) anywhere below that is seen.
+DEFAULT_TILT_DEG = 15.0
+#: Grid cells of the proxy meshes' interiors, in pixels: a region of A pixels gets about
+#: 2 A / cell_px^2 triangles inside and a band of about two per outline pixel around them.
+DEFAULT_CELL_PX = 4
+
 #: Images larger than this many pixels (data or display window) are refused (``--max-pixels``).
 DEFAULT_MAX_PIXELS = 100_000_000
 
@@ -87,3 +96,12 @@ def one_of(choices: type[StrEnum]) -> str:
     """``"error, hold or black"``: the members for a message."""
     names = [str(m) for m in choices]
     return ", ".join(names[:-1]) + " or " + names[-1]
+
+
+class Completion(StrEnum):
+    """What a proxy object gets where a nearer object's mask hides part of it: ``hull`` adds the
+    hidden pixels inside its convex hull that touch it (its outline continues behind the nearer
+    object, so reflections and shadows show a whole shape); ``none`` keeps its mask as drawn."""
+
+    hull = "hull"
+    none = "none"

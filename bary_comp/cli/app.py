@@ -37,6 +37,8 @@ from bary_comp.cli.options import (
     render_options,
     setting,
 )
+from bary_comp.cli.proxy import EPILOG as PROXY_EPILOG
+from bary_comp.cli.proxy import proxy_command
 from bary_comp.cli.recipe import is_output_inspect, recipe_app, save_command_recipe
 from bary_comp.cli.tools import tools_app
 from bary_comp.settings import CodecName, ExrCompression, ExrType
@@ -61,7 +63,7 @@ Several lights (C = T0 + sum of W_i*(T1_i - T0)), light groups of a multilayer W
   bary-comp --ramp shadow/ halftone/ lit/ W/ --knots 0,0.4,1 -o out.mp4
 
 \b
-Other commands: bary-comp inspect INPUTS | preview | tune | filters  (each has --help)
+Other commands: bary-comp inspect INPUTS | preview | tune | filters | proxy MASKS  (each has --help)
 Recipes: bary-comp render shot.toml | inspect OUTPUT  (see bary-comp render --help)
 """
 
@@ -291,6 +293,8 @@ def render_command(args: Namespace) -> None:
 
 render_app = typer.Typer(**APP_SETTINGS)
 render_app.command(epilog=EXAMPLES, cls=InputsCommand)(render_command)
+
+tools_app.command("proxy", epilog=PROXY_EPILOG)(proxy_command)
 
 # ``bary-comp WORD ...`` runs the tool WORD when tools_app has a command of that name.
 TOOLS = {info.name: tools_app for info in tools_app.registered_commands}

@@ -310,6 +310,18 @@ PRESET = opt(
 )
 
 
+# Per-object settings, shared by the proxy and scene stages (bary_comp/objects.py).
+OBJECT = opt(
+    "object",
+    list[str] | None,
+    None,
+    "Settings of one object (repeatable): NAME:key=value[:key=value...]; NAME ends at the first ':'. Keys: "
+    "shape=inflate|flat|ground, relief_px, round (0-1), motion=none|sway|bob|ripple, amplitude_px, period_frames, "
+    "and the scene's reflection, transmission, ior, fresnel, colour.",
+    metavar="NAME:key=value",
+)
+
+
 def fail(message: str, code: int) -> None:
     """One line on stderr, then the exit code."""
     typer.echo(f"bary-comp: error: {message}", err=True)
