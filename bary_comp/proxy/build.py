@@ -11,7 +11,6 @@ import os
 from dataclasses import replace
 
 import numpy as np
-import trimesh
 from scipy import ndimage
 from skimage.morphology import convex_hull_image
 
@@ -112,13 +111,24 @@ def _order(masks: MaskSet, inside: dict[str, np.ndarray], settings: dict[str, Ob
     return others + grounds
 
 
+def grow(region: np.ndarray, px: int = 1) -> np.ndarray:
+    """``region`` grown by ``px`` pixels (8-connected), computed over its box alone."""
+    y0, y1, x0, x1 = bounding_box(region, pad=px)
+    out = np.zeros_like(region)
+    out[y0:y1, x0:x1] = ndimage.binary_dilation(region[y0:y1, x0:x1], structure=np.ones((3, 3), bool), iterations=px)
+    return out
+
+
 def _touching(added: np.ndarray, region: np.ndarray) -> np.ndarray:
     """The connected parts of ``added`` that touch ``region``."""
-    labels, count = ndimage.label(added, structure=np.ones((3, 3), bool))
-    if not count:
-        return added
-    touching = np.unique(labels[ndimage.binary_dilation(region, structure=np.ones((3, 3), bool)) & added])
-    return np.isin(labels, touching[touching > 0])
+    out = np.zeros_like(added)
+    if not added.any():
+        return out
+    y0, y1, x0, x1 = bounding_box(added, pad=1)
+    labels, count = ndimage.label(added[y0:y1, x0:x1], structure=np.ones((3, 3), bool))
+    touching = np.unique(labels[grow(region)[y0:y1, x0:x1] & added[y0:y1, x0:x1]])
+    out[y0:y1, x0:x1] = np.isin(labels, touching[touching > 0])
+    return out
 
 
 def _complete(order: list[str], values: dict[str, np.ndarray], settings, completion: Completion):
@@ -191,7 +201,7 @@ def _stands_on(region: np.ndarray, grounds: list[np.ndarray]) -> bool:
     bottom = _lowest_row(region)
     feet = np.zeros_like(region)
     feet[max(bottom - 1, 0) : bottom + 1] = region[max(bottom - 1, 0) : bottom + 1]
-    near = ndimage.binary_dilation(feet, iterations=STAND_PX)
+    near = grow(feet, STAND_PX)
     return any((near & g).any() for g in grounds)
 
 
@@ -202,6 +212,15 @@ def _vertex_heights(mesh, heights: np.ndarray, box: tuple[int, int, int, int]) -
     out = ndimage.map_coordinates(heights.astype(np.float64), coords, order=1, mode="constant", cval=0.0)
     out[mesh.on_outline] = 0.0
     return out
+
+
+def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Unit vertex normals: the sum of the faces' normals around each vertex, weighted by area."""
+    tri = vertices[faces]
+    face = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    corners = faces.ravel()
+    out = np.stack([np.bincount(corners, np.repeat(face[:, k], 3), minlength=len(vertices)) for k in range(3)], axis=1)
+    return out / np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-300)
 
 
 def _orient(vertices: np.ndarray, faces: np.ndarray, camera: Camera) -> np.ndarray:
@@ -252,7 +271,7 @@ def build_proxy(masks_path: str | os.PathLike, options: ProxyOptions | None = No
         polygons[name] = polygon
         region = regions[name]
         box = bounding_box(region, pad=1)
-        grown = ndimage.binary_dilation(region)
+        grown = grow(region)
         if shape == Shape.GROUND:
             _check_ground(name, polygon.bounds[1], camera, path)
             layers.append(depth_order.Layer(name, True, region, grown, None, box))
@@ -283,7 +302,7 @@ def build_proxy(masks_path: str | os.PathLike, options: ProxyOptions | None = No
     objects = []
     for layer in layers:
         name = layer.name
-        mesh = triangulate(polygons[name], layer.region, options.cell_px)
+        mesh = triangulate(polygons[name], layer.region, options.cell_px if layer.heights is not None else None)
         x, y = mesh.points[:, 0], mesh.points[:, 1]
         if layer.ground:
             z = camera.ground_depth(y)
@@ -294,7 +313,7 @@ def build_proxy(masks_path: str | os.PathLike, options: ProxyOptions | None = No
             z = base_depth - h * (camera.pixel_m if camera.orthographic else base_depth / camera.focal_px)
         vertices = camera.points(x, y, z)
         faces = _orient(vertices, mesh.faces, camera)
-        normals = trimesh.Trimesh(vertices, faces, process=False).vertex_normals.copy()
+        normals = vertex_normals(vertices, faces)
         lowest = int(np.argmax(y))
         origin = vertices[lowest].copy()
         if layer.ground:

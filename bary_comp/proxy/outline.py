@@ -6,10 +6,13 @@ outside pixel centres and an anti-aliased one where its edge crosses 0.5. It is 
 most ``SIMPLIFY_PX`` (less than the 0.35 px that separates a pixel centre from the outline at a
 diagonal step), so the pixels a silhouette covers are the mask's own.
 
-The triangulation: square cells of ``cell_px`` pixels, on one grid for the whole image, fill the
+The triangulation of a relief: square cells of ``cell_px`` pixels, on one grid for the whole image, fill the
 region's interior (two triangles a cell), and manifold3d's triangulator (through trimesh) fills the
 band between those cells and the outline. The band's inner rings carry every grid node along them,
 so cells and band share vertices and the mesh has no cracks; its only open edges are the outline.
+A plane (a flat object, a ground) needs no vertex inside: the region's polygon alone is
+triangulated. manifold3d's triangulator keeps every vertex it is given; earcut drops collinear
+ones, which would leave T-junctions (cracks) along the grid's edges.
 """
 
 from __future__ import annotations
@@ -102,50 +105,63 @@ def _as_multipolygon(geometry) -> MultiPolygon:
     return MultiPolygon([p for p in out if not p.is_empty])
 
 
-def interior_cells(inside: np.ndarray, cell_px: int) -> np.ndarray:
+#: Pixel offsets nearer than 1 + sqrt(1/2) + CELL_MARGIN_PX = 2.46 px: a pixel centre is that far
+#: from every outside pixel centre when all of these neighbours are inside.
+_CLEAR = np.array([[dx * dx + dy * dy < 6.04 for dx in range(-2, 3)] for dy in range(-2, 3)])
+
+
+def interior_cells(inside: np.ndarray, cell_px: int) -> tuple[np.ndarray, int, int]:
     """Which ``cell_px`` cells of the image's grid lie inside the region, ``CELL_MARGIN_PX`` clear
-    of its outline (bool, one per cell; the last row and column of cells may be partial)."""
-    h, w = inside.shape
-    # Distance from each pixel centre to the nearest outside pixel centre (outside the image too).
-    distance = ndimage.distance_transform_edt(np.pad(inside, 1))[1:-1, 1:-1]
-    rows, cols = -(-h // cell_px), -(-w // cell_px)
-    padded = np.zeros((rows * cell_px, cols * cell_px), np.float64)
-    padded[:h, :w] = distance
-    least = padded.reshape(rows, cell_px, cols, cell_px).min(axis=(1, 3))
-    # The outline lies at most a pixel before the nearest outside centre; a cell's corner is
-    # 0.71 px from its nearest pixel centre.
-    return least >= 1.0 + np.sqrt(0.5) + CELL_MARGIN_PX
+    of its outline: (bool per cell over the region's box, first cell row, first cell column).
+    The outline lies at most a pixel before the nearest outside pixel centre (outside the image
+    counts as outside), and a cell's corner is 0.71 px from its nearest pixel centre."""
+    y0, y1, x0, x1 = bounding_box(inside, pad=0)
+    r0, c0 = y0 // cell_px, x0 // cell_px
+    rows, cols = -(-y1 // cell_px) - r0, -(-x1 // cell_px) - c0
+    crop = np.zeros((rows * cell_px + 4, cols * cell_px + 4), bool)
+    ys, xs = r0 * cell_px, c0 * cell_px
+    ye, xe = min(ys + rows * cell_px, inside.shape[0]), min(xs + cols * cell_px, inside.shape[1])
+    crop[2 : 2 + ye - ys, 2 : 2 + xe - xs] = inside[ys:ye, xs:xe]
+    clear = ndimage.binary_erosion(crop, structure=_CLEAR)[2:-2, 2:-2]
+    cells = clear.reshape(rows, cell_px, cols, cell_px).all(axis=(1, 3))
+    return cells, r0, c0
 
 
-def _cells_polygon(cells: np.ndarray, cell_px: int):
+def _cells_polygon(cells: np.ndarray, cell_px: int, r0: int, c0: int):
     """The union of the cells, from one box per horizontal run of cells."""
     boxes = []
     for row in range(cells.shape[0]):
         line = np.concatenate([[False], cells[row], [False]])
         edges = np.flatnonzero(line[1:] != line[:-1])
-        for start, stop in zip(edges[::2], edges[1::2]):
-            boxes.append(box(start * cell_px, row * cell_px, stop * cell_px, (row + 1) * cell_px))
+        for start, stop in zip(edges[::2] + c0, edges[1::2] + c0):
+            y = (row + r0) * cell_px
+            boxes.append(box(start * cell_px, y, stop * cell_px, y + cell_px))
     return shapely.union_all(boxes) if boxes else None
 
 
-def triangulate(region: MultiPolygon, inside: np.ndarray, cell_px: int) -> Mesh2D:
-    """Triangles covering ``region`` exactly: grid cells inside, a constrained triangulation of the band around them."""
-    cells = interior_cells(inside, cell_px)
+def triangulate(region: MultiPolygon, inside: np.ndarray, cell_px: int | None) -> Mesh2D:
+    """Triangles covering ``region`` exactly: grid cells inside, a constrained triangulation of the
+    band around them; with ``cell_px`` None (a plane needs no vertices inside) the region alone."""
     node_points = np.zeros((0, 2))
     node_faces = np.zeros((0, 3), np.int64)
     band = region
-    ci, cj = np.nonzero(cells)
-    if len(ci):
+    ci = cj = np.zeros(0, np.int64)
+    if cell_px is not None:
+        cells, r0, c0 = interior_cells(inside, cell_px)
+        ci, cj = np.nonzero(cells)
+        ci, cj = ci + r0, cj + c0
+    if cell_px is not None and len(ci):
         # Grid nodes and two triangles a cell; node (r, c) at (c * cell_px, r * cell_px).
-        ncols = cells.shape[1] + 1
+        ncols = int(cj.max()) + 2
         corners = np.stack([ci * ncols + cj, ci * ncols + cj + 1, (ci + 1) * ncols + cj + 1, (ci + 1) * ncols + cj], 1)
         used, index = np.unique(corners, return_inverse=True)
         index = index.reshape(corners.shape)
         node_points = np.column_stack([(used % ncols) * cell_px, (used // ncols) * cell_px]).astype(np.float64)
         node_faces = np.concatenate([index[:, [0, 1, 2]], index[:, [0, 2, 3]]])
-        grid = shapely.segmentize(_cells_polygon(cells, cell_px), cell_px)
+        grid = shapely.segmentize(_cells_polygon(cells, cell_px, r0, c0), cell_px)
         band = _as_multipolygon(region.difference(grid))
-    outline = {tuple(p) for poly in region.geoms for ring in (poly.exterior, *poly.interiors) for p in ring.coords}
+    rings = [np.asarray(ring.coords) for poly in region.geoms for ring in (poly.exterior, *poly.interiors)]
+    outline = np.concatenate(rings) @ np.array([1.0, 1.0j])  # exact coordinates, as complex numbers
     pieces_points = [node_points]
     pieces_faces = [node_faces]
     offset = len(node_points)
@@ -156,16 +172,18 @@ def triangulate(region: MultiPolygon, inside: np.ndarray, cell_px: int) -> Mesh2
         vertices = np.asarray(vertices, np.float64)
         # Vertices of the band's inner rings are grid nodes; segmentize put them there to within
         # rounding, and merging needs them exact.
-        snapped = np.round(vertices / cell_px) * cell_px
-        exact = np.all(np.abs(snapped - vertices) < 1e-6, axis=1)
-        vertices[exact] = snapped[exact]
+        if cell_px is not None:
+            snapped = np.round(vertices / cell_px) * cell_px
+            exact = np.all(np.abs(snapped - vertices) < 1e-6, axis=1)
+            vertices[exact] = snapped[exact]
         pieces_points.append(vertices)
         pieces_faces.append(np.asarray(faces, np.int64) + offset)
         offset += len(vertices)
     points = np.concatenate(pieces_points)
     faces = np.concatenate(pieces_faces)
-    points, inverse = np.unique(points, axis=0, return_inverse=True)
+    keys, inverse = np.unique(points @ np.array([1.0, 1.0j]), return_inverse=True)  # merged by exact position
+    points = np.column_stack([keys.real, keys.imag])
     faces = inverse.ravel()[faces]
     faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])]
-    on_outline = np.fromiter((tuple(p) in outline for p in points), bool, len(points))
+    on_outline = np.isin(keys, outline)
     return Mesh2D(points, faces, on_outline)

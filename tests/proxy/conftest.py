@@ -1,4 +1,3 @@
-import numpy as np
 import pytest
 
 from bary_comp.objects import parse_object_options
@@ -27,6 +26,3 @@ def pond(tmp_path, pond_masks):
         ),
     )
     return build_proxy(folder, options)
-
-
-__all__ = ["np"]

@@ -62,10 +62,7 @@ def rasterise(camera, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
         l0 = 1 - l1 - l2
         inside = (l0 >= -1e-12) & (l1 >= -1e-12) & (l2 >= -1e-12)
         # Perspective-correct depth: 1/z is linear in the image.
-        if camera.orthographic:
-            zz = l0 * z[a] + l1 * z[b] + l2 * z[c]
-        else:
-            zz = 1.0 / (l0 / z[a] + l1 / z[b] + l2 / z[c])
+        zz = l0 * z[a] + l1 * z[b] + l2 * z[c] if camera.orthographic else 1.0 / (l0 / z[a] + l1 / z[b] + l2 / z[c])
         window = depth[i0:i1, j0:j1]
         np.minimum(window, np.where(inside, zz, np.inf), out=window)
     return depth

@@ -71,7 +71,9 @@ def test_an_object_off_the_ground_stays_at_the_reference_depth(tmp_path):
 def test_an_overlap_no_order_resolves_is_an_error(tmp_path):
     masks = {"a": disc(H, W, 50, 40, 20), "b": disc(H, W, 70, 40, 20)}
     folder = write_masks(tmp_path / "m", masks)
-    with pytest.raises(InputError, match=r"'a' and 'b' overlap \(\d+ pixels\) and nothing says which is nearer.*--order"):
+    with pytest.raises(
+        InputError, match=r"'a' and 'b' overlap \(\d+ pixels\) and nothing says which is nearer.*--order"
+    ):
         build_proxy(folder)
     with pytest.raises(UsageError, match="leaves out b"):
         build_proxy(folder, ProxyOptions(order=("a",)))

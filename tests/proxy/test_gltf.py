@@ -44,13 +44,19 @@ def test_the_json_holds_nodes_settings_camera_and_uvs(tmp_path, pond):
         assert nodes[obj.name]["extras"] == obj.settings.properties()
         # the scene stage's reading of them gives the same settings back
         assert settings_from_properties(nodes[obj.name]["extras"], obj.name) == obj.settings
-    assert nodes["pond"]["extras"]["bary_reflection"] == 0.6 and nodes["pond"]["extras"]["bary_colour"] == [0.8, 0.9, 1.0]
+    assert nodes["pond"]["extras"]["bary_reflection"] == 0.6 and nodes["pond"]["extras"]["bary_colour"] == [
+        0.8,
+        0.9,
+        1.0,
+    ]
     assert nodes["ball"]["extras"]["bary_shape"] == "inflate" and nodes["ball"]["extras"]["bary_relief_px"] > 0
     camera = nodes["Camera"]
     assert camera["extras"] == {"bary_resolution": [96, 60]}
     lens = tree["cameras"][camera["camera"]]
     assert lens["type"] == "perspective"
-    assert math.isclose(lens["perspective"]["aspectRatio"], 96 / 60) and math.isclose(lens["perspective"]["yfov"], math.radians(40))
+    assert math.isclose(lens["perspective"]["aspectRatio"], 96 / 60) and math.isclose(
+        lens["perspective"]["yfov"], math.radians(40)
+    )
     # The node's rotation turns glTF's -Z view axis down by the tilt.
     x, y, z, w = camera["rotation"]
     rotation = trimesh.transformations.quaternion_matrix([w, x, y, z])[:3, :3]

@@ -10,7 +10,7 @@ from bary_comp.errors import InputError
 from bary_comp.io.png import encode_png
 from bary_comp.proxy import ProxyOptions, build_proxy
 from bary_comp.proxy.masks import label_masks, mask_of_pixels, read_label_image, read_mask_folder
-from tests.proxy.helpers import disc, rect, write_mask, write_masks
+from tests.proxy.helpers import disc, rect, write_mask
 
 H, W = 40, 60
 
@@ -48,9 +48,24 @@ def test_a_folder_names_objects_by_stem_and_reads_codes_as_data(tmp_path):
 @pytest.mark.parametrize(
     "make, message",
     [
-        (lambda d: (write_mask(f"{d}/a.png", disc(H, W, 20, 20, 5)), write_mask(f"{d}/b.png", disc(H + 1, W, 20, 20, 5))), "masks of different sizes: 'b' is 60x41, 'a'"),
-        (lambda d: write_mask(f"{d}/a.png", np.full((H, W), 0.49, np.float32)), "mask 'a' is empty: no pixel is above 0.5"),
-        (lambda d: (write_mask(f"{d}/a.png", disc(H, W, 20, 20, 5)), write_mask(f"{d}/a.tif", disc(H, W, 20, 20, 5))), "two masks name the object 'a'"),
+        (
+            lambda d: (
+                write_mask(f"{d}/a.png", disc(H, W, 20, 20, 5)),
+                write_mask(f"{d}/b.png", disc(H + 1, W, 20, 20, 5)),
+            ),
+            "masks of different sizes: 'b' is 60x41, 'a'",
+        ),
+        (
+            lambda d: write_mask(f"{d}/a.png", np.full((H, W), 0.49, np.float32)),
+            "mask 'a' is empty: no pixel is above 0.5",
+        ),
+        (
+            lambda d: (
+                write_mask(f"{d}/a.png", disc(H, W, 20, 20, 5)),
+                write_mask(f"{d}/a.tif", disc(H, W, 20, 20, 5)),
+            ),
+            "two masks name the object 'a'",
+        ),
         (lambda d: None, "the folder holds no mask images"),
     ],
 )
@@ -67,7 +82,7 @@ COLOURS = {"sky": (135, 206, 235), "boat": (192, 64, 32), "pond": (40, 90, 160)}
 
 def _labels(tmp_path, image, extra=""):
     toml = tmp_path / "labels.toml"
-    lines = ["[colours]"] + [f'{n} = [{r}, {g}, {b}]' for n, (r, g, b) in COLOURS.items()]
+    lines = ["[colours]"] + [f"{n} = [{r}, {g}, {b}]" for n, (r, g, b) in COLOURS.items()]
     toml.write_text(extra + "\n".join(lines) + '\n[objects.pond]\nshape = "ground"\n')
     return _png(tmp_path / "labels.png", image), str(toml)
 

@@ -32,7 +32,9 @@ def _painting(path) -> str:
     box = psd.create_pixel_layer_from_array(_rgba(np.ones((20, 30), np.float32)), name="box", top=25, left=30)
     # The box's mask: white over its left half, and black (its background colour) beyond its stored box.
     box.create_mask(Image.fromarray(np.full((20, 15), 255, np.uint8)), top=25, left=30)
-    psd.create_pixel_layer_from_array(_rgba(np.ones((5, 5), np.float32)), name="shading", top=28, left=32).clipping = True
+    psd.create_pixel_layer_from_array(
+        _rgba(np.ones((5, 5), np.float32)), name="shading", top=28, left=32
+    ).clipping = True
     leaf = psd.create_pixel_layer_from_array(_rgba(np.ones((10, 40), np.float32)), name="leaf", top=2, left=10)
     # A group's mask is read from GIMP's file below: psd-tools 1.26 writes a group's mask that it
     # cannot read back.

@@ -50,9 +50,7 @@ def test_each_mesh_covers_exactly_its_region(tmp_path, tilt, fov, ortho):
 def test_the_visible_objects_are_the_masks_in_depth_order(tmp_path):
     masks = _scene()
     folder = write_masks(tmp_path / "masks", masks)
-    options = ProxyOptions(
-        order=("post", "ball", "blob", "pond"), objects=parse_object_options(["pond:shape=ground"])
-    )
+    options = ProxyOptions(order=("post", "ball", "blob", "pond"), objects=parse_object_options(["pond:shape=ground"]))
     proxy = build_proxy(folder, options)
     expected = expected_ids([masks[n] for n in proxy.names])
     assert np.array_equal(visible_ids(proxy), expected)
