@@ -32,8 +32,21 @@ def masks(tmp_path):
 def test_writes_glb_usd_preview_and_notes(tmp_path, masks):
     out = tmp_path / "out"
     out.mkdir()
-    r = run(masks, "-o", out / "p.glb", "--order", "ball,sun,sea", "--object", "sea:shape=ground:reflection=0.7",
-            "--usd", out / "p.usda", "--preview", out / "p.png", "--camera-tilt-deg", "20")
+    r = run(
+        masks,
+        "-o",
+        out / "p.glb",
+        "--order",
+        "ball,sun,sea",
+        "--object",
+        "sea:shape=ground:reflection=0.7",
+        "--usd",
+        out / "p.usda",
+        "--preview",
+        out / "p.png",
+        "--camera-tilt-deg",
+        "20",
+    )
     assert r.exit_code == 0, r.output
     assert "wrote" in r.output and "3 objects" in r.output and "tilt 20 deg" in r.output
     assert "note: 'ball' and 'sea' overlap" in r.output
