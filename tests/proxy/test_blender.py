@@ -11,10 +11,10 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
-from bary_comp.proxy import blend
+from bary_comp.proxy import ProxyOptions, blend, build_proxy
 from bary_comp.proxy.gltf import write_glb
 from tests.environment import unavailable
-from tests.proxy.helpers import boundary_band, expected_ids
+from tests.proxy.helpers import boundary_band, expected_ids, write_masks
 
 HERE = Path(__file__).resolve().parent
 
@@ -39,7 +39,13 @@ def _run(blender, script, *args):
 
 
 @pytest.mark.slow
-def test_the_id_render_in_blender_is_the_masks(tmp_path, blender, pond, pond_masks):
+@pytest.mark.parametrize("camera", ["perspective", "orthographic"])
+def test_the_id_render_in_blender_is_the_masks(tmp_path, blender, pond, pond_masks, camera):
+    if camera == "orthographic":
+        options = ProxyOptions(
+            order=pond.names, objects={o.name: o.settings for o in pond.objects}, orthographic=True, tilt_deg=25
+        )
+        pond = build_proxy(write_masks(tmp_path / "masks", pond_masks), options)
     glb = tmp_path / "proxy.glb"
     write_glb(pond, glb)
     image = tmp_path / "id.exr"

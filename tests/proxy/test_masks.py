@@ -132,3 +132,19 @@ def test_label_toml_errors(tmp_path):
     os.remove(toml)
     with pytest.raises(InputError, match="cannot read the labels"):
         read_label_image(path, toml)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_a_mask_holding_nan_or_inf_is_an_error(tmp_path, bad):
+    import OpenImageIO as oiio
+
+    folder = tmp_path / "m"
+    folder.mkdir()
+    values = disc(H, W, 20, 20, 8)[:, :, None].copy()
+    values[3, 4] = bad
+    out = oiio.ImageOutput.create(str(folder / "a.exr"))
+    out.open(str(folder / "a.exr"), oiio.ImageSpec(W, H, 1, oiio.FLOAT))
+    out.write_image(values)
+    out.close()
+    with pytest.raises(InputError, match="mask 'a' holds NaN or infinite values"):
+        build_proxy(str(folder))
