@@ -10,6 +10,8 @@ The triangulation of a relief: square cells of ``cell_px`` pixels, on one grid f
 region's interior (two triangles a cell), and manifold3d's triangulator (through trimesh) fills the
 band between those cells and the outline. The band's inner rings carry every grid node along them,
 so cells and band share vertices and the mesh has no cracks; its only open edges are the outline.
+Where cells of ``cell_px`` cover less than half the region (a narrow stem), they are halved, down
+to a pixel, so every relief wider than about six pixels has vertices inside it.
 A plane (a flat object, a ground) needs no vertex inside: the region's polygon alone is
 triangulated. manifold3d's triangulator keeps every vertex it is given; earcut drops collinear
 ones, which would leave T-junctions (cracks) along the grid's edges.
@@ -32,6 +34,8 @@ SIMPLIFY_PX = 0.25
 #: Islands and holes of the outline smaller than this are dropped (a stray pixel's outline is a
 #: diamond of half a pixel).
 MIN_AREA_PX = 1.0
+#: Cells are halved (down to a pixel) until they cover this share of a relief's region.
+MIN_COVER = 0.5
 #: Grid cells keep this far (in pixels) from the outline, so the band between them is never empty.
 CELL_MARGIN_PX = 0.75
 
@@ -147,7 +151,12 @@ def triangulate(region: MultiPolygon, inside: np.ndarray, cell_px: int | None) -
     band = region
     ci = cj = np.zeros(0, np.int64)
     if cell_px is not None:
-        cells, r0, c0 = interior_cells(inside, cell_px)
+        # A narrow region gets finer cells, so that its relief has vertices inside to stand on.
+        while True:
+            cells, r0, c0 = interior_cells(inside, cell_px)
+            if cell_px == 1 or cells.sum() * cell_px**2 >= MIN_COVER * inside.sum():
+                break
+            cell_px = max(1, cell_px // 2)
         ci, cj = np.nonzero(cells)
         ci, cj = ci + r0, cj + c0
     if cell_px is not None and len(ci):
