@@ -85,3 +85,16 @@ def test_inflate_is_zero_outside_and_peaks_at_relief():
     h = inflate(inside, 12.0, 1.0)
     assert h.dtype == np.float32 and np.all(h[~inside] == 0) and math.isclose(float(h.max()), 12.0, rel_tol=1e-6)
     assert np.isfinite(h).all()
+
+
+def test_a_narrow_stem_inflates_too(tmp_path):
+    from tests.proxy.helpers import rect
+
+    folder = write_masks(tmp_path / "m", {"stem": rect(H, W, 60, 10, 68, 90)})  # 8 px wide
+    proxy = build_proxy(folder, ProxyOptions(orthographic=True, tilt_deg=0))
+    obj = proxy.objects[0]
+    height_px = (obj.vertices[:, 2] - obj.vertices[:, 2].min()) / proxy.camera.pixel_m  # +Z is towards the camera
+    middle = (np.abs(obj.image_points[:, 0] - 64) < 1.01) & (np.abs(obj.image_points[:, 1] - 50) < 30)
+    assert middle.sum() > 10
+    # Its middle rises by most of its half-width, 3.5 px.
+    assert height_px[middle].min() > 0.6 * 3.5
