@@ -137,7 +137,7 @@ def test_help_loads_no_heavy_library(argv):
 # a lower one, never of a higher one. colour and io share a layer (colour detection reads headers, a
 # video header names its colour space); the module graph above keeps them free of cycles.
 LAYERS = (
-    ("errors", "settings", "version"),
+    ("errors", "settings", "version", "rowwise"),
     ("colour", "io"),
     ("filters",),
     ("pipeline",),

@@ -16,6 +16,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from bary_comp.rowwise import rowwise
+
 #: How the matrices are made, for summaries and ``inspect``.
 METHOD = "colour-science matrix from the file's chromaticities, Bradford adaptation"
 
@@ -108,16 +110,21 @@ def matrix_kernel(matrix: np.ndarray):
     loader's NaN policy then applies), spread to the pixel's other channels by the product.
 
     OpenCV's ``transform`` runs the 3x3 product in about a tenth of the time of numpy's
-    ``(N, 3) @ (3, 3)`` matmul (1080p: 11 ms against 104 ms)."""
+    ``(N, 3) @ (3, 3)`` matmul (1080p: 11 ms against 104 ms), row by row at one vector phase
+    (``bary_comp.rowwise``: it rounds an array's last pixels otherwise than the others, and a
+    band read from a file is converted alone)."""
     import cv2
 
     full = np.array(matrix, dtype=np.float64)
     first_row = full[:1].copy()
 
+    def grey(pixels: np.ndarray) -> np.ndarray:
+        return cv2.transform(np.repeat(pixels, 3, axis=2), first_row)
+
     def run(array: np.ndarray) -> np.ndarray:
-        rgb = np.ascontiguousarray(array, dtype=np.float32)
+        rgb = np.asarray(array, dtype=np.float32)
         if rgb.shape[2] == 1:
-            return cv2.transform(np.repeat(rgb, 3, axis=2), first_row).reshape(rgb.shape)
-        return cv2.transform(rgb, full)
+            return rowwise(grey, rgb)
+        return rowwise(lambda pixels: cv2.transform(pixels, full), rgb)
 
     return run

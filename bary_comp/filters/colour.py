@@ -7,11 +7,12 @@ without warnings when called under ``np.errstate(all="ignore")`` (as filters are
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import lru_cache, partial
 
 import numpy as np
 
 from bary_comp.colour.transfer import linear_to_srgb, srgb_to_linear
+from bary_comp.rowwise import rowwise
 
 from .base import FrameContext
 from .errors import FilterError
@@ -69,10 +70,18 @@ def from_linear(x: np.ndarray, ctx: FrameContext) -> np.ndarray:
 
 
 def luma(d: np.ndarray) -> np.ndarray:
-    """Rec.709 luma ``H x W`` of a display-encoded ``H x W x C`` image (C = 1: the channel)."""
+    """Rec.709 luma ``H x W`` of a display-encoded ``H x W x C`` image (C = 1: the channel).
+
+    Three products and two sums, each rounded once in float32 (``(r kr + g kg) + b kb``): the
+    same bits at every CPU level and wherever the pixel sits in a band. A BLAS matrix-vector
+    product gives the same values in its vector loop but rounds its tail otherwise.
+    """
     if d.shape[-1] == 1:
         return d[..., 0]
-    return d @ LUMA_709
+    out = np.multiply(d[..., 0], LUMA_709[0])
+    out += d[..., 1] * LUMA_709[1]
+    out += d[..., 2] * LUMA_709[2]
+    return out
 
 
 @lru_cache(maxsize=16)
@@ -108,30 +117,37 @@ def oklab_ab_transform(rgb: np.ndarray, rgb_to_xyz: np.ndarray, ab: np.ndarray) 
     """Apply the 2x2 matrix ``ab`` to the (a, b) plane of Oklab, keeping L; linear RGB in/out.
 
     A rotation by theta is an OkLCh hue shift at constant lightness and chroma; a scale is a
-    chroma (saturation) change. Done as one linear map between the cube-root LMS stages.
+    chroma (saturation) change. Done as one linear map between the cube-root LMS stages, in
+    float32 through OpenCV's vectorised 3x3 transforms (several times faster than float64
+    matrix products, and far inside the precision a weight needs), row by row at one vector
+    phase (``bary_comp.rowwise``): OpenCV rounds the last pixels of an array otherwise than
+    the others, so a band would differ from the whole frame in its last pixel.
     """
-    import cv2
-
     to_lms, from_lms = _rgb_lms(_matrix_key(rgb_to_xyz))
     op = np.eye(3)
     op[1:, 1:] = ab
     mid = np.linalg.inv(_LMS_TO_LAB) @ op @ _LMS_TO_LAB
-    # float32 through OpenCV's vectorised 3x3 transforms: several times faster than float64
-    # matrix products, and far inside the precision a weight needs.
-    shape = np.shape(rgb)
-    pixels = np.ascontiguousarray(rgb, dtype=np.float32).reshape(-1, 1, 3)
-    lms = np.cbrt(cv2.transform(pixels, to_lms.astype(np.float32)))
-    lms = cv2.transform(lms, mid.astype(np.float32))
+    matrices = tuple(m.astype(np.float32) for m in (to_lms, mid, from_lms))
+    pixels = np.asarray(rgb, dtype=np.float32)
+    rows = pixels if pixels.ndim == 3 else pixels.reshape(1, -1, 3)
+    return rowwise(partial(_oklab_ab_pixels, matrices), rows).reshape(pixels.shape)
+
+
+def _oklab_ab_pixels(matrices: tuple[np.ndarray, ...], pixels: np.ndarray) -> np.ndarray:
+    import cv2
+
+    to_lms, mid, from_lms = matrices
+    lms = np.cbrt(cv2.transform(pixels, to_lms))
+    lms = cv2.transform(lms, mid)
     cube = np.multiply(lms, lms)
     cube *= lms
-    out = cv2.transform(cube, from_lms.astype(np.float32))
+    out = cv2.transform(cube, from_lms)
     # Greys lie on the achromatic axis, which the transform keeps; float32 rounding would move
     # them by a few 1e-7, so exact greys are copied through as they are.
     flat = pixels.reshape(-1, 3)
     grey = flat[:, 0] == flat[:, 1]
     grey &= flat[:, 1] == flat[:, 2]
-    out = cv2.copyTo(pixels, grey.view(np.uint8).reshape(-1, 1), out)
-    return out.reshape(shape)
+    return cv2.copyTo(pixels, grey.view(np.uint8).reshape(-1, 1), out)
 
 
 def hsv_hue_shift(d: np.ndarray, shift_deg: float) -> np.ndarray:

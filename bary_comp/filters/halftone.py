@@ -9,6 +9,8 @@ from typing import ClassVar
 
 import numpy as np
 
+from bary_comp.rowwise import rowwise
+
 from . import colour
 from ._flow import pixel_grid
 from ._motion import (
@@ -28,7 +30,13 @@ SHAPES = ("round", "square", "line")
 
 
 def _disc_in_cell(r: np.ndarray) -> np.ndarray:
-    """Area of the disc of radius ``r`` (cell units) inside the unit cell centred on it."""
+    """Area of the disc of radius ``r`` (cell units) inside the unit cell centred on it, row by
+    row at one vector phase (``bary_comp.rowwise``: the arccos of a pixel must not depend on
+    the band's rows)."""
+    return rowwise(_disc_area, np.asarray(r, dtype=np.float32))
+
+
+def _disc_area(r: np.ndarray) -> np.ndarray:
     inside = np.float32(np.pi) * r * r
     rr = np.maximum(r, np.float32(0.5))
     corner = inside - 4 * (rr * rr * np.arccos(np.float32(0.5) / rr) - np.float32(0.5) * np.sqrt(rr * rr - 0.25))

@@ -14,6 +14,8 @@ from typing import ClassVar
 
 import numpy as np
 
+from bary_comp.rowwise import rowwise
+
 from . import colour
 from .base import FrameContext
 from .params import ParamFilter, param
@@ -23,8 +25,10 @@ _BLEND = "the blend space as it is (linear or display)"
 
 
 def _spow(x: np.ndarray, p: float) -> np.ndarray:
-    """Sign-preserving power, defined for negative values."""
-    return np.copysign(np.abs(x) ** np.float32(p), x)
+    """Sign-preserving power, defined for negative values; row by row at one vector phase
+    (``bary_comp.rowwise``), so that a pixel's power does not depend on the band it is in."""
+    e = np.float32(p)
+    return rowwise(lambda v: np.copysign(np.abs(v) ** e, v), np.asarray(x, dtype=np.float32))
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,11 @@ The one fused exception is ``colour.transfer.linear_to_srgb_uint8``, which encod
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
+
+from bary_comp.rowwise import rowwise
 
 _INT_MAX = {np.dtype(np.uint8): 255.0, np.dtype(np.uint16): 65535.0}
 
@@ -41,18 +45,27 @@ def to_half(array: np.ndarray) -> np.ndarray:
     """float32 values as float16 (EXR half), rounded to nearest even; beyond 65504 is infinite."""
     if array.dtype != np.float32:
         raise TypeError(f"to_half takes float32, got {array.dtype}")
-    return _half_cast(array, np.float16)
+    # Row by row at one vector phase (bary_comp.rowwise): OpenCV converts an array's last
+    # values in a scalar tail, so a band's halves must not depend on where the band ends.
+    return rowwise(_to_half_pixels, array, dtype=np.float16)
+
+
+def _to_half_pixels(pixels: np.ndarray) -> np.ndarray:
+    import cv2
+
+    # multiplying by one is exact
+    return cv2.multiply(pixels.reshape(1, -1), 1.0, dtype=cv2.CV_16F)
 
 
 def _half_cast(array: np.ndarray, dtype) -> np.ndarray:
+    """Halves to float32: exact, so any loop of OpenCV's gives the same values."""
     import cv2
 
     if array.size == 0:
         return array.astype(dtype)
     # OpenCV converts a 2-D view of any channel count; multiplying by one is exact.
     flat = np.ascontiguousarray(array).reshape(array.shape[0], -1) if array.ndim > 1 else array.reshape(1, -1)
-    out = cv2.multiply(flat, 1.0, dtype=cv2.CV_32F if dtype == np.float32 else cv2.CV_16F)
-    return out.reshape(array.shape)
+    return cv2.multiply(flat, 1.0, dtype=cv2.CV_32F).reshape(array.shape)
 
 
 def to_uint(array: np.ndarray, bits: int) -> np.ndarray:
@@ -64,18 +77,22 @@ def to_uint(array: np.ndarray, bits: int) -> np.ndarray:
     the top bits (it truncates), so it stores the nearest code, and the 16-bit value is that
     code's nearest 16-bit value.
     """
-    import cv2
-
     if bits not in (8, 10, 12, 16):
         raise ValueError(f"bits must be 8, 10, 12 or 16, got {bits}")
-    # fmax maps NaN to 0; OpenCV's saturating multiply then rounds and clips in one pass.
-    clean = np.fmax(array, np.float32(0.0), dtype=np.float32)
-    flat = clean.reshape(clean.shape[0], -1)
-    out = cv2.multiply(flat, float(2**bits - 1), dtype=cv2.CV_8U if bits == 8 else cv2.CV_16U)
+    # Row by row at one vector phase (bary_comp.rowwise), as to_half.
+    out = rowwise(partial(_codes, bits), np.asarray(array), dtype=np.uint8 if bits == 8 else np.uint16)
     if bits in (10, 12):
         out = np.minimum(out, np.uint16(2**bits - 1))
         out = (out << np.uint16(16 - bits)) | (out >> np.uint16(2 * bits - 16))
-    return out.reshape(array.shape)
+    return out
+
+
+def _codes(bits: int, pixels: np.ndarray) -> np.ndarray:
+    import cv2
+
+    # fmax maps NaN to 0; OpenCV's saturating multiply then rounds and clips in one pass.
+    clean = np.fmax(pixels, np.float32(0.0), dtype=np.float32).reshape(1, -1)
+    return cv2.multiply(clean, float(2**bits - 1), dtype=cv2.CV_8U if bits == 8 else cv2.CV_16U)
 
 
 def codes_to_float32(codes: np.ndarray, tables) -> np.ndarray:

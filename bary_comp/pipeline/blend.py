@@ -86,14 +86,19 @@ def blend_weights(
     channels = w.shape[2]
     if not (alpha_weight and channels > 1):
         return weights
-    import cv2
-
     if channels != 3:
         return np.concatenate([weights, weights.mean(axis=2, keepdims=True, dtype=np.float32)], axis=2)
-    # OpenCV's channel operations are several times faster than numpy's strided ones here.
+    import cv2
+
+    # OpenCV's channel copy is several times faster than numpy's strided one; the mean is
+    # numpy's own ((r + g) + b) / 3, each step rounded once: the same bits at every CPU level
+    # and wherever the pixel sits in a band (OpenCV's transform rounds an array's last pixels
+    # otherwise).
     spread = cv2.cvtColor(weights, cv2.COLOR_RGB2RGBA)
-    mean = cv2.transform(weights, np.full((1, 3), 1.0 / 3.0, np.float32))
-    cv2.mixChannels([mean], [spread], [0, 3])
+    mean = spread[:, :, 3]
+    np.add(weights[:, :, 0], weights[:, :, 1], out=mean)
+    mean += weights[:, :, 2]
+    mean /= np.float32(3)
     return spread
 
 

@@ -107,6 +107,7 @@ def test_a_light_s_own_filter_and_the_shared_one(tmp_path):
     np.testing.assert_allclose(read_file(out), lights_reference(want, ("key", "rim"), 2), rtol=1e-5, atol=1e-5)
 
 
+@pytest.mark.cpu_levels
 def test_spellings_of_one_light_agree_byte_for_byte(tmp_path):
     exr_inputs(tmp_path, ("key",))
     t0, t1, w = (tmp_path / k for k in ("T0", "T1_key", "W_key"))

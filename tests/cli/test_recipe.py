@@ -36,6 +36,7 @@ def inputs(root):
 SETTINGS = ["-w", "hue=shift_deg=40,blur=sigma_px=1.5", "--missing", "hold", "--blend-space", "display"]
 
 
+@pytest.mark.cpu_levels
 def test_a_recipe_renders_the_bytes_of_its_command_line(seqs, capsys):
     root, _ = seqs
     recipe = root / "shot.toml"
@@ -271,6 +272,7 @@ def test_a_composite_of_a_composite_records_its_own_recipe_once(seqs, capsys):
     assert tomllib.loads(recorded(root / "q" / "c.1001.png"))["inputs"]["T1"] == str(root / "p")
 
 
+@pytest.mark.cpu_levels
 def test_farm_chunks_and_other_folders_record_the_same_recipe(seqs, capsys):
     root, _ = seqs
     # Settings of one run (frames, jobs, overwrite, resume) differ; the recorded recipe may not.

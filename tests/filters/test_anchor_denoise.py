@@ -89,6 +89,7 @@ def test_the_reference_can_tell_the_settings_apart(tmp_path):
         assert_composite(got, stored, 1, clipped(w, other.astype(np.float64)), tol=2e-5)
 
 
+@pytest.mark.cpu_levels
 def test_temporal_denoise_farm_chunks_are_byte_identical(tmp_path):
     noisy_inputs(tmp_path, np.random.default_rng(1702), frames=range(1, 8))
     chain = "denoise_temporal=radius_frames=2,denoise=method=guided:guide=t1"

@@ -26,6 +26,7 @@ def test_temporal_composite(tmp_path, chain, kw):
         assert_composite(got, stored, frame, ref.temporal(stored["W"], frame, **kw))
 
 
+@pytest.mark.cpu_levels
 def test_a_chunk_uses_the_whole_sequence_as_neighbours(tmp_path):
     stored = random_inputs(tmp_path, np.random.default_rng(1652), frames=FRAMES)
     got = render(tmp_path, "-w", "temporal=radius_frames=2:kind=box", "--frames", "4-5")

@@ -71,10 +71,10 @@ POINTWISE = [
 
 
 def pointwise_tolerance(f) -> tuple[float, float]:
-    # OkLCh hue and saturation go through cv2.transform, whose SIMD lanes and scalar tail
-    # round differently (the tail falls on other pixels in a band); the LMS cube amplifies it.
-    oklch = isinstance(f, (F.Hue, F.Saturation)) and f.space == "oklch"
-    return (1e-5, 1e-5) if oklch else (0, 0)
+    # Every pointwise filter is bit-identical in bands: the kernels that round their SIMD tail
+    # otherwise than their vector loop (OkLCh's cv2.transform and cube root, the powers) run
+    # row by row at one vector phase (bary_comp.rowwise).
+    return (0, 0)
 
 
 #: Whole-frame settings and a word of the reason each gives.
@@ -137,6 +137,7 @@ def forced_bands(chain, w: np.ndarray, ctx: FrameContext, band_rows: int, halo_r
     return out
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize(
     "f,tol,tol_special",
     [pytest.param(*case, id=str(case[0])) for case in BANDED]
@@ -202,6 +203,7 @@ def test_the_declared_halo_is_needed(f):
     assert not np.array_equal(forced_bands(f, w, ctx, 7, rows - 1), want)
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("f", [F.Dither(method="random"), F.Halftone(), F.Grain(), F.Paper()], ids=str)
 def test_positional_patterns_follow_the_frame_row(f):
     # Without the band's row offset, a band would get the pattern of the frame's top rows.
@@ -212,6 +214,7 @@ def test_positional_patterns_follow_the_frame_row(f):
     np.testing.assert_array_equal(f(w[16:32], band_context(ctx, 16, 32, H)), want)
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("sigma_px", [10.5, 12.0, 30.0])
 @pytest.mark.parametrize("special", [False, True], ids=["finite", "nan-inf"])
 def test_large_gaussian_bands_equal_the_dct_path(sigma_px, special):
@@ -233,6 +236,7 @@ def test_large_gaussian_bands_equal_the_dct_path(sigma_px, special):
                 assert_same(run_in_bands(f, w, ctx, band_rows=band_rows), want, 3e-6)
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("blend_space", ["linear", "display"])
 @pytest.mark.parametrize("special", [False, True], ids=["finite", "nan-inf"])
 def test_large_gaussian_band_form_in_strips_and_blocks(monkeypatch, special, blend_space):
@@ -259,6 +263,7 @@ def test_only_the_large_gaussian_alone_reads_its_halo_without_filtering_it():
     assert not F.parse("blur=sigma_px=12,blur=sigma_px=11").footprint(1080, 1920).halo_read_only
 
 
+@pytest.mark.cpu_levels
 def test_scanned_paper_in_bands(tmp_path):
     codes = np.random.default_rng(8).integers(0, 256, size=(20, 24, 3)).astype(np.uint8)
     path = tmp_path / "scan.png"
@@ -282,6 +287,7 @@ def test_a_chain_adds_halos_and_names_the_filter_that_needs_the_whole_frame():
     assert F.Chain().footprint(H, W).pointwise
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("special", [False, True], ids=["finite", "nan-inf"])
 def test_a_chain_in_bands_equals_the_whole_frame(special):
     chain = F.parse(
@@ -311,6 +317,7 @@ def test_band_context_and_run_in_bands_reject_what_does_not_fit():
         run_in_bands(F.Grain(), w, FrameContext(frame_height=100))
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("f", [F.DarkenEdges(), F.Blur(sigma_px=2.0, kind="guided")], ids=str)
 def test_finite_only_filters_need_the_whole_frame_with_nan(f):
     # The fill value of a non-finite pixel is the frame's finite mean: a band's would differ,

@@ -111,6 +111,7 @@ def _raster_reference(v, levels, kernel):
     return out
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("method", list(KERNELS))
 @pytest.mark.parametrize("levels", [2, 4])
 def test_wavefront_equals_raster_order(method, levels, rng):

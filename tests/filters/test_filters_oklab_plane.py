@@ -22,6 +22,7 @@ def test_a_fused_pair_is_the_reference_hue_then_chroma(rng):
     np.testing.assert_allclose(fused(w, FrameContext(blend_space="linear")), want, atol=2e-5)
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("matrix", [filters.REC709_TO_XYZ, P3_TO_XYZ], ids=["rec709", "p3"])
 @pytest.mark.parametrize("blend_space", ["linear", "display"])
 def test_fused_equals_the_filters_one_by_one(matrix, blend_space, rng):

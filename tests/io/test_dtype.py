@@ -18,6 +18,7 @@ def _numpy_cast(x, dtype):
         return x.astype(dtype)
 
 
+@pytest.mark.cpu_levels
 def test_every_half_converts_to_the_same_float():
     halves = np.arange(65536, dtype=np.uint16).view(np.float16).reshape(256, 64, 4)
     got = to_float32(halves)
@@ -28,6 +29,7 @@ def test_every_half_converts_to_the_same_float():
     np.testing.assert_array_equal(got.view(np.uint32)[~nan], want.view(np.uint32)[~nan])
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("shape", [(7, 5, 3), (1, 9, 4), (300, 2, 1)])
 def test_floats_round_to_the_same_halves(shape):
     rng = np.random.default_rng(len(shape))

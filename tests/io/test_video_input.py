@@ -115,6 +115,7 @@ GOPS = [
 ]
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("name,encoder,options", GOPS, ids=[g[0] for g in GOPS])
 def test_any_order_gives_the_same_frames(tmp_path, name, encoder, options):
     """Seeking is frame-exact: frames read in any order equal frames read in order."""
@@ -197,6 +198,7 @@ def test_too_few_frames_follow_missing(tmp_path):
         assert np.array_equal(read_file(tmp_path / "b" / f"c.{f}.png"), last)
 
 
+@pytest.mark.cpu_levels
 def test_chunks_are_byte_identical_to_one_run(tmp_path):
     """Farm chunks with a temporal W filter on an H.264 W (B-frames, key frames every 4)."""
     _pngs(tmp_path, "T0", 12, 1)

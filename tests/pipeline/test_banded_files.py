@@ -72,6 +72,7 @@ def test_bands_read_tiles_and_windows_as_numpy_does(tmp_path, monkeypatch, input
     np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-5)
 
 
+@pytest.mark.cpu_levels
 def test_bands_equal_whole_frames_on_tiles_and_windows(tmp_path, monkeypatch, inputs):
     bands = stored(render(tmp_path, tmp_path / "bands", monkeypatch, whole=False))
     whole = stored(render(tmp_path, tmp_path / "whole", monkeypatch, whole=True))

@@ -97,6 +97,7 @@ def render(ins, out, chain, monkeypatch, *, whole: bool, frames=RENDERED, group:
     return renderer
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("chain, tol", CASES)
 def test_bands_equal_whole_frames(tmp_path, monkeypatch, chain, tol):
     ins = make_inputs(tmp_path)
@@ -111,6 +112,7 @@ def test_bands_equal_whole_frames(tmp_path, monkeypatch, chain, tol):
             assert np.abs(got - want).max() <= tol
 
 
+@pytest.mark.cpu_levels
 def test_a_large_gaussian_in_bands(tmp_path, monkeypatch):
     # Above 10 px the whole frame is blurred in the DCT domain and a band by the kernel
     # truncated at 6 sigma: within 3e-6 (docs/filters-in-bands.md). 301 rows hold its halo.
@@ -122,6 +124,7 @@ def test_a_large_gaussian_in_bands(tmp_path, monkeypatch):
     assert 0 < np.abs(got - want).max() <= 3e-6
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("chain", ["temporal", "blur=sigma_px=1.5,temporal=radius_frames=1"])
 def test_temporal_bands_do_not_depend_on_groups_or_chunks(tmp_path, monkeypatch, chain):
     # Farm chunks and --resume render a part of the frames; groups cut the frames elsewhere.

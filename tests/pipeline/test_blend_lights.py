@@ -101,6 +101,7 @@ def test_clamp_and_free_return_the_weights_as_they_are(policy):
     assert len(got) == 3 and all(g is w for g, w in zip(got, weights))
 
 
+@pytest.mark.cpu_levels
 def test_one_light_under_normalize_is_its_clamped_weight_bit_for_bit():
     rng = np.random.default_rng(2)
     w = blend_weights(rng.uniform(-0.5, 1.5, (6, 7, 3)).astype(np.float32), clamp=True, alpha_weight=True)
@@ -130,6 +131,7 @@ def test_a_grey_weight_beside_colour_weights_gets_their_channels():
 # -- laws --------------------------------------------------------------------------------
 
 
+@pytest.mark.cpu_levels
 @given(light_sets(1, 1, st.floats(-3, 3, width=32)))
 @settings(max_examples=100, deadline=None)
 def test_one_light_is_composite_bit_for_bit(lights):
@@ -137,6 +139,7 @@ def test_one_light_is_composite_bit_for_bit(lights):
     np.testing.assert_array_equal(composite_lights(base, [painting], [w]), composite(base, painting, w))
 
 
+@pytest.mark.cpu_levels
 @given(light_sets(1, 1, st.floats(0, 1, width=32)))
 @settings(max_examples=50, deadline=None)
 def test_one_light_through_the_policy_is_composite_bit_for_bit(lights):

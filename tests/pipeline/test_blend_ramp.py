@@ -132,6 +132,7 @@ def test_bernstein_values_by_hand():
 # -- laws --------------------------------------------------------------------------------
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("basis", BASES)
 @given(p0=images(), p1=images(), w=images(SHAPE[:2] + (1,), st.floats(-3, 3, width=32)), grey=st.booleans())
 @settings(max_examples=60, deadline=None)

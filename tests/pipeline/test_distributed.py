@@ -19,6 +19,7 @@ def cluster():
         yield c
 
 
+@pytest.mark.cpu_levels
 def test_dask_output_is_byte_identical_to_local(tmp_path, cluster):
     inputs = make_inputs(tmp_path, frames=range(1001, 1011), size=(40, 56))
     chain = "temporal=radius_frames=1,dither=method=atkinson:levels=3:seed=2"
@@ -45,6 +46,7 @@ def test_dask_output_is_byte_identical_to_local(tmp_path, cluster):
         np.testing.assert_allclose(read_file(tmp_path / "dask" / f"c.{f}.exr"), want, rtol=1e-3, atol=1e-4)
 
 
+@pytest.mark.cpu_levels
 def test_dask_equals_local_with_carried_and_boiling_patterns(tmp_path, cluster):
     from tests.pipeline.test_medium_render import CHAIN, FRAMES, assert_same_bytes
 
@@ -54,6 +56,7 @@ def test_dask_equals_local_with_carried_and_boiling_patterns(tmp_path, cluster):
     assert_same_bytes(tmp_path / "local", tmp_path / "dask")
 
 
+@pytest.mark.cpu_levels
 def test_dask_video_equals_local_video(tmp_path, cluster):
     inputs = make_inputs(tmp_path, frames=range(1, 7), size=(40, 56))
     render(*inputs, str(tmp_path / "local.mkv"))
@@ -84,6 +87,7 @@ def test_worker_failure_names_the_frame(tmp_path, cluster):
     assert "w.0004.png" in str(info.value)
 
 
+@pytest.mark.cpu_levels
 def test_dask_renders_several_lights_and_a_ramp_as_a_local_run(tmp_path, cluster):
     from bary_comp.pipeline.inputs import Light
     from tests.pipeline.lights_refs import write_inputs

@@ -94,6 +94,7 @@ def test_signal_during_video_removes_it(tmp_path):
     assert not (tmp_path / "v.mp4").exists() and not leftovers(tmp_path)
 
 
+@pytest.mark.cpu_levels
 def test_kill_9_then_resume_equals_an_uninterrupted_run(tmp_path):
     inputs = make_inputs(tmp_path, frames=range(1, 61), size=(120, 160))
     chain = SLOW_CHAIN + ",dither=method=bayer:levels=3,grain=strength=0.3:seed=4"
@@ -227,6 +228,7 @@ def test_input_deleted_after_preflight_via_cli(tmp_path):
     assert "w.0055.png" in err and "frame 55" in err and err.count("\n") <= 3
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("jobs", [1, 2, 3])
 def test_deterministic_across_jobs_and_chunks(tmp_path, jobs):
     inputs = make_inputs(tmp_path, frames=range(1001, 1011), size=(40, 56))

@@ -18,6 +18,9 @@ def test_alpha_weight_is_the_mean_of_the_clamped_channels(channels, finite):
     assert got.shape == (4, 5, channels + 1) and got.dtype == np.float32
     np.testing.assert_array_equal(got[..., :channels], clamped.astype(np.float32))
     np.testing.assert_allclose(got[..., channels], clamped.mean(axis=2), rtol=0, atol=1e-6)
+    # float32 numpy's own mean, bit for bit: a sum and a division, rounded once each
+    want = clamped.astype(np.float32).mean(axis=2, dtype=np.float32)
+    np.testing.assert_array_equal(got[..., channels], want)
 
 
 def test_a_grey_w_is_its_own_alpha_weight():

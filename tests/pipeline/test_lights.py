@@ -132,6 +132,7 @@ def test_stages_list_every_painting_and_weight(tmp_path):
     assert stages["weights_filtered"][0].max() <= 1.0
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize(
     "chains",
     [(None, None), ("blur=sigma_px=1.5", "temporal=radius_frames=1,dither=dot_px=3")],
@@ -158,6 +159,7 @@ def test_the_output_names_every_input(tmp_path):
     assert names == ["bary-comp:T0", "bary-comp:T1:key", "bary-comp:T1:rim", "bary-comp:W:key", "bary-comp:W:rim"]
 
 
+@pytest.mark.cpu_levels
 def test_chunks_and_resume_of_several_lights_equal_one_run(tmp_path):
     base, (key, rim) = write_inputs(tmp_path, ["key", "rim"])
     # A temporal chain on one light reaches across the chunk boundary; a pattern on the other.

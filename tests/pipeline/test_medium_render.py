@@ -41,6 +41,7 @@ def assert_same_bytes(a, b):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
 
 
+@pytest.mark.cpu_levels
 def test_chunks_and_resume_equal_one_run(tmp_path):
     inputs = make_inputs(tmp_path, frames=FRAMES, size=(40, 56))
     render(inputs, tmp_path / "full", jobs=2)

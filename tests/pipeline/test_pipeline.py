@@ -24,6 +24,7 @@ def inputs(root, ext, *, alpha):
     return [str(root / "still.exr"), str(root / "T1"), str(root / "W")]
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize(
     "ext, out, alpha",
     [
@@ -71,6 +72,7 @@ def test_band_rows_follow_compression_chunks(tmp_path):
     assert renderer.layout.rows % 256 == 0
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize("ext", ["exr", "png"])
 def test_video_without_alpha_reads_no_alpha_and_gives_the_same_planes(tmp_path, ext):
     from bary_comp.pipeline.load import InputLoader
@@ -105,6 +107,7 @@ def test_default_workers(tmp_path, monkeypatch, out, chain, jobs, extra):
     assert _workers(plan, FrameRenderer(plan)) == (jobs if extra is None else 4 + extra)
 
 
+@pytest.mark.cpu_levels
 @pytest.mark.parametrize(
     "chain, in_bands",
     [

@@ -56,6 +56,7 @@ def sink_for(plan, frame=1):
     )
 
 
+@pytest.mark.cpu_levels
 def test_an_exr_written_in_bands_holds_the_half_values(tmp_path):
     plan = output_plan(tmp_path, "c.####.exr")
     band = composite()
@@ -69,6 +70,7 @@ def test_an_exr_written_in_bands_holds_the_half_values(tmp_path):
     np.testing.assert_array_equal(read_file(tmp_path / "o" / "c.0001.exr"), band["result"].astype(np.float16))
 
 
+@pytest.mark.cpu_levels
 def test_a_png_in_bands_equals_the_png_written_whole(tmp_path):
     plan = output_plan(tmp_path, "c.####.png", alpha=False)  # (reading associates alpha)
     band = composite(alpha=False)
@@ -96,6 +98,7 @@ def test_an_aborted_image_leaves_nothing(tmp_path):
         sink.write(ROWS, next(in_bands(composite()))[1])
 
 
+@pytest.mark.cpu_levels
 def test_an_8_bit_video_frame_in_bands_gives_the_planes_of_the_whole_frame(tmp_path):
     plan = output_plan(tmp_path, "c.mp4", alpha=False)
     band = composite(alpha=False)
