@@ -115,7 +115,7 @@ TARGETS = (
     Target(
         "read",
         "bary_comp/io/read.py",
-        ("_pixel_format", "_select", "read_pixels", "RowReader.__init__", "RowReader.rows", "_place_in_display_window"),
+        ("pixel_format", "_select", "read_pixels", "RowReader.__init__", "RowReader.rows", "_place_in_display_window"),
         _tests("read", "test_images.py", "test_png_read.py"),
     ),
     Target(

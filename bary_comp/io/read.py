@@ -33,7 +33,7 @@ def _open(path: str, part: Part):
     return inp
 
 
-def _pixel_format(selection: Selection, part: Part):
+def pixel_format(selection: Selection, part: Part):
     """The type to read in: 8/16-bit codes as they are, 32-bit IDs as integers, half as half
     (converted to float32 in ``dtype``, faster than in the reader), else float."""
     import OpenImageIO as oiio
@@ -93,7 +93,7 @@ def read_pixels(path: str, selection: Selection, part: Part) -> np.ndarray:
     inp = _open(path, part)
     try:
         first, last = min(selection.indices), max(selection.indices) + 1
-        pixels = inp.read_image(part.index, 0, first, last, _pixel_format(selection, part))
+        pixels = inp.read_image(part.index, 0, first, last, pixel_format(selection, part))
         if pixels is None or inp.has_error:
             raise ImageReadError(f"cannot read pixels ({error_text(inp)})", path=path)
     finally:
@@ -114,7 +114,7 @@ class RowReader:
         self.path, self._selection, self._part = path, selection, part
         self._first = min(selection.indices)
         self._last = max(selection.indices) + 1
-        self._format = _pixel_format(selection, part)
+        self._format = pixel_format(selection, part)
         self._tiles = None
         png = _read_png(path, selection, part)
         self._decoded = None if png is None else _place_in_display_window(png, part)

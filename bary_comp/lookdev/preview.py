@@ -31,7 +31,7 @@ from bary_comp.io.dtype import to_uint
 from bary_comp.io.output_safety import check_outputs
 from bary_comp.io.png import encode_png
 from bary_comp.pipeline.inputs import Inputs, three_inputs
-from bary_comp.pipeline.load import InputLoader
+from bary_comp.pipeline.load import input_loaders
 from bary_comp.pipeline.plan import as_chain, plan_for
 from bary_comp.pipeline.runner import FrameStages
 
@@ -81,7 +81,8 @@ class CachedLoader:
 
 def cached_loaders(plan) -> dict:
     """Frame-caching loaders for the three inputs of ``plan``, to share between renderers."""
-    return {label: CachedLoader(InputLoader(p, plan.width, plan.height)) for label, p in plan.inputs.items()}
+    loaders = input_loaders(plan.inputs, plan.width, plan.height, alpha=True)
+    return {label: CachedLoader(loader) for label, loader in loaders.items()}
 
 
 def display_uint8(renderer, array: np.ndarray) -> np.ndarray:

@@ -37,6 +37,7 @@ from bary_comp.filters.chain import Chain
 from bary_comp.pipeline.input_plan import InputPlan
 from bary_comp.pipeline.inputs import Inputs
 from bary_comp.pipeline.load import Bands, DecodedFrame, InputLoader
+from bary_comp.pipeline.shared_reads import RowShares, SharedRowReader
 from bary_comp.pipeline.sinks import FrameSink
 from bary_comp.pipeline.wstage import LazyImages, WStage, guide_images
 
@@ -159,9 +160,9 @@ class RowWindow:
     next band): ``rows(a, b)`` reads only what it does not hold yet. Rows asked for again after
     they were let go (a neighbour's guide) are read again from a second reader."""
 
-    def __init__(self, loader: InputLoader, frame: int):
+    def __init__(self, loader: InputLoader, frame: int, reader: SharedRowReader | None = None):
         self._loader, self._frame = loader, frame
-        self._bands = Bands(loader, frame)
+        self._bands = Bands(loader, frame, reader)
         self._start = self._end = 0
         self._pixels: np.ndarray | None = None
         self._bounded = True
@@ -208,17 +209,22 @@ class RowWindow:
 
 
 class _Windows:
-    """The row windows of a group's frames and their neighbours, opened on first use."""
+    """The row windows of a group's frames and their neighbours, opened on first use; inputs that
+    read one file at a frame (the lights of one multilayer W) read it through one reader."""
 
     def __init__(self, loaders: Mapping[str, InputLoader]):
         self._loaders = loaders
         self._open: dict[tuple[int, str], RowWindow] = {}
+        shared = {id(loader.shared_reads): loader.shared_reads for loader in loaders.values()}
+        self._shares = RowShares(shared.popitem()[1] if len(shared) == 1 else None)
 
     def __call__(self, frame: int, label: str) -> RowWindow:
         key = (frame, label)
         window = self._open.get(key)
         if window is None:
-            window = self._open[key] = RowWindow(self._loaders[label], frame)
+            loader = self._loaders[label]
+            reader = self._shares.reader(label, frame) if loader.plan.source_frame(frame) is not None else None
+            window = self._open[key] = RowWindow(loader, frame, reader)
         return window
 
     def nonfinite(self, frame: int, labels: Sequence[str]) -> dict[str, int]:
@@ -229,10 +235,12 @@ class _Windows:
         for (f, _), window in self._open.items():
             if frame is None or f == frame:
                 window.keep_from(row)
+        self._shares.keep_from(row, frame)
 
     def close(self) -> None:
         for window in self._open.values():
             window.close()
+        self._shares.close()
 
 
 ContextFactory = Callable[..., FrameContext]

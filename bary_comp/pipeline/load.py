@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import threading
 from collections import Counter
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -21,6 +22,7 @@ from bary_comp.io.video_probe import VideoProps
 from bary_comp.io.video_read import VideoDecoder
 from bary_comp.pipeline.input_plan import InputPlan
 from bary_comp.pipeline.inputs import Role
+from bary_comp.pipeline.shared_reads import SharedReads, SharedRowReader, keeps_alpha, read_selection
 
 _CODES = (np.uint8, np.uint16)  # integer code types: decoded through tables, always finite
 
@@ -67,14 +69,18 @@ class InputLoader:
 
     A decoded frame marked ``shared`` must not be modified; others belong to the caller. W is loaded
     without its alpha (the weights are its colour channels), and so is every input with
-    ``alpha=False`` (for outputs that do not store alpha).
+    ``alpha=False`` (for outputs that do not store alpha). Loaders made together by
+    :func:`input_loaders` decode a file several of them name once per frame (``shared_reads``).
     """
 
-    def __init__(self, plan: InputPlan, width: int, height: int, *, alpha: bool = True):
+    def __init__(
+        self, plan: InputPlan, width: int, height: int, *, alpha: bool = True, shared_reads: SharedReads | None = None
+    ):
         self.plan = plan
         self.width, self.height = width, height
+        self.shared_reads = shared_reads
         self._weights = plan.role is Role.weight
-        self._alpha = alpha and plan.has_alpha and not self._weights
+        self._alpha = keeps_alpha(plan, alpha)
         self._lock = threading.Lock()
         self._cache: dict[int | None, DecodedFrame] = {}
         # Only frames used more than once (stills, held frames) are worth keeping.
@@ -109,7 +115,9 @@ class InputLoader:
         try:
             if self._video is not None:
                 return self.to_frame(self._video.read(source_frame, len(selection.indices)))
-            raw = read_pixels(props.path, selection, props.parts[selection.part])
+            raw = self.shared_reads.whole(self.plan.label, frame) if self.shared_reads is not None else None
+            if raw is None:
+                raw = read_pixels(props.path, selection, props.parts[selection.part])
         except BaryCompError as exc:
             exc.frame = frame
             raise
@@ -117,10 +125,7 @@ class InputLoader:
 
     def selection(self, source_frame: int):
         """The channels to read of a source frame: its selection, without alpha unless kept."""
-        selection = self.plan.selection[source_frame]
-        if not self._alpha and selection.alpha is not None:
-            selection = replace(selection, alpha=None)
-        return selection
+        return read_selection(self.plan, source_frame, self._alpha)
 
     def to_frame(self, raw: np.ndarray) -> DecodedFrame:
         """Pixels as read (a whole frame or a band) in the working space, NaN/Inf replaced.
@@ -168,15 +173,23 @@ def _video_decoder(plan: InputPlan):
     return VideoDecoder(props, cache_frames=2 * (os.cpu_count() or 1) + 4)
 
 
+def input_loaders(plans: Mapping[str, InputPlan], width: int, height: int, *, alpha: bool) -> dict[str, InputLoader]:
+    """A loader per input (by label) of one render; a file several of them name (the lights of
+    one multilayer W) is decoded once per frame for all of them (``pipeline.shared_reads``)."""
+    shared = SharedReads(plans, alpha=alpha)
+    return {label: InputLoader(p, width, height, alpha=alpha, shared_reads=shared) for label, p in plans.items()}
+
+
 class Bands:
     """Rows of one input's frame in the working space, read band by band from the file, tiled
     or not, whatever its data window (or cut from a whole decoded frame for stills, held and black
-    frames)."""
+    frames). ``reader``: the input's rows through a reader its file's group shares
+    (``pipeline.shared_reads.RowShares``), instead of one of its own."""
 
-    def __init__(self, loader: InputLoader, frame: int):
+    def __init__(self, loader: InputLoader, frame: int, reader: SharedRowReader | None = None):
         self._loader, self._frame = loader, frame
         self.nonfinite = 0
-        self._reader: RowReader | None = None
+        self._reader: RowReader | SharedRowReader | None = None
         self._whole: DecodedFrame | None = None
         plan = loader.plan
         source_frame = plan.source_frame(frame)
@@ -191,7 +204,7 @@ class Bands:
             return
         selection = loader.selection(source_frame)
         try:
-            self._reader = RowReader(props.path, selection, part)
+            self._reader = reader if reader is not None else RowReader(props.path, selection, part)
         except BaryCompError as exc:
             exc.frame = frame
             raise

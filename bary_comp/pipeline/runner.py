@@ -29,7 +29,7 @@ from bary_comp.io import tempfiles
 from bary_comp.io.video_write import VideoWriter
 from bary_comp.pipeline.banded import BandedFrames, BandLayout, chunk_rows, whole_frame_reason
 from bary_comp.pipeline.blend import blend_weights, composite, composite_lights, composite_ramp, limit_weights
-from bary_comp.pipeline.load import DecodedFrame, InputLoader
+from bary_comp.pipeline.load import DecodedFrame, InputLoader, input_loaders
 from bary_comp.pipeline.malloc import fill_reused_memory, keep_freed_memory
 from bary_comp.pipeline.output import carried_metadata
 from bary_comp.pipeline.plan import InputsPlan, Plan
@@ -125,9 +125,9 @@ class FrameStages:
         self.specs = plan.specs
         self.has_alpha = plan.has_alpha if has_alpha is None else has_alpha
         # Loaders may be shared by renderers of one plan with different chains (the tuner).
-        self.loaders: Mapping[str, FrameLoader] = loaders or {
-            label: InputLoader(p, plan.width, plan.height, alpha=self.has_alpha) for label, p in plan.inputs.items()
-        }
+        self.loaders: Mapping[str, FrameLoader] = loaders or input_loaders(
+            plan.inputs, plan.width, plan.height, alpha=self.has_alpha
+        )
         chroma = plan.config.chromaticities(plan.working.name)
         self._rgb_to_xyz = rgb_to_xyz(chroma) if chroma else None
         self._blend_space = plan.options.blend_space

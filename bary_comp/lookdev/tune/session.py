@@ -44,7 +44,7 @@ from bary_comp.lookdev.tune.command import SettingsArgs, look_recipe, render_com
 from bary_comp.lookdev.tune.look import Look, plan_of
 from bary_comp.lookdev.tune.proxy import ProxyLoader, proxy_chain
 from bary_comp.pipeline.inputs import Inputs, three_inputs
-from bary_comp.pipeline.load import InputLoader
+from bary_comp.pipeline.load import input_loaders
 from bary_comp.pipeline.output import frame_rate
 from bary_comp.pipeline.plan import plan_for
 from bary_comp.pipeline.runner import FrameStages
@@ -167,10 +167,8 @@ class TuneSession:
         self.plain_labels = {"t0": specs.base.label, "t1": specs.paintings[0].label, "w": specs.weights[0].label}
         # The page shows colour only, and a composite's colour does not depend on alpha (each
         # channel is blended alone): inputs are read without alpha and blended in three channels.
-        self.loaders = {
-            label: CachedLoader(InputLoader(p, self.plan.width, self.plan.height, alpha=False))
-            for label, p in self.plan.inputs.items()
-        }
+        loaders = input_loaders(self.plan.inputs, self.plan.width, self.plan.height, alpha=False)
+        self.loaders = {label: CachedLoader(loader) for label, loader in loaders.items()}
         self.save_path = Path(save_path)
         self.recipe_path = (
             Path(recipe_path)
