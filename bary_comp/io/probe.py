@@ -6,7 +6,7 @@ import os
 from dataclasses import dataclass
 
 from bary_comp.errors import ImageReadError, InputError
-from bary_comp.io.exr_header import level_modes
+from bary_comp.io.exr_header import chunk_problem, level_modes
 from bary_comp.io.formats import extension_of, formats_by_extension
 from bary_comp.io.oiio_errors import error_text
 from bary_comp.settings import DEFAULT_MAX_PIXELS
@@ -121,6 +121,11 @@ def read_props(path: str, *, max_pixels: int = DEFAULT_MAX_PIXELS) -> ImageProps
                         f"image of {w_}x{h_} pixels is over the limit of {max_pixels} pixels (--max-pixels)",
                         path=path,
                     )
+        # A file cut short reads its header fine and fails when its pixels are read: its chunks'
+        # offsets say so now.
+        problem = chunk_problem(path) if inp.format_name() == "openexr" else None
+        if problem:
+            raise InputError(problem, path=path)
         expected = formats_by_extension().get(extension_of(path))
         if expected and inp.format_name() != expected:
             raise InputError(

@@ -215,9 +215,14 @@ def test_unreadable_tile_is_a_clear_error_with_no_output(tmp_path, monkeypatch, 
     if path == "whole":
         args += ["-w", "blur=sigma_px=0"]
     result = CliRunner().invoke(render_app, args)
-    assert result.exit_code == 1, result.output
     assert "Traceback" not in result.output
     assert "t1.1002.exr" in result.output and "frame 1002" in result.output
+    if damage == "truncated":
+        # Found from the offset table in the pre-flight (tests/io/test_exr_chunks.py): no frame is rendered.
+        assert result.exit_code == 2 and "cut short" in result.output, result.output
+        assert not (tmp_path / "out").exists() or not list((tmp_path / "out").iterdir())
+        return
+    assert result.exit_code == 1, result.output
     # Frame 1001 is complete; nothing of frame 1002, not even a temporary file, is left.
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["c.1001.exr"]
 
