@@ -210,6 +210,7 @@ def test_page_assets_and_api(tuner):
         ("frame=1002&view=nope", "view must be one of"),
         ("frame=1002&format=gif", "format must be png or jpeg"),
         ("frame=1002&chain=paper=texture=missing-scan.png", "texture missing-scan.png: cannot be read"),
+        ("frame=1002&view=w&light=key", "light must be one of the lights' names (none: these inputs have one weight)"),
     ],
 )
 def test_bad_render_requests_are_400_with_the_message(tuner, query, message):

@@ -84,6 +84,39 @@ def test_each_light_has_its_own_chain(lights):
     assert np.abs(decode_png(render(tuner, frame=2, view="w")[2]) - display_codes(w_key)).max() <= 0.501
 
 
+def blended(weights):
+    """The weights as the normalize policy blends them: clamped to [0, 1], each channel divided
+    by the sum of the lights' where it passes 1."""
+    clamped = [np.clip(w, 0.0, 1.0) for w in weights]
+    total = sum(clamped)
+    return [w / np.maximum(total, 1.0) for w in clamped]
+
+
+def test_the_t1_and_w_views_show_the_light_asked_for(lights):
+    tuner, base, (key, rim) = lights
+    state = json.loads(tuner.get("/api/state")[2])
+    assert [(w["light"], w["painting"]) for w in state["weights"]] == [("key", "T1:key"), ("rim", "T1:rim")]
+    t1 = [values(x.painting, 2) for x in (key, rim)]
+    w = [values(x.weight, 2) for x in (key, rim)]
+    as_blended = blended([w[0], 1 - w[1]])  # the started look: rim's chain is invert
+    for light, k in (("key", 0), ("rim", 1), (None, 0)):
+        query = {"frame": 2} if light is None else {"frame": 2, "light": light}
+        for view, want in (("t1", t1[k]), ("w", w[k]), ("w_filtered", as_blended[k])):
+            status, _, body = render(tuner, view=view, **query)
+            assert status == 200, body
+            assert np.abs(decode_png(body) - display_codes(want)).max() <= 0.501, (light, view)
+    # T0 and the composite do not depend on the light named.
+    for view in ("t0", "composite"):
+        assert render(tuner, frame=2, view=view, light="rim")[2] == render(tuner, frame=2, view=view)[2]
+    # A look of its own: the rim weight after its chain follows the chains asked for.
+    status, _, body = render(tuner, frame=2, view="w_filtered", light="rim", chains=json.dumps(["", ""]))
+    assert np.abs(decode_png(body) - display_codes(blended(w)[1])).max() <= 0.501
+    status, _, body = render(tuner, frame=2, view="w", light="fill")
+    assert (
+        status == 400 and "light must be one of the lights' names (key, rim), got 'fill'" in json.loads(body)["error"]
+    )
+
+
 @pytest.mark.parametrize(
     "query, message",
     [

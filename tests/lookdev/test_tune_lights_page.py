@@ -59,6 +59,20 @@ def test_a_group_of_controls_per_light(browser, lights, tmp_path):
     assert captions == ["W:key", "W:key as blended", "composite"]  # the views show the first light
     shows(browser, display_codes(lights_reference(t0, t1, [w_key, 1 - w_rim], "normalize")))
 
+    # The Light menu picks the light the W views (and T1) show: rim's weight as read.
+    pick = Select(browser.find_element(By.ID, "view-light"))
+    assert [o.text for o in pick.options] == ["key", "rim"]
+    count = renders(browser)
+    pick.select_by_visible_text("rim")
+    settled(browser, count)
+    wait_for(browser, "document.getElementById('img-w').dataset.url.includes('light=rim')")
+    captions = [c.text for c in browser.find_elements(By.CSS_SELECTOR, "#images figure:not([hidden]) figcaption")]
+    assert captions == ["W:rim", "W:rim as blended", "composite"]
+    got = decode_png(shown_bytes(browser, "w")).astype(np.float64)
+    assert np.abs(got - display_codes(w_rim)).max() <= 0.5 + 1e-3
+    pick.select_by_visible_text("key")
+    wait_for(browser, "document.getElementById('img-w').dataset.url.includes('light=key')")
+
     # The first light is chosen: a filter added goes to key's chain.
     count = renders(browser)
     Select(browser.find_element(By.ID, "add-filter")).select_by_value("invert")

@@ -9,7 +9,8 @@ Routes (exact paths; anything else is 404, so no path can reach a file outside t
   ``proxy=1``: rendered on downscaled inputs where the chain allows, see ``proxy.py``);
   ``X-Bary-Chain`` holds the canonical chain text, ``X-Bary-Proxy`` 1 for a proxy. Several
   lights: ``chains=["TEXT", ...]`` (JSON, one per weight) instead of ``chain``; a ramp:
-  ``knots=0,0.5,1``; ``X-Bary-Look`` holds them all;
+  ``knots=0,0.5,1``; ``X-Bary-Look`` holds them all; ``light=NAME`` picks the light the views
+  ``t1``, ``w`` and ``w_filtered`` show (default: the first);
 - ``GET /api/state``, ``GET /api/filters``, ``GET /api/parse?chain=TEXT``;
 - ``GET /api/command`` with the look of ``/render`` (``chain``, ``chains``, ``knots``): the
   render command line of that look;
@@ -175,7 +176,7 @@ class TuneHandler(BaseHTTPRequestHandler):
         proxy = _flag(_one(query, "proxy"))
         fmt = (_one(query, "format") or "png").lower().replace("jpg", "jpeg")
         width = _width(_one(query, "width"))
-        body, is_proxy = session.render(frame, chain, view, full, fmt, width, proxy)
+        body, is_proxy = session.render(frame, chain, view, full, fmt, width, proxy, _one(query, "light"))
         self._send(
             200,
             body,

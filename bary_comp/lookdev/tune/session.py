@@ -16,7 +16,8 @@ of the rendered pixels it covers and a full-resolution view is the render's pixe
 
 With several lights or a ramp (:meth:`TuneSession.for_inputs`) the page asks for a look
 (``look.py``: a chain per weight, a ramp's knots) where it asks for W's chain otherwise; the
-views T0, T1 and W show the base, the first painting and the first weight. Whatever the inputs,
+views T1, W and W after the chain show the light the page picks (``light``: its name; the
+first light by default), T0 the base. Whatever the inputs,
 the page shows the command line of the whole look (``command.py``), and Save writes either the
 chain file or the whole look as a recipe.
 """
@@ -55,6 +56,9 @@ VIEWS = ("composite", "w", "w_filtered", "t0", "t1")
 #: Views that do not depend on the chain (computed once per frame and width, from the input
 #: they show).
 PLAIN_VIEWS = frozenset({"t0", "t1", "w"})
+#: Views of one light (its painting, its weight as read and as blended): with several lights,
+#: of the light a request names.
+LIGHT_VIEWS = frozenset({"t1", "w", "w_filtered"})
 FORMATS = {"png": "image/png", "jpeg": "image/jpeg"}
 #: The preview widths the page offers besides full resolution (and the --preview-width given).
 PREVIEW_WIDTHS = (480, 960)
@@ -163,8 +167,13 @@ class TuneSession:
         specs = self.plan.specs
         self.initial_look = Look(self.plan.weight_chains, specs.ramp.knots if specs.ramp else None)
         #: The labels of the inputs the views t0, t1 and w show: the base, the first painting
-        #: and the first weight (T0, T1 and W with one light).
+        #: and the first weight (T0, T1 and W with one light); :meth:`light_labels` those of
+        #: another light.
         self.plain_labels = {"t0": specs.base.label, "t1": specs.paintings[0].label, "w": specs.weights[0].label}
+        #: Lights (not a ramp's weight): each light's name and its index among the weights.
+        self.lights = (
+            {spec.light: k for k, spec in enumerate(specs.weights) if spec.light} if specs.ramp is None else {}
+        )
         # The page shows colour only, and a composite's colour does not depend on alpha (each
         # channel is blended alone): inputs are read without alpha and blended in three channels.
         loaders = input_loaders(self.plan.inputs, self.plan.width, self.plan.height, alpha=False)
@@ -338,24 +347,46 @@ class TuneSession:
         key = (frame, str(self.look_of(chain)), width if proxy is not None else None)
         return renderer, self._stages.get(key, compute)
 
-    def view(self, frame: int, chain, view: str, width: int | None = None, proxy=None) -> np.ndarray:
+    def light_index(self, light: str | None) -> int:
+        """The index among the weights of the light named ``light`` (None or "": the first);
+        RequestError for a name the inputs have no light of."""
+        if not light:
+            return 0
+        if light not in self.lights:
+            known = ", ".join(self.lights) if self.lights else "none: these inputs have one weight"
+            raise RequestError(f"light must be one of the lights' names ({known}), got {light!r}")
+        return self.lights[light]
+
+    def light_labels(self, index: int) -> dict[str, str]:
+        """The labels of the inputs the views t0, t1 and w show for the light ``index``."""
+        if index == 0:
+            return self.plain_labels
+        specs = self.plan.specs
+        return {**self.plain_labels, "t1": specs.paintings[index].label, "w": specs.weights[index].label}
+
+    def view(self, frame: int, chain, view: str, width: int | None = None, proxy=None, light: int = 0) -> np.ndarray:
         """One 8-bit sRGB view of ``frame`` through ``chain``, ``width`` pixels wide (default:
         full resolution), cached; computed by ``proxy`` (see :meth:`proxy_chain`) when given.
-        T0, T1 and W as read are shared by every chain."""
+        T0, T1 and W as read are shared by every chain; T1, W and W after the chain are those
+        of the light ``light`` (its index among the weights)."""
         width = self.plan.width if width is None else width
+        light = light if view in LIGHT_VIEWS else 0
         if view in PLAIN_VIEWS:
+            label = self.light_labels(light)[view]
+
             # As read: no chain to run, and a proxy would be the same pixels (one area average).
             def plain():
-                layer = self.loaders[self.plain_labels[view]].load(frame)
+                layer = self.loaders[label].load(frame)
                 return self._shown(self.renderer(chain), layer.colour, width)
 
-            return self._views.get((frame, view, width), plain)
+            return self._views.get((frame, label, width), plain)
 
         def compute():
             renderer, stages = self.stages(frame, chain, width, proxy)
-            return self._shown(renderer, stages[view], width)
+            image = stages["weights_filtered"][light] if view == "w_filtered" else stages[view]
+            return self._shown(renderer, image, width)
 
-        return self._views.get((frame, str(self.look_of(chain)), view, width, proxy is not None), compute)
+        return self._views.get((frame, str(self.look_of(chain)), view, light, width, proxy is not None), compute)
 
     def render(
         self,
@@ -366,18 +397,21 @@ class TuneSession:
         fmt: str = "png",
         width: int | None = None,
         proxy: bool = False,
+        light: str | None = None,
     ) -> tuple[bytes, bool]:
         """Encoded image bytes of one view, ``width`` pixels wide (default: the preview width;
         ``full``: full resolution), and whether they are a proxy (asked for with ``proxy``,
-        given where the chain has one at that width)."""
+        given where the chain has one at that width); with several lights, T1 and W views of
+        the light named ``light`` (default: the first)."""
         if view not in VIEWS:
             raise RequestError(f"view must be one of {', '.join(VIEWS)}, got {view!r}")
+        index = self.light_index(light)
         if fmt not in FORMATS:
             raise RequestError(f"format must be png or jpeg, got {fmt!r}")
         width = self.width_of(width, full)
         by = self.proxy_chain(chain, width) if proxy and view not in PLAIN_VIEWS else None
         try:
-            image = self.view(frame, chain, view, width, by)
+            image = self.view(frame, chain, view, width, by, index)
         except filters.FilterError as exc:
             raise RequestError(f"frame {frame}: {exc}") from None
         if fmt == "png":
@@ -410,10 +444,17 @@ class TuneSession:
             "working_space": str(plan.working),
             "chain": str(self.initial_chain),
             "filters": chain_json(self.initial_chain),
-            # Every weight with its chain (one, W, for T0, T1 and W), and a ramp's knots.
+            # Every weight with its chain (one, W, for T0, T1 and W), and a ramp's knots; with
+            # several lights, each one's painting (what the T1 view shows of it).
             "weights": [
-                {"label": spec.label, "light": spec.light, "chain": str(chain), "filters": chain_json(chain)}
-                for spec, chain in zip(plan.specs.weights, plan.weight_chains, strict=True)
+                {
+                    "label": spec.label,
+                    "light": spec.light,
+                    "painting": plan.specs.paintings[k].label if self.lights else None,
+                    "chain": str(chain),
+                    "filters": chain_json(chain),
+                }
+                for k, (spec, chain) in enumerate(zip(plan.specs.weights, plan.weight_chains, strict=True))
             ],
             "ramp": None
             if plan.specs.ramp is None

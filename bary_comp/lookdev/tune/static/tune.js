@@ -16,7 +16,7 @@ const $ = (id) => document.getElementById(id);
 const SIDES = ["A", "B"];
 const state = {
   frames: [], chains: { A: [[]], B: [[]] }, edit: "A", filters: {}, presets: [],
-  weights: [{ label: "W", light: null }], weight: 0, ramp: null, knots: { A: null, B: null },
+  weights: [{ label: "W", light: null }], weight: 0, viewLight: 0, ramp: null, knots: { A: null, B: null },
   canonical: { A: "", B: "" }, fps: 24, frameWidth: 0, width: 0, inIndex: 0, outIndex: 0, split: 0.5,
   inputAt: null,
 };
@@ -179,6 +179,8 @@ function proxyHelps() {
 // T0, T1 and W as read do not depend on the chain: their URL names none, so a change of the
 // chain finds the one on screen already and fetches nothing.
 const PLAIN = new Set(["t0", "t1", "w"]);
+// With several lights, T1, W and W as blended are those of the light the Light menu picks.
+const LIGHT_VIEWS = new Set(["t1", "w", "w_filtered"]);
 
 // A proxy comes as JPEG (encoded and decoded in a fraction of a PNG's time, and shown only until
 // the exact view replaces it, or for a frame of playback); the exact view as PNG.
@@ -187,6 +189,7 @@ function renderURL(frame, side, view, { full = false, proxy = false } = {}) {
   const q = new URLSearchParams({ frame: String(frame), view });
   if (plain) q.set("chain", "");
   else lookQuery(side, q);
+  if (several() && LIGHT_VIEWS.has(view)) q.set("light", state.weights[state.viewLight].light);
   if (full || state.width === "full") q.set("full", "1");
   else q.set("width", String(state.width));
   if (proxy && !plain) { q.set("proxy", "1"); q.set("format", "jpeg"); }
@@ -763,6 +766,15 @@ function buildControls() {
   if (state.ramp) knotControls(host);
 }
 
+// The captions of the views of one light: its weight's and its painting's labels.
+function lightCaptions() {
+  const weight = state.weights[state.viewLight];
+  const caption = (view, text) => { document.querySelector(`figure[data-view="${view}"] figcaption`).textContent = text; };
+  caption("w", weight.label);
+  caption("w_filtered", `${weight.label} as blended`);
+  caption("t1", weight.painting);
+}
+
 function setSaveLabel() {
   const weight = several() ? ` ${state.weights[state.weight].label}` : "";
   $("save").textContent = `Save ${state.edit}${weight}`;
@@ -858,7 +870,7 @@ async function init() {
   try {
     const [st, listing] = await Promise.all([getJSON("/api/state"), getJSON("/api/filters")]);
     state.frames = st.frames;
-    state.weights = st.weights.map((w) => ({ label: w.label, light: w.light }));
+    state.weights = st.weights.map((w) => ({ label: w.label, light: w.light, painting: w.painting }));
     state.chains.A = st.weights.map((w) => w.filters);
     state.chains.B = st.weights.map(() => []);
     state.ramp = st.ramp;
@@ -870,12 +882,13 @@ async function init() {
     for (const f of listing.filters) state.filters[f.name] = f;
     const named = Object.entries(st.inputs).map(([label, path]) => `${label} ${path}`).join(" | ");
     if (several()) {
-      // The views T1 and W show the first light's painting and weight (W as blended: after its
-      // chain and the weight policy).
-      const caption = (view, text) => { document.querySelector(`figure[data-view="${view}"] figcaption`).textContent = text; };
-      caption("w", state.weights[0].label);
-      caption("w_filtered", `${state.weights[0].label} as blended`);
-      caption("t1", Object.keys(st.inputs)[1]);
+      // The views T1 and W show the painting and weight of the light the Light menu picks (W
+      // as blended: after its chain and the weight policy); the first one to begin with.
+      const pick = $("view-light");
+      state.weights.forEach((w, k) => pick.append(new Option(w.light, String(k), false, k === 0)));
+      pick.hidden = $("view-light-label").hidden = false;
+      pick.addEventListener("change", () => { state.viewLight = Number(pick.value); lightCaptions(); scheduleRender(); });
+      lightCaptions();
     }
     $("inputs").textContent = `${named} | ${st.width}x${st.height}, ${st.fps} fps, blend ${st.blend_space} in ${st.working_space}`;
     resolutionOptions(st);
