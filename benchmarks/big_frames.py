@@ -13,6 +13,8 @@ filter, with ``--preset soft`` (a Gaussian of 12 px), ``--preset pointillist`` (
 blue-noise dither) and ``-w temporal`` (a Gaussian over 5 frames), run twice one after the
 other: in bands (today's path) and with ``BARY_COMP_WHOLE_FRAMES=1`` (every frame whole, as
 before W filters went through in bands); which of the two runs first alternates per job.
+``--jobs bilateral,floyd-steinberg,flow``: chains that need the whole frame, whose weight alone
+goes whole (T0, T1 and the blend in bands) against every input whole (how they went before).
 
 Columns: whole-process wall time, CPU time (user + sys), and the peak RSS of the bary-comp
 process (``benchmarks.measure``: GNU time's ``%M`` of the child, not of the harness), and the
@@ -48,6 +50,13 @@ JOBS = {
     "soft": ["--preset", "soft"],
     "pointillist": ["--preset", "pointillist"],
     "temporal": ["-w", "temporal"],
+}
+# Chains that need the whole frame: their weight goes whole, T0, T1 and the blend in bands (the
+# whole run: every input whole, as these chains went before). Not run by default.
+WHOLE_W_JOBS = {
+    "bilateral": ["-w", "blur=kind=bilateral"],
+    "floyd-steinberg": ["-w", "dither=method=floyd-steinberg"],
+    "flow": ["-w", "temporal=motion=flow"],
 }
 WHOLE_ENV = "BARY_COMP_WHOLE_FRAMES"
 
@@ -139,7 +148,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", default="1080p,4k", help=f"comma-separated, of {', '.join(SIZES)}")
     ap.add_argument("--frames", type=int, default=6)
-    ap.add_argument("--jobs", default=",".join(JOBS), help="comma-separated, of " + ", ".join(JOBS))
+    ap.add_argument("--jobs", default=",".join(JOBS), help="comma-separated, of " + ", ".join({**JOBS, **WHOLE_W_JOBS}))
     ap.add_argument("--video", action="store_true", help="4K EXR -> mp4: bary-comp's memory apart from x264's")
     ap.add_argument("--video-frames", type=int, default=48, help="frames of the --video job (hard links)")
     ap.add_argument(
@@ -157,7 +166,7 @@ def main(argv=None) -> int:
             bands_first = (i_size + i_job) % 2 == 0
             runs = {}
             for whole in (False, True) if bands_first else (True, False):
-                runs[whole] = one(s, "exr", JOBS[job], whole=whole)
+                runs[whole] = one(s, "exr", {**JOBS, **WHOLE_W_JOBS}[job], whole=whole)
             rows.append(row(size, job, runs[False], runs[True]))
             print_table(rows[-1:])
     video = []

@@ -25,7 +25,7 @@ from bary_comp.io.channels import Selection, layers_of, select_channels
 from bary_comp.io.probe import ImageProps, read_props
 from bary_comp.io.sequence import Source, format_frames, parse_frames, resolve_source
 from bary_comp.io.video_probe import VideoProps
-from bary_comp.pipeline.banded import BandLayout, chunk_rows, whole_frame_reason
+from bary_comp.pipeline.banded import chunk_rows, frames_through
 from bary_comp.pipeline.inputs import Inputs, InputSpec, three_inputs
 from bary_comp.pipeline.options import RenderOptions
 from bary_comp.pipeline.output import frame_rate
@@ -300,9 +300,7 @@ def _render_summary(plan, output_given: bool) -> dict:
             "linear": plan.output.linear,
             "existing": len(plan.output.existing),
         }
-        whole = whole_frame_reason(plan.weight_chains, plan.height, plan.width)
-        layout = BandLayout.of(plan.weight_chains, plan.height, plan.width, chunk_rows(plan.inputs))
-        out["frames_through"] = f"whole frames ({whole})" if whole else layout.describe()
+        out["frames_through"] = frames_through(plan.weight_chains, plan.height, plan.width, chunk_rows(plan.inputs))
     else:
         out["output"] = {
             "colour_linear_outputs": linear_counterpart(plan.working.name, plan.config),

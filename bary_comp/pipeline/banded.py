@@ -14,7 +14,12 @@ the group computes the band of each neighbour once (shared by the group's frames
 it when the group moves to band ``j + 1``. What is held is a window of bands, not of frames; a
 neighbour outside the group is computed again by the next group (its band reads are deterministic,
 so the result does not depend on how frames are grouped: farm chunks, Dask and ``--resume``
-give the same bytes). Optical flow needs whole frames: chains with ``motion=flow`` go whole.
+give the same bytes).
+
+A weight whose chain needs the whole frame (optical flow, the bilateral blur, error diffusion,
+regions, denoise) is filtered whole once per frame, by the renderer's whole-frame W stage, and
+cut into the bands; T0, T1, the other weights and the blend still go band by band, so only that
+weight is held whole. ``BARY_COMP_WHOLE_FRAMES`` makes every input whole instead.
 
 Non-finite W: the inputs are sanitised when read (NaN/Inf never reach the chain), so the
 band form holds for ``finite_only`` filters too.
@@ -105,6 +110,31 @@ def whole_frame_reason(chains: Sequence[Chain], height: int, width: int) -> str 
     if fp.whole_frame:
         return f"{fp.by}: {fp.reason}"
     return None
+
+
+def whole_weights(chains: Sequence[Chain], height: int, width: int) -> tuple[int, ...]:
+    """The weights (indices) whose chains need the whole frame: their filtered weight is made
+    whole, T0, T1, the other weights and the blend still go in bands."""
+    return tuple(k for k, chain in enumerate(chains) if chain and chain.footprint(height, width).whole_frame)
+
+
+def band_chains(chains: Sequence[Chain], height: int, width: int) -> list[Chain]:
+    """The chains that run in bands: those of :func:`whole_weights` as none (their weights
+    come filtered, whole)."""
+    whole = whole_weights(chains, height, width)
+    return [Chain() if k in whole else chain for k, chain in enumerate(chains)]
+
+
+def frames_through(chains: Sequence[Chain], height: int, width: int, chunk: int = 1) -> str:
+    """How frames of these chains go through, in words, for ``inspect``: in bands, or with the
+    weights whose chains need the whole frame made whole (naming the filter and why), or whole."""
+    if whole_frames_forced():
+        return f"whole frames ({WHOLE_FRAMES_ENV} is set)"
+    layout = BandLayout.of(band_chains(chains, height, width), height, width, chunk)
+    reason = whole_frame_reason(chains, height, width)
+    if reason is None:
+        return layout.describe()
+    return f"W whole ({reason}); T0, T1 and the blend {layout.describe()}"
 
 
 @dataclass(frozen=True)
@@ -228,7 +258,7 @@ class _Windows:
         return window
 
     def nonfinite(self, frame: int, labels: Sequence[str]) -> dict[str, int]:
-        counts = {label: self._open[(frame, label)].nonfinite for label in labels}
+        counts = {label: self._open[(frame, label)].nonfinite for label in labels if (frame, label) in self._open}
         return {label: n for label, n in counts.items() if n}
 
     def keep_from(self, row: int, frame: int | None = None) -> None:
@@ -245,6 +275,9 @@ class _Windows:
 
 ContextFactory = Callable[..., FrameContext]
 Blend = Callable[..., dict]
+#: ``(frame, label)`` -> a weight after its chain on the whole frame, and the NaN/Inf its
+#: decoding replaced.
+WholeWeight = Callable[[int, str], tuple[np.ndarray, int]]
 
 
 class BandedFrames:
@@ -254,7 +287,9 @@ class BandedFrames:
     ``make_context(frame, guides, neighbours, neighbour_guides=...)`` is the whole frame's
     FrameContext, ``blend(frame, layers, guides, keep_inputs=..., filtered=...)`` the
     renderer's blend of a band (layers in the order of the specs, each weight after its chain
-    or None), ``open_sink(frame)`` a frame's sink.
+    or None), ``open_sink(frame)`` a frame's sink. The weights labelled in ``whole`` (their
+    chains need the whole frame, and ``chains`` holds none for them) come filtered whole from
+    ``whole_weight`` once per frame and are cut into the bands: only they are held whole.
     """
 
     def __init__(
@@ -269,8 +304,11 @@ class BandedFrames:
         make_context: ContextFactory,
         blend: Blend,
         open_sink: Callable[[int], FrameSink],
+        whole: frozenset[str] = frozenset(),
+        whole_weight: WholeWeight | None = None,
     ):
         self.specs, self.chains = specs, tuple(chains)
+        self.whole, self.whole_weight = whole, whole_weight
         self.labels = tuple(spec.label for spec in specs)
         self.timeline, self.layout = tuple(timeline), layout
         self.width, self.height = size
@@ -282,9 +320,14 @@ class BandedFrames:
         per frame, in order."""
         windows = _Windows(self.loaders)
         sinks: dict[int, FrameSink] = {}
+        # The weights filtered whole, and the NaN/Inf their decoding replaced, by frame.
+        whole: dict[int, dict[str, np.ndarray]] = {}
+        counts: dict[int, dict[str, int]] = {}
         try:
             for frame in frames:
                 sinks[frame] = self.open_sink(frame)
+            for frame in frames:
+                whole[frame], counts[frame] = self._whole_weights(frame)
             spans = self.layout.spans(self.height)
             for j, (y0, y1, a, b) in enumerate(spans):
                 stages = [
@@ -294,7 +337,7 @@ class BandedFrames:
                 next_a = spans[j + 1][2] if j + 1 < len(spans) else self.height
                 for frame in frames:
                     try:
-                        self._write_band(frame, windows, stages, (y0, y1, a, b), sinks[frame])
+                        self._write_band(frame, windows, stages, (y0, y1, a, b), sinks[frame], whole[frame])
                     except BaryCompError as exc:
                         if exc.frame is None:
                             exc.frame = frame
@@ -303,13 +346,26 @@ class BandedFrames:
                 windows.keep_from(next_a)
             results = []
             for frame in frames:
+                del whole[frame]
                 sink = sinks.pop(frame)
-                results.append((frame, sink.close(), windows.nonfinite(frame, self.labels)))
+                nonfinite = {**windows.nonfinite(frame, self.labels), **counts[frame]}
+                results.append((frame, sink.close(), nonfinite))
             return results
         finally:
             for sink in sinks.values():
                 sink.abort()
             windows.close()
+
+    def _whole_weights(self, frame: int) -> tuple[dict[str, np.ndarray], dict[str, int]]:
+        """The weights of ``whole`` after their chains on the whole ``frame``, and the NaN/Inf
+        their decoding replaced (where any)."""
+        weights, counts = {}, {}
+        for label in sorted(self.whole):
+            assert self.whole_weight is not None, "weights made whole need whole_weight"
+            weights[label], count = self.whole_weight(frame, label)
+            if count:
+                counts[label] = count
+        return weights, counts
 
     def _write_band(
         self,
@@ -318,13 +374,17 @@ class BandedFrames:
         stages: Sequence[WStage | None],
         span: tuple[int, int, int, int],
         sink: FrameSink,
+        whole: Mapping[str, np.ndarray],
     ) -> None:
         """Filter one band of one frame's weights, then blend and write it in strips of
         ``layout.blend_rows`` (a band as high as a large halo needs would hold the inputs and
-        the composite of all its rows at once)."""
+        the composite of all its rows at once); ``whole``: weights filtered whole already."""
         y0, y1, a, b = span
         filtered: list[np.ndarray | None] = []
         for spec, stage in zip(self.specs.weights, stages, strict=True):
+            if spec.label in whole:
+                filtered.append(whole[spec.label][y0:y1])
+                continue
             if stage is None:
                 filtered.append(None)
                 continue
@@ -333,7 +393,13 @@ class BandedFrames:
             filtered.append(stage(frame, guides, w=w.pixels)[y0 - a : y1 - a])
         for s0 in range(y0, y1, self.layout.blend_rows):
             s1 = min(y1, s0 + self.layout.blend_rows)
-            layers = [windows(frame, label).rows(s0, s1) for label in self.labels]
+            # A weight filtered whole is not read again: its filtered rows stand for it.
+            layers = [
+                DecodedFrame(whole[label][s0:s1], whole[label].shape[2], 0, shared=True)
+                if label in whole
+                else windows(frame, label).rows(s0, s1)
+                for label in self.labels
+            ]
             own = [None if f is None else f[s0 - y0 : s1 - y0] for f in filtered]
             sink.write(s0, self.blend(frame, layers, None, keep_inputs=False, filtered=own))
 

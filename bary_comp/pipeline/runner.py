@@ -27,7 +27,15 @@ from bary_comp.errors import BaryCompError, Interrupted, RenderError
 from bary_comp.filters.base import FrameContext
 from bary_comp.io import tempfiles
 from bary_comp.io.video_write import VideoWriter
-from bary_comp.pipeline.banded import BandedFrames, BandLayout, chunk_rows, whole_frame_reason
+from bary_comp.pipeline.banded import (
+    BandedFrames,
+    BandLayout,
+    band_chains,
+    chunk_rows,
+    whole_frame_reason,
+    whole_frames_forced,
+    whole_weights,
+)
 from bary_comp.pipeline.blend import blend_weights, composite, composite_lights, composite_ramp, limit_weights
 from bary_comp.pipeline.load import DecodedFrame, InputLoader, input_loaders
 from bary_comp.pipeline.malloc import fill_reused_memory, keep_freed_memory
@@ -308,10 +316,16 @@ class FrameRenderer(FrameStages):
         self.pix_fmt = out.codec.pixel_format(plan.has_alpha) if out.codec else None
         chains = plan.weight_chains
         self.whole_frame_reason = whole_frame_reason(chains, plan.height, plan.width)
-        self.layout = BandLayout.of(chains, plan.height, plan.width, chunk_rows(plan.inputs))
+        # A chain that needs the whole frame makes its weight whole, nothing else: T0, T1, the
+        # other weights and the blend still go in bands.
+        self._whole_forced = whole_frames_forced()
+        whole = whole_weights(chains, plan.height, plan.width)
+        self.whole_labels = frozenset(self.specs.weights[k].label for k in whole)
+        banded_chains = band_chains(chains, plan.height, plan.width)
+        self.layout = BandLayout.of(banded_chains, plan.height, plan.width, chunk_rows(plan.inputs))
         self.bands = BandedFrames(
             self.specs,
-            chains,
+            banded_chains,
             plan.timeline,
             (plan.width, plan.height),
             self.layout,
@@ -319,12 +333,29 @@ class FrameRenderer(FrameStages):
             make_context=self._context,
             blend=self._blend,
             open_sink=self._sink,
+            whole=self.whole_labels,
+            whole_weight=self._whole_weight,
         )
+
+    def _whole_weight(self, frame: int, label: str) -> tuple[np.ndarray, int]:
+        """A weight after its chain on the whole frame (the whole-frame W stage, guides read
+        whole when a filter asks) and the NaN/Inf its decoding replaced."""
+        k = [spec.label for spec in self.specs.weights].index(label)
+        decoded = self.loaders[label].load(frame)
+        w = self.wstages[k](frame, self._guides(label, frame), w=decoded.pixels)
+        if w.dtype != np.float32:
+            raise RenderError(f"the W chain returned {w.dtype}, not float32")
+        return w, decoded.nonfinite
 
     def streams_in_bands(self) -> bool:
         """Frames go through in bands of rows, never whole, unless a W filter needs the whole
-        frame (or ``BARY_COMP_WHOLE_FRAMES`` asks for whole frames)."""
+        frame (then its weight alone is made whole, :attr:`whole_labels`) or
+        ``BARY_COMP_WHOLE_FRAMES`` asks for whole frames."""
         return self.whole_frame_reason is None
+
+    def _all_whole(self) -> bool:
+        """Every input whole: the reference ``BARY_COMP_WHOLE_FRAMES`` asks for."""
+        return self._whole_forced
 
     def _frame_metadata(self, frame: int) -> tuple:
         t1 = self.plan.inputs[self.specs.paintings[0].label]
@@ -346,13 +377,14 @@ class FrameRenderer(FrameStages):
 
     def units(self, frames: list[int], workers: int) -> list[tuple[int, ...]]:
         """The frames as the units of work handed to the workers (see :meth:`render`)."""
-        if not self.streams_in_bands():
+        if self._all_whole():
             return [(f,) for f in frames]
         return self.layout.groups(frames, workers, video=self.plan.output.is_video)
 
     def render(self, frames: tuple[int, ...]) -> list[_Result]:
-        """Render and write ``frames`` (band by band together when in bands)."""
-        if not self.streams_in_bands():
+        """Render and write ``frames`` (band by band together, the weights whose chains need
+        the whole frame made whole first)."""
+        if self._all_whole():
             return [self._render_whole(f) for f in frames]
         return [_Result(*r) for r in self.bands.render(frames)]
 

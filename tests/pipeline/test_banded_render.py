@@ -27,7 +27,7 @@ RENDERED = (2, 3, 4)
 
 #: (chain, largest difference on the composite); 0 is bit-identical.
 CASES = [
-    ("hue=shift_deg=40", 1e-5),  # OkLCh: cv2.transform's SIMD lanes and scalar tail
+    ("hue=shift_deg=40", 0),  # OkLCh through cv2.transform, row by row at one vector phase
     ("saturation=factor=1.4:space=hsv,levels=in_black=0.1,gamma=gamma=1.3,contrast,invert,clamp", 0),
     ("posterize=bands=4,ramp", 0),
     ("blur=sigma_px=0.7", 0),
@@ -146,7 +146,7 @@ def test_whole_frame_filters_say_so_and_inspect_names_them(tmp_path, monkeypatch
     assert not renderer.streams_in_bands()
     assert renderer.whole_frame_reason is not None and renderer.whole_frame_reason.startswith(f"{by}: ")
     report = inspect_inputs(*ins, RenderOptions(chain=chain), output=str(tmp_path / "o" / "c.####.exr"))
-    assert f"whole frames ({by}: " in format_report(report)
+    assert f"W whole ({by}: " in format_report(report) and "T0, T1 and the blend in bands of" in format_report(report)
 
 
 def test_inspect_names_the_bands(tmp_path, monkeypatch):
@@ -178,3 +178,49 @@ def test_temporal_groups_cover_the_frames_in_order_one_per_worker_at_least():
     assert layout.groups(frames[:3], 2) == [(1001, 1002), (1003,)]
     spatial = banded.BandLayout(rows=64, halo=8, radius=0, blend_rows=64)
     assert spatial.groups(frames[:3], 2) == [(1001,), (1002,), (1003,)]
+
+
+@pytest.mark.cpu_levels
+@pytest.mark.parametrize("chain, by", WHOLE)
+@pytest.mark.parametrize("out", ["c.####.exr", "c.####.png", "c.mkv"])
+def test_a_whole_frame_chain_makes_w_whole_and_nothing_else(tmp_path, monkeypatch, chain, by, out):
+    # T0, T1 and the blend go in bands; the bytes are those of every frame whole.
+    from collections import Counter
+
+    from bary_comp.pipeline.load import InputLoader
+
+    ins = make_inputs(tmp_path)
+    monkeypatch.setattr(banded, "BAND_ROWS", 8)
+    monkeypatch.delenv(banded.WHOLE_FRAMES_ENV, raising=False)
+    loaded: Counter = Counter()
+    load = InputLoader.load
+
+    def counted(self, frame):
+        loaded[self.plan.label] += 1
+        return load(self, frame)
+
+    monkeypatch.setattr(InputLoader, "load", counted)
+    opts = RenderOptions(chain=chain, frames=RENDERED, exr_type="float")
+    plan = make_plan(*ins, str(tmp_path / "mixed" / out), opts)
+    renderer = FrameRenderer(plan)
+    assert renderer.whole_labels == {"W"} and renderer.layout.rows < H
+    run_plan(plan)
+    assert set(loaded) == {"W"}, loaded  # only W was decoded whole
+    monkeypatch.setenv(banded.WHOLE_FRAMES_ENV, "1")
+    run_plan(make_plan(*ins, str(tmp_path / "whole" / out), opts))
+    names = sorted(p.name for p in (tmp_path / "whole").iterdir())
+    assert names == sorted(p.name for p in (tmp_path / "mixed").iterdir()) and names
+    for name in names:
+        if name.endswith(".mkv"):  # the container has a random segment id: its frames, then
+            import av
+
+            def frames(path):
+                with av.open(str(path)) as c:
+                    return [f.to_ndarray(format="rgb24") for f in c.decode(video=0)]
+
+            mixed, whole = frames(tmp_path / "mixed" / name), frames(tmp_path / "whole" / name)
+            assert len(mixed) == len(whole) == len(RENDERED)
+            for a, b in zip(mixed, whole):
+                np.testing.assert_array_equal(a, b)
+            continue
+        assert (tmp_path / "mixed" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name

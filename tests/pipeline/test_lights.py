@@ -135,8 +135,12 @@ def test_stages_list_every_painting_and_weight(tmp_path):
 @pytest.mark.cpu_levels
 @pytest.mark.parametrize(
     "chains",
-    [(None, None), ("blur=sigma_px=1.5", "temporal=radius_frames=1,dither=dot_px=3")],
-    ids=["no-chain", "halo-and-temporal"],
+    [
+        (None, None),
+        ("blur=sigma_px=1.5", "temporal=radius_frames=1,dither=dot_px=3"),
+        ("dither=method=atkinson:levels=3", "blur=sigma_px=1.5"),  # one weight whole, one in bands
+    ],
+    ids=["no-chain", "halo-and-temporal", "whole-and-halo"],
 )
 def test_banded_lights_equal_whole_frames(tmp_path, monkeypatch, chains):
     monkeypatch.setattr(banded, "BAND_ROWS", 4)  # three bands per 12-row frame
