@@ -105,7 +105,8 @@ def test_shared_reads_give_the_bytes_of_lights_read_alone(tmp_path, monkeypatch,
     opened, _ = counting(monkeypatch)
     monkeypatch.setattr(SharedReads, "group", lambda self, label, frame: None)  # each light alone
     render(inputs, tmp_path / "alone" / "c.####.exr")
-    assert opened["w.0001.exr"] == len(NAMES)
+    # Each light read it (key's temporal neighbour may be read again by the other worker).
+    assert opened["w.0001.exr"] >= len(NAMES)
     for f in FRAMES:
         name = f"c.{f:04d}.exr"
         assert (tmp_path / "shared" / name).read_bytes() == (tmp_path / "alone" / name).read_bytes()
