@@ -9,7 +9,8 @@ the values those channels give read alone (the same reader, format and placement
 display window), so a frame's pixels do not depend on the sharing.
 
 - Whole frames (:meth:`SharedReads.whole`): the union is decoded by the first input of the
-  group that asks and kept until every input of the group has taken its channels.
+  group that asks and kept until every input of the group has taken its channels (a few frames
+  at most); an input that asks again for a frame it took reads it alone.
 - Bands (:class:`RowShares`, one per group of frames rendered band by band): one row reader of
   the union per file and frame; rows read for one input wait for the others until the band
   loop lets them go (``keep_from``). An input asking for rows already let go reads them alone.
@@ -32,9 +33,10 @@ from bary_comp.io.read import RowReader, pixel_format, read_pixels
 from bary_comp.pipeline.input_plan import InputPlan
 from bary_comp.pipeline.inputs import Role
 
-# Whole frames decoded for a group and not yet taken by all of it (a temporal neighbour read for
-# one light only waits for the others): the oldest go beyond this many.
-_KEPT_WHOLE = 8
+# Whole frames decoded for a group and not yet taken by all of it (a temporal neighbour read
+# ahead for one light waits for the others until its frame is rendered): the oldest go beyond
+# this many, and their other members decode them again.
+_KEPT_WHOLE = 4
 
 
 def keeps_alpha(plan: InputPlan, alpha: bool) -> bool:
@@ -102,7 +104,9 @@ class SharedReads:
         key = (frame, group.path, group.part.index)
         with self._lock:
             entry = self._whole.get(key)
-            if entry is None or label in entry.taken:  # a member reads the frame again: afresh
+            if entry is not None and label in entry.taken:
+                return None  # a member reads the frame again (a temporal neighbour): alone
+            if entry is None:
                 entry = self._whole[key] = _Whole(group)
                 while len(self._whole) > _KEPT_WHOLE:
                     del self._whole[next(iter(self._whole))]

@@ -123,3 +123,20 @@ def test_a_dask_worker_reads_the_w_of_its_lights_once_per_frame(tmp_path, monkey
     assert [frame for frame, _, _ in results] == list(FRAMES)
     for f in FRAMES:
         assert opened[f"w.{f:04d}.exr"] == 1 and rows[f"w.{f:04d}.exr"] == SIZE[0], (opened, rows)
+
+
+def test_a_whole_frame_waits_for_its_group_and_is_read_alone_again(tmp_path, monkeypatch):
+    from bary_comp.pipeline.plan import plan_for
+
+    plan = plan_for(write_light_groups(tmp_path), RenderOptions())
+    shared = SharedReads(plan.inputs, alpha=False)
+    opened, _ = counting(monkeypatch)
+    labels = [f"W:{n}" for n in NAMES]
+    want = {n: stored(tmp_path / "W" / "w.0002.exr", [f"RGBA_{n}.{c}" for c in "RGB"]) for n in NAMES}
+    first = shared.whole(labels[0], 2)
+    np.testing.assert_array_equal(first, want[NAMES[0]].astype(np.float32))
+    assert shared.whole(labels[0], 2) is None  # asked again (a temporal neighbour): read alone
+    for label, name in zip(labels[1:], NAMES[1:]):
+        np.testing.assert_array_equal(shared.whole(label, 2), want[name].astype(np.float32))
+    assert opened["w.0002.exr"] == 1 and not shared._whole  # decoded once, then let go
+    assert shared.whole("T0", 2) is None  # a file of its own
