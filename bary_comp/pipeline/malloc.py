@@ -7,14 +7,20 @@ its own arena, made of heaps of at most 64 MB, and a heap is unmapped as soon as
 whole 1080p frames in a worker's arena are faulted in afresh on every frame (measured: 3.5 s of
 system time on 48 frames with a blur, against 0.7 s). With one arena every thread reuses the
 same pages. Peak memory is unchanged: the same buffers are reused.
+
+A reused block still holds what an earlier frame left in it, in an order that depends on the
+threads, so a render must write every byte before it reads it, or its output would change from
+run to run. Video renders do: tests/pipeline/test_malloc.py renders the sample with malloc
+filling every block with one byte and then with another (glibc's M_PERTURB, set as a tunable for
+that test's processes) and gets the same file, and valgrind finds no read of unwritten heap
+memory in FFmpeg or x264 on it. M_PERTURB is therefore not set here: it costs a memset on every
+allocation and every free, about 15% of a 1080p PNG -> mp4 render on 2 cores.
 """
 
 from __future__ import annotations
 
-_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD, _M_PERTURB, _M_ARENA_MAX = -1, -3, -6, -8
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD, _M_ARENA_MAX = -1, -3, -8
 _done = False
-# The byte glibc fills allocated and freed blocks with under M_PERTURB.
-_PERTURB_BYTE = 0x5A
 
 
 def keep_freed_memory() -> None:
@@ -24,19 +30,6 @@ def keep_freed_memory() -> None:
         return
     _done = True
     _mallopt((_M_ARENA_MAX, 1), (_M_MMAP_THRESHOLD, 1 << 30), (_M_TRIM_THRESHOLD, 1 << 31))
-
-
-def fill_reused_memory() -> None:
-    """Fill every block malloc hands out with one byte instead of what it held before.
-
-    libx264 (through libavcodec) reads some bytes it never wrote. Fresh mappings are zero, but
-    with freed buffers kept for reuse those bytes are whatever an earlier frame left there,
-    which depends on the order the threads ran in: the same frames gave a different H.264 file,
-    up to 28 code values apart, on every run. Set before a video encoder opens; the memset per
-    allocation costs about 8% of the CPU time of a 1080p EXR -> mp4 render (14.2 s against 13.2 s
-    for 24 frames).
-    """
-    _mallopt((_M_PERTURB, _PERTURB_BYTE))
 
 
 def _mallopt(*settings: tuple[int, int]) -> None:

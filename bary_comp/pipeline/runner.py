@@ -30,7 +30,7 @@ from bary_comp.io.video_write import VideoWriter
 from bary_comp.pipeline.banded import BandedFrames, BandLayout, chunk_rows, whole_frame_reason
 from bary_comp.pipeline.blend import blend_weights, composite, composite_lights, composite_ramp, limit_weights
 from bary_comp.pipeline.load import DecodedFrame, InputLoader
-from bary_comp.pipeline.malloc import fill_reused_memory, keep_freed_memory
+from bary_comp.pipeline.malloc import keep_freed_memory
 from bary_comp.pipeline.output import carried_metadata
 from bary_comp.pipeline.plan import InputsPlan, Plan
 from bary_comp.pipeline.sinks import FrameSink, open_sink
@@ -407,7 +407,6 @@ def open_video(plan: Plan):
     """The video writer of a plan whose output is a video."""
     out = plan.output
     assert out.codec is not None, "a video output has a codec"
-    fill_reused_memory()
     return VideoWriter(
         out.spec,
         width=plan.width,

@@ -1,5 +1,7 @@
-"""keep_freed_memory: worker threads reuse the pages of freed frame buffers."""
+"""keep_freed_memory: worker threads reuse the pages of freed frame buffers, and a video render
+reads none of the bytes those buffers keep."""
 
+import os
 import platform
 import subprocess
 import sys
@@ -8,6 +10,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
+GLIBC = platform.system() == "Linux" and platform.libc_ver()[0] == "glibc"
+SAMPLE = [f"sample_sequences/{name}" for name in ("T0", "T1", "W")]
 
 SCRIPT = """
 import resource, sys, threading
@@ -30,7 +34,7 @@ print(first, run(10))
 """
 
 
-@pytest.mark.skipif(platform.system() != "Linux" or platform.libc_ver()[0] != "glibc", reason="glibc only")
+@pytest.mark.skipif(not GLIBC, reason="glibc only")
 def test_threads_reuse_freed_frame_buffers():
     def faults(mode):
         out = subprocess.run([sys.executable, "-c", SCRIPT, mode], capture_output=True, text=True, check=True)
@@ -42,15 +46,44 @@ def test_threads_reuse_freed_frame_buffers():
     assert later > 2 * first, (first, later)  # without it every frame maps fresh pages
 
 
-@pytest.mark.skipif(platform.system() != "Linux" or platform.libc_ver()[0] != "glibc", reason="glibc only")
+def _perturb(fill_byte: int) -> str:
+    """GLIBC_TUNABLES with glibc's M_PERTURB: every block malloc hands out is filled with
+    fill_byte ^ 0xFF (and every freed block with fill_byte) instead of what it held."""
+    return ":".join(filter(None, [os.environ.get("GLIBC_TUNABLES"), f"glibc.malloc.perturb={fill_byte}"]))
+
+
+def _render_sample(out: Path, fill_byte: int | None = None) -> bytes:
+    env = dict(os.environ)
+    if fill_byte is not None:
+        env["GLIBC_TUNABLES"] = _perturb(fill_byte)
+    command = [sys.executable, "-m", "bary_comp", *SAMPLE, "-o", str(out), "--frames", "1001-1016", "-q"]
+    subprocess.run(command, check=True, cwd=ROOT, env=env)
+    return out.read_bytes()
+
+
+@pytest.mark.skipif(not GLIBC, reason="glibc only")
 def test_an_h264_render_gives_the_same_bytes_every_run(tmp_path):
-    # With freed buffers kept for reuse, libx264 read bytes an earlier frame left behind: the
-    # sample's frames 9 on came out different on every run until fill_reused_memory.
-    sample = [f"sample_sequences/{name}" for name in ("T0", "T1", "W")]
-    outputs = []
-    for run in range(3):
-        out = tmp_path / f"c{run}.mp4"
-        command = [sys.executable, "-m", "bary_comp", *sample, "-o", str(out), "--frames", "1001-1016", "-q"]
-        subprocess.run(command, check=True, cwd=ROOT)
-        outputs.append(out.read_bytes())
+    # Freed buffers are kept for reuse (keep_freed_memory), so a byte read before it was written
+    # would hold whatever an earlier frame left there, which changes with the threads' order.
+    outputs = [_render_sample(tmp_path / f"c{run}.mp4") for run in range(3)]
     assert outputs[0] == outputs[1] == outputs[2]
+
+
+@pytest.mark.skipif(not GLIBC, reason="glibc only")
+def test_no_byte_malloc_hands_out_unwritten_reaches_an_h264_render(tmp_path):
+    # Stronger than repeated runs, which agree whenever the threads happen to run in the same
+    # order: with every block malloc hands out filled with another byte, any byte the pipeline,
+    # PyAV, libavcodec or libx264 reads without writing it first (frame padding, line sizes,
+    # the encoder's own buffers) changes the file. glibc then needs no process-wide M_PERTURB.
+    probe = "import numpy as np; print(int(np.empty(1 << 16, np.uint8)[0]))"
+    filled = subprocess.run(
+        [sys.executable, "-c", probe],
+        env={**os.environ, "GLIBC_TUNABLES": _perturb(90)},
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert int(filled.stdout) == 90 ^ 0xFF, "glibc ignored GLIBC_TUNABLES: this test would prove nothing"
+    plain = _render_sample(tmp_path / "plain.mp4")
+    assert _render_sample(tmp_path / "fill5a.mp4", 0x5A) == plain
+    assert _render_sample(tmp_path / "filla5.mp4", 0xA5) == plain
