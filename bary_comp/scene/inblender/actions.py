@@ -1,0 +1,58 @@
+"""The two actions of a request, describe and render, as the script and the add-on run them."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from . import camera as cam
+from . import describe as describing
+from . import load, materials, passes, render
+from .errors import SceneError
+from .protocol import Request
+
+
+def run_describe(request: Request) -> dict[str, Any]:
+    scene = load.open_scene(request.scene)
+    result = describing.describe(scene, None if request.frames is None else list(request.frames))
+    result["files"] = load.source_files(request.scene)
+    return {"ok": True, **result}
+
+
+def run_render(request: Request) -> dict[str, Any]:
+    """Render every pass of ``request`` at every frame; the frames written, by pass."""
+    scene = load.open_scene(request.scene)
+    passes.check_objects(scene, request)
+    frames = list(request.frames) if request.frames is not None else list(range(scene.frame_start, scene.frame_end + 1))
+    if not frames:
+        raise SceneError("no frames to render")
+    size = cam.frame_size(scene, request.resolution)
+    scene.frame_set(frames[0])
+    camera = cam.find_camera(scene, request.camera)
+    cam.view_params(camera, scene, size)  # a panoramic camera is refused before any work
+    render.configure(scene, request.render, size)
+    frame_aspect = cam.aspect(scene, size)
+    images = {
+        spec.painting: materials.load_painting(spec.painting, request.paintings[spec.painting], frame_aspect)
+        for spec in request.passes
+        if spec.kind == "painting" and spec.painting is not None
+    }
+    sticky = passes.write_rest_positions(scene, request, size) if request.projection.mode == "sticky" else None
+    weights = [spec for spec in request.passes if spec.kind == "weight"]
+    # the W jobs first take the scene's lights and world as they are, before a T pass hides them
+    weight_jobs = passes.weight_jobs(scene, request, weights) if weights else []
+    jobs = [
+        passes.painting_job(scene, request, spec, images[spec.painting], size, sticky)
+        for spec in request.passes
+        if spec.kind == "painting" and spec.painting is not None
+    ] + weight_jobs
+    assert request.output_dir is not None
+    os.makedirs(request.output_dir, exist_ok=True)
+    written: dict[str, list[int]] = {}
+    for job in jobs:
+        render.render_job(scene, job, frames, request.output_dir, written)
+    return {"ok": True, "blender": describing.compat.VERSION_STRING, "written": written}
+
+
+def run(request: Request) -> dict[str, Any]:
+    return run_describe(request) if request.action == "describe" else run_render(request)
