@@ -68,3 +68,11 @@ class Interrupted(BaryCompError):
     def __init__(self, message: str, *, signum: int):
         super().__init__(message)
         self.exit_code = 128 + signum
+
+
+class BlenderNotFound(UsageError):
+    """No Blender to run the scene stage with (exit 2: set one up, then run again)."""
+
+
+class BlenderFailed(RenderError):
+    """Blender died, or the script bary-comp runs in it failed, while rendering (exit 1)."""

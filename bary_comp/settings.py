@@ -13,6 +13,10 @@ from enum import StrEnum
 
 #: Images larger than this many pixels (data or display window) are refused (``--max-pixels``).
 DEFAULT_MAX_PIXELS = 100_000_000
+#: The scene stage's samples per pixel of a pass without its own (``--samples``).
+DEFAULT_SCENE_SAMPLES = 16
+#: The scene stage's pixel filter width (Cycles' default, Blackman-Harris), in pixels.
+DEFAULT_PIXEL_FILTER_PX = 1.5
 
 
 class Missing(StrEnum):
@@ -87,3 +91,34 @@ def one_of(choices: type[StrEnum]) -> str:
     """``"error, hold or black"``: the members for a message."""
     names = [str(m) for m in choices]
     return ", ".join(names[:-1]) + " or " + names[-1]
+
+
+class SceneEngine(StrEnum):
+    """The Blender engine the scene stage renders its passes with (EEVEE: previews only)."""
+
+    cycles = "cycles"
+    eevee = "eevee"
+
+
+class Projection(StrEnum):
+    """How the paintings are projected onto the proxies: from the render camera at every frame,
+    or from a fixed camera and frame onto the objects' rest positions (the texture moves with them)."""
+
+    camera = "camera"
+    sticky = "sticky"
+
+
+class SceneLights(StrEnum):
+    """W of all the scene's lights together, or also one W per light (and the world) that sum to it."""
+
+    combined = "combined"
+    separate = "separate"
+
+
+class PaintingSpace(StrEnum):
+    """A painting's colour space as Blender decodes it: sRGB-encoded, scene-linear Rec.709, or
+    values taken as they are."""
+
+    srgb = "srgb"
+    linear = "linear"
+    raw = "raw"

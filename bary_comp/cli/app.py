@@ -8,9 +8,7 @@ need (numpy, OpenImageIO, even json) are imported inside the commands, so it sta
 from __future__ import annotations
 
 import os
-import signal
 import sys
-import threading
 from pathlib import Path
 
 import typer
@@ -38,6 +36,7 @@ from bary_comp.cli.options import (
     setting,
 )
 from bary_comp.cli.recipe import is_output_inspect, recipe_app, save_command_recipe
+from bary_comp.cli.running import composite
 from bary_comp.cli.tools import tools_app
 from bary_comp.settings import CodecName, ExrCompression, ExrType
 from bary_comp.version import __version__
@@ -62,6 +61,7 @@ Several lights (C = T0 + sum of W_i*(T1_i - T0)), light groups of a multilayer W
 
 \b
 Other commands: bary-comp inspect INPUTS | preview | tune | filters  (each has --help)
+The scene stage: bary-comp scene SCENE --t0-painting F --t1-painting F --passes DIR | blender-addon
 Recipes: bary-comp render shot.toml | inspect OUTPUT  (see bary-comp render --help)
 """
 
@@ -78,65 +78,6 @@ def _list_filters(value: bool) -> None:
 
         typer.echo(filters.format_listing())
         raise typer.Exit()
-
-
-class _Progress:
-    """A rich progress bar on stderr (frames, fps, ETA), only on a terminal."""
-
-    def __init__(self, enabled: bool, total: int):
-        self.bar = None
-        if not enabled:
-            return
-        from rich.console import Console
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
-        self.bar = Progress(
-            TextColumn("[bold]bary-comp"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TextColumn("{task.fields[fps]}"),
-            TimeRemainingColumn(),
-            console=Console(stderr=True),
-            transient=True,
-        )
-        self.task = self.bar.add_task("render", total=total, fps="")
-        self.bar.start()
-        import time
-
-        self._start = time.perf_counter()
-
-    def __call__(self, done: int, total: int, frame: int) -> None:
-        if self.bar is None:
-            return
-        import time
-
-        elapsed = time.perf_counter() - self._start
-        fps = f"{done / elapsed:.1f} fps" if elapsed > 0 else ""
-        self.bar.update(self.task, completed=done, total=total, fps=fps)
-
-    def stop(self) -> None:
-        if self.bar is not None:
-            self.bar.stop()
-
-
-class _Cancel(threading.Event):
-    signum = signal.SIGINT
-
-
-def _install_signals(cancel: _Cancel):
-    def handler(signum, frame):
-        if cancel.is_set():
-            from bary_comp.io.tempfiles import remove_all
-
-            remove_all()
-            typer.echo("bary-comp: stopped at once; frames in flight removed", err=True)
-            os._exit(128 + signum)
-        cancel.signum = signum
-        cancel.set()
-        typer.echo("bary-comp: stopping after the frames in flight (signal again to stop at once)", err=True)
-
-    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
-    return previous
 
 
 RENDER = (
@@ -244,7 +185,6 @@ def render_command(args: Namespace) -> None:
     from bary_comp.cli.inputs import inputs_from_args
     from bary_comp.errors import BaryCompError
     from bary_comp.pipeline.plan import make_plan_for
-    from bary_comp.pipeline.runner import run_plan
 
     w_chain = build_chain(args.w_filter, args.chain, args.preset)
     options = render_options(RENDER, args, chain=w_chain)
@@ -262,25 +202,7 @@ def render_command(args: Namespace) -> None:
             filters.save_chain(w_chain, args.save_chain)
         except OSError as exc:
             fail(f"--save-chain: cannot write {args.save_chain} ({exc.strerror})", 1)
-    cancel = _Cancel()
-    previous = _install_signals(cancel)
-    bar = _Progress(not args.quiet and sys.stderr.isatty(), len(plan.frames))
-    try:
-        scheduler, use_dask = args.scheduler, args.use_dask
-        address = scheduler or (os.environ.get("DASK_SCHEDULER_ADDRESS") if use_dask else None)
-        if address or use_dask:
-            from bary_comp.pipeline.distributed import run_distributed
-
-            summary = run_distributed(plan, inputs, scheduler=address, progress=bar, cancel=cancel)
-        else:
-            summary = run_plan(plan, progress=bar, cancel=cancel)
-    except BaryCompError as exc:
-        bar.stop()
-        fail(str(exc), exc.exit_code)
-    finally:
-        bar.stop()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+    summary = composite(plan, inputs, quiet=args.quiet, scheduler=args.scheduler, use_dask=args.use_dask)
     if args.json_summary:
         import json  # here, not at the top: 3-4 ms of --help
 
@@ -294,6 +216,8 @@ render_app.command(epilog=EXAMPLES, cls=InputsCommand)(render_command)
 
 # ``bary-comp WORD ...`` runs the tool WORD when tools_app has a command of that name.
 TOOLS = {info.name: tools_app for info in tools_app.registered_commands}
+#: The scene stage's commands (bary_comp/cli/scene.py), made from the render command's parameters.
+SCENE_COMMANDS = ("scene", "blender-addon")
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -306,6 +230,10 @@ def main(argv: list[str] | None = None) -> None:
     try:
         if args[:1] == ["render"] or is_output_inspect(args):
             recipe_app(args, prog_name="bary-comp", obj=render_app)
+        elif args[:1] and args[0] in SCENE_COMMANDS:
+            from bary_comp.cli.scene import scene_app  # here: --help need not build its commands
+
+            scene_app(RENDER)(args, prog_name="bary-comp")
         else:
             app = TOOLS.get(args[0], render_app) if args else render_app
             app(args, prog_name="bary-comp")

@@ -21,7 +21,19 @@ import typer
 from typer.core import TyperCommand
 
 from bary_comp.pipeline.malloc import keep_freed_memory
-from bary_comp.settings import DEFAULT_MAX_PIXELS, BlendSpace, Missing, RampBasis, WeightPolicy
+from bary_comp.settings import (
+    DEFAULT_MAX_PIXELS,
+    DEFAULT_PIXEL_FILTER_PX,
+    DEFAULT_SCENE_SAMPLES,
+    BlendSpace,
+    Missing,
+    PaintingSpace,
+    Projection,
+    RampBasis,
+    SceneEngine,
+    SceneLights,
+    WeightPolicy,
+)
 
 APP_SETTINGS: dict[str, Any] = dict(
     add_completion=False,
@@ -47,6 +59,7 @@ class Param:
     setting: bool = False
     argument: bool = False
     typer_kw: Mapping[str, Any] = field(default_factory=dict)
+    scene: bool = False  # the SceneOptions field of the same name (bary-comp scene)
 
     def parameter(self) -> inspect.Parameter:
         # Typer's older spelling, the declaration as the default (``x: int = Option(1, ...)``),
@@ -73,6 +86,11 @@ def opt(name: str, type_: Any, default: Any, help: str, *decls: str, **typer_kw:
 def setting(name: str, type_: Any, default: Any, help: str, *decls: str, **typer_kw: Any) -> Param:
     """An option that sets the RenderOptions field of the same name."""
     return Param(name, type_, default, help, decls, True, False, typer_kw)
+
+
+def scene_setting(name: str, type_: Any, default: Any, help: str, *decls: str, **typer_kw: Any) -> Param:
+    """An option of ``bary-comp scene`` that sets the SceneOptions field of the same name."""
+    return Param(name, type_, default, help, decls, False, False, typer_kw, scene=True)
 
 
 def command(params: Sequence[Param]) -> Callable[[Callable[[Namespace], None]], Callable[..., None]]:
@@ -331,3 +349,125 @@ def build_chain(w_filter: list[str] | None, chain_file: Path | None, presets: li
     except filters.FilterError as exc:
         raise typer.BadParameter(str(exc), param_hint="-w/--w-filter, --preset or --chain") from None
     return chain
+
+
+# bary-comp scene: the scene, its paintings and how Blender renders the passes (SceneOptions,
+# bary_comp/recipe/scene_model.py: the defaults are its own); the composite's options are the
+# render command's.
+SCENE_ARG = Param(
+    "scene",
+    str | None,
+    None,
+    "The proxy scene: a .blend, .glb/.gltf, .obj, .fbx or USD file, or a recipe (.toml) with a [scene] table.",
+    argument=True,
+    typer_kw={"metavar": "SCENE", "show_default": False},
+)
+SCENE_OUTPUT = opt(
+    "output",
+    str | None,
+    None,
+    "Also composite the passes into this output (a pattern such as comp/c.####.exr, or a video).",
+    "-o",
+    "--output",
+)
+SCENE = (
+    scene_setting(
+        "t0_painting", str | None, None, "The shadow painting T0 (a still image) projected onto the proxies."
+    ),
+    scene_setting("t1_painting", str | None, None, "The lit painting T1 (a still image)."),
+    scene_setting(
+        "t0_painting_colorspace",
+        PaintingSpace | None,
+        None,
+        "How Blender decodes T0's painting (default: from its metadata, else sRGB for PNG/JPEG, linear for EXR).",
+    ),
+    scene_setting("t1_painting_colorspace", PaintingSpace | None, None, "How Blender decodes T1's painting."),
+    opt(
+        "light_painting",
+        list[str] | None,
+        None,
+        "A light's own lit painting, rendered as T1_<light> (repeatable; with --lights separate).",
+        metavar="LIGHT=FILE",
+    ),
+    scene_setting(
+        "passes",
+        str | None,
+        None,
+        "Write the passes here: DIR/T0/T0.####.exr, DIR/T1/, DIR/W/ (and W_<light>/ ...) and DIR/shot.toml, "
+        "the recipe that composites them (default: a folder in the cache).",
+        metavar="DIR",
+    ),
+    scene_setting(
+        "cache",
+        str | None,
+        None,
+        "The cache of rendered frames (default: $XDG_CACHE_HOME/bary-comp/scene-cache); on shared storage for a farm.",
+        metavar="DIR",
+    ),
+    scene_setting("engine", SceneEngine, SceneEngine.cycles, "Render engine (EEVEE: previews only)."),
+    scene_setting("samples", int, DEFAULT_SCENE_SAMPLES, "Samples per pixel of every pass without its own.", min=1),
+    scene_setting("t0_samples", int | None, None, "Samples per pixel of T0.", min=1),
+    scene_setting("t1_samples", int | None, None, "Samples per pixel of T1 (and the lights' own T1).", min=1),
+    scene_setting("w_samples", int | None, None, "Samples per pixel of W (and its parts).", min=1),
+    scene_setting("seed", int, 0, "Cycles' noise seed.", min=0),
+    scene_setting(
+        "animated_seed",
+        bool,
+        False,
+        "A seed per frame (the noise moves; no two frames share a render).",
+        "--animated-seed",
+    ),
+    opt("resolution", str | None, None, "Render size WIDTHxHEIGHT (default: the scene's).", metavar="WxH"),
+    scene_setting("camera", str | None, None, "The render camera (default: the scene's camera)."),
+    scene_setting(
+        "pixel_filter_px",
+        float,
+        DEFAULT_PIXEL_FILTER_PX,
+        "Width of the pixel filter in pixels (0: none).",
+        "--pixel-filter",
+        min=0,
+    ),
+    scene_setting("threads", int, 0, "Blender's render threads (0: one per core).", min=0),
+    scene_setting(
+        "projection",
+        Projection,
+        Projection.camera,
+        "Project the paintings from the render camera at every frame, or (sticky) from --projection-camera at "
+        "--projection-frame onto the objects' rest positions, so moving objects carry their texture.",
+    ),
+    scene_setting("projection_camera", str | None, None, "Sticky projection: the camera (default: the render camera)."),
+    scene_setting("projection_frame", int | None, None, "Sticky projection: the frame (default: the first rendered)."),
+    opt(
+        "object",
+        list[str] | None,
+        None,
+        "An object's settings: reflection (k_s), transmission (t), ior (eta), fresnel, colour (W's albedo) "
+        "(repeatable), e.g. water:reflection=0.6:ior=1.33.",
+        metavar="NAME:key=value[:key=value...]",
+    ),
+    scene_setting(
+        "lights",
+        SceneLights,
+        SceneLights.combined,
+        "separate: also one W per light (W_<light>/) and W_world/, summing to W; shot.toml composites them as lights.",
+    ),
+    scene_setting("caustics", bool, False, "Let Cycles trace caustics (reflective and refractive).", "--caustics"),
+    opt("blender", str | None, None, "A Blender executable (default: --setup's environment, else blender on PATH)."),
+    opt("blender_python", str | None, None, "A Python that has the bpy module (Blender as a module).", metavar="PATH"),
+    opt(
+        "setup",
+        bool,
+        False,
+        "Install Blender as the bpy module (5.0.1, for Python 3.11) into the user cache folder with pip, then exit "
+        "(or go on to render SCENE).",
+        "--setup",
+    ),
+    opt(
+        "pip_option",
+        list[str] | None,
+        None,
+        "An option for --setup's pip install (repeatable), e.g. --pip-option=--find-links=/wheels; pip's "
+        "environment (PIP_FIND_LINKS, PIP_INDEX_URL ...) applies as well.",
+        metavar="OPTION",
+    ),
+)

@@ -40,7 +40,7 @@ _THREE_KEYS = ("T0", "T1", "W", *INPUT_FIELDS)
 _LIGHTS_KEYS = ("T0", "t0_layer", "t0_colorspace", "light", "light_group")
 _GROUP_KEYS = ("weight", "layers", "paintings", "chains")
 _RAMP_KEYS = ("paintings", "knots", "basis", "W", "w_layer", "w_colorspace", "chain")
-_MISSING = object()  # a key that is absent or whose value was refused (the problem is recorded)
+MISSING = object()  # a key that is absent or whose value was refused (the problem is recorded)
 
 
 def _what(value: object) -> str:
@@ -62,7 +62,7 @@ def _what(value: object) -> str:
     return type(value).__name__
 
 
-class _Reader:
+class Reader:
     """Checks the values of one recipe, collecting a line per problem."""
 
     def __init__(self, text: str, folder: str):
@@ -85,8 +85,8 @@ class _Reader:
                 self.problem(key + (name,), f"unknown key; {where} keys: {', '.join(valid)}")
 
     def table(self, data: dict, key: Key, *, required: bool = False) -> dict:
-        value = data.get(key[-1], _MISSING)
-        if value is _MISSING:
+        value = data.get(key[-1], MISSING)
+        if value is MISSING:
             if required:
                 self.problem(key, f"missing: a recipe needs a [{key_text(key)}] table")
             return {}
@@ -96,50 +96,50 @@ class _Reader:
         return value
 
     def value(self, table: dict, key: Key, kind: type | str, *, required: bool = False, low=None, high=None) -> Any:
-        """The checked value of ``key`` in ``table`` (``_MISSING`` when absent or refused)."""
-        value = table.get(key[-1], _MISSING)
-        if value is _MISSING:
+        """The checked value of ``key`` in ``table`` (``MISSING`` when absent or refused)."""
+        value = table.get(key[-1], MISSING)
+        if value is MISSING:
             if required:
                 self.problem(key, f"missing: must be {kind_name(kind)}")
-            return _MISSING
+            return MISSING
         got = self._convert(value, kind)
-        if got is _MISSING:
+        if got is MISSING:
             self.problem(key, f"must be {kind_name(kind)}, got {_what(value)} {_shown(value)}")
-            return _MISSING
+            return MISSING
         number = isinstance(got, (int, float)) and not isinstance(got, bool)
         if number and ((low is not None and got < low) or (high is not None and got > high)):
             span = f"at least {low}" if high is None else f"{low} to {high}"
             self.problem(key, f"must be {span}, got {got!r}")
-            return _MISSING
+            return MISSING
         if kind == "frames" and isinstance(got, str):
             try:
                 parse_frames(got)
             except BaryCompError as exc:
                 self.problem(key, exc.message.removeprefix("--frames: "))
-                return _MISSING
+                return MISSING
         return got
 
     def _convert(self, value: object, kind: type | str) -> Any:
         if isinstance(kind, type) and issubclass(kind, StrEnum):
-            return kind(value) if isinstance(value, str) and value in set(kind) else _MISSING
+            return kind(value) if isinstance(value, str) and value in set(kind) else MISSING
         if kind == "bool":
-            return value if isinstance(value, bool) else _MISSING
+            return value if isinstance(value, bool) else MISSING
         if isinstance(value, bool):
-            return _MISSING
+            return MISSING
         if kind == "int":
-            return value if isinstance(value, int) else _MISSING
+            return value if isinstance(value, int) else MISSING
         if kind == "float":
-            return float(value) if isinstance(value, (int, float)) else _MISSING
+            return float(value) if isinstance(value, (int, float)) else MISSING
         if kind == "str":
-            return value if isinstance(value, str) else _MISSING
+            return value if isinstance(value, str) else MISSING
         if kind == "path":
-            return self.path(value) if isinstance(value, str) and value else _MISSING
+            return self.path(value) if isinstance(value, str) and value else MISSING
         if kind == "frames":
             if isinstance(value, str):
                 return value
             if isinstance(value, list) and value and all(isinstance(f, int) and not isinstance(f, bool) for f in value):
                 return tuple(value)
-            return _MISSING
+            return MISSING
         raise AssertionError(f"unknown kind {kind!r}")
 
     def path(self, value: str) -> str:
@@ -147,8 +147,8 @@ class _Reader:
 
     def chain(self, table: dict, key: Key) -> Chain | None:
         """A W chain: a filtergraph string, or an array of tables as in a chain file."""
-        value = table.get(key[-1], _MISSING)
-        if value is _MISSING:
+        value = table.get(key[-1], MISSING)
+        if value is MISSING:
             return None
         filters = []
         if isinstance(value, str):
@@ -182,10 +182,10 @@ class _Reader:
             for s in SETTINGS:
                 if (
                     s.table == name
-                    and (got := self.value(table, (name, s.name), s.kind, low=s.low, high=s.high)) is not _MISSING
+                    and (got := self.value(table, (name, s.name), s.kind, low=s.low, high=s.high)) is not MISSING
                 ):
                     values[s.name] = got
-            if name == "output" and (got := self.value(table, (name, OUTPUT_PATH_KEY), "path")) is not _MISSING:
+            if name == "output" and (got := self.value(table, (name, OUTPUT_PATH_KEY), "path")) is not MISSING:
                 output = got
         return output
 
@@ -202,7 +202,7 @@ class _Reader:
         self.keys(table, key, _THREE_KEYS, "[inputs] (T0, T1, W)")
         t0, t1, w = (self.value(table, key + (label,), "path", required=True) for label in ("T0", "T1", "W"))
         for name in INPUT_FIELDS[:-1]:
-            if (got := self.value(table, key + (name,), "str")) is not _MISSING:
+            if (got := self.value(table, key + (name,), "str")) is not MISSING:
                 values[name] = got
         values["chain"] = self.chain(table, key + ("chain",))
         return lambda opts: three_inputs(t0, t1, w, opts)
@@ -211,7 +211,7 @@ class _Reader:
         self.keys(table, key, _LIGHTS_KEYS, "[inputs] with [[inputs.light]]")
         t0 = self.value(table, key + ("T0",), "path", required=True)
         for name in ("t0_layer", "t0_colorspace"):
-            if (got := self.value(table, key + (name,), "str")) is not _MISSING:
+            if (got := self.value(table, key + (name,), "str")) is not MISSING:
                 values[name] = got
         tables = table.get("light", [])
         if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
@@ -223,12 +223,12 @@ class _Reader:
             at = key + ("light", i)
             self.keys(light, at, LIGHT_KEYS, "[[inputs.light]]")
             name = self.value(light, at + ("name",), "str", required=True)
-            if name is not _MISSING and (not name or name in names):
+            if name is not MISSING and (not name or name in names):
                 self.problem(at + ("name",), f"{name!r}: each light needs a name of its own")
             names.add(name)
             fields = {k: self.value(light, at + (k,), "path", required=True) for k in ("painting", "weight")}
             for k in LIGHT_KEYS[4:]:
-                if (got := self.value(light, at + (k,), "str")) is not _MISSING:
+                if (got := self.value(light, at + (k,), "str")) is not MISSING:
                     fields[k] = got
             lights.append(Light(name=name, chain=self.chain(light, at + ("chain",)), **fields))
         if "light_group" in table:
@@ -249,7 +249,7 @@ class _Reader:
         template = self.value(table, key + ("paintings",), "path", required=True)
         given = self.table(table, key + ("chains",))
         chains = {name: self.chain(given, key + ("chains", name)) for name in given}
-        if _MISSING in (w, glob, template):
+        if MISSING in (w, glob, template):
             return []
         try:
             return light_group_lights(w, glob, template, chains={k: v for k, v in chains.items() if v})
@@ -270,13 +270,13 @@ class _Reader:
             return None
         w = self.value(table, key + ("W",), "path", required=True)
         for name in ("w_layer", "w_colorspace"):
-            if (got := self.value(table, key + (name,), "str")) is not _MISSING:
+            if (got := self.value(table, key + (name,), "str")) is not MISSING:
                 values[name] = got
         values["chain"] = self.chain(table, key + ("chain",))
         count = len(paintings)
         knots = even_knots(count)
-        given = table.get("knots", _MISSING)
-        if given is not _MISSING:
+        given = table.get("knots", MISSING)
+        if given is not MISSING:
             numbers = isinstance(given, list) and all(
                 isinstance(k, (int, float)) and not isinstance(k, bool) for k in given
             )
@@ -289,7 +289,7 @@ class _Reader:
             else:
                 knots = tuple(float(k) for k in given)
         basis = self.value(table, key + ("basis",), RampBasis)
-        ramp = Ramp(knots, RampBasis.linear if basis is _MISSING else basis)
+        ramp = Ramp(knots, RampBasis.linear if basis is MISSING else basis)
         files = [self.path(p) for p in paintings]
         return lambda opts: ramp_inputs(files, w, ramp, opts)
 
@@ -305,7 +305,9 @@ def loads_recipe(text: str, source: str = "<recipe>", *, folder: str | os.PathLi
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise UsageError(f"not a valid TOML recipe: {exc}", path=source) from None
-    reader = _Reader(text, os.path.abspath(folder))
+    if "scene" in data:
+        raise UsageError("this recipe names a scene ([scene]): bary-comp scene RECIPE renders it", path=source)
+    reader = Reader(text, os.path.abspath(folder))
     reader.keys(data, (), _TOP_KEYS, "top-level")
     version = data.get("version", FORMAT_VERSION)
     if isinstance(version, bool) or version != FORMAT_VERSION:

@@ -54,7 +54,7 @@ def toml_value(value: object) -> str:
     raise TypeError(f"no TOML form for {type(value).__name__}")
 
 
-def _pairs(pairs: Sequence[tuple[str, object]]) -> list[str]:
+def toml_pairs(pairs: Sequence[tuple[str, object]]) -> list[str]:
     return [f"{k} = {toml_value(v)}" for k, v in pairs if v is not None]
 
 
@@ -67,7 +67,7 @@ def _input_lines(inputs: Inputs, path: Callable[[str], str]) -> list[str]:
     base, paintings, weights = inputs.base, inputs.paintings, inputs.weights
     if inputs.ramp is not None:
         (w,) = weights
-        return _pairs(
+        return toml_pairs(
             [
                 ("paintings", [path(s.path) for s in (base, *paintings)]),
                 ("knots", [float(k) for k in inputs.ramp.knots]),
@@ -80,12 +80,12 @@ def _input_lines(inputs: Inputs, path: Callable[[str], str]) -> list[str]:
         )
     head = [("T0", path(base.path)), ("t0_layer", base.layer), ("t0_colorspace", base.colorspace)]
     if any(s.light is not None for s in weights):
-        lines = _pairs(head)
+        lines = toml_pairs(head)
         for painting, weight in zip(paintings, weights, strict=True):
             lines += ["", "[[inputs.light]]", *_light_lines(painting, weight, path)]
         return lines
     ((t1,), (w,)) = paintings, weights
-    return _pairs(
+    return toml_pairs(
         [
             *head[:1],
             ("T1", path(t1.path)),
@@ -101,7 +101,7 @@ def _input_lines(inputs: Inputs, path: Callable[[str], str]) -> list[str]:
 
 
 def _light_lines(painting: InputSpec, weight: InputSpec, path: Callable[[str], str]) -> list[str]:
-    return _pairs(
+    return toml_pairs(
         [
             ("name", weight.light),
             ("painting", path(painting.path)),
@@ -119,6 +119,16 @@ def recipe_toml(recipe: Recipe, *, folder: str | os.PathLike | None = None) -> s
     """The recipe's TOML text. With ``folder``, paths inside it are written relative to it
     (and relative paths of ``recipe``, relative to the working directory, are made so)."""
 
+    path = relative_to(folder)
+    lines = [f"{MARKER}: bary-comp render THIS_FILE renders it", f"version = {FORMAT_VERSION}", "", "[inputs]"]
+    lines += _input_lines(recipe.inputs, path)
+    lines += settings_lines(recipe.options, recipe.output, path)
+    return "\n".join(lines) + "\n"
+
+
+def relative_to(folder: str | os.PathLike | None) -> Callable[[str], str]:
+    """A path as a recipe in ``folder`` writes it: relative when inside the folder (``None``: as given)."""
+
     def path(p: str) -> str:
         if folder is None:
             return p
@@ -126,23 +136,26 @@ def recipe_toml(recipe: Recipe, *, folder: str | os.PathLike | None = None) -> s
         inside = os.path.commonpath([found, root]) == root and found != root
         return os.path.relpath(found, root) if inside else found
 
-    opts = recipe.options
-    lines = [f"{MARKER}: bary-comp render THIS_FILE renders it", f"version = {FORMAT_VERSION}", "", "[inputs]"]
-    lines += _input_lines(recipe.inputs, path)
+    return path
+
+
+def settings_lines(opts: RenderOptions, output: str | None, path: Callable[[str], str]) -> list[str]:
+    """The ``[render]`` and ``[output]`` tables: the output path and the settings off their defaults."""
+    lines: list[str] = []
     for table in ("render", "output"):
         pairs: list[tuple[str, object]] = []
-        if table == "output" and recipe.output is not None:
-            pairs.append((OUTPUT_PATH_KEY, path(recipe.output)))
+        if table == "output" and output is not None:
+            pairs.append((OUTPUT_PATH_KEY, path(output)))
         for s in SETTINGS:
             value = getattr(opts, s.name)
             if s.table == table and value != getattr(_DEFAULTS, s.name):
-                pairs.append((s.name, _plain(value, s.kind, path)))
-        if body := _pairs(pairs):
+                pairs.append((s.name, plain_value(value, s.kind, path)))
+        if body := toml_pairs(pairs):
             lines += ["", f"[{table}]", *body]
-    return "\n".join(lines) + "\n"
+    return lines
 
 
-def _plain(value: object, kind: type | str, path: Callable[[str], str]) -> object:
+def plain_value(value: object, kind: type | str, path: Callable[[str], str]) -> object:
     """A setting's value as written: paths rebased, numbers of float settings as floats (the API
     takes ``fps=24``, the command line gives 24.0: one text), enum members as their strings,
     frame sequences as lists."""
