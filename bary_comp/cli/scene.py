@@ -103,11 +103,27 @@ def scene_params(render_params: Sequence[Param]) -> tuple[Param, ...]:
     return (SCENE_ARG, SCENE_OUTPUT, *SCENE, *(by_name[name] for name in COMPOSITE))
 
 
-def _given(name: str) -> bool:
-    """Whether the command line (or its environment) gave parameter ``name``."""
-    import click
+def _with_context(params: Sequence[Param], body) -> Any:
+    """``command(params)`` with the click context first: the scene command asks which options
+    the command line gave (they override a scene recipe's)."""
+    import inspect
 
-    source = click.get_current_context().get_parameter_source(name)
+    from bary_comp.pipeline.malloc import keep_freed_memory
+
+    def run(ctx: typer.Context, **values: Any) -> None:
+        keep_freed_memory()
+        body(ctx, Namespace(**values))
+
+    context = inspect.Parameter("ctx", inspect.Parameter.KEYWORD_ONLY, annotation=typer.Context)
+    run.__signature__ = inspect.Signature([context, *(p.parameter() for p in params)])  # type: ignore[attr-defined]
+    run.__doc__ = body.__doc__
+    run.__name__ = body.__name__
+    return run
+
+
+def _given(ctx: typer.Context, name: str) -> bool:
+    """Whether the command line (or its environment) gave parameter ``name``."""
+    source = ctx.get_parameter_source(name)
     return source is not None and source.name in ("COMMANDLINE", "ENVIRONMENT")
 
 
@@ -148,7 +164,7 @@ def _setup(args: Namespace) -> None:
         fail(str(exc), exc.exit_code)
 
 
-def _merged(args: Namespace, params: Sequence[Param]):
+def _merged(ctx: typer.Context, args: Namespace, params: Sequence[Param]):
     """The scene's options, objects, composite options and output: the command line over the
     recipe (when SCENE is one) over the defaults."""
     import dataclasses
@@ -169,19 +185,19 @@ def _merged(args: Namespace, params: Sequence[Param]):
     base = recipe.scene if recipe is not None else SceneOptions(scene=os.path.abspath(scene or "") if scene else "")
     fields: dict[str, Any] = {}
     for p in params:
-        if p.scene and (recipe is None or _given(p.name)):
+        if p.scene and (recipe is None or _given(ctx, p.name)):
             value = getattr(args, p.name)
             fields[p.name] = os.path.abspath(value) if p.name in ("t0_painting", "t1_painting") and value else value
-    if recipe is None or _given("resolution"):
+    if recipe is None or _given(ctx, "resolution"):
         fields["resolution"] = _resolution(args.resolution)
-    if recipe is None or _given("light_painting"):
+    if recipe is None or _given(ctx, "light_painting"):
         fields["light_paintings"] = _light_paintings(args.light_painting)
     options = dataclasses.replace(base, **fields)
-    chain_given = any(_given(n) for n in ("w_filter", "chain", "preset"))
+    chain_given = any(_given(ctx, n) for n in ("w_filter", "chain", "preset"))
     chain = build_chain(args.w_filter, args.chain, args.preset) if recipe is None or chain_given else None
     render = render_options(params, args, chain=chain)
     if recipe is not None:
-        kept = {p.name: getattr(recipe.options, p.name) for p in params if p.setting and not _given(p.name)}
+        kept = {p.name: getattr(recipe.options, p.name) for p in params if p.setting and not _given(ctx, p.name)}
         render = dataclasses.replace(render, **kept, chain=chain if chain_given else recipe.options.chain)
     output = args.output if args.output is not None or recipe is None else recipe.output
     objects = parse_object_options(args.object or [])
@@ -191,10 +207,11 @@ def _merged(args: Namespace, params: Sequence[Param]):
 
 def _check_output(output: str, frames: Sequence[int], render, inputs: Sequence[str]) -> None:
     """Before Blender starts: an output the composite could not write."""
+    from bary_comp.io.formats import is_video_name
     from bary_comp.io.output_safety import check_outputs
     from bary_comp.io.sequence import output_pattern
 
-    pattern = output_pattern(output, frames)
+    pattern = None if is_video_name(output) else output_pattern(output, frames)
     paths = [output] if pattern is None else [pattern.path(f) for f in frames]
     check_outputs(
         paths,
@@ -223,7 +240,7 @@ def _light_chains(texts: Sequence[str] | None) -> dict[str, Any]:
     return chains
 
 
-def _run(args: Namespace, params: Sequence[Param]) -> None:
+def _run(ctx: typer.Context, args: Namespace, params: Sequence[Param]) -> None:
     from bary_comp.errors import UsageError
     from bary_comp.io.sequence import parse_frames
     from bary_comp.recipe.scene import save_scene_recipe
@@ -235,7 +252,7 @@ def _run(args: Namespace, params: Sequence[Param]) -> None:
     from bary_comp.scene.shot import shot_inputs, shot_options, write_shot
     from bary_comp.scene.stage import check_scene_file, run_stage
 
-    options, recipe_objects, cli_objects, render, output, source = _merged(args, params)
+    options, recipe_objects, cli_objects, render, output, source = _merged(ctx, args, params)
     check_scene_file(options.scene)
     if options.t0_painting is None or options.t1_painting is None:
         raise UsageError(
@@ -371,9 +388,7 @@ def scene_app(render_params: Sequence[Param]) -> typer.Typer:
     params = scene_params(render_params)
     app = typer.Typer(**APP_SETTINGS)
 
-    @app.command("scene", epilog=EPILOG)
-    @command(params)
-    def scene_command(args: Namespace) -> None:
+    def scene_command(ctx: typer.Context, args: Namespace) -> None:
         """Render T0, T1 and W from a proxy scene on Blender (the paintings projected onto the
         proxies, mirrors and glass from each object's k_s, t and eta, W under the scene's lights)
         into a passes folder with its recipe, shot.toml; with -o, composite them too."""
@@ -386,9 +401,11 @@ def scene_app(render_params: Sequence[Param]) -> typer.Typer:
         if args.scene is None:
             fail("give SCENE (a .blend, .glb/.gltf, .obj, .fbx or USD file, or a scene recipe), or --setup", 2)
         try:
-            _run(args, params)
+            _run(ctx, args, params)
         except BaryCompError as exc:
             fail(str(exc), exc.exit_code)
+
+    app.command("scene", epilog=EPILOG)(_with_context(params, scene_command))
 
     @app.command("blender-addon")
     @command(

@@ -1,7 +1,8 @@
 """``bary-comp blender-addon -o FILE.zip``: the scene stage as a Blender add-on.
 
-The zip holds ``bary_comp/scene/inblender/`` as its one top-level folder ``inblender/`` (no
-caches), so Blender installs it as the add-on module ``inblender``, whose ``addon`` package is
+The zip holds every file of ``bary_comp/scene/inblender/`` (no caches) in its one top-level
+folder ``bary_comp_scene/``, the add-on's module and its 4.2+ extension id (its
+``blender_manifest.toml`` at the top of that folder; 3.4 reads ``bl_info``); ``addon/`` in it is
 the panel, operators and property groups over the same functions the command runs
 (docs/scene-protocol.md, "Changes").
 """
@@ -17,7 +18,7 @@ from bary_comp.errors import UsageError
 from bary_comp.io.tempfiles import write_atomic
 
 INBLENDER = Path(__file__).resolve().parent / "inblender"
-TOP = "inblender"
+TOP = "bary_comp_scene"
 _LEFT_OUT = ("__pycache__",)
 
 

@@ -244,6 +244,8 @@ def run_script(
     finally:
         with _live_lock:
             _live.discard(child)
+        if child.stdout is not None:
+            child.stdout.close()
         if child.poll() is None:  # an exception in on_event: Blender must not outlive it
             with contextlib.suppress(ProcessLookupError, PermissionError):
                 os.killpg(child.pid, signal.SIGKILL)

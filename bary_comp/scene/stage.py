@@ -69,7 +69,11 @@ def describe_scene(
     kept = cache.load_description(key)
     if kept is not None and all(_stat(p) == s for p, s in kept.get("files", {}).items()):
         return description_of(kept["result"], options.scene)
-    run = run_script(blender, request, cache.staging(), cancel=cancel, log_dir=cache.logs)
+    workdir = cache.staging()
+    try:
+        run = run_script(blender, request, workdir, cancel=cancel, log_dir=cache.logs)
+    finally:
+        cache.release(workdir)
     description = description_of(run.result, options.scene)
     others = [f for f in description.files if os.path.abspath(f) != os.path.abspath(options.scene)]
     cache.save_description(key, {"result": run.result, "files": {f: _stat(f) for f in others}})
