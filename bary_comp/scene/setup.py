@@ -79,11 +79,12 @@ def _run(command: Sequence[str], report: Callable[[str], None], what: str) -> No
     except OSError as exc:
         raise RenderError(f"--setup: cannot run {command[0]} ({exc.strerror or exc})") from None
     lines: list[str] = []
-    assert child.stdout is not None
-    for line in child.stdout:
-        lines.append(line.rstrip())
-        report(line.rstrip())
-    if child.wait() != 0:
+    with child:
+        assert child.stdout is not None
+        for line in child.stdout:
+            lines.append(line.rstrip())
+            report(line.rstrip())
+    if child.returncode != 0:
         shown = "\n    ".join(lines[-10:])
         raise RenderError(f"--setup: {what} failed (exit {child.returncode}):\n    {shown}")
 
