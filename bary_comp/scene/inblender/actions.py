@@ -50,7 +50,7 @@ def run_render(request: Request) -> dict[str, Any]:
     os.makedirs(request.output_dir, exist_ok=True)
     written: dict[str, list[int]] = {}
     for job in jobs:
-        render.render_job(scene, job, frames, request.output_dir, written)
+        render.render_job(scene, job, frames, request.output_dir, written, camera if request.camera else None)
     return {"ok": True, "blender": describing.compat.VERSION_STRING, "written": written}
 
 

@@ -218,10 +218,11 @@ def add_images(tree: Any, a: Any, b: Any) -> Any:
     node.blend_type = "ADD"
     node.clamp_result = False
     node.clamp_factor = False
-    node.inputs["Factor_Float"].default_value = 1.0
-    tree.links.new(a, node.inputs["A_Color"])
-    tree.links.new(b, node.inputs["B_Color"])
-    return node.outputs["Result_Color"]
+    inputs = {socket.identifier: socket for socket in node.inputs}  # several inputs share a name
+    inputs["Factor_Float"].default_value = 1.0
+    tree.links.new(a, inputs["A_Color"])
+    tree.links.new(b, inputs["B_Color"])
+    return next(socket for socket in node.outputs if socket.identifier == "Result_Color")
 
 
 # --- light groups ----------------------------------------------------------------------------
@@ -286,6 +287,24 @@ def obj_import(path: str) -> None:
 
 def fbx_import(path: str) -> None:
     bpy.ops.import_scene.fbx(filepath=path)
+
+
+def black_world(name: str) -> Any:
+    """A world that is black to every ray. A new world is not black everywhere: 5.0 gives it
+    nodes (a grey Background) that its ``color`` does not control."""
+    world = bpy.data.worlds.new(name)
+    world.color = (0.0, 0.0, 0.0)
+    if hasattr(world, "use_nodes"):
+        world.use_nodes = True
+    tree = world.node_tree
+    for node in list(tree.nodes):
+        tree.nodes.remove(node)
+    background = tree.nodes.new("ShaderNodeBackground")
+    background.inputs["Color"].default_value = (0.0, 0.0, 0.0, 1.0)
+    background.inputs["Strength"].default_value = 0.0
+    output = tree.nodes.new("ShaderNodeOutputWorld")
+    tree.links.new(background.outputs[0], output.inputs["Surface"])
+    return world
 
 
 def world_background_only(world: Any) -> None:

@@ -134,7 +134,11 @@ def frame_digests(scene: Any, frame: int) -> tuple[str, str]:
         geometry.update(repr(item).encode())
     world = scene.world
     if world is not None:
-        lighting.update(repr((rna_values(world), tree_values(world.node_tree) if world.use_nodes else [])).encode())
+        lighting.update(
+            repr(
+                (rna_values(world), tree_values(world.node_tree) if getattr(world, "use_nodes", True) else [])
+            ).encode()
+        )
     return geometry.hexdigest(), lighting.hexdigest()
 
 
@@ -143,7 +147,7 @@ def world_emits(scene: Any) -> bool:
     world = scene.world
     if world is None:
         return False
-    if not world.use_nodes or world.node_tree is None:
+    if not getattr(world, "use_nodes", True) or world.node_tree is None:
         return max(world.color) > 0.0
     outputs = [n for n in world.node_tree.nodes if n.bl_idname == "ShaderNodeOutputWorld" and n.is_active_output]
     outputs = outputs or [n for n in world.node_tree.nodes if n.bl_idname == "ShaderNodeOutputWorld"]

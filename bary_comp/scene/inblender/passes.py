@@ -185,10 +185,9 @@ def weight_jobs(scene: Any, request: Request, specs: list[PassSpec]) -> list[Job
             for light in lights:
                 groups[light.name] = compat.add_light_group(layer, groups[light.name])
                 _editable(light).lightgroup = groups[light.name]
-            if world is None:
-                world = scene.world = bpy.data.worlds.new("bary_no_world")
-                world.color = (0.0, 0.0, 0.0)
-            world.lightgroup = compat.add_light_group(layer, WORLD_GROUP)
+            group = compat.add_light_group(layer, WORLD_GROUP)  # empty without a world: W_world is black
+            if world is not None:
+                world.lightgroup = group
 
         sources = {spec.name: _group_names(spec, lights, groups) for spec in specs}
         return [Job(list(specs), prepare, sources)]
@@ -198,9 +197,7 @@ def weight_jobs(scene: Any, request: Request, specs: list[PassSpec]) -> list[Job
         hide = {light.name: hidden[light.name] or light.name not in wanted for light in lights}
 
         def prepare_one(layer: Any, hide: dict[str, bool] = hide, with_world: bool = spec.world) -> None:
-            black = bpy.data.worlds.new("bary_black")
-            black.color = (0.0, 0.0, 0.0)
-            _weight_scene(scene, request, world if with_world else black, hide)
+            _weight_scene(scene, request, world if with_world else compat.black_world("bary_black"), hide)
 
         jobs.append(Job([spec], prepare_one, {spec.name: None}))
     return jobs

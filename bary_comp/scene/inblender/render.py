@@ -102,8 +102,11 @@ def _written_temp(folder: str, name: str) -> str:
     return os.path.join(folder, found[0])
 
 
-def render_job(scene: Any, job: Job, frames: list[int], output_dir: str, written: dict[str, list[int]]) -> None:
-    """Render ``job`` at each frame; every pass's file renamed into place, with its events."""
+def render_job(
+    scene: Any, job: Job, frames: list[int], output_dir: str, written: dict[str, list[int]], camera: Any = None
+) -> None:
+    """Render ``job`` at each frame through ``camera`` (None: the scene's, markers included);
+    every pass's file renamed into place, with its events."""
     layer = scene.view_layers[0]
     job.prepare(layer)
     nodes = _compositor(scene, job, output_dir)
@@ -113,6 +116,8 @@ def render_job(scene: Any, job: Job, frames: list[int], output_dir: str, written
     for frame in frames:
         start = time.monotonic()
         scene.frame_set(frame)
+        if camera is not None:
+            scene.camera = camera  # over the timeline's camera markers
         for update in job.per_frame:
             update(frame)
         for name, node in nodes.items():
