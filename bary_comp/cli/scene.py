@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -289,7 +290,9 @@ def _run(ctx: typer.Context, args: Namespace, params: Sequence[Param]) -> None:
     )
     progress = PassProgress(quiet=args.quiet, terminal=sys.stderr.isatty())
     try:
+        described = time.perf_counter()
         description = _describe(blender, cache, options, frames, cancel)
+        described = time.perf_counter() - described
         job = plan_job(
             options,
             description,
@@ -322,6 +325,7 @@ def _run(ctx: typer.Context, args: Namespace, params: Sequence[Param]) -> None:
     finally:
         progress.stop()
         restore_signals(previous)
+    summary.describe_seconds = described
     summary.shot = write_shot(job, folder, render, output, light_chains)
     if not args.quiet:
         typer.echo(summary.line(), err=True)

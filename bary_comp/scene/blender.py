@@ -137,24 +137,26 @@ class Tracker:
 
     def __init__(self, frames: Sequence[int]):
         self.frames = list(frames)
-        self.current: str | None = None
+        self.passes: list[str] = []  # announced, in order (the passes of one render come together)
         self.done: dict[str, set[int]] = {}
 
     def see(self, event: dict[str, Any]) -> None:
         name = event.get("pass")
         if not isinstance(name, str):
             return
-        if event["event"] == "pass":
-            self.current = name
+        if event["event"] == "pass" and name not in self.passes:
+            self.passes.append(name)
         elif event["event"] == "frame" and isinstance(event.get("frame"), int):
             self.done.setdefault(name, set()).add(event["frame"])
 
     def where(self) -> str:
-        if self.current is None:
-            return "while loading the scene"
-        done = self.done.get(self.current, set())
-        frame = next((f for f in self.frames if f not in done), None)
-        return f"while rendering pass {self.current}" + ("" if frame is None else f" frame {frame}")
+        """The pass with the fewest frames done (the first announced of those), and its next frame."""
+        unfinished = [p for p in self.passes if len(self.done.get(p, ())) < len(self.frames)]
+        if not unfinished:
+            return "while loading the scene" if not self.passes else "after its last frame"
+        current = min(unfinished, key=lambda p: len(self.done.get(p, ())))
+        frame = next(f for f in self.frames if f not in self.done.get(current, set()))
+        return f"while rendering pass {current} frame {frame}"
 
 
 @dataclass

@@ -91,7 +91,9 @@ class StageSummary:
     from_cache: int = 0  # frames placed from the cache
     kept: int = 0  # frames the passes folder had already
     blender_runs: int = 0
-    blender_seconds: float = 0.0
+    blender_seconds: float = 0.0  # Blender's processes, start to end
+    render_seconds: float = 0.0  # the frames' renders alone, as Blender timed them
+    describe_seconds: float = 0.0  # the scene described (or its description found in the cache)
     seconds: float = 0.0
     shot: Path | None = None
 
@@ -115,6 +117,8 @@ class StageSummary:
             "kept": self.kept,
             "blender_runs": self.blender_runs,
             "blender_seconds": round(self.blender_seconds, 3),
+            "render_seconds": round(self.render_seconds, 3),
+            "describe_seconds": round(self.describe_seconds, 3),
             "seconds": round(self.seconds, 3),
         }
 
@@ -261,13 +265,15 @@ def run_stage(
         for item in todo.pop(key, []):
             folder.place(cache, key, *item)
 
-    run = renderer or local_renderer(blender, cache, progress=progress, cancel=cancel)
+    frame_seconds: list[float] = []
+    run = renderer or local_renderer(blender, cache, progress=progress, cancel=cancel, timing=frame_seconds)
     blender_start = time.perf_counter()
     try:
         run(groups, on_frame)
     finally:
         summary.blender_runs = len(groups)
         summary.blender_seconds = time.perf_counter() - blender_start if groups else 0.0
+        summary.render_seconds = sum(frame_seconds)
     for key, items in todo.items():
         if not cache.has(key):
             name, frame = items[0]
@@ -280,22 +286,42 @@ def run_stage(
 
 
 def local_renderer(
-    blender: Blender, cache: Cache, *, progress: StageProgress | None = None, cancel: threading.Event | None = None
+    blender: Blender,
+    cache: Cache,
+    *,
+    progress: StageProgress | None = None,
+    cancel: threading.Event | None = None,
+    timing: list[float] | None = None,
 ) -> Renderer:
-    """Render each group in turn, here, with progress from the script's events."""
+    """Render each group in turn, here, with progress from the script's events (and each
+    frame's render time, as Blender measured it, appended to ``timing``)."""
 
-    def on_event(e: dict[str, Any]) -> None:
+    def on_event(e: dict[str, Any], seen: dict[int, float]) -> None:
+        frame, seconds = e.get("frame"), e.get("seconds")
+        if e["event"] == "frame" and isinstance(frame, int) and isinstance(seconds, int | float):
+            seen[frame] = max(seen.get(frame, 0.0), float(seconds))  # the passes of one render share it
         if progress is None or not isinstance(e.get("pass"), str):
             return
         if e["event"] == "pass" and isinstance(e.get("frames"), int):
             progress.pass_started(e["pass"], e["frames"])
-        elif e["event"] == "frame" and isinstance(e.get("frame"), int):
-            progress.frame_done(e["pass"], e["frame"])
+        elif e["event"] == "frame" and isinstance(frame, int):
+            progress.frame_done(e["pass"], frame)
 
     def render(groups: Sequence[RenderGroup], on_frame: OnFrame) -> None:
         for group in groups:
-            render_into_cache(
-                blender, cache, group.request, group.keys, on_frame=on_frame, on_event=on_event, cancel=cancel
-            )
+            seen: dict[int, float] = {}
+            try:
+                render_into_cache(
+                    blender,
+                    cache,
+                    group.request,
+                    group.keys,
+                    on_frame=on_frame,
+                    on_event=lambda e, seen=seen: on_event(e, seen),
+                    cancel=cancel,
+                )
+            finally:
+                if timing is not None:
+                    timing.extend(seen.values())
 
     return render

@@ -41,6 +41,20 @@ def test_the_tracker_names_the_pass_and_frame_blender_is_on():
     assert t.where() == "while rendering pass W frame 4"
     t.see({"event": "frame", "pass": "W", "frame": 4})
     assert t.where() == "while rendering pass W frame 5"
+    # the passes of one render (light groups) are announced together and finish frames together
+    t = Tracker([1, 2])
+    for name in ("W", "W_key", "W_world"):
+        t.see({"event": "pass", "pass": name, "frames": 2})
+    for name in ("W", "W_key", "W_world"):
+        t.see({"event": "frame", "pass": name, "frame": 1})
+    assert t.where() == "while rendering pass W frame 2"
+    t = Tracker([1])
+    t.see({"event": "pass", "pass": "T0", "frames": 1})
+    t.see({"event": "frame", "pass": "T0", "frame": 1})
+    t.see({"event": "pass", "pass": "T1", "frames": 1})
+    assert t.where() == "while rendering pass T1 frame 1"
+    t.see({"event": "frame", "pass": "T1", "frame": 1})
+    assert t.where() == "after its last frame"
 
 
 def test_the_two_ways_of_starting_blender():
