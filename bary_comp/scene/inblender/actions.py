@@ -47,7 +47,10 @@ def run_render(request: Request) -> dict[str, Any]:
         if spec.kind == "painting" and spec.painting is not None
     ] + weight_jobs
     assert request.output_dir is not None
-    os.makedirs(request.output_dir, exist_ok=True)
+    try:
+        os.makedirs(request.output_dir, exist_ok=True)
+    except OSError as exc:
+        raise SceneError(f"cannot make the output folder: {exc.strerror}", path=request.output_dir) from None
     written: dict[str, list[int]] = {}
     for job in jobs:
         render.render_job(scene, job, frames, request.output_dir, written, camera if request.camera else None)

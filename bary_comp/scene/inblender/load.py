@@ -62,8 +62,8 @@ def open_scene(path: str) -> Any:
 
 
 def source_files(path: str) -> list[str]:
-    """Every file the scene was read from: the scene, linked libraries, images; a .gltf's buffers,
-    an .obj's material libraries. The outside keys its describe cache on them."""
+    """Every file the scene was read from, the scene first: linked libraries, images, a .gltf's
+    buffers, an .obj's material libraries. The outside keys its describe cache on them."""
     files = {os.path.abspath(path)}
     for library in bpy.data.libraries:
         files.add(os.path.abspath(bpy.path.abspath(library.filepath)))
@@ -76,7 +76,8 @@ def source_files(path: str) -> list[str]:
         files.update(os.path.join(folder, uri) for uri in _gltf_uris(path))
     elif suffix == ".obj":
         files.update(os.path.join(folder, name) for name in _obj_libraries(path))
-    return sorted(f for f in files if os.path.isfile(f))
+    scene = os.path.abspath(path)
+    return [scene] + sorted(f for f in files - {scene} if os.path.isfile(f))
 
 
 def _gltf_uris(path: str) -> list[str]:

@@ -12,7 +12,7 @@ import os
 import runpy
 import sys
 
-import bpy  # noqa: F401 - the bpy wheel puts bmesh and mathutils on the path when bpy is imported
+import bpy  # noqa: F401 - the bpy wheel puts mathutils on the path when bpy is imported
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 MAIN = os.path.join(HERE, "..", "..", "..", "bary_comp", "scene", "inblender", "main.py")

@@ -136,13 +136,44 @@ STICKY = {
     ],
 }
 
+# --- other scene formats, and a scene without a camera
+FORMATS = {**MIRROR, "export": ["glb", "obj", "fbx"]}
+NO_CAMERA = {"resolution": [32, 18], "objects": [{"name": "Floor", "kind": "plane", "size": [4, 4]}]}
+USDA = """#usda 1.0
+(
+    upAxis = "Z"
+)
+def Xform "World"
+{
+    def Mesh "Tile"
+    {
+        int[] faceVertexCounts = [4]
+        int[] faceVertexIndices = [0, 1, 2, 3]
+        point3f[] points = [(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)]
+    }
+    def Camera "View"
+    {
+        double3 xformOp:translate = (0, 0, 5)
+        uniform token[] xformOpOrder = ["xformOp:translate"]
+    }
+}
+"""
+
+# the lights scene with its key light brighter, and with its ball raised: one digest changes each
+LIGHTS_RELIT = {**LIGHTS, "lights": [{**LIGHTS["lights"][0], "strength": 3.0}, LIGHTS["lights"][1]]}
+LIGHTS_MOVED = {**LIGHTS, "objects": [{**LIGHTS["objects"][0], "location": [0, 0, 1.2]}, LIGHTS["objects"][1]]}
+
 SCENES = {
+    "lights_relit": LIGHTS_RELIT,
+    "lights_moved": LIGHTS_MOVED,
     "mirror": MIRROR,
     "sphere": SPHERE,
     "lights": LIGHTS,
     "registration": REGISTRATION,
     "slab": SLAB,
     "sticky": STICKY,
+    "formats": FORMATS,
+    "nocamera": NO_CAMERA,
 }
 
 
@@ -314,7 +345,49 @@ def runs(root: Path, files: dict[str, Path]) -> dict[tuple[str, str], dict]:
             scene("sticky"), out("sticky", "camera"), t0, {"T0": painting("sticky")}, frames=[1, 2]
         ),
     }
+    for run, request in bad_requests(scene, out, painting, files).items():
+        requests[("bad", run)] = request
+    for suffix in ("blend", "glb", "obj", "fbx"):
+        requests[("formats", suffix)] = {
+            "protocol": 1,
+            "action": "describe",
+            "scene": str(root / "scenes" / f"formats.{suffix}"),
+            "frames": [1],
+        }
+    for run, name in (
+        ("lights", "lights"),
+        ("again", "lights"),
+        ("relit", "lights_relit"),
+        ("moved", "lights_moved"),
+        ("sticky", "sticky"),
+    ):
+        requests[("digests", run)] = {"protocol": 1, "action": "describe", "scene": str(scene(name)), "frames": [1, 2]}
+    requests[("formats", "usda")] = {"protocol": 1, "action": "describe", "scene": str(files["usda"]), "frames": [1]}
     return requests
+
+
+def bad_requests(scene, out, painting, files) -> dict[str, dict]:
+    """Requests each with one thing wrong (what tests/scene/inblender/test_bad_input.py expects)."""
+
+    def mirror(run: str, **fields) -> dict:
+        paintings = fields.pop("paintings", {"T0": painting("mirror")})
+        passes = fields.pop("passes", [_t("T0")])
+        return _request(scene("mirror"), out("bad", run), passes, paintings, **fields)
+
+    return {
+        "unreadable_scene": {**mirror("unreadable_scene"), "scene": str(files["garbage_blend"])},
+        "missing_scene": {**mirror("missing_scene"), "scene": str(files["garbage_blend"]) + ".gone.blend"},
+        "no_camera": {**mirror("no_camera"), "scene": str(scene("nocamera"))},
+        "camera_missing": mirror("camera_missing", camera="Nope"),
+        "object_missing": mirror("object_missing", objects={"Nope": {"reflection": 0.5}}),
+        "light_missing": mirror("light_missing", passes=[_w("W_x", ["nope"], False)]),
+        "painting_missing": mirror("painting_missing", paintings={"T0": {"path": str(files["mirror"]) + ".gone.exr"}}),
+        "painting_unreadable": mirror("painting_unreadable", paintings={"T0": {"path": str(files["garbage_png"])}}),
+        "painting_aspect": mirror("painting_aspect", paintings={"T0": painting("wide")}),
+        "reflection_range": mirror("reflection_range", objects={"Floor": {"reflection": 1.5}}),
+        "colourspace": mirror("colourspace", paintings={"T0": painting("mirror", "Bogus Space")}),
+        "sticky_camera": mirror("sticky_camera", projection={"mode": "sticky", "camera": "Nope", "frame": 1}),
+    }
 
 
 def prepare(root: Path, blender: str) -> tuple[list, list[tuple[str, str]]]:
@@ -328,6 +401,12 @@ def prepare(root: Path, blender: str) -> tuple[list, list[tuple[str, str]]]:
     for key in ("checker", "checker_portrait"):
         files[key + "_png"] = root / "paintings" / f"{key}.png"
         write_png(files[key + "_png"], paintings()[key])
+    files["garbage_blend"] = root / "paintings" / "garbage.blend"
+    files["garbage_blend"].write_bytes(b"not a blend file" * 8)
+    files["garbage_png"] = root / "paintings" / "garbage.png"
+    files["garbage_png"].write_bytes(b"not a png" * 8)
+    files["usda"] = root / "scenes" / "tile.usda"
+    files["usda"].write_text(USDA, encoding="utf-8")
     requests = runs(root, files)
     for (case, run), request in requests.items():
         folder = root / case / run

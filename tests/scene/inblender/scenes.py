@@ -6,7 +6,8 @@ boxes, UV spheres from vertex lists, with keyframed locations, a stretching shap
 ``bary_*`` properties), lights and an optional world colour.
 """
 
-import bmesh
+import math
+
 import bpy
 from mathutils import Vector
 
@@ -37,14 +38,31 @@ def _box(low, high):
 
 
 def _sphere(name, radius, segments, rings):
-    mesh = bpy.data.meshes.new(name)
-    bm = bmesh.new()
-    bmesh.ops.create_uvsphere(bm, u_segments=segments, v_segments=rings, radius=radius)
-    bm.to_mesh(mesh)
-    bm.free()
-    for polygon in mesh.polygons:
-        polygon.use_smooth = True
-    return mesh
+    """A UV sphere (its poles on z) from vertex lists, so two builds are the same mesh."""
+    vertices = [(0.0, 0.0, radius)]
+    for ring in range(1, rings):
+        theta = math.pi * ring / rings
+        for segment in range(segments):
+            phi = 2 * math.pi * segment / segments
+            vertices.append(
+                (
+                    radius * math.sin(theta) * math.cos(phi),
+                    radius * math.sin(theta) * math.sin(phi),
+                    radius * math.cos(theta),
+                )
+            )
+    vertices.append((0.0, 0.0, -radius))
+    south = len(vertices) - 1
+
+    def at(ring, segment):  # ring 1 .. rings - 1
+        return 1 + (ring - 1) * segments + segment % segments
+
+    faces = [(0, at(1, s), at(1, s + 1)) for s in range(segments)]
+    faces += [
+        (at(r, s), at(r + 1, s), at(r + 1, s + 1), at(r, s + 1)) for r in range(1, rings - 1) for s in range(segments)
+    ]
+    faces += [(at(rings - 1, s), south, at(rings - 1, s + 1)) for s in range(segments)]
+    return _mesh(name, vertices, faces, smooth=True)
 
 
 def _object(scene, spec):
@@ -135,3 +153,21 @@ def build(spec, path):
         scene.world = None
     scene.frame_set(scene.frame_start)
     bpy.ops.wm.save_as_mainfile(filepath=path)
+    stem = path[: -len(".blend")]
+    for kind in spec.get("export", []):
+        _export(kind, f"{stem}.{kind}")
+
+
+def _export(kind, path):
+    if kind == "glb":
+        import numpy
+
+        if not hasattr(numpy, "bool"):  # 3.4's glTF add-on calls numpy.bool
+            numpy.bool = bool
+        bpy.ops.export_scene.gltf(filepath=path, export_format="GLB", export_extras=True, export_cameras=True)
+    elif kind == "obj":
+        bpy.ops.wm.obj_export(filepath=path)
+    elif kind == "fbx":
+        bpy.ops.export_scene.fbx(filepath=path)
+    else:
+        raise ValueError(kind)
