@@ -4,6 +4,7 @@ light change renders only W), --resume, and every error path with its exit code.
 
 from __future__ import annotations
 
+import json
 import os
 import tomllib
 
@@ -235,3 +236,33 @@ def test_blender_addon_zips_the_inside(tmp_path):
     assert all(n.startswith("bary_comp_scene/") and "__pycache__" not in n for n in names)
     r = CliRunner().invoke(APP, ["blender-addon", "-o", str(out)])
     assert r.exit_code == 2 and "--overwrite" in r.output
+
+
+def test_setup_when_ready_does_nothing_and_exits(private_cache):
+    from bary_comp.scene.setup import READY, env_dir, env_python
+
+    env_python(env_dir()).parent.mkdir(parents=True)
+    env_python(env_dir()).write_text("")
+    (env_dir() / READY).write_text("5.0.1\n")
+    r = run("--setup")
+    assert r.exit_code == 0 and f"ready: Blender 5.0.1 in {env_dir()}" in r.output
+
+
+def test_no_scene_is_a_usage_error():
+    r = run()
+    assert r.exit_code == 2 and "give SCENE" in r.output
+
+
+def test_save_recipe_writes_the_scene_recipe_of_the_command_line(tmp_path, shot, fake_scene):
+    from bary_comp.recipe.scene import load_scene_recipe
+
+    scene = fake_scene()
+    saved = tmp_path / "saved.toml"
+    args = shot(scene, "--passes", tmp_path / "p", "--w-samples", "8", "--object", "Floor:reflection=0.3", "-q")
+    assert run(*args, "--save-recipe", saved, "-w", "blur=sigma_px=1").exit_code == 0
+    recipe = load_scene_recipe(saved)
+    assert recipe.scene.w_samples == 8 and recipe.objects["Floor"].reflection == 0.3
+    assert recipe.scene.passes == str(tmp_path / "p") and recipe.chain is not None
+    again = run(saved, "--blender-python", shot(scene)[-1], "-q", "--json")
+    assert again.exit_code == 0, again.output
+    assert json.loads(again.stdout)["scene"]["rendered"] == {}  # the same passes: all in the cache
