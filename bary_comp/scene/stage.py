@@ -8,6 +8,7 @@ any point keeps every frame Blender finished and shows no half-written one.
 
 from __future__ import annotations
 
+import functools
 import os
 import threading
 import time
@@ -317,7 +318,7 @@ def local_renderer(
                     group.request,
                     group.keys,
                     on_frame=on_frame,
-                    on_event=lambda e, seen=seen: on_event(e, seen),
+                    on_event=functools.partial(on_event, seen=seen),
                     cancel=cancel,
                 )
             finally:
