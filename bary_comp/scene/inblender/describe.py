@@ -21,6 +21,7 @@ from . import compat
 from .camera import frame_size
 from .passes import GEOMETRY_TYPES
 
+ADDON_GROUP = "bary_comp"
 _SKIP = {"rna_type", "name", "name_full", "session_uid", "is_evaluated", "original", "users", "tag", "is_runtime_data"}
 
 
@@ -174,7 +175,8 @@ def bary_properties(obj: Any) -> dict[str, Any]:
             continue
         keys = source.keys()  # an ID's custom properties
         for key in keys:
-            if key.startswith("bary_"):
+            # "bary_comp" holds the add-on's property groups, whose values are these very keys
+            if key.startswith("bary_") and key != ADDON_GROUP:
                 found[key] = _value(source[key])
     return found
 
