@@ -263,7 +263,10 @@ def run_script(
     if code == EXIT_BAD_INPUT and result is not None and isinstance(result.get("error"), str):
         frame = result.get("frame") if isinstance(result.get("frame"), int) else None
         path = result.get("path") if isinstance(result.get("path"), str) else None
-        raise InputError(result["error"], path=path, frame=frame)
+        message = result["error"]
+        if path is not None and path in message:  # the script's message names it already
+            path = None
+        raise InputError(message, path=path, frame=frame)
     if code == EXIT_SCRIPT_ERROR:
         result = result or {}
         detail = result.get("detail") if isinstance(result.get("detail"), str) else None

@@ -115,3 +115,13 @@ def test_blender_killed_mid_pass(tmp_path, blender_args):
     kept = frames_kept(tmp_path / "p" / "W")
     assert kept and kept == [f"W.000{f}.exr" for f in range(1, len(kept) + 1)]
     assert not (tmp_path / "p" / "shot.toml").exists()
+
+
+@pytest.mark.parametrize("name", ["broken.blend", "broken.glb"])
+def test_a_scene_blender_cannot_open_is_bad_input(tmp_path, blender_args, name):
+    broken = tmp_path / name
+    broken.write_bytes(b"this is no scene at all\n" * 8)
+    args = [broken, "--t0-painting", SAMPLE / "shadow.png", "--t1-painting", SAMPLE / "lit.png", *blender_args]
+    result = CliRunner().invoke(scene_app(RENDER), ["scene", *map(str, args), "--cache", str(tmp_path / "c")])
+    assert result.exit_code == 2, result.output
+    assert str(broken) in result.output and "Traceback" not in result.output
