@@ -89,17 +89,18 @@ def _math(nodes: Any, links: Any, operation: str, a: Any, b: Any = None, c: Any 
     return node
 
 
-def projected_texture(tree: Any, image: Any, sticky: bool) -> tuple[Any, ProjectionNodes]:
-    """An Image Texture node sampling ``image`` at the projected (u, v), and the nodes to set."""
+def _texture(tree: Any, image: Any, vector: Any) -> Any:
+    texture = tree.nodes.new("ShaderNodeTexImage")
+    texture.image = image
+    texture.interpolation = "Linear"
+    texture.extension = "EXTEND"  # outside the painting's frame (seen in mirrors): its border
+    tree.links.new(vector, texture.inputs["Vector"])
+    return texture
+
+
+def _project(tree: Any, position: Any, coordinates: Any = None) -> tuple[Any, ProjectionNodes]:
+    """The (u, v, 0) socket of a camera-space ``position`` socket (camera.py's formula)."""
     nodes, links = tree.nodes, tree.links
-    if sticky:
-        source = nodes.new("ShaderNodeAttribute")
-        source.attribute_type = "GEOMETRY"
-        source.attribute_name = REST_ATTRIBUTE
-        position, coordinates = source.outputs["Vector"], None
-    else:
-        coordinates = nodes.new("ShaderNodeTexCoord")
-        position = coordinates.outputs["Object"]
     xyz = nodes.new("ShaderNodeSeparateXYZ")
     links.new(position, xyz.inputs[0])
     depth = _math(nodes, links, "MULTIPLY_ADD", xyz.outputs["Z"], -1.0, 0.0)
@@ -110,12 +111,21 @@ def projected_texture(tree: Any, image: Any, sticky: bool) -> tuple[Any, Project
     uv = nodes.new("ShaderNodeCombineXYZ")
     links.new(u.outputs[0], uv.inputs[0])
     links.new(v.outputs[0], uv.inputs[1])
-    texture = nodes.new("ShaderNodeTexImage")
-    texture.image = image
-    texture.interpolation = "Linear"
-    texture.extension = "EXTEND"  # outside the painting's frame (seen in mirrors): its border
-    links.new(uv.outputs[0], texture.inputs["Vector"])
-    return texture, ProjectionNodes(coordinates, depth, u, v)
+    return uv.outputs[0], ProjectionNodes(coordinates, depth, u, v)
+
+
+def projected_texture(tree: Any, image: Any, sticky: bool) -> tuple[Any, ProjectionNodes]:
+    """An Image Texture node sampling ``image`` at the projected (u, v), and the nodes to set."""
+    if sticky:
+        source = tree.nodes.new("ShaderNodeAttribute")
+        source.attribute_type = "GEOMETRY"
+        source.attribute_name = REST_ATTRIBUTE
+        position, coordinates = source.outputs["Vector"], None
+    else:
+        coordinates = tree.nodes.new("ShaderNodeTexCoord")
+        position = coordinates.outputs["Object"]
+    uv, projection = _project(tree, position, coordinates)
+    return _texture(tree, image, uv), projection
 
 
 def _mix(tree: Any, factor: Any, a: Any, b: Any) -> Any:
@@ -189,31 +199,61 @@ def weight_material(name: str, look: Look) -> Any:
     return material
 
 
-def backdrop_world(image: Any | None) -> Any:
-    """The T passes' world: black to every ray, and to camera rays the painting at the pixel
-    (Window coordinates are the pixel's place in the frame), or black without a painting."""
-    world = bpy.data.worlds.new("bary_backdrop")
-    world.use_nodes = True
+@dataclass
+class Backdrop:
+    """The T passes' world and the nodes that follow the render camera."""
+
+    world: Any
+    rows: list[Any]  # Vector Math dot products: a world direction's camera-space x, y, z
+    projection: ProjectionNodes | None
+    in_front: Any  # Math: 1 where the direction is in front of a perspective camera, else 0
+
+    def set(self, params: ViewParams, camera: Any) -> None:
+        if self.projection is None:
+            return
+        rotation = camera.matrix_world.to_3x3().normalized()
+        for index, node in enumerate(self.rows):
+            node.inputs[1].default_value = rotation.col[index]  # the camera's axis in the world
+        self.projection.set(params)
+        self.in_front.inputs[1].default_value = 0.0 if params.ortho else 1.0
+
+
+def backdrop_world(image: Any | None) -> Backdrop:
+    """The T passes' world: the painting as a backdrop at infinity in the render camera's space.
+
+    Camera rays see the painting at their pixel (Window coordinates: the pixel's place in the
+    frame). Other rays (a mirror's, a refraction's) see the painting where their direction
+    projects into a perspective render camera (Generated coordinates are a world ray's direction),
+    clamped to its border outside the frame, and black behind the camera or with an
+    orthographic one; the world lights nothing (it is not sampled as a light). Without a painting
+    (the transparent backdrop) the world is black."""
+    world = compat.black_world("bary_backdrop")
     tree = world.node_tree
-    for node in list(tree.nodes):
-        tree.nodes.remove(node)
-    black = tree.nodes.new("ShaderNodeBackground")
-    black.inputs["Color"].default_value = (0.0, 0.0, 0.0, 1.0)
-    black.inputs["Strength"].default_value = 0.0
-    shader = black.outputs[0]
-    if image is not None:
-        coordinates = tree.nodes.new("ShaderNodeTexCoord")
-        texture = tree.nodes.new("ShaderNodeTexImage")
-        texture.image = image
-        texture.interpolation = "Linear"
-        texture.extension = "EXTEND"
-        tree.links.new(coordinates.outputs["Window"], texture.inputs["Vector"])
-        painting = tree.nodes.new("ShaderNodeBackground")
-        painting.inputs["Strength"].default_value = 1.0
-        tree.links.new(texture.outputs["Color"], painting.inputs["Color"])
-        path = tree.nodes.new("ShaderNodeLightPath")
-        shader = _mix(tree, path.outputs["Is Camera Ray"], shader, painting.outputs[0])
-    output = tree.nodes.new("ShaderNodeOutputWorld")
-    tree.links.new(shader, output.inputs["Surface"])
+    if image is None:
+        compat.world_background_only(world)
+        return Backdrop(world, [], None, None)
+    output = next(n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputWorld")
+    coordinates = tree.nodes.new("ShaderNodeTexCoord")
+    at_pixel = tree.nodes.new("ShaderNodeBackground")
+    tree.links.new(_texture(tree, image, coordinates.outputs["Window"]).outputs["Color"], at_pixel.inputs["Color"])
+    rows = []
+    for _ in range(3):
+        dot = tree.nodes.new("ShaderNodeVectorMath")
+        dot.operation = "DOT_PRODUCT"
+        tree.links.new(coordinates.outputs["Generated"], dot.inputs[0])
+        rows.append(dot)
+    local = tree.nodes.new("ShaderNodeCombineXYZ")
+    for index, dot in enumerate(rows):
+        tree.links.new(dot.outputs["Value"], local.inputs[index])
+    uv, projection = _project(tree, local.outputs[0])
+    behind = _math(tree.nodes, tree.links, "LESS_THAN", rows[2].outputs["Value"], 0.0)  # looking down -Z
+    in_front = _math(tree.nodes, tree.links, "MULTIPLY", behind.outputs[0], 1.0)
+    along = tree.nodes.new("ShaderNodeBackground")
+    tree.links.new(_texture(tree, image, uv).outputs["Color"], along.inputs["Color"])
+    tree.links.new(in_front.outputs[0], along.inputs["Strength"])
+    path = tree.nodes.new("ShaderNodeLightPath")
+    tree.links.new(
+        _mix(tree, path.outputs["Is Camera Ray"], along.outputs[0], at_pixel.outputs[0]), output.inputs["Surface"]
+    )
     compat.world_background_only(world)
-    return world
+    return Backdrop(world, rows, projection, in_front)

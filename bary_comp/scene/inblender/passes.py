@@ -131,6 +131,7 @@ def painting_job(scene: Any, request: Request, spec: PassSpec, image: Any, size:
     (the rest positions written), or None to follow the render camera."""
     assert spec.painting is not None
     projections: list[materials.ProjectionNodes] = []
+    backdrop: list[materials.Backdrop] = []
 
     def prepare(layer: Any) -> None:
         for obj in geometry_objects(scene):
@@ -144,18 +145,24 @@ def painting_job(scene: Any, request: Request, spec: PassSpec, image: Any, size:
                 nodes.set(sticky)
         for light in light_objects(scene):
             light.hide_render = True
-        scene.world = materials.backdrop_world(image if request.backdrop == "painting" else None)
+        backdrop.append(materials.backdrop_world(image if request.backdrop == "painting" else None))
+        scene.world = backdrop[0].world
         scene.render.film_transparent = request.backdrop == "transparent"
 
     def follow_camera(frame: int) -> None:
-        camera = cam.find_camera(scene, request.camera)
+        """The projection (camera mode) and the backdrop (always) follow the render camera."""
+        camera = scene.camera
+        if camera is None:
+            raise SceneError("the scene has no camera at this frame (its camera markers leave none)", frame=frame)
         params = cam.view_params(camera, scene, size)
-        scale = cam.uniform_scale(camera)
-        for nodes in projections:
-            nodes.set(params, camera, scale)
+        backdrop[0].set(params, camera)
+        if sticky is None:
+            scale = cam.uniform_scale(camera)
+            for nodes in projections:
+                nodes.set(params, camera, scale)
 
     alpha = request.backdrop == "transparent"
-    return Job([spec], prepare, {spec.name: None}, [] if sticky is not None else [follow_camera], alpha)
+    return Job([spec], prepare, {spec.name: None}, [follow_camera], alpha)
 
 
 # --- W passes ------------------------------------------------------------------------------

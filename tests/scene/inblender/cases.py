@@ -38,6 +38,15 @@ MIRROR = {
     ],
 }
 
+# --- a mirror floor reflecting the backdrop: the camera looks level, so a reflected ray's
+# direction projects to the pixel mirrored about the horizon (the frame's middle row)
+SKY_CAMERA = geo.Camera((0.0, -6.0, 1.5), (RIGHT, 0.0, 0.0), 96, 54)
+MIRROR_SKY = {
+    "resolution": [96, 54],
+    "cameras": [{"name": "Camera", "location": SKY_CAMERA.location, "rotation": SKY_CAMERA.rotation}],
+    "objects": [{"name": "Floor", "kind": "plane", "size": [1000, 1000]}],
+}
+
 # --- a Lambertian sphere under a sun of strength pi, seen by an orthographic camera
 SPHERE_CAMERA = geo.Camera((0.0, -5.0, 0.0), (RIGHT, 0.0, 0.0), 64, 64, ortho_scale=2.4)
 SUN_TOWARDS = tuple(np.array([0.4, -0.8, 0.45]) / np.linalg.norm([0.4, -0.8, 0.45]))
@@ -164,6 +173,7 @@ LIGHTS_RELIT = {**LIGHTS, "lights": [{**LIGHTS["lights"][0], "strength": 3.0}, L
 LIGHTS_MOVED = {**LIGHTS, "objects": [{**LIGHTS["objects"][0], "location": [0, 0, 1.2]}, LIGHTS["objects"][1]]}
 
 SCENES = {
+    "mirror_sky": MIRROR_SKY,
     "lights_relit": LIGHTS_RELIT,
     "lights_moved": LIGHTS_MOVED,
     "mirror": MIRROR,
@@ -278,6 +288,13 @@ def runs(root: Path, files: dict[str, Path]) -> dict[tuple[str, str], dict]:
             t0,
             {"T0": painting("mirror")},
             objects={"Floor": {"fresnel": True, "ior": 1.33}},
+        ),
+        ("mirror", "sky"): _request(
+            scene("mirror_sky"),
+            out("mirror", "sky"),
+            t0,
+            {"T0": painting("mirror")},
+            objects={"Floor": {"reflection": 1.0}},
         ),
         ("sphere", "W"): _request(
             scene("sphere"), out("sphere", "W"), [_w("W")], {}, objects={"Ball": {"colour": list(SPHERE_COLOUR)}}

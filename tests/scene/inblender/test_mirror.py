@@ -79,3 +79,16 @@ def test_fresnel_weighs_the_mirror_by_fresnels_term(rendered, ior):
     got = rendered.image("mirror", "fresnel", "T0", 1)
     error = np.abs(got - expected)[compare]
     assert error.max() < TOLERANCE, f"{rendered.blender.name}: max error {error.max():.4f}"
+
+
+def test_a_mirror_reflects_the_backdrop_at_infinity(rendered):
+    """Where no proxy is, the painting is a backdrop at infinity in the camera's space: camera
+    rays see it at their pixel, the floor's mirrored rays where their direction projects, which
+    for a level camera is the pixel mirrored about the horizon."""
+    painting = cases.paintings()["mirror"]
+    u, v = cases.SKY_CAMERA.pixel_uv()
+    got = rendered.image("mirror", "sky", "T0", 1)
+    middle = got.shape[0] // 2
+    sky, floor = slice(0, middle - 1), slice(middle + 1, None)
+    assert np.abs(got[sky] - geo.sample(painting, u, v)[sky]).max() < TOLERANCE
+    assert np.abs(got[floor] - geo.sample(painting, u, 1 - v)[floor]).max() < TOLERANCE
