@@ -303,6 +303,7 @@ def _run(ctx: typer.Context, args: Namespace, params: Sequence[Param]) -> None:
             frames=frames,
             recipe=source if source.lower().endswith(".toml") else None,
         )
+        _check_light_filters(light_chains, job)
         if output is not None:
             inputs = [options.scene, *(p.path for p in job.paintings.values())]
             _check_output(output, job.frames, render, inputs)
@@ -353,6 +354,20 @@ def _run(ctx: typer.Context, args: Namespace, params: Sequence[Param]) -> None:
         import json
 
         typer.echo(json.dumps(report, indent=2))
+
+
+def _check_light_filters(chains, job) -> None:
+    """``--light-filter`` names lights of ``--lights separate`` (by their pass names)."""
+    from bary_comp.errors import UsageError
+
+    if not chains:
+        return
+    lights = [p.light for p in job.passes if p.kind == "weight" and p.light is not None]
+    if not lights:
+        raise UsageError("--light-filter gives a light its own W chain: it needs --lights separate")
+    for name in chains:
+        if name not in lights:
+            raise UsageError(f"--light-filter: no light named {name!r}; the lights are {', '.join(lights)}")
 
 
 def _merge_objects(recipe_objects, cli_objects):

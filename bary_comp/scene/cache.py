@@ -12,7 +12,8 @@ frames whose digests agree (a still camera over still proxies) share one render.
 Layout of the folder (the user cache folder's ``bary-comp/scene-cache``, or ``--cache DIR``):
 ``frames/ab/<key>.exr`` the frames, ``describe/<key>.json`` scene descriptions, ``shots/`` the
 passes folders of runs without ``--passes``, ``logs/`` Blender's output of failed runs, and
-``.bctmp-PID-N/`` the folders Blender renders into before each frame is moved into place.
+``staging/HOST/.bctmp-PID-N/`` the folders Blender renders into before each frame is moved into
+place (per machine, so a farm's nodes can share the cache).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import hashlib
 import json
 import os
 import shutil
+import socket
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -103,7 +105,14 @@ class Cache:
             self.root.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise RenderError(f"cannot make the scene cache folder ({exc.strerror or exc})", path=self.root) from None
-        remove_stale(str(self.root))  # what a killed run left
+        # Blender renders into folders of this machine's own (a shared cache serves a farm): only
+        # those of this machine's dead processes are removed, never another machine's in use.
+        self.stage_root = self.root / "staging" / (socket.gethostname() or "localhost")
+        try:
+            self.stage_root.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise RenderError(f"cannot make the scene cache folder ({exc.strerror or exc})", path=self.root) from None
+        remove_stale(str(self.stage_root))  # what a killed run left
 
     @property
     def logs(self) -> Path:
@@ -128,7 +137,7 @@ class Cache:
     def staging(self) -> Path:
         """A new folder for Blender to render into, removed by :func:`release` (or by the next
         run, if this one is killed)."""
-        folder = Path(temp_path_for(str(self.root / "render")))
+        folder = Path(temp_path_for(str(self.stage_root / "render")))
         folder.mkdir()
         return folder
 

@@ -145,11 +145,15 @@ def test_frames_are_placed_by_a_hard_link_never_half_written(tmp_path):
     assert [p.name for p in dest.parent.iterdir()] == ["T0.0001.exr"]  # no temporary folder left
 
 
-def test_a_killed_runs_staging_folder_is_removed_by_the_next_run(tmp_path):
+def test_a_killed_runs_staging_folder_is_removed_by_the_next_run_on_its_machine(tmp_path):
+    import socket
+
     root = tmp_path / "cache"
-    root.mkdir()
-    stale = root / ".bctmp-999999999-0"  # a process id no process has
-    (stale / "render" / "W").mkdir(parents=True)
-    (stale / "render" / "W" / ".W.0001.tmp.exr").write_bytes(b"half")
+    here, there = root / "staging" / socket.gethostname(), root / "staging" / "another-node"
+    for machine in (here, there):
+        stale = machine / ".bctmp-999999999-0"  # a process id no process here has
+        (stale / "render" / "W").mkdir(parents=True)
+        (stale / "render" / "W" / ".W.0001.tmp.exr").write_bytes(b"half")
     Cache(root)
-    assert not stale.exists()
+    assert not (here / ".bctmp-999999999-0").exists()
+    assert (there / ".bctmp-999999999-0").exists()  # another node's, maybe rendering now

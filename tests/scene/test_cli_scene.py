@@ -169,6 +169,11 @@ def test_the_scripts_errors(tmp_path, shot, fake_scene):
         (("--resolution", "100x100"), "T0 painting: 16x8 is not the camera's aspect (100x100"),
         (("--resolution", "100"), "--resolution: give WIDTHxHEIGHT"),
         (("--light-painting", "sun=x.png"), "T1_sun painting: no such file"),
+        (("--light-filter", "key=blur"), "--light-filter gives a light its own W chain: it needs --lights separate"),
+        (
+            ("--lights", "separate", "--light-filter", "sun=blur"),
+            "--light-filter: no light named 'sun'; the lights are key",
+        ),
     ],
 )
 def test_bad_input_is_exit_2_and_names_it(shot, fake_scene, tmp_path, args, message):

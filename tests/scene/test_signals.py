@@ -78,8 +78,8 @@ def test_blender_killed_mid_pass(tmp_path, slow_shot):
     assert frames_kept(tmp_path / "p" / "W") == ["W.0001.exr"]
     assert frames_kept(tmp_path / "p" / "T0") == [f"T0.000{f}.exr" for f in (1, 2, 3)]
     assert not (tmp_path / "p" / "shot.toml").exists()
-    cache = tmp_path / "xdg" / "bary-comp" / "scene-cache"
-    assert not [n for n in os.listdir(cache) if n.startswith(".bctmp-")]  # its staging folder went with it
+    staging = tmp_path / "xdg" / "bary-comp" / "scene-cache" / "staging"
+    assert [p for p in staging.rglob("*") if p.is_file()] == []  # its staging folder went with it
 
 
 def test_ctrl_c_stops_blender_and_keeps_the_finished_frames(tmp_path, slow_shot):
