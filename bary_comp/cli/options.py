@@ -471,3 +471,9 @@ SCENE = (
         metavar="OPTION",
     ),
 )
+
+# bary-comp blender-addon
+ADDON = (
+    opt("output", Path, REQUIRED, "The add-on's zip file.", "-o", "--output", show_default=False),
+    opt("overwrite", bool, False, "Replace an existing file."),
+)

@@ -19,8 +19,8 @@ from typing import Any
 import typer
 
 from bary_comp.cli.options import (
+    ADDON,
     APP_SETTINGS,
-    REQUIRED,
     SCENE,
     SCENE_ARG,
     SCENE_OUTPUT,
@@ -29,7 +29,6 @@ from bary_comp.cli.options import (
     build_chain,
     command,
     fail,
-    opt,
     render_options,
 )
 from bary_comp.cli.running import Cancel, PassProgress, composite, install_signals, restore_signals
@@ -427,12 +426,7 @@ def scene_app(render_params: Sequence[Param]) -> typer.Typer:
     app.command("scene", epilog=EPILOG)(_with_context(params, scene_command))
 
     @app.command("blender-addon")
-    @command(
-        [
-            opt("output", Path, REQUIRED, "The add-on's zip file.", "-o", "--output", show_default=False),
-            opt("overwrite", bool, False, "Replace an existing file."),
-        ]
-    )
+    @command(ADDON)
     def addon_command(args: Namespace) -> None:
         """Write the scene stage as a Blender add-on (a zip: Edit > Preferences > Add-ons > Install):
         a panel in the 3D view for the paintings, each object's k_s, t, eta and colour, the passes,
