@@ -101,7 +101,12 @@ def bpy_python() -> str:
     if is_ready(env_dir()):
         return str(env_python(env_dir()))
     if os.environ.get("CI"):
-        python, _ = setup()
+        from bary_comp.errors import BaryCompError
+
+        try:
+            python, _ = setup(report=lambda line: print(f"bary-comp scene --setup: {line}"))
+        except BaryCompError as exc:
+            unavailable(f"bary-comp scene --setup failed: {exc}")
         return str(python)
     unavailable(f"no bpy wheel environment: run bary-comp scene --setup, or set ${BPY_PYTHON_ENV}")
     raise AssertionError("unreachable")
