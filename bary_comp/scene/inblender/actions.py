@@ -39,13 +39,13 @@ def run_render(request: Request) -> dict[str, Any]:
     }
     sticky = passes.write_rest_positions(scene, request, size) if request.projection.mode == "sticky" else None
     weights = [spec for spec in request.passes if spec.kind == "weight"]
-    # the W jobs first take the scene's lights and world as they are, before a T pass hides them
-    weight_jobs = passes.weight_jobs(scene, request, weights) if weights else []
-    jobs = [
+    # the W jobs render first, with the scene's lights and world as they are: a T pass hides the
+    # lights, and Blender 3.4 does not see a light inside a collection instance shown again
+    jobs = (passes.weight_jobs(scene, request, weights) if weights else []) + [
         passes.painting_job(scene, request, spec, images[spec.painting], size, sticky)
         for spec in request.passes
         if spec.kind == "painting" and spec.painting is not None
-    ] + weight_jobs
+    ]
     assert request.output_dir is not None
     try:
         os.makedirs(request.output_dir, exist_ok=True)

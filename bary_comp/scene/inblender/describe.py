@@ -19,7 +19,7 @@ import bpy
 
 from . import compat
 from .camera import frame_size
-from .passes import GEOMETRY_TYPES
+from .passes import GEOMETRY_TYPES, geometry_objects, light_objects
 
 ADDON_GROUP = "bary_comp"
 _SKIP = {"rna_type", "name", "name_full", "session_uid", "is_evaluated", "original", "users", "tag", "is_runtime_data"}
@@ -110,11 +110,9 @@ def frame_digests(scene: Any, frame: int) -> tuple[str, str]:
     depsgraph = bpy.context.evaluated_depsgraph_get()
     geometry, lighting = hashlib.sha256(), hashlib.sha256()
     render = scene.render
-    geometry.update(
-        repr(
-            (frame_size(scene), render.pixel_aspect_x, render.pixel_aspect_y, scene.camera and scene.camera.name)
-        ).encode()
-    )
+    view = (frame_size(scene), render.pixel_aspect_x, render.pixel_aspect_y, scene.camera and scene.camera.name)
+    blur = (render.use_motion_blur, getattr(render, "motion_blur_shutter", None))
+    geometry.update(repr((view, blur)).encode())
     meshes: dict[str, str] = {}
     items: list[tuple[Any, ...]] = []
     for instance in depsgraph.object_instances:
@@ -184,14 +182,8 @@ def bary_properties(obj: Any) -> dict[str, Any]:
 def describe(scene: Any, frames: list[int] | None) -> dict[str, Any]:
     """The describe result of docs/scene-protocol.md (less ``files``, which main adds)."""
     render = scene.render
-    objects = [
-        {"name": o.name, "type": o.type, "properties": bary_properties(o)}
-        for o in sorted(scene.objects, key=lambda o: o.name)
-        if o.type in GEOMETRY_TYPES
-    ]
-    lights = [
-        {"name": o.name, "type": o.data.type} for o in sorted(scene.objects, key=lambda o: o.name) if o.type == "LIGHT"
-    ]
+    objects = [{"name": o.name, "type": o.type, "properties": bary_properties(o)} for o in geometry_objects(scene)]
+    lights = [{"name": o.name, "type": o.data.type} for o in light_objects(scene)]
     cameras = sorted(o.name for o in scene.objects if o.type == "CAMERA")
     frames = list(range(scene.frame_start, scene.frame_end + 1)) if frames is None else frames
     geometry, lighting = {}, {}

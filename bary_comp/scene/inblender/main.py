@@ -12,6 +12,7 @@ bary-comp's source tree and from the add-on's zip.
 """
 
 import importlib.util
+import json
 import os
 import sys
 import traceback
@@ -41,17 +42,29 @@ def _package():
     return sys.modules[PACKAGE]
 
 
+def _failed(path: str, message: str, detail: str) -> None:
+    """A result written without the package (which could not be loaded)."""
+    result = {"protocol": 1, "ok": False, "error": message, "path": None, "object": None, "frame": None}
+    with open(path, "w", encoding="utf-8") as handle:
+        json.dump({**result, "detail": detail}, handle)
+
+
 def main(argv: list[str]) -> int:
     args = _arguments(argv)
     if "request" not in args or "result" not in args:
         sys.stderr.write("usage: main.py --request REQUEST.json --result RESULT.json\n")
         return 2
-    _package()
-    errors = importlib.import_module(PACKAGE + ".errors")
-    protocol = importlib.import_module(PACKAGE + ".protocol")
+    try:
+        _package()
+        errors = importlib.import_module(PACKAGE + ".errors")
+        protocol = importlib.import_module(PACKAGE + ".protocol")
+        actions = importlib.import_module(PACKAGE + ".actions")
+    except Exception as exc:  # noqa: BLE001 - an installation that cannot load is reported too
+        _failed(args["result"], f"the scene script cannot load: {type(exc).__name__}: {exc}", traceback.format_exc())
+        return 3
     try:
         request = protocol.read_request(args["request"])
-        result = importlib.import_module(PACKAGE + ".actions").run(request)
+        result = actions.run(request)
         protocol.write_result(args["result"], result)
         return errors.EXIT_DONE
     except errors.SceneError as exc:

@@ -38,12 +38,33 @@ class Job:
     alpha: bool = False
 
 
+def scene_objects(scene: Any) -> list[Any]:
+    """The scene's objects and those it draws through instances (collection instances, particle
+    systems), whose materials and lights the passes must set up too."""
+    found: dict[str, Any] = {}
+    stack = list(scene.objects)
+    while stack:
+        obj = stack.pop()
+        if obj.name_full in found:
+            continue
+        found[obj.name_full] = obj
+        if obj.instance_type == "COLLECTION" and obj.instance_collection is not None:
+            stack.extend(obj.instance_collection.all_objects)
+        for system in getattr(obj, "particle_systems", ()):
+            settings = system.settings
+            if settings.instance_object is not None:
+                stack.append(settings.instance_object)
+            if settings.instance_collection is not None:
+                stack.extend(settings.instance_collection.all_objects)
+    return sorted(found.values(), key=lambda o: o.name_full)
+
+
 def geometry_objects(scene: Any) -> list[Any]:
-    return [o for o in scene.objects if o.type in GEOMETRY_TYPES]
+    return [o for o in scene_objects(scene) if o.type in GEOMETRY_TYPES]
 
 
 def light_objects(scene: Any) -> list[Any]:
-    return [o for o in scene.objects if o.type == "LIGHT"]
+    return [o for o in scene_objects(scene) if o.type == "LIGHT"]
 
 
 def check_objects(scene: Any, request: Request) -> None:

@@ -145,6 +145,29 @@ STICKY = {
     ],
 }
 
+# --- objects drawn through a collection instance: an emitting tile with an area light over it,
+# in a collection outside the scene, instanced twice; the T pass replaces their look all the same
+INSTANCED = {
+    "resolution": [64, 64],
+    "cameras": [{"name": "Camera", "location": (0, 0, 10), "rotation": (0, 0, 0), "ortho_scale": 4.0}],
+    "objects": [
+        {"name": "Ground", "kind": "plane", "size": [4, 4]},
+        {
+            "name": "Tile",
+            "kind": "plane",
+            "size": [0.8, 0.8],
+            "location": [0, 0, 0.5],
+            "collection": "Props",
+            "emission": [5, 0, 0],
+        },
+    ],
+    "lights": [{"name": "lamp", "type": "AREA", "strength": 500.0, "location": (0, 0, 2), "collection": "Props"}],
+    "instances": [
+        {"name": "Props A", "collection": "Props", "location": [-1, 0, 0]},
+        {"name": "Props B", "collection": "Props", "location": [1, 0.5, 0]},
+    ],
+}
+
 # --- other scene formats, and a scene without a camera
 FORMATS = {**MIRROR, "export": ["glb", "obj", "fbx"]}
 NO_CAMERA = {"resolution": [32, 18], "objects": [{"name": "Floor", "kind": "plane", "size": [4, 4]}]}
@@ -173,6 +196,7 @@ LIGHTS_RELIT = {**LIGHTS, "lights": [{**LIGHTS["lights"][0], "strength": 3.0}, L
 LIGHTS_MOVED = {**LIGHTS, "objects": [{**LIGHTS["objects"][0], "location": [0, 0, 1.2]}, LIGHTS["objects"][1]]}
 
 SCENES = {
+    "instanced": INSTANCED,
     "mirror_sky": MIRROR_SKY,
     "lights_relit": LIGHTS_RELIT,
     "lights_moved": LIGHTS_MOVED,
@@ -295,6 +319,13 @@ def runs(root: Path, files: dict[str, Path]) -> dict[tuple[str, str], dict]:
             t0,
             {"T0": painting("mirror")},
             objects={"Floor": {"reflection": 1.0}},
+        ),
+        ("instanced", "T0"): _request(
+            scene("instanced"),
+            out("instanced", "T0"),
+            [_t("T0"), _w("W")],
+            {"T0": painting("sticky")},
+            objects={"Ground": {"reflection": 0.5}},
         ),
         ("sphere", "W"): _request(
             scene("sphere"), out("sphere", "W"), [_w("W")], {}, objects={"Ball": {"colour": list(SPHERE_COLOUR)}}

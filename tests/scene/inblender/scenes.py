@@ -76,7 +76,16 @@ def _object(scene, spec):
     else:
         raise ValueError(kind)
     obj = bpy.data.objects.new(spec["name"], mesh)
-    scene.collection.objects.link(obj)
+    _collection(scene, spec.get("collection")).objects.link(obj)
+    if "emission" in spec:  # a material of its own, which the passes must replace
+        material = bpy.data.materials.new(spec["name"] + " material")
+        material.use_nodes = True
+        tree = material.node_tree
+        emission = tree.nodes.new("ShaderNodeEmission")
+        emission.inputs["Color"].default_value = (*spec["emission"], 1.0)
+        output = next(n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputMaterial")
+        tree.links.new(emission.outputs[0], output.inputs["Surface"])
+        mesh.materials.append(material)
     obj.location = spec.get("location", (0, 0, 0))
     obj.rotation_euler = spec.get("rotation", (0, 0, 0))
     for key, value in spec.get("properties", {}).items():
@@ -94,6 +103,21 @@ def _object(scene, spec):
             shape.value = value
             shape.keyframe_insert("value", frame=frame)
     return obj
+
+
+def _collection(scene, name):
+    """The scene's own collection, or a collection of that name outside the scene (instanced)."""
+    if name is None:
+        return scene.collection
+    return bpy.data.collections.get(name) or bpy.data.collections.new(name)
+
+
+def _instance(scene, spec):
+    empty = bpy.data.objects.new(spec["name"], None)
+    empty.instance_type = "COLLECTION"
+    empty.instance_collection = _collection(scene, spec["collection"])
+    empty.location = spec.get("location", (0, 0, 0))
+    scene.collection.objects.link(empty)
 
 
 def _camera(scene, spec):
@@ -123,7 +147,7 @@ def _light(scene, spec):
     else:
         data.shadow_soft_size = spec.get("radius", 0.0)
     obj = bpy.data.objects.new(spec["name"], data)
-    scene.collection.objects.link(obj)
+    _collection(scene, spec.get("collection")).objects.link(obj)
     if "towards" in spec:  # a sun shines down its -Z: its +Z points at the light
         obj.rotation_euler = Vector(spec["towards"]).to_track_quat("Z", "Y").to_euler()
     obj.location = spec.get("location", (0, 0, 10))
@@ -141,6 +165,8 @@ def build(spec, path):
         _object(scene, obj)
     for light in spec.get("lights", []):
         _light(scene, light)
+    for instance in spec.get("instances", []):
+        _instance(scene, instance)
     world = spec.get("world")
     if world is not None:
         data = bpy.data.worlds.new("World")

@@ -68,15 +68,15 @@ def test_a_render_writes_its_frames_with_events(rendered, tmp_path):
     proc = subprocess.run(command, capture_output=True, text=True, timeout=240, env=environment())
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     result = json.loads(Path(result_path).read_text(encoding="utf-8"))
-    assert result == {"protocol": 1, "ok": True, "blender": result["blender"], "written": {"T0": [2, 1], "W": [2, 1]}}
+    assert result == {"protocol": 1, "ok": True, "blender": result["blender"], "written": {"W": [2, 1], "T0": [2, 1]}}
     seen = events(proc.stdout)
     assert [(e["event"], e["pass"], e.get("frame")) for e in seen] == [
-        ("pass", "T0", None),
-        ("frame", "T0", 2),
-        ("frame", "T0", 1),
         ("pass", "W", None),
         ("frame", "W", 2),
         ("frame", "W", 1),
+        ("pass", "T0", None),
+        ("frame", "T0", 2),
+        ("frame", "T0", 1),
     ]
     assert all(e["frames"] == 2 for e in seen if e["event"] == "pass")
     assert all(e["seconds"] > 0 for e in seen if e["event"] == "frame")

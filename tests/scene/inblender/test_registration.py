@@ -71,3 +71,18 @@ def test_a_transparent_backdrop_leaves_uncovered_pixels_clear(rendered):
     far = far_from_edges(painting.shape, cases.REG_CELL, 1.0)
     assert np.abs(got[..., :3] - painting)[covered & far].max() < 0.01
     assert np.all(got[alpha == 0] == 0)
+
+
+def test_instanced_objects_and_lights_are_set_up_too(rendered):
+    """Objects and lights drawn through collection instances (outside the scene's own objects)
+    emit the projected painting in T, their own emitting material and their area light gone (the
+    ground's mirror would show the light)."""
+    painting = cases.paintings()["sticky"]
+    got = rendered.image("instanced", "T0", "T0", 1)
+    tiles = np.zeros(got.shape[:2], bool)
+    for cx, cy in ((-1, 0), (1, 0.5)):  # the tiles, 0.8 wide, seen from above at 16 px per unit
+        c0, c1 = int(np.ceil((cx - 0.4 + 2) * 16)) + 1, int((cx + 0.4 + 2) * 16) - 1
+        r0, r1 = int(np.ceil((2 - cy - 0.4) * 16)) + 1, int((2 - cy + 0.4) * 16) - 1
+        tiles[r0:r1, c0:c1] = True
+    assert np.abs(got - painting)[tiles].max() < 0.01  # the tiles emit the painting, not red
+    assert got[..., 0].max() < 1.0  # nothing of the red emission (5.0) anywhere
