@@ -53,7 +53,18 @@ def run_render(request: Request) -> dict[str, Any]:
         raise SceneError(f"cannot make the output folder: {exc.strerror}", path=request.output_dir) from None
     written: dict[str, list[int]] = {}
     for job in jobs:
-        render.render_job(scene, job, frames, request.output_dir, written, camera if request.camera else None)
+        own = [f for f in frames if f in job.frames] if job.frames is not None else frames
+        if job.frames is not None and len(own) != len(set(job.frames)):
+            raise SceneError(f"pass {job.passes[0].name}: its frames are not all among the frames rendered ({frames})")
+        render.render_job(
+            scene,
+            job,
+            own,
+            request.output_dir,
+            written,
+            samples=request.render.samples,
+            camera=camera if request.camera else None,
+        )
     return {"ok": True, "blender": describing.compat.VERSION_STRING, "written": written}
 
 

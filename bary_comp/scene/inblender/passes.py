@@ -37,6 +37,15 @@ class Job:
     per_frame: list[Callable[[int], None]] = field(default_factory=list)
     alpha: bool = False
 
+    @property
+    def samples(self) -> int | None:
+        """The passes' own samples (a job's passes share them), or None: the request's."""
+        return self.passes[0].samples
+
+    @property
+    def frames(self) -> tuple[int, ...] | None:
+        return self.passes[0].frames
+
 
 def scene_objects(scene: Any) -> list[Any]:
     """The scene's objects and those it draws through instances (collection instances, particle
@@ -208,17 +217,24 @@ def weight_jobs(scene: Any, request: Request, specs: list[PassSpec]) -> list[Job
         groups = {light.name: f"bary_L{index}" for index, light in enumerate(lights)}
 
         def prepare(layer: Any) -> None:
-            nonlocal world
             _weight_scene(scene, request, world, hidden)
+            existing = {group.name for group in layer.lightgroups}
             for light in lights:
-                groups[light.name] = compat.add_light_group(layer, groups[light.name])
+                if groups[light.name] not in existing:
+                    compat.add_light_group(layer, groups[light.name])
                 _editable(light).lightgroup = groups[light.name]
-            group = compat.add_light_group(layer, WORLD_GROUP)  # empty without a world: W_world is black
+            if WORLD_GROUP not in existing:
+                compat.add_light_group(layer, WORLD_GROUP)  # empty without a world: W_world is black
             if world is not None:
-                world.lightgroup = group
+                world.lightgroup = WORLD_GROUP
 
-        sources = {spec.name: _group_names(spec, lights, groups) for spec in specs}
-        return [Job(list(specs), prepare, sources)]
+        # one render per set of samples and frames, every W pass of the set from its samples
+        sets: dict[tuple[Any, Any], list[PassSpec]] = {}
+        for spec in specs:
+            sets.setdefault((spec.samples, spec.frames), []).append(spec)
+        return [
+            Job(group, prepare, {s.name: _group_names(s, lights, groups) for s in group}) for group in sets.values()
+        ]
     jobs = []
     for spec in specs:
         wanted = {light.name for light in lights} if spec.lights is None else set(spec.lights)

@@ -68,6 +68,8 @@ class PassSpec:
     painting: str | None = None  # painting: the key in Request.paintings
     lights: tuple[str, ...] | None = None  # weight: light object names; None: every light
     world: bool = True  # weight: the world's light too
+    samples: int | None = None  # over render.samples
+    frames: tuple[int, ...] | None = None  # a subset of the request's frames, over them
 
 
 @dataclass(frozen=True)
@@ -169,12 +171,22 @@ def _pass(table: Any, paintings: dict[str, Painting]) -> PassSpec:
     lights = table.get("lights")
     if lights is not None and not (isinstance(lights, list) and all(isinstance(x, str) for x in lights)):
         raise _bad(f"passes.{name}.lights must be null or a list of light names")
+    samples = _get(table, "samples", int, f"passes.{name}.", None)
+    if samples is not None and samples < 1:
+        raise _bad(f"passes.{name}.samples must be >= 1, not {samples}")
+    frames = table.get("frames")
+    if frames is not None and not (
+        isinstance(frames, list) and frames and all(isinstance(f, int) and not isinstance(f, bool) for f in frames)
+    ):
+        raise _bad(f"passes.{name}.frames must be null or a list of frame numbers, not {frames!r}")
     return PassSpec(
         name=name,
         kind=kind,
         painting=painting,
         lights=None if lights is None else tuple(lights),
         world=_get(table, "world", bool, f"passes.{name}.", True),
+        samples=samples,
+        frames=None if frames is None else tuple(frames),
     )
 
 
@@ -230,6 +242,9 @@ def parse_request(data: Any) -> Request:
     )
     if action == "render" and (not request.output_dir or not passes):
         raise _bad("a render needs output.dir and at least one pass")
+    for spec in passes:
+        if spec.frames is not None and request.frames is not None and not set(spec.frames) <= set(request.frames):
+            raise _bad(f"passes.{spec.name}.frames names frames the request's frames have not")
     return request
 
 

@@ -103,12 +103,22 @@ def _written_temp(folder: str, name: str) -> str:
 
 
 def render_job(
-    scene: Any, job: Job, frames: list[int], output_dir: str, written: dict[str, list[int]], camera: Any = None
+    scene: Any,
+    job: Job,
+    frames: list[int],
+    output_dir: str,
+    written: dict[str, list[int]],
+    *,
+    samples: int,
+    camera: Any = None,
 ) -> None:
-    """Render ``job`` at each frame through ``camera`` (None: the scene's, markers included);
-    every pass's file renamed into place, with its events."""
+    """Render ``job`` at each frame through ``camera`` (None: the scene's, markers included), at
+    its passes' own samples or ``samples``; every pass's file renamed into place, with its events."""
     layer = scene.view_layers[0]
     job.prepare(layer)
+    samples = job.samples if job.samples is not None else samples
+    scene.cycles.samples = samples
+    scene.eevee.taa_render_samples = samples
     nodes = _compositor(scene, job, output_dir)
     for spec in job.passes:
         emit("pass", **{"pass": spec.name, "frames": len(frames)})

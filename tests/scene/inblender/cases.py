@@ -344,6 +344,19 @@ def runs(root: Path, files: dict[str, Path]) -> dict[tuple[str, str], dict]:
             objects={"Floor": {"reflection": 0.3}},
             render={"samples": 16, "pixel_filter_px": 1.5},
         ),
+        ("lights", "own"): _request(
+            scene("lights"),
+            out("lights", "own"),
+            [
+                {**_t("T0"), "frames": [1], "samples": 2},
+                {**_w("W"), "samples": 8},
+                {**_w("W_key", ["key"], False), "samples": 8},
+                {**_w("W_fill", ["fill lamp"], False), "samples": 2, "frames": [2]},
+            ],
+            {"T0": painting("slab")},
+            frames=[1, 2],
+            render={"pixel_filter_px": 1.5},  # as the parts run's, whose noise the test compares
+        ),
         ("registration", "perspective"): _request(
             scene("registration"),
             out("registration", "perspective"),

@@ -68,3 +68,24 @@ def test_a_coloured_light_gives_coloured_parts(rendered):
     lit = fill[..., 2] > 0.05
     ratio = fill[lit][:, 0] / fill[lit][:, 2]
     assert np.allclose(ratio, 0.5, atol=0.01)
+
+
+def test_passes_have_their_own_samples_and_frames(rendered):
+    """One request: T0 on frame 1 only, W and W_key at 8 spp on both frames (one render: W_key is
+    a light group of it), W_fill at 2 spp on frame 2 (a render of its own)."""
+    result = rendered.result("lights", "own")
+    assert rendered.code("lights", "own") == 0, result
+    assert result["written"] == {"W": [1, 2], "W_key": [1, 2], "W_fill": [2], "T0": [1]}
+    out = rendered.folder("lights", "own") / "out"
+    assert sorted(p.name for p in out.rglob("*.exr")) == [
+        "T0.0001.exr",
+        "W.0001.exr",
+        "W.0002.exr",
+        "W_fill.0002.exr",
+        "W_key.0001.exr",
+        "W_key.0002.exr",
+    ]
+    # fewer samples, more noise: W_fill at 2 spp against the same light in the 16 spp parts render
+    fill_2, fill_16 = rendered.image("lights", "own", "W_fill", 2), rendered.image("lights", "parts", "W_fill", 1)
+    rough = lambda image: np.abs(np.diff(image, axis=1)).mean()  # noqa: E731
+    assert rough(fill_2) > 1.3 * rough(fill_16)
