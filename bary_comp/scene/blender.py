@@ -19,7 +19,7 @@ import subprocess
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -135,10 +135,15 @@ def stop_all() -> None:
 class Tracker:
     """Which pass and frame Blender is on, from its events, for a crash's message."""
 
-    def __init__(self, frames: Sequence[int]):
-        self.frames = list(frames)
+    def __init__(self, frames: Mapping[str, Sequence[int]]):
+        self.frames = {name: list(fs) for name, fs in frames.items()}  # each pass's, in order
         self.passes: list[str] = []  # announced, in order (the passes of one render come together)
         self.done: dict[str, set[int]] = {}
+
+    @classmethod
+    def of(cls, request: Mapping[str, Any]) -> Tracker:
+        every = request.get("frames") or []
+        return cls({p["name"]: p.get("frames", every) for p in request.get("passes") or [] if "name" in p})
 
     def see(self, event: dict[str, Any]) -> None:
         name = event.get("pass")
@@ -151,11 +156,11 @@ class Tracker:
 
     def where(self) -> str:
         """The pass with the fewest frames done (the first announced of those), and its next frame."""
-        unfinished = [p for p in self.passes if len(self.done.get(p, ())) < len(self.frames)]
+        unfinished = [p for p in self.passes if len(self.done.get(p, ())) < len(self.frames.get(p, ()))]
         if not unfinished:
             return "while loading the scene" if not self.passes else "after its last frame"
         current = min(unfinished, key=lambda p: len(self.done.get(p, ())))
-        frame = next(f for f in self.frames if f not in self.done.get(current, set()))
+        frame = next(f for f in self.frames[current] if f not in self.done.get(current, set()))
         return f"while rendering pass {current} frame {frame}"
 
 
@@ -212,7 +217,7 @@ def run_script(
     request_path.write_text(json.dumps(request, indent=1), encoding="utf-8")
     with contextlib.suppress(FileNotFoundError):
         result_path.unlink()
-    tracker = Tracker(request.get("frames") or [])
+    tracker = Tracker.of(request)
     output: deque[str] = deque(maxlen=KEPT_LINES)
     start = time.perf_counter()
     try:

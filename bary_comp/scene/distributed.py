@@ -39,9 +39,14 @@ def split(group: RenderGroup, parts: int) -> list[RenderGroup]:
     size = max(1, -(-len(frames) // max(1, parts)))
     out = []
     for i in range(0, len(frames), size):
-        chunk = frames[i : i + size]
-        keys = {item: key for item, key in group.keys.items() if item[1] in set(chunk)}
-        out.append(RenderGroup({**group.request, "frames": chunk}, keys))
+        chunk = set(frames[i : i + size])
+        passes = []
+        for entry in group.request["passes"]:
+            own = [f for f in entry.get("frames", frames) if f in chunk]
+            if own:
+                passes.append({**entry, "frames": own})
+        keys = {item: key for item, key in group.keys.items() if item[1] in chunk}
+        out.append(RenderGroup({**group.request, "frames": sorted(chunk), "passes": passes}, keys))
     return out
 
 
@@ -80,9 +85,9 @@ def dask_renderer(
         try:
             n_workers = max(1, len(client.scheduler_info().get("workers", {})) or workers)
             for group in groups:
-                for name in {p["name"] for p in group.request["passes"]}:
+                for entry in group.request["passes"]:
                     if progress is not None:
-                        progress.pass_started(name, len(group.request["frames"]))
+                        progress.pass_started(entry["name"], len(entry.get("frames", group.request["frames"])))
                 for part in split(group, n_workers * RANGES_PER_WORKER):
                     future = client.submit(
                         render_range, blender, str(Path(cache.root)), part.request, part.keys, pure=False, retries=0

@@ -319,24 +319,26 @@ def _objects_entry(job: SceneJob) -> dict[str, dict[str, Any]]:
     return {name: s.items() for name, s in job.objects.items()}
 
 
-def render_request(job: SceneJob, passes: Sequence[PassSpec], frames: Sequence[int], out_dir: str) -> dict[str, Any]:
-    """The request that renders ``passes`` (of one samples group) at ``frames`` into ``out_dir``."""
-    groups = {p.group for p in passes}
-    assert len(groups) == 1 or len({job.options.samples_of(g) for g in groups}) == 1, groups
-    labels = {p.painting for p in passes if p.painting is not None}
+def render_request(job: SceneJob, passes: Sequence[tuple[PassSpec, Sequence[int]]], out_dir: str) -> dict[str, Any]:
+    """The request that renders each pass at its frames into ``out_dir``, in one Blender: every
+    pass carries its own ``samples`` and ``frames`` (the request's frames are all of them)."""
+    labels = {p.painting for p, _ in passes if p.painting is not None}
+    frames = sorted({f for _, fs in passes for f in fs})
+    render = _render_settings(job, "T0")
+    render["samples"] = job.options.samples
     return {
         "protocol": PROTOCOL,
         "action": "render",
         "scene": os.path.abspath(job.options.scene),
         "camera": job.camera,
-        "frames": list(frames),
+        "frames": frames,
         "resolution": list(job.resolution),
-        "render": _render_settings(job, next(iter(groups))),
+        "render": render,
         "projection": _projection(job),
         "paintings": {label: job.paintings[label].entry() for label in sorted(labels)},
         "objects": _objects_entry(job),
         "backdrop": BACKDROP,
-        "passes": [p.entry() for p in passes],
+        "passes": [{**p.entry(), "samples": job.options.samples_of(p.group), "frames": sorted(fs)} for p, fs in passes],
         "output": {"dir": os.path.abspath(out_dir)},
     }
 

@@ -24,7 +24,7 @@ from bary_comp.scene.blender import PROTOCOL, Blender, run_script
 from bary_comp.scene.cache import Cache, FrameKey, digest_of, frame_keys
 from bary_comp.scene.describe import Description, description_of
 from bary_comp.scene.passes_dir import FrameState, PassesDir
-from bary_comp.scene.request import PassSpec, SceneJob, describe_request, render_request
+from bary_comp.scene.request import SceneJob, describe_request, render_request
 
 #: The scene files Blender opens or imports (USD where the build has it).
 SCENE_EXTENSIONS = (".blend", ".glb", ".gltf", ".obj", ".fbx", ".usd", ".usda", ".usdc", ".usdz")
@@ -145,7 +145,7 @@ def render_into_cache(
     staging = cache.staging()
     request = {**request, "output": {"dir": str(staging)}}
     adopted: list[FrameKey] = []
-    expected = [(p["name"], f) for p in request["passes"] for f in request["frames"]]
+    expected = [(p["name"], f) for p in request["passes"] for f in p.get("frames", request["frames"])]
 
     def adopt(name: str, frame: int) -> None:
         key = keys.get((name, frame))
@@ -183,8 +183,8 @@ class RenderGroup:
 def plan_renders(
     job: SceneJob, keys: Mapping[FrameKey, str], cache: Cache, wanted: Sequence[FrameKey]
 ) -> list[RenderGroup]:
-    """The renders the cache lacks, as requests for passes that share samples and frames: per
-    pass, one frame of each key that ``wanted`` needs and the cache has not."""
+    """The render the cache lacks, as one request (none when it lacks nothing): per pass, one
+    frame of each key that ``wanted`` needs and the cache has not, at the pass's own samples."""
     by_pass: dict[str, list[int]] = {}
     seen: set[str] = set()
     for name, frame in wanted:
@@ -193,18 +193,11 @@ def plan_renders(
             continue
         seen.add(key)
         by_pass.setdefault(name, []).append(frame)
-    groups: dict[tuple[int, tuple[int, ...]], list[PassSpec]] = {}
-    for spec in job.passes:
-        if spec.name in by_pass:
-            group = (job.options.samples_of(spec.group), tuple(sorted(by_pass[spec.name])))
-            groups.setdefault(group, []).append(spec)
-    return [
-        RenderGroup(
-            render_request(job, passes, frames, str(cache.root)),
-            {(p.name, f): keys[(p.name, f)] for p in passes for f in frames},
-        )
-        for (_, frames), passes in groups.items()
-    ]
+    passes = [(spec, sorted(by_pass[spec.name])) for spec in job.passes if spec.name in by_pass]
+    if not passes:
+        return []
+    request = render_request(job, passes, str(cache.root))
+    return [RenderGroup(request, {(p.name, f): keys[(p.name, f)] for p, frames in passes for f in frames})]
 
 
 OnFrame = Callable[[str, int, str], None]

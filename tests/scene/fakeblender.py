@@ -88,8 +88,11 @@ def render(scene: dict, request: dict) -> dict:
     die = scene.get("die") or {}
     for entry in request["passes"]:
         name = entry["name"]
-        print("@bary-comp " + json.dumps({"event": "pass", "pass": name, "frames": len(request["frames"])}), flush=True)
-        for frame in request["frames"]:
+        frames = entry.get("frames", request["frames"])
+        assert set(frames) <= set(request["frames"]), (frames, request["frames"])
+        samples = entry.get("samples", request["render"]["samples"])
+        print("@bary-comp " + json.dumps({"event": "pass", "pass": name, "frames": len(frames)}), flush=True)
+        for frame in frames:
             print(f"Fra:{frame} Mem:12.00M | Rendering {name}", flush=True)
             if die.get("pass") == name and die.get("frame") == frame:
                 os.kill(os.getpid(), signal.SIGSEGV if die.get("signal") is None else die["signal"])
@@ -97,7 +100,7 @@ def render(scene: dict, request: dict) -> dict:
             _write_exr(os.path.join(out, name, f"{name}.{frame:04d}.exr"), _value(scene, entry, frame), width, height)
             if log:
                 with open(log, "a", encoding="utf-8") as f:
-                    f.write(json.dumps({"pass": name, "frame": frame, "samples": request["render"]["samples"]}) + "\n")
+                    f.write(json.dumps({"pass": name, "frame": frame, "samples": samples}) + "\n")
             written.setdefault(name, []).append(frame)
             event = {"event": "frame", "pass": name, "frame": frame, "seconds": 0.01}
             print("@bary-comp " + json.dumps(event), flush=True)

@@ -35,20 +35,20 @@ def test_events_are_found_among_blenders_own_output():
 
 
 def test_the_tracker_names_the_pass_and_frame_blender_is_on():
-    t = Tracker([4, 5, 6])
+    t = Tracker({"W": [4, 5, 6]})
     assert t.where() == "while loading the scene"
     t.see({"event": "pass", "pass": "W", "frames": 3})
     assert t.where() == "while rendering pass W frame 4"
     t.see({"event": "frame", "pass": "W", "frame": 4})
     assert t.where() == "while rendering pass W frame 5"
     # the passes of one render (light groups) are announced together and finish frames together
-    t = Tracker([1, 2])
+    t = Tracker({"W": [1, 2], "W_key": [1, 2], "W_world": [1, 2]})
     for name in ("W", "W_key", "W_world"):
         t.see({"event": "pass", "pass": name, "frames": 2})
     for name in ("W", "W_key", "W_world"):
         t.see({"event": "frame", "pass": name, "frame": 1})
     assert t.where() == "while rendering pass W frame 2"
-    t = Tracker([1])
+    t = Tracker.of({"frames": [1, 2], "passes": [{"name": "T0", "frames": [1]}, {"name": "T1", "frames": [1]}]})
     t.see({"event": "pass", "pass": "T0", "frames": 1})
     t.see({"event": "frame", "pass": "T0", "frame": 1})
     t.see({"event": "pass", "pass": "T1", "frames": 1})

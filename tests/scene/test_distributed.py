@@ -18,12 +18,17 @@ pytestmark = pytest.mark.usefixtures("private_cache")
 
 
 def test_a_request_is_cut_into_ranges_of_consecutive_frames():
-    request = {"frames": [1, 2, 3, 4, 5], "passes": [PassSpec("W", "weight").entry()]}
-    group = RenderGroup(request, {("W", f): f"k{f}" for f in range(1, 6)})
-    parts = split(group, 2)
+    w, t0 = PassSpec("W", "weight").entry(), PassSpec("T0", "painting", painting="T0").entry()
+    request = {"frames": [1, 2, 3, 4, 5], "passes": [{**w, "frames": [1, 2, 3, 4, 5]}, {**t0, "frames": [1]}]}
+    keys = {("W", f): f"k{f}" for f in range(1, 6)} | {("T0", 1): "t"}
+    parts = split(RenderGroup(request, keys), 2)
     assert [p.request["frames"] for p in parts] == [[1, 2, 3], [4, 5]]
+    assert [[(e["name"], e["frames"]) for e in p.request["passes"]] for p in parts] == [
+        [("W", [1, 2, 3]), ("T0", [1])],
+        [("W", [4, 5])],
+    ]
     assert parts[1].keys == {("W", 4): "k4", ("W", 5): "k5"}
-    assert [p.request["frames"] for p in split(group, 9)] == [[1], [2], [3], [4], [5]]
+    assert [p.request["frames"] for p in split(RenderGroup(request, keys), 9)] == [[1], [2], [3], [4], [5]]
 
 
 @pytest.mark.slow

@@ -184,11 +184,16 @@ def test_the_render_request_follows_the_protocol(painted, tmp_path):
         scene="s.blend", samples=8, w_samples=64, seed=3, projection=Projection.sticky, projection_frame=2
     )
     job = plan_job(options, description(), paintings=painted, frames=[2, 3])
-    t_passes = [p for p in job.passes if p.group != "W"]
-    request = render_request(job, t_passes, [2, 3], str(tmp_path))
+    t0, t1, w = job.passes
+    request = render_request(job, [(w, [2, 3]), (t0, [2]), (t1, [3])], str(tmp_path))
     assert json.loads(json.dumps(request)) == request
     assert request["action"] == "render" and request["protocol"] == 1 and request["frames"] == [2, 3]
     assert request["render"]["samples"] == 8 and request["render"]["seed"] == 3
+    assert [(p["name"], p["samples"], p["frames"]) for p in request["passes"]] == [
+        ("W", 64, [2, 3]),
+        ("T0", 8, [2]),
+        ("T1", 8, [3]),
+    ]
     assert request["projection"] == {"mode": "sticky", "camera": "Camera", "frame": 2}
     assert set(request["paintings"]) == {"T0", "T1"} and request["paintings"]["T1"]["colourspace"] == "Linear"
     assert request["objects"]["Floor"] == {
@@ -199,5 +204,5 @@ def test_the_render_request_follows_the_protocol(painted, tmp_path):
         "colour": [1.0, 1.0, 1.0],
     }
     assert request["resolution"] == [64, 36] and request["camera"] == "Camera" and request["backdrop"] == "painting"
-    w = render_request(job, [p for p in job.passes if p.group == "W"], [2], str(tmp_path))
-    assert w["render"]["samples"] == 64 and w["paintings"] == {}
+    only_w = render_request(job, [(w, [2])], str(tmp_path))
+    assert only_w["paintings"] == {} and only_w["frames"] == [2]
