@@ -1,10 +1,10 @@
 """Each pass's scene: T passes (the painting emitted, no light, a black world with the backdrop)
 and W passes (a plain diffuse under the scene's lights and world, light groups for the parts).
 
-A render of the scene ("a job") writes one or more passes: a T pass alone; every W pass at once
-in Cycles, where each light and the world are a light group of their own, so one render gives W
-and every W_<light> and W_world from the same samples, and the parts sum to W; in EEVEE, which
-has no light groups, one render per W pass with the other lights hidden.
+A render of the scene ("a job") writes one or more passes: a T pass alone; in Cycles every W pass
+of the same samples and frames at once, each light and the world a light group of their own, so
+one render gives W and every W_<light> and W_world from the same samples, and the parts sum to W;
+in EEVEE, which has no light groups, one render per W pass with the other lights hidden.
 """
 
 from __future__ import annotations
