@@ -187,4 +187,7 @@ def test_imports_follow_the_layer_order():
 
 def test_the_layers_are_the_documented_ones():
     text = (REPO / "docs" / "architecture.md").read_text(encoding="utf-8")
-    assert "`cli` -> `scene` -> `proxy` -> `lookdev` -> `recipe` -> `pipeline` -> `filters` -> `colour`, `io` -> `settings`, `errors`" in text
+    assert (
+        "`cli` -> `scene` -> `proxy` -> `lookdev` -> `recipe` -> `pipeline` -> `filters` -> `colour`, `io` -> `settings`, `errors`"
+        in text
+    )
