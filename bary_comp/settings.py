@@ -109,6 +109,8 @@ class Completion(StrEnum):
 
     hull = "hull"
     none = "none"
+
+
 class SceneEngine(StrEnum):
     """The Blender engine the scene stage renders its passes with (EEVEE: previews only)."""
 
