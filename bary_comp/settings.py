@@ -133,6 +133,15 @@ class SceneLights(StrEnum):
     separate = "separate"
 
 
+class LightRig(StrEnum):
+    """A light the scene stage adds to the W passes: ``sun-arc``, a key sun that moves across the
+    scene over its frames (docs/scene-protocol.md, "Light rig"), or ``none``. The default is
+    sun-arc for a scene without a light (a proxy from masks has none), none otherwise."""
+
+    sun_arc = "sun-arc"
+    none = "none"
+
+
 class PaintingSpace(StrEnum):
     """A painting's colour space as Blender decodes it: sRGB-encoded, scene-linear Rec.709, or
     values taken as they are."""

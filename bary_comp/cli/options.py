@@ -25,7 +25,12 @@ from bary_comp.settings import (
     DEFAULT_MAX_PIXELS,
     DEFAULT_PIXEL_FILTER_PX,
     DEFAULT_SCENE_SAMPLES,
+    DEFAULT_CELL_PX,
+    DEFAULT_FOV_DEG,
+    DEFAULT_TILT_DEG,
     BlendSpace,
+    Completion,
+    LightRig,
     Missing,
     PaintingSpace,
     Projection,
@@ -340,6 +345,26 @@ OBJECT = opt(
 )
 
 
+# How masks become a proxy (bary-comp proxy, and bary-comp scene given masks: bary_comp/proxy/).
+PROXY_SHAPE: tuple[Param, ...] = (
+    opt("labels", Path | None, None, "The TOML that names a label image's colours (see docs/proxy.md)."),
+    opt("order", str | None, None, "Depth order, nearest first, every object: a,b,c (default: a PSD's layer order)."),
+    opt("ignore", list[str] | None, None, "Leave this object (layer, mask, label) out (repeatable).", metavar="NAME"),
+    opt(
+        "camera_tilt_deg",
+        float,
+        DEFAULT_TILT_DEG,
+        "How far the camera looks down, in degrees (negative: up); a ground must lie below the horizon it gives.",
+    ),
+    opt("fov_deg", float, DEFAULT_FOV_DEG, "Vertical field of view of the camera, in degrees."),
+    opt("orthographic", bool, False, "An orthographic camera (no perspective).", "--orthographic"),
+    opt(
+        "cell_px", int, DEFAULT_CELL_PX, "Grid cells inside each mesh, in pixels (fewer triangles when larger).", min=1
+    ),
+    opt("completion", Completion, Completion.hull, "What an object gets where a nearer one hides part of it."),
+)
+
+
 def fail(message: str, code: int) -> None:
     """One line on stderr, then the exit code."""
     typer.echo(f"bary-comp: error: {message}", err=True)
@@ -457,6 +482,13 @@ SCENE = (
         "separate: also one W per light (W_<light>/) and W_world/, summing to W; shot.toml composites them as lights.",
     ),
     scene_setting("caustics", bool, False, "Let Cycles trace caustics (reflective and refractive).", "--caustics"),
+    scene_setting(
+        "light_rig",
+        LightRig | None,
+        None,
+        "A light added to W: sun-arc, a key sun moving across the scene over its frames, or none "
+        "(default: sun-arc when the scene has no light, none otherwise).",
+    ),
     opt("blender", str | None, None, "A Blender executable (default: --setup's environment, else blender on PATH)."),
     opt("blender_python", str | None, None, "A Python that has the bpy module (Blender as a module).", metavar="PATH"),
     opt(

@@ -10,8 +10,7 @@ from pathlib import Path
 
 import typer
 
-from bary_comp.cli.options import OBJECT, REQUIRED, Namespace, Param, command, fail, opt
-from bary_comp.settings import DEFAULT_CELL_PX, DEFAULT_FOV_DEG, DEFAULT_TILT_DEG, Completion
+from bary_comp.cli.options import OBJECT, PROXY_SHAPE, REQUIRED, Namespace, Param, command, fail, opt
 
 EPILOG = """\
 MASKS is a folder of mask images (one object per file, named by its stem, inside where the mask
@@ -38,22 +37,8 @@ PROXY: tuple[Param, ...] = (
         typer_kw={"metavar": "MASKS", "show_default": False},
     ),
     opt("output", Path, REQUIRED, "The proxy to write, glTF binary (.glb).", "-o", "--output", show_default=False),
-    opt("labels", Path | None, None, "The TOML that names a label image's colours (see docs/proxy.md)."),
-    opt("order", str | None, None, "Depth order, nearest first, every object: a,b,c (default: a PSD's layer order)."),
+    *PROXY_SHAPE,
     OBJECT,
-    opt("ignore", list[str] | None, None, "Leave this object (layer, mask, label) out (repeatable).", metavar="NAME"),
-    opt(
-        "camera_tilt_deg",
-        float,
-        DEFAULT_TILT_DEG,
-        "How far the camera looks down, in degrees (negative: up); a ground must lie below the horizon it gives.",
-    ),
-    opt("fov_deg", float, DEFAULT_FOV_DEG, "Vertical field of view of the camera, in degrees."),
-    opt("orthographic", bool, False, "An orthographic camera (no perspective).", "--orthographic"),
-    opt(
-        "cell_px", int, DEFAULT_CELL_PX, "Grid cells inside each mesh, in pixels (fewer triangles when larger).", min=1
-    ),
-    opt("completion", Completion, Completion.hull, "What an object gets where a nearer one hides part of it."),
     opt("fps", float, 24.0, "Frame rate that period_frames counts in (for the glTF animations of motion=).", min=0.001),
     opt("preview", Path | None, None, "Also write the relief, shaded by its normals, as a PNG."),
     opt("usd", Path | None, None, "Also write the proxy as USD (.usd, .usda, .usdc; needs usd-core)."),

@@ -21,6 +21,7 @@ import typer
 from bary_comp.cli.options import (
     ADDON,
     APP_SETTINGS,
+    PROXY_SHAPE,
     SCENE,
     SCENE_ARG,
     SCENE_OUTPUT,
@@ -85,9 +86,13 @@ Examples:
   bary-comp scene lily.glb --t0-painting s.png --t1-painting l.png --object water:reflection=0.6:ior=1.33 -o c.####.exr
   bary-comp scene lily.blend --t0-painting s.png --t1-painting l.png --lights separate --light-painting key=lit_key.png --passes shot/
   bary-comp scene lily-scene.toml --frames 1-24 --resume -q
+  bary-comp scene layers.psd --t0-painting s.png --t1-painting l.png --object water:shape=ground:reflection=0.6 -o c.mp4
 
 \b
-SCENE may be a recipe (.toml) with a [scene] table, [objects.NAME] tables and the composite's
+SCENE may also be masks, as bary-comp proxy takes them (a folder of masks, a layered PSD, a label
+image with --labels): the proxy is built (--order, --camera-tilt-deg ...), written into the passes
+folder (else the cache) and rendered, with the --light-rig sun by default. SCENE may be a recipe
+(.toml) with a [scene] table, [objects.NAME] tables and the composite's
 [render] and [output] tables (see README.md); options given here override it.
 
 \b
@@ -100,7 +105,7 @@ Blender, 1 Blender failed or died (the frames it finished are kept), 130/143 sto
 
 def scene_params(render_params: Sequence[Param]) -> tuple[Param, ...]:
     by_name = {p.name: p for p in render_params}
-    return (SCENE_ARG, SCENE_OUTPUT, *SCENE, *(by_name[name] for name in COMPOSITE))
+    return (SCENE_ARG, SCENE_OUTPUT, *SCENE, *PROXY_SHAPE, *(by_name[name] for name in COMPOSITE))
 
 
 def _with_context(params: Sequence[Param], body) -> Any:
@@ -253,6 +258,7 @@ def _run(ctx: typer.Context, args: Namespace, params: Sequence[Param]) -> None:
     from bary_comp.scene.stage import check_scene_file, run_stage
 
     options, recipe_objects, cli_objects, render, output, source = _merged(ctx, args, params)
+    options = _from_masks(options, args, cli_objects)
     check_scene_file(options.scene)
     if options.t0_painting is None or options.t1_painting is None:
         raise UsageError(
@@ -353,6 +359,29 @@ def _run(ctx: typer.Context, args: Namespace, params: Sequence[Param]) -> None:
         import json
 
         typer.echo(json.dumps(report, indent=2))
+
+
+def _from_masks(options, args: Namespace, objects):
+    """``options`` unchanged, or, when SCENE is masks (a folder, a PSD, a label image with
+    --labels), with the proxy built from them as its scene (bary_comp/scene/from_masks.py)."""
+    from bary_comp.scene.from_masks import is_masks, proxy_scene
+
+    if not is_masks(options.scene, None if args.labels is None else str(args.labels)):
+        return options
+    from bary_comp.proxy import ProxyOptions
+
+    proxy = ProxyOptions(
+        order=tuple(n.strip() for n in args.order.split(",")) if args.order else None,
+        ignore=tuple(args.ignore or ()),
+        labels=None if args.labels is None else str(args.labels),
+        fov_deg=args.fov_deg,
+        tilt_deg=args.camera_tilt_deg,
+        orthographic=args.orthographic,
+        cell_px=args.cell_px,
+        completion=args.completion,
+        fps=args.fps or 24.0,
+    )
+    return proxy_scene(options, proxy, objects)
 
 
 def _check_light_filters(chains, job) -> None:

@@ -19,6 +19,7 @@ from bary_comp.recipe.model import Setting
 from bary_comp.settings import (
     DEFAULT_PIXEL_FILTER_PX,
     DEFAULT_SCENE_SAMPLES,
+    LightRig,
     PaintingSpace,
     Projection,
     SceneEngine,
@@ -54,6 +55,7 @@ class SceneOptions:
     projection_frame: int | None = None  # sticky: None is the first frame rendered
     lights: SceneLights = SceneLights.combined
     caustics: bool = False
+    light_rig: LightRig | None = None  # None: sun-arc when the scene has no light, else none
 
     def samples_of(self, pass_kind: str) -> int:
         """The samples of pass ``T0``, ``T1`` (and a light's ``T1_<light>``) or ``W`` (and its parts)."""
@@ -87,6 +89,7 @@ SCENE_SETTINGS: tuple[Setting, ...] = (
     Setting("projection_frame", "scene", "int", optional=True),
     Setting("lights", "scene", SceneLights),
     Setting("caustics", "scene", "bool"),
+    Setting("light_rig", "scene", LightRig, optional=True),
 )
 SCENE_KEYS = (*(s.name for s in SCENE_SETTINGS), "light_paintings", "chain")
 

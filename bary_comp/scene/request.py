@@ -22,7 +22,7 @@ from bary_comp.io.probe import read_props
 from bary_comp.objects import SCENE_KEYS, ObjectSettings, check_names, settings_from_properties
 from bary_comp.recipe.scene_model import SceneOptions
 from bary_comp.scene.describe import Description
-from bary_comp.settings import PaintingSpace, Projection, SceneLights
+from bary_comp.settings import LightRig, PaintingSpace, Projection, SceneLights
 
 PROTOCOL = 1
 #: An object's settings where nothing sets them: a plain painted surface, W's albedo white.
@@ -149,6 +149,13 @@ class SceneJob:
     objects: Mapping[str, ObjectSettings]  # every object, every scene key set
     passes: tuple[PassSpec, ...]
     light_names: Mapping[str, str]  # pass name part -> Blender's name
+    light_rig: LightRig = LightRig.none  # resolved: the scene's lights decide the default
+
+    def rig_entry(self) -> dict[str, Any] | None:
+        """The request's ``light_rig``: the rig and the frames its arc spans (the job's first to last)."""
+        if self.light_rig == LightRig.none:
+            return None
+        return {"kind": str(self.light_rig), "first_frame": min(self.frames), "last_frame": max(self.frames)}
 
 
 def resolve_objects(
@@ -251,7 +258,16 @@ def plan_job(
         PassSpec("T1", "painting", painting="T1"),
         PassSpec("W", "weight"),
     ]
+    rig = options.light_rig
+    if rig is None:
+        unlit = not description.lights and not description.world_emits
+        rig = LightRig.sun_arc if unlit and options.lights != SceneLights.separate else LightRig.none
     if options.lights == SceneLights.separate:
+        if rig != LightRig.none:
+            raise UsageError(
+                "--lights separate splits W by the scene's own lights; the light rig's sun is none of them "
+                "(give --light-rig none, or the scene lights of its own)"
+            )
         if not parts and not description.world_emits:
             raise InputError(
                 "--lights separate: the scene has no lights and its world emits no light", path=options.scene
@@ -272,6 +288,7 @@ def plan_job(
         objects=objects,
         passes=tuple(passes),
         light_names={part: name for name, part in parts.items()},
+        light_rig=rig,
     )
 
 
@@ -338,6 +355,7 @@ def render_request(job: SceneJob, passes: Sequence[tuple[PassSpec, Sequence[int]
         "paintings": {label: job.paintings[label].entry() for label in sorted(labels)},
         "objects": _objects_entry(job),
         "backdrop": BACKDROP,
+        "light_rig": job.rig_entry(),
         "passes": [{**p.entry(), "samples": job.options.samples_of(p.group), "frames": sorted(fs)} for p, fs in passes],
         "output": {"dir": os.path.abspath(out_dir)},
     }
@@ -365,4 +383,5 @@ def pass_settings(job: SceneJob, spec: PassSpec) -> dict[str, Any]:
         }
     else:
         out["objects"] = _objects_entry(job)
+        out["light_rig"] = job.rig_entry()
     return out

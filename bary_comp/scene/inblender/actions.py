@@ -7,7 +7,7 @@ from typing import Any
 
 from . import camera as cam
 from . import describe as describing
-from . import load, materials, passes, render
+from . import load, materials, passes, render, rig
 from .errors import SceneError
 from .protocol import Request
 
@@ -30,6 +30,7 @@ def run_render(request: Request) -> dict[str, Any]:
     scene.frame_set(frames[0])
     camera = cam.find_camera(scene, request.camera)
     cam.view_params(camera, scene, size)  # a panoramic camera is refused before any work
+    rig.add_rig(scene, request.light_rig, camera)  # before the W jobs: it is one of their lights
     render.configure(scene, request.render, size)
     frame_aspect = cam.aspect(scene, size)
     images = {
@@ -41,7 +42,7 @@ def run_render(request: Request) -> dict[str, Any]:
     weights = [spec for spec in request.passes if spec.kind == "weight"]
     # the W jobs render first, with the scene's lights and world as they are: a T pass hides the
     # lights, and Blender 3.4 does not see a light inside a collection instance shown again
-    jobs = (passes.weight_jobs(scene, request, weights) if weights else []) + [
+    jobs = (passes.weight_jobs(scene, request, weights, size) if weights else []) + [
         passes.painting_job(scene, request, spec, images[spec.painting], size, sticky)
         for spec in request.passes
         if spec.kind == "painting" and spec.painting is not None

@@ -16,7 +16,7 @@ from typing import Any
 import bpy
 
 from . import camera as cam
-from . import compat, materials
+from . import compat, materials, ripple
 from .errors import SceneError
 from .protocol import Look, PassSpec, Request
 
@@ -170,6 +170,7 @@ def painting_job(scene: Any, request: Request, spec: PassSpec, image: Any, size:
                 f"bary_{spec.name}_{obj.name}", image, look, sticky is not None
             )
             assign(obj, material)
+            ripple.add_ripple(material, obj, scene.camera, size, _scene_frames(scene))
             projections.append(nodes)
             if sticky is not None:
                 nodes.set(sticky)
@@ -198,16 +199,24 @@ def painting_job(scene: Any, request: Request, spec: PassSpec, image: Any, size:
 # --- W passes ------------------------------------------------------------------------------
 
 
-def _weight_scene(scene: Any, request: Request, world: Any, hide: dict[str, bool]) -> None:
+def _scene_frames(scene: Any) -> range:
+    return range(scene.frame_start, scene.frame_end + 1)
+
+
+def _weight_scene(
+    scene: Any, request: Request, world: Any, hide: dict[str, bool], size: tuple[int, int]
+) -> None:
     for obj in geometry_objects(scene):
-        assign(obj, materials.weight_material(f"bary_W_{obj.name}", request.objects.get(obj.name, Look())))
+        material = materials.weight_material(f"bary_W_{obj.name}", request.objects.get(obj.name, Look()))
+        assign(obj, material)
+        ripple.add_ripple(material, obj, scene.camera, size, _scene_frames(scene))
     for light in light_objects(scene):
         light.hide_render = hide[light.name]
     scene.world = world
     scene.render.film_transparent = False
 
 
-def weight_jobs(scene: Any, request: Request, specs: list[PassSpec]) -> list[Job]:
+def weight_jobs(scene: Any, request: Request, specs: list[PassSpec], size: tuple[int, int]) -> list[Job]:
     """Cycles: one job for every W pass, each light and the world a light group; EEVEE (no light
     groups): a job per pass, with the lights it leaves out hidden and, without the world, a black one."""
     lights = light_objects(scene)
@@ -217,7 +226,7 @@ def weight_jobs(scene: Any, request: Request, specs: list[PassSpec]) -> list[Job
         groups = {light.name: f"bary_L{index}" for index, light in enumerate(lights)}
 
         def prepare(layer: Any) -> None:
-            _weight_scene(scene, request, world, hidden)
+            _weight_scene(scene, request, world, hidden, size)
             existing = {group.name for group in layer.lightgroups}
             for light in lights:
                 if groups[light.name] not in existing:
@@ -241,7 +250,7 @@ def weight_jobs(scene: Any, request: Request, specs: list[PassSpec]) -> list[Job
         hide = {light.name: hidden[light.name] or light.name not in wanted for light in lights}
 
         def prepare_one(layer: Any, hide: dict[str, bool] = hide, with_world: bool = spec.world) -> None:
-            _weight_scene(scene, request, world if with_world else compat.black_world("bary_black"), hide)
+            _weight_scene(scene, request, world if with_world else compat.black_world("bary_black"), hide, size)
 
         jobs.append(Job([spec], prepare_one, {spec.name: None}))
     return jobs

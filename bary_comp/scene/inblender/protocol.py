@@ -22,6 +22,7 @@ ENGINES = ("cycles", "eevee")
 PROJECTIONS = ("camera", "sticky")
 BACKDROPS = ("painting", "transparent")
 PASS_KINDS = ("painting", "weight")
+LIGHT_RIGS = ("sun-arc",)
 SCENE_SUFFIXES = (".blend", ".glb", ".gltf", ".obj", ".fbx", ".usd", ".usda", ".usdc", ".usdz")
 
 
@@ -62,6 +63,15 @@ class Look:
 
 
 @dataclass(frozen=True)
+class LightRig:
+    """A light added to the W passes (rig.py): its kind and the frames its motion spans."""
+
+    kind: str  # sun-arc
+    first_frame: int
+    last_frame: int
+
+
+@dataclass(frozen=True)
 class PassSpec:
     name: str
     kind: str  # painting | weight
@@ -86,6 +96,7 @@ class Request:
     backdrop: str = "painting"
     passes: tuple[PassSpec, ...] = ()
     output_dir: str | None = None
+    light_rig: LightRig | None = None
 
 
 def _bad(message: str) -> SceneError:
@@ -190,6 +201,22 @@ def _pass(table: Any, paintings: dict[str, Painting]) -> PassSpec:
     )
 
 
+def _light_rig(table: Any) -> LightRig | None:
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise _bad(f"light_rig must be null or a table, not {table!r}")
+    where = "light_rig."
+    rig = LightRig(
+        kind=_choice(_get(table, "kind", str, where, ""), LIGHT_RIGS, "light_rig.kind"),
+        first_frame=_get(table, "first_frame", int, where, 1),
+        last_frame=_get(table, "last_frame", int, where, 1),
+    )
+    if rig.last_frame < rig.first_frame:
+        raise _bad(f"light_rig.last_frame {rig.last_frame} is before first_frame {rig.first_frame}")
+    return rig
+
+
 def parse_request(data: Any) -> Request:
     """The request's JSON value as a :class:`Request`, every key checked."""
     if not isinstance(data, dict):
@@ -239,6 +266,7 @@ def parse_request(data: Any) -> Request:
         backdrop=_choice(_get(data, "backdrop", str, "", "painting"), BACKDROPS, "backdrop"),
         passes=passes,
         output_dir=_get(output, "dir", str, "output.", None),
+        light_rig=_light_rig(data.get("light_rig")),
     )
     if action == "render" and (not request.output_dir or not passes):
         raise _bad("a render needs output.dir and at least one pass")

@@ -1,0 +1,67 @@
+"""``motion=ripple``: waves that move an object's shading normals, so its reflection trembles.
+
+For an object whose ``bary_motion`` custom property (the proxy's glTF extras) is ``ripple``, every
+BSDF of its T and W materials (the mirror's Glossy, the Refraction, W's Diffuse) takes its normal
+from a Bump node over a Wave texture in the object's coordinates: bands of wavelength
+``WAVELENGTH_PX`` pixels and height ``bary_amplitude_px`` pixels (both in metres at the object's
+distance from the render camera at the first frame), travelling one wavelength every
+``bary_period_frames`` frames (the Wave texture's phase keyed at every frame, linear).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+WAVELENGTH_PX = 12.0
+DEFAULT_AMPLITUDE_PX = 3.0  # as bary_comp/proxy/motion.py
+DEFAULT_PERIOD_FRAMES = 48.0
+NORMAL_BSDFS = ("ShaderNodeBsdfGlossy", "ShaderNodeBsdfRefraction", "ShaderNodeBsdfDiffuse")
+
+
+def is_ripple(obj: Any) -> bool:
+    return str(obj.get("bary_motion", "")).lower() == "ripple"
+
+
+def _metres_per_px(obj: Any, camera: Any, size: tuple[int, int]) -> float:
+    """About one pixel's size in metres at the object's origin seen from ``camera`` (the
+    sensor's fit taken as the frame's larger side, Blender's default)."""
+    if camera.data.type == "ORTHO":
+        return camera.data.ortho_scale / max(size)
+    distance = (obj.matrix_world.translation - camera.matrix_world.translation).length
+    return 2.0 * distance * math.tan(0.5 * camera.data.angle) / max(size)
+
+
+def add_ripple(material: Any, obj: Any, camera: Any, size: tuple[int, int], frames: range) -> None:
+    """Give ``material``'s BSDFs the rippled normal when ``obj`` ripples (else nothing)."""
+    if not is_ripple(obj):
+        return
+    amplitude_px = float(obj.get("bary_amplitude_px", DEFAULT_AMPLITUDE_PX) or DEFAULT_AMPLITUDE_PX)
+    period = float(obj.get("bary_period_frames", DEFAULT_PERIOD_FRAMES) or DEFAULT_PERIOD_FRAMES)
+    metres = _metres_per_px(obj, camera, size)
+    tree = material.node_tree
+    coordinates = tree.nodes.new("ShaderNodeTexCoord")
+    wave = tree.nodes.new("ShaderNodeTexWave")
+    wave.wave_type = "RINGS"  # rings about the object's origin, as a stone's on a pond
+    wave.wave_profile = "SIN"
+    tree.links.new(coordinates.outputs["Object"], wave.inputs["Vector"])
+    # the Wave texture's bands are 1/scale apart in its vector's units (object space, scaled)
+    scale = max(obj.matrix_world.to_scale()) or 1.0
+    wave.inputs["Scale"].default_value = 1.0 / (WAVELENGTH_PX * metres / scale)
+    for name in ("Distortion", "Detail"):
+        wave.inputs[name].default_value = 0.0
+    bump = tree.nodes.new("ShaderNodeBump")
+    bump.inputs["Strength"].default_value = 1.0
+    bump.inputs["Distance"].default_value = amplitude_px * metres
+    tree.links.new(wave.outputs["Fac"], bump.inputs["Height"])
+    phase = wave.inputs["Phase Offset"]
+    for frame in frames:
+        phase.default_value = 2.0 * math.pi * frame / period
+        phase.keyframe_insert("default_value", frame=frame)
+    action = tree.animation_data.action if tree.animation_data is not None else None
+    for curve in action.fcurves if action is not None else ():
+        for key in curve.keyframe_points:
+            key.interpolation = "LINEAR"
+    for node in tree.nodes:
+        if node.bl_idname in NORMAL_BSDFS:
+            tree.links.new(bump.outputs["Normal"], node.inputs["Normal"])
