@@ -58,7 +58,25 @@ def open_scene(path: str) -> Any:
         cameras = sorted((o for o in scene.objects if o.type == "CAMERA"), key=lambda o: o.name)
         if cameras:
             scene.camera = cameras[0]  # an imported file's first camera renders, as the importers leave none active
+    if suffix != ".blend":
+        _stated_resolution(scene)
     return scene
+
+
+def _stated_resolution(scene: Any) -> None:
+    """glTF has no resolution: a proxy states its own (``bary_resolution`` in the extras of its
+    scene and its camera, which the importer makes custom properties), the painting's size."""
+    holders = [scene, *(o for o in scene.objects if o.type == "CAMERA")]
+    for holder in holders:
+        value = holder.get("bary_resolution")
+        try:
+            width, height = (int(v) for v in value)
+        except (TypeError, ValueError):
+            continue
+        if width > 0 and height > 0:
+            scene.render.resolution_x, scene.render.resolution_y = width, height
+            scene.render.resolution_percentage = 100
+            return
 
 
 def source_files(path: str) -> list[str]:
