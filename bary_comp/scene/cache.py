@@ -32,6 +32,7 @@ from bary_comp.errors import BlenderFailed, RenderError
 from bary_comp.io.tempfiles import done, remove_stale, temp_path_for, write_atomic
 from bary_comp.scene.request import PROTOCOL, SceneJob, pass_settings, projection_frame
 from bary_comp.scene.setup import cache_home
+from bary_comp.settings import LightRig
 
 FrameKey = tuple[str, int]  # (pass name, frame)
 
@@ -59,9 +60,12 @@ def frame_keys(job: SceneJob) -> dict[FrameKey, str]:
     """The key of every pass's every frame of ``job``."""
     d = job.description
     sticky = projection_frame(job)
+    # what the scene's digests do not see moves with the frame: the rig's sun (W), ripples (all)
+    rippling = any(str(o.properties.get("bary_motion", "")).lower() == "ripple" for o in d.objects)
     keys: dict[FrameKey, str] = {}
     for spec in job.passes:
         settings = pass_settings(job, spec)
+        per_frame = rippling or (spec.kind == "weight" and job.light_rig != LightRig.none)
         for frame in job.frames:
             parts: dict[str, Any] = {
                 "protocol": PROTOCOL,
@@ -73,8 +77,8 @@ def frame_keys(job: SceneJob) -> dict[FrameKey, str]:
                 parts["lighting"] = _digest_at(d.lighting, frame, "lighting", job.options.scene)
             elif sticky is not None:
                 parts["projected_from"] = _digest_at(d.geometry, sticky, "geometry", job.options.scene)
-            if job.options.animated_seed:
-                parts["frame"] = frame  # Cycles' seed follows the frame: no two frames alike
+            if job.options.animated_seed or per_frame:
+                parts["frame"] = frame  # no two frames alike
             keys[(spec.name, frame)] = digest_of(parts)
     return keys
 
