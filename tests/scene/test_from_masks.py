@@ -142,3 +142,22 @@ def test_bad_masks_are_exit_2_and_nothing_is_written(tmp_path, pond, bad, messag
     assert r.exit_code == 2, r.output
     assert message in r.output and "stone" in r.output, r.output
     assert not passes.exists() and not (tmp_path / "out.mp4").exists()
+
+
+def test_a_bobbing_object_moves_between_frames(tmp_path, pond, blender_executable):
+    """motion=bob is the proxy's glTF animation; Blender's importer plays it (time 0 at frame 0):
+    the lit stone's top (W above the horizon, where the sky is black) at the wave's top
+    (frame 2 of a period of 8) and bottom (frame 6) is twice amplitude_px apart."""
+    masks, t0, t1 = pond()
+    passes = tmp_path / "passes"
+    r = run(
+        *scene_args(blender_executable, masks, t0, t1, "--frames", "2,6", "--passes", passes),
+        *("--order", "stone,water", "--object", "water:shape=ground"),
+        *("--object", "stone:motion=bob:amplitude_px=4:period_frames=8"),
+    )
+    assert r.exit_code == 0, r.output
+    rows = []
+    for w in frames_of(passes, "W", (2, 6)):
+        lit = w[:HORIZON, :, 0] > 0.05
+        rows.append(float(np.nonzero(lit)[0].min()))
+    assert 6.0 <= abs(rows[1] - rows[0]) <= 10.0, rows  # 8 px
