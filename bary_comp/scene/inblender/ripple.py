@@ -1,11 +1,13 @@
 """``motion=ripple``: waves that move an object's shading normals, so its reflection trembles.
 
-For an object whose ``bary_motion`` custom property (the proxy's glTF extras) is ``ripple``, every
-BSDF of its T and W materials (the mirror's Glossy, the Refraction, W's Diffuse) takes its normal
+For an object whose ``bary_motion`` custom property (the proxy's glTF extras) is ``ripple``, the
+mirror's Glossy and the Refraction of its T and W materials take their normal
 from a Bump node over a Wave texture in the object's coordinates: bands of wavelength
 ``WAVELENGTH_PX`` pixels and height ``bary_amplitude_px`` pixels (both in metres at the object's
 distance from the render camera at the first frame), travelling one wavelength every
-``bary_period_frames`` frames (the Wave texture's phase keyed at every frame, linear).
+``bary_period_frames`` frames (the Wave texture's phase keyed at every frame, linear). W's
+Diffuse keeps the surface's own normal: the water's reflection trembles, its shading does not
+stripe.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from typing import Any
 WAVELENGTH_PX = 12.0
 DEFAULT_AMPLITUDE_PX = 3.0  # as bary_comp/proxy/motion.py
 DEFAULT_PERIOD_FRAMES = 48.0
-NORMAL_BSDFS = ("ShaderNodeBsdfGlossy", "ShaderNodeBsdfRefraction", "ShaderNodeBsdfDiffuse")
+NORMAL_BSDFS = ("ShaderNodeBsdfGlossy", "ShaderNodeBsdfRefraction")
 
 
 def is_ripple(obj: Any) -> bool:
