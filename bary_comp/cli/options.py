@@ -22,11 +22,11 @@ from typer.core import TyperCommand
 
 from bary_comp.pipeline.malloc import keep_freed_memory
 from bary_comp.settings import (
+    DEFAULT_CELL_PX,
+    DEFAULT_FOV_DEG,
     DEFAULT_MAX_PIXELS,
     DEFAULT_PIXEL_FILTER_PX,
     DEFAULT_SCENE_SAMPLES,
-    DEFAULT_CELL_PX,
-    DEFAULT_FOV_DEG,
     DEFAULT_TILT_DEG,
     BlendSpace,
     Completion,

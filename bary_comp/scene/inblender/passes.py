@@ -203,9 +203,7 @@ def _scene_frames(scene: Any) -> range:
     return range(scene.frame_start, scene.frame_end + 1)
 
 
-def _weight_scene(
-    scene: Any, request: Request, world: Any, hide: dict[str, bool], size: tuple[int, int]
-) -> None:
+def _weight_scene(scene: Any, request: Request, world: Any, hide: dict[str, bool], size: tuple[int, int]) -> None:
     for obj in geometry_objects(scene):
         material = materials.weight_material(f"bary_W_{obj.name}", request.objects.get(obj.name, Look()))
         assign(obj, material)
