@@ -206,3 +206,36 @@ def test_the_render_request_follows_the_protocol(painted, tmp_path):
     assert request["resolution"] == [64, 36] and request["camera"] == "Camera" and request["backdrop"] == "painting"
     only_w = render_request(job, [(w, [2])], str(tmp_path))
     assert only_w["paintings"] == {} and only_w["frames"] == [2]
+
+
+def test_the_light_rig_is_the_default_of_an_unlit_scene_only(painted):
+    from bary_comp.scene.cache import frame_keys
+    from bary_comp.settings import LightRig
+
+    unlit = description(lights=[], world_emits=False, frame_start=2, frame_end=5)
+    job = plan_job(SceneOptions(scene="s.glb"), unlit, paintings=painted)
+    assert job.light_rig == LightRig.sun_arc
+    request = render_request(job, [(p, job.frames) for p in job.passes], "/tmp/out")
+    assert request["light_rig"] == {"kind": "sun-arc", "first_frame": 2, "last_frame": 5}
+    keys = frame_keys(job)
+    # the rig moves what the digests cannot see: W per frame; T0 and T1 stay shared
+    assert len({keys[("W", f)] for f in job.frames}) == 4
+    unlit_still = description(
+        lights=[],
+        world_emits=False,
+        frame_end=2,
+        digests={"geometry": dict.fromkeys("12", "g"), "lighting": dict.fromkeys("12", "l")},
+    )
+    still = frame_keys(plan_job(SceneOptions(scene="s.glb"), unlit_still, paintings=painted))
+    assert still[("T0", 1)] == still[("T0", 2)] and still[("W", 1)] != still[("W", 2)]
+    lit = plan_job(SceneOptions(scene="s.blend"), description(), paintings=painted)
+    assert lit.light_rig == LightRig.none
+    assert render_request(lit, [(p, lit.frames) for p in lit.passes], "/tmp/out")["light_rig"] is None
+    forced = plan_job(SceneOptions(scene="s.blend", light_rig=LightRig.sun_arc), description(), paintings=painted)
+    assert forced.light_rig == LightRig.sun_arc
+    with pytest.raises(UsageError, match="light rig"):
+        plan_job(
+            SceneOptions(scene="s.blend", light_rig=LightRig.sun_arc, lights=SceneLights.separate),
+            description(),
+            paintings=painted,
+        )
