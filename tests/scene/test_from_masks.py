@@ -48,20 +48,29 @@ def pond(tmp_path):
     return make
 
 
+@pytest.fixture(params=["3.4", "5.0"])
+def either_blender(request):
+    """Both Blenders, as ``--blender PATH`` (Debian's 3.4) or ``--blender-python PATH`` (the 5.0 wheel)."""
+    if request.param == "3.4":
+        return ("--blender", request.getfixturevalue("blender_executable"))
+    return ("--blender-python", request.getfixturevalue("bpy_python"))
+
+
 def scene_args(blender, masks, t0, t1, *more):
-    return (masks, "--t0-painting", t0, "--t1-painting", t1, "--blender", blender, "--samples", 4, *more)
+    blender = ("--blender", blender) if isinstance(blender, str) else blender
+    return (masks, "--t0-painting", t0, "--t1-painting", t1, *blender, "--samples", 4, *more)
 
 
 def frames_of(folder, name, frames):
     return [read_file(folder / name / f"{name}.{f:04d}.exr")[..., :3].astype(np.float64) for f in frames]
 
 
-def test_masks_in_passes_and_composite_out(tmp_path, pond, blender_executable):
+def test_masks_in_passes_and_composite_out(tmp_path, pond, either_blender):
     masks, t0, t1 = pond()
     passes, comp = tmp_path / "passes", tmp_path / "comp"
     shape = ("--order", "stone,water", "--object", "water:shape=ground:reflection=0.6")
     r = run(
-        *scene_args(blender_executable, masks, t0, t1, "--frames", "1-2", "--passes", passes),
+        *scene_args(either_blender, masks, t0, t1, "--frames", "1-2", "--passes", passes),
         *shape,
         *("-o", comp / "c.####.exr"),
     )
@@ -79,7 +88,7 @@ def test_masks_in_passes_and_composite_out(tmp_path, pond, blender_executable):
     w = frames_of(passes, "W", [1])[0]
     assert w[16, 32].mean() > 0.2 and w[2, 4].max() == 0.0
     # the same again to a video: the passes come from the cache, nothing renders
-    r = run(*scene_args(blender_executable, masks, t0, t1, "--frames", "1-2", *shape, "-o", tmp_path / "out.mp4"))
+    r = run(*scene_args(either_blender, masks, t0, t1, "--frames", "1-2", *shape, "-o", tmp_path / "out.mp4"))
     assert r.exit_code == 0, r.output
     assert (tmp_path / "out.mp4").stat().st_size > 0 and "0 rendered" in r.output
 
@@ -90,11 +99,11 @@ def sun_elevation_deg(frame: int, first: int, last: int) -> float:
     return 20.0 + 40.0 * math.sin(math.pi * s)
 
 
-def test_the_rig_sun_moves_over_the_frames_by_the_cosine_law(tmp_path, pond, blender_executable):
+def test_the_rig_sun_moves_over_the_frames_by_the_cosine_law(tmp_path, pond, either_blender):
     masks, t0, t1 = pond(stone=False)
     passes = tmp_path / "passes"
     ground_shape = ("--object", "water:shape=ground")
-    r = run(*scene_args(blender_executable, masks, t0, t1, "--frames", "1-3", "--passes", passes, *ground_shape))
+    r = run(*scene_args(either_blender, masks, t0, t1, "--frames", "1-3", "--passes", passes, *ground_shape))
     assert r.exit_code == 0, r.output
     ground = (slice(HORIZON + 4, H - 2), slice(4, W - 4))
     for frame, w in zip((1, 2, 3), frames_of(passes, "W", (1, 2, 3)), strict=True):
@@ -102,19 +111,19 @@ def test_the_rig_sun_moves_over_the_frames_by_the_cosine_law(tmp_path, pond, ble
         expected = math.sin(math.radians(sun_elevation_deg(frame, 1, 3)))
         np.testing.assert_allclose(w[ground], expected, atol=0.01)
     unlit = tmp_path / "unlit"
-    r = run(*scene_args(blender_executable, masks, t0, t1, "--frames", "1-2", "--light-rig", "none", "--passes", unlit))
+    r = run(*scene_args(either_blender, masks, t0, t1, "--frames", "1-2", "--light-rig", "none", "--passes", unlit))
     assert r.exit_code == 0, r.output
     assert frames_of(unlit, "W", [1])[0].max() == 0.0  # no rig, no light: W is black
 
 
-def test_a_rippling_mirror_trembles_and_a_still_one_does_not(tmp_path, pond, blender_executable):
+def test_a_rippling_mirror_trembles_and_a_still_one_does_not(tmp_path, pond, either_blender):
     masks, t0, t1 = pond()
     water = (slice(HORIZON + 2, H), slice(0, W))
     changes = {}
     for motion in ("ripple", "none"):
         passes = tmp_path / motion
         r = run(
-            *scene_args(blender_executable, masks, t0, t1, "--frames", "1-2", "--passes", passes),
+            *scene_args(either_blender, masks, t0, t1, "--frames", "1-2", "--passes", passes),
             *("--object", f"water:shape=ground:reflection=0.8:motion={motion}:period_frames=8"),
         )
         assert r.exit_code == 0, r.output
@@ -144,14 +153,14 @@ def test_bad_masks_are_exit_2_and_nothing_is_written(tmp_path, pond, bad, messag
     assert not passes.exists() and not (tmp_path / "out.mp4").exists()
 
 
-def test_a_bobbing_object_moves_between_frames(tmp_path, pond, blender_executable):
+def test_a_bobbing_object_moves_between_frames(tmp_path, pond, either_blender):
     """motion=bob is the proxy's glTF animation; Blender's importer plays it (time 0 at frame 0):
     the lit stone's top (W above the horizon, where the sky is black) at the wave's top
     (frame 2 of a period of 8) and bottom (frame 6) is twice amplitude_px apart."""
     masks, t0, t1 = pond()
     passes = tmp_path / "passes"
     r = run(
-        *scene_args(blender_executable, masks, t0, t1, "--frames", "2,6", "--passes", passes),
+        *scene_args(either_blender, masks, t0, t1, "--frames", "2,6", "--passes", passes),
         *("--order", "stone,water", "--object", "water:shape=ground"),
         *("--object", "stone:motion=bob:amplitude_px=4:period_frames=8"),
     )

@@ -170,7 +170,7 @@ def painting_job(scene: Any, request: Request, spec: PassSpec, image: Any, size:
                 f"bary_{spec.name}_{obj.name}", image, look, sticky is not None
             )
             assign(obj, material)
-            ripple.add_ripple(material, obj, scene.camera, size, _scene_frames(scene))
+            ripple.add_ripple(material, obj, scene.camera, size)
             projections.append(nodes)
             if sticky is not None:
                 nodes.set(sticky)
@@ -199,15 +199,11 @@ def painting_job(scene: Any, request: Request, spec: PassSpec, image: Any, size:
 # --- W passes ------------------------------------------------------------------------------
 
 
-def _scene_frames(scene: Any) -> range:
-    return range(scene.frame_start, scene.frame_end + 1)
-
-
 def _weight_scene(scene: Any, request: Request, world: Any, hide: dict[str, bool], size: tuple[int, int]) -> None:
     for obj in geometry_objects(scene):
         material = materials.weight_material(f"bary_W_{obj.name}", request.objects.get(obj.name, Look()))
         assign(obj, material)
-        ripple.add_ripple(material, obj, scene.camera, size, _scene_frames(scene))
+        ripple.add_ripple(material, obj, scene.camera, size)
     for light in light_objects(scene):
         light.hide_render = hide[light.name]
     scene.world = world

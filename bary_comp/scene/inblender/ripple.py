@@ -5,7 +5,7 @@ mirror's Glossy and the Refraction of its T and W materials take their normal
 from a Bump node over a Wave texture in the object's coordinates: bands of wavelength
 ``WAVELENGTH_PX`` pixels and height ``bary_amplitude_px`` pixels (both in metres at the object's
 distance from the render camera at the first frame), travelling one wavelength every
-``bary_period_frames`` frames (the Wave texture's phase keyed at every frame, linear). W's
+``bary_period_frames`` frames (the Wave texture's phase driven by the frame). W's
 Diffuse keeps the surface's own normal: the water's reflection trembles, its shading does not
 stripe.
 """
@@ -18,7 +18,8 @@ from typing import Any
 WAVELENGTH_PX = 12.0
 DEFAULT_AMPLITUDE_PX = 3.0  # as bary_comp/proxy/motion.py
 DEFAULT_PERIOD_FRAMES = 48.0
-NORMAL_BSDFS = ("ShaderNodeBsdfGlossy", "ShaderNodeBsdfRefraction")
+# (from 4.0 a new Glossy BSDF is an Anisotropic one by its bl_idname)
+NORMAL_BSDFS = ("ShaderNodeBsdfGlossy", "ShaderNodeBsdfAnisotropic", "ShaderNodeBsdfRefraction")
 
 
 def is_ripple(obj: Any) -> bool:
@@ -34,7 +35,7 @@ def _metres_per_px(obj: Any, camera: Any, size: tuple[int, int]) -> float:
     return 2.0 * distance * math.tan(0.5 * camera.data.angle) / max(size)
 
 
-def add_ripple(material: Any, obj: Any, camera: Any, size: tuple[int, int], frames: range) -> None:
+def add_ripple(material: Any, obj: Any, camera: Any, size: tuple[int, int]) -> None:
     """Give ``material``'s BSDFs the rippled normal when ``obj`` ripples (else nothing)."""
     if not is_ripple(obj):
         return
@@ -56,14 +57,12 @@ def add_ripple(material: Any, obj: Any, camera: Any, size: tuple[int, int], fram
     bump.inputs["Strength"].default_value = 1.0
     bump.inputs["Distance"].default_value = amplitude_px * metres
     tree.links.new(wave.outputs["Fac"], bump.inputs["Height"])
-    phase = wave.inputs["Phase Offset"]
-    for frame in frames:
-        phase.default_value = 2.0 * math.pi * frame / period
-        phase.keyframe_insert("default_value", frame=frame)
-    action = tree.animation_data.action if tree.animation_data is not None else None
-    for curve in action.fcurves if action is not None else ():
-        for key in curve.keyframe_points:
-            key.interpolation = "LINEAR"
+    # the phase follows the frame through a driver of a simple expression (Blender evaluates
+    # those without Python, so with auto-run off too; 5.0 renders keyed node sockets of a
+    # material made after load as keyed at the first frame)
+    driver = wave.inputs["Phase Offset"].driver_add("default_value").driver
+    driver.type = "SCRIPTED"
+    driver.expression = f"frame * {2.0 * math.pi / period!r}"
     for node in tree.nodes:
         if node.bl_idname in NORMAL_BSDFS:
             tree.links.new(bump.outputs["Normal"], node.inputs["Normal"])
