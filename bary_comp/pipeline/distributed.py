@@ -47,7 +47,9 @@ def _warm_up() -> None:
     import bary_comp.pipeline.runner  # noqa: F401
 
 
-def _client(scheduler: str | None, workers: int):
+def dask_client(scheduler: str | None, workers: int):
+    """A client of the scheduler at ``scheduler``, or of a local cluster of ``workers`` processes
+    (then also the cluster, to close after the client)."""
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
@@ -76,7 +78,7 @@ def run_distributed(
     inputs = plan.specs if inputs is None else inputs
     out = plan.output
     summary, frames = new_summary(plan)
-    client, cluster = _client(scheduler, plan.options.workers)
+    client, cluster = dask_client(scheduler, plan.options.workers)
     start = time.perf_counter()
     writer = None
     pending: deque = deque()

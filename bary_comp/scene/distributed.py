@@ -16,7 +16,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from bary_comp.errors import BaryCompError, BlenderFailed, Interrupted, UsageError
+from bary_comp.errors import BaryCompError, BlenderFailed, Interrupted
+from bary_comp.pipeline.distributed import dask_client
 from bary_comp.scene.blender import Blender
 from bary_comp.scene.cache import Cache, FrameKey
 from bary_comp.scene.stage import OnFrame, Renderer, RenderGroup, StageProgress, render_into_cache
@@ -50,22 +51,6 @@ def split(group: RenderGroup, parts: int) -> list[RenderGroup]:
     return out
 
 
-def _client(scheduler: str | None, workers: int):
-    try:
-        from dask.distributed import Client, LocalCluster
-    except ImportError:
-        raise UsageError("--scheduler/--dask need Dask: pip install 'bary-comp[dask]'") from None
-    if scheduler:
-        try:
-            return Client(scheduler, timeout="10s"), None
-        except (OSError, TimeoutError) as exc:
-            raise UsageError(f"--scheduler: cannot reach the Dask scheduler at {scheduler} ({exc})") from None
-    cluster = LocalCluster(
-        n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
-    )
-    return Client(cluster), cluster
-
-
 def dask_renderer(
     blender: Blender,
     cache: Cache,
@@ -80,7 +65,7 @@ def dask_renderer(
     def render(groups: Sequence[RenderGroup], on_frame: OnFrame) -> None:
         if not groups:
             return
-        client, cluster = _client(scheduler, workers)
+        client, cluster = dask_client(scheduler, workers)
         pending: deque = deque()
         try:
             n_workers = max(1, len(client.scheduler_info().get("workers", {})) or workers)
