@@ -47,7 +47,7 @@ FILTER_EXAMPLES = {
     "invert": "invert",
     "clamp": "clamp=lo=0.25:hi=0.6",
     "grain": "grain=strength=0.2:scale_px=2.5",
-    "denoise": "denoise=strength=2.0",
+    "denoise": "denoise=strength=2.0:method=bilateral",
     "denoise_temporal": "denoise_temporal=radius_frames=2",
     "halftone": "halftone=dots_per_100px=14.0",
     "paper": "paper",

@@ -25,7 +25,8 @@ from .base import DEFAULT_CONTEXT, REC709_TO_XYZ, Filter, Footprint, FrameContex
 from .blur import Blur, blur
 from .chain import Chain
 from .chainfile import dumps_chain, load_chain, loads_chain, save_chain
-from .denoise import Denoise, DenoiseTemporal, denoise, denoise_temporal
+from .denoise import Denoise, denoise
+from .denoise_temporal import DenoiseTemporal, denoise_temporal
 from .dither import Dither, dither
 from .edges import DarkenEdges, darken_edges
 from .errors import FilterError

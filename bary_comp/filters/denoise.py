@@ -1,5 +1,6 @@
-"""Denoising of W: edge-aware (guided by the paintings or by W), non-local means, total
-variation and wavelet shrinkage, in space; and a temporal mean along the optical flow.
+"""Denoising of W in space: Intel Open Image Denoise (the default), and the classical edge-aware
+filters (guided by the paintings or by W), non-local means, total variation and wavelet
+shrinkage. The temporal denoiser is :mod:`filters.denoise_temporal`.
 
 A W rendered by a path tracer at few samples per pixel carries its noise straight into the
 painting: every grain of W is a grain of T1 showing through T0. A plain blur removes the grain
@@ -14,72 +15,21 @@ from typing import ClassVar
 import numpy as np
 
 from . import colour
-from ._flow import flow_of_lumas, flow_size, pixel_grid
-from ._neighbourhood import as3d, fill_nonfinite, nonfinite_mask, restore_nonfinite
+from ._neighbourhood import as3d, nonfinite_mask
 from .base import Footprint, FrameContext, whole_frame
+from .denoise_aux import check_pass, read_pass
+from .denoise_common import bounded, display_finite, finite_range, prefilter
+from .denoise_level import GAIN, noise_sigma
+from .denoise_oidn import QUALITIES, aligned_start, available, band_rows_needed, oidn_rgb
+from .denoise_temporal import DenoiseTemporal, denoise_temporal
 from .errors import FilterError
 from .params import ParamFilter, param
 
-#: MAD of Gaussian noise over its standard deviation (Donoho's robust estimator).
-_MAD_TO_SIGMA = 0.6744897501960817
-#: Per method: the method's smoothing setting at strength 1, as a multiple of the noise sigma
-#: (NL-means ``h``, TV ``weight``, wavelet ``sigma``, the guided/bilateral edge threshold).
-#: Chosen on the Cycles frames of benchmarks/denoise.py (16 against 1024 samples per pixel):
-#: the best W PSNR is near strength 1 for each. They are large because a path tracer's noise is
-#: heavy-tailed: its standard deviation is about twice what the robust estimate measures.
-_GAIN = {"guided": 4.0, "bilateral": 9.0, "nlmeans": 4.0, "tv": 2.0, "wavelet": 2.0}
-#: Temporal: the similarity threshold of a warped neighbour, as a multiple of the noise sigma.
-_TEMPORAL_GAIN = 1.5
-#: Gaussian prefilter (px) of the images that the temporal filter compares and computes flow on.
-_PREFILTER_PX = 1.0
+__all__ = ["Denoise", "DenoiseTemporal", "denoise", "denoise_temporal", "noise_sigma"]
 
-
-def noise_sigma(d: np.ndarray) -> float:
-    """Standard deviation of the white noise in ``d`` (finite ``H x W x C``), estimated robustly.
-
-    Donoho's estimator on the finest diagonal Haar detail: for white noise of deviation s,
-    ``(a - b - c + e) / 2`` over each 2x2 block has deviation s too, and its median absolute
-    value over 0.6745 ignores the few blocks that straddle an edge. Averaged over the channels.
-    An image smaller than 2x2 has no noise to measure (0).
-    """
-    h, w = (d.shape[0] // 2) * 2, (d.shape[1] // 2) * 2
-    if h == 0 or w == 0:
-        return 0.0
-    x = d[:h, :w].astype(np.float64)
-    hh = (x[0::2, 0::2] - x[0::2, 1::2] - x[1::2, 0::2] + x[1::2, 1::2]) / 2.0
-    mad = np.median(np.abs(hh).reshape(-1, d.shape[2]), axis=0)
-    return float(np.mean(mad) / _MAD_TO_SIGMA)
-
-
-def _display(w: np.ndarray, ctx: FrameContext) -> tuple[np.ndarray, np.ndarray | None]:
-    """W display-encoded with its non-finite values filled (and where they were)."""
-    d = colour.to_display(w, ctx)
-    bad = nonfinite_mask(d)
-    return np.ascontiguousarray(fill_nonfinite(d, bad), dtype=np.float32), bad
-
-
-def _finite_range(images: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """Per-channel min and max of the finite values of ``images`` (NaN where a channel has none)."""
-    c = images[0].shape[2]
-    lo = np.full(c, np.inf, dtype=np.float32)
-    hi = np.full(c, -np.inf, dtype=np.float32)
-    for x in images:
-        if np.isfinite(x).all():
-            # Channels as contiguous rows: reducing over the interleaved axis is 6x slower.
-            rows = np.ascontiguousarray(x.reshape(-1, c).T)
-            lo, hi = np.minimum(lo, rows.min(axis=1)), np.maximum(hi, rows.max(axis=1))
-        else:
-            ok = np.isfinite(x)
-            lo = np.minimum(lo, np.where(ok, x, np.inf).min(axis=(0, 1)))
-            hi = np.maximum(hi, np.where(ok, x, -np.inf).max(axis=(0, 1)))
-    none = lo > hi
-    return np.where(none, np.nan, lo), np.where(none, np.nan, hi)
-
-
-def _bounded(out: np.ndarray, w: np.ndarray, bad: np.ndarray | None, lo, hi) -> np.ndarray:
-    """``out`` clipped to [lo, hi] per channel, the non-finite pixels of ``w`` restored."""
-    out = np.clip(out, lo, hi).astype(np.float32, copy=False)
-    return restore_nonfinite(out, w, bad)
+#: The classical methods, whose level comes from the noise of the frame.
+CLASSICAL = ("guided", "bilateral", "nlmeans", "tv", "wavelet")
+METHODS = ("oidn", *CLASSICAL)
 
 
 def _guide_image(name: str, fname: str, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
@@ -108,21 +58,35 @@ def _guide_image(name: str, fname: str, w: np.ndarray, ctx: FrameContext) -> np.
 class Denoise(ParamFilter):
     """Remove the sampling noise of a rendered W while keeping its edges (or the paintings').
 
-    Colour space: display-encoded values (W is encoded first in the linear blend space), where
-    a path tracer's noise is closer to uniform over the tones; ``noise_value`` and
-    ``edge_value`` are in display-encoded units.
+    Colour space: linear light for ``oidn`` (the default); display-encoded values for the
+    classical methods.
 
-    The noise level ``sigma`` is ``noise_value``, or (``noise_value=0``) estimated on each
-    frame from its finest diagonal Haar detail (:func:`noise_sigma`). Each method is set from
-    ``level = gain * strength * sigma``, with the per-method gains of ``_GAIN`` (guided 4,
-    bilateral 9, nlmeans 4, tv 2, wavelet 2):
+    ``method=oidn`` (the default): Intel Open Image Denoise, the denoiser the renderers ship,
+    a neural network trained on path-traced images (through ``pyoidn``, on the CPU; see
+    :mod:`filters.denoise_oidn`). It denoises W in linear light as a high-dynamic-range image
+    (values above 1 pass; negative values count as 0), ``inputScale`` 1, at ``quality``
+    ``high`` (final frames), ``balanced`` or ``fast`` (previews). ``albedo`` and ``normal`` name
+    the render's albedo and normal passes (a file or sequence, or W's own multilayer render
+    holding them as layers, see :mod:`filters.denoise_aux`), which OIDN uses to keep the
+    edges of the geometry and of the textures; a normal pass needs an albedo pass. The result
+    is ``w + strength * (oidn(w) - w)``, so ``strength`` is at most 1 here; 1-channel W is
+    denoised as grey. OIDN keeps no state between frames and needs no noise level. Band form:
+    a band with 111 rows of halo, cut to start on the frame's grid of 16 rows, gives the whole
+    frame's result bit for bit (docs/filters-in-bands.md). Non-finite pixels enter OIDN as 0
+    and keep their own value.
+
+    The classical methods work on display-encoded values (W is encoded first in the linear
+    blend space), where a path tracer's noise is closer to uniform over the tones;
+    ``noise_value`` and ``edge_value`` are in display-encoded units. The noise level ``sigma``
+    is ``noise_value``, or (``noise_value=0``) estimated on each frame
+    (:func:`~filters.denoise_level.noise_sigma`). Each method is set from
+    ``level = gain * strength * sigma`` with the per-method gains of
+    :data:`~filters.denoise_level.GAIN`:
 
     - ``guided``: He's guided filter (``cv2.ximgproc.guidedFilter``), box windows of radius
       ``radius_px``, regulariser ``edge^2``, guided by display-encoded ``ctx.guides[guide]``
       channel by channel when the channel counts match, else by its luma; ``guide=w`` guides W
-      by itself. Edges of the guide whose contrast is above ``edge`` are kept; guided by a
-      painting alone, its local linear model also copies the painting's texture into W and
-      smooths W's own edges that the painting lacks (shadows): see docs/benchmarks.md.
+      by itself. Edges of the guide whose contrast is above ``edge`` are kept.
     - ``bilateral``: joint (cross) bilateral filter (``cv2.ximgproc.jointBilateralFilter``)
       with the guide's differences as the range term: window ``2*radius_px+1``, spatial sigma
       ``radius_px/2``, range sigma ``edge``; ``guide=w`` takes the range term from W
@@ -139,34 +103,86 @@ class Denoise(ParamFilter):
     ``guide`` and ``edge_value`` apply to guided and bilateral, ``radius_px`` to guided,
     bilateral and nlmeans.
 
-    Every result is clipped to the per-channel range of the input frame's finite values: the
-    maximum principle that the bilateral, NL-means and TV results satisfy by construction, and
-    that the guided filter and wavelet shrinkage can break by a little at edges. A constant W
-    stays constant.
+    A painting as the guide (``guide=t1``, ``guide=t0``) is a trap where W's edges are not the
+    painting's: the guide's edges are kept and W's own (shadows, the lit side of each object)
+    are smoothed away, and the guided filter's local linear model copies the painting's texture
+    into W. On the benchmark's Cycles frames (docs/benchmarks.md, Denoise) ``guided`` by T1 is
+    worse than no denoising at all; it helps only where W's edges lie on the painting's (a
+    light matte painted to the objects).
 
-    Identity: ``strength=0``; also a W without measurable noise when ``noise_value=0`` and
-    ``edge_value=0``. NaN/Inf keep their own pixel and do not spread (see
-    ``filters._neighbourhood``).
+    Every classical result is clipped to the per-channel range of the input frame's finite
+    values: the maximum principle that the bilateral, NL-means and TV results satisfy by
+    construction, and that the guided filter and wavelet shrinkage can break by a little at
+    edges. A constant W stays constant.
+
+    Identity: ``strength=0``; also, for the classical methods, a W without measurable noise
+    when ``noise_value=0`` and ``edge_value=0``. NaN/Inf keep their own pixel and do not
+    spread (see ``filters._neighbourhood``).
+
+    The recorded filtergraph always names the method (``denoise=method=oidn``), so a recipe
+    renders with the method it was made with whatever the default becomes.
     """
 
     name: ClassVar[str] = "denoise"
-    colour_space: ClassVar[str] = "display-encoded"
+    colour_space: ClassVar[str] = "linear light (oidn); display-encoded (the classical methods)"
     identity: ClassVar[str] = "strength=0"
 
-    strength: float = param(1.0, "denoising strength (multiplies the noise level)", unit="x", range=(0.0, 4.0))
-    method: str = param("bilateral", "denoiser", choices=("guided", "bilateral", "nlmeans", "tv", "wavelet"))
+    strength: float = param(
+        1.0,
+        "denoising strength (oidn: share of its result; others: multiplies the noise level)",
+        unit="x",
+        range=(0.0, 4.0),
+    )
+    method: str = param("oidn", "denoiser", choices=METHODS)
     guide: str = param("w", "edge image of guided and bilateral", choices=("w", "t1", "t0"))
     radius_px: int = param(3, "window radius (guided, bilateral); search distance (nlmeans)", unit="px", range=(1, 32))
     noise_value: float = param(
-        0.0, "noise standard deviation of W (0 = estimated per frame)", unit="value", range=(0.0, 1.0)
+        0.0, "noise standard deviation of W (0 = estimated per frame; not oidn)", unit="value", range=(0.0, 1.0)
     )
     edge_value: float = param(
         0.0, "edge contrast kept by guided and bilateral (0 = from the noise)", unit="value", range=(0.0, 1.0)
     )
+    quality: str = param("high", "OIDN's quality (oidn only)", choices=tuple(QUALITIES))
+    albedo: str = param("", "the render's albedo pass: a file, a sequence or W's own layers (oidn only)", path=True)
+    normal: str = param("", "the render's normal pass, with an albedo pass (oidn only)", path=True)
+
+    def _check(self) -> None:
+        if self.method == "oidn":
+            if self.strength > 1.0:
+                raise self._fail("strength", "method=oidn mixes W and OIDN's result: strength is in [0, 1]")
+            if self.normal and not self.albedo:
+                raise self._fail("normal", "OIDN takes a normal pass only with an albedo pass (albedo=...)")
+        else:
+            for option, default in (("quality", "high"), ("albedo", ""), ("normal", "")):
+                if getattr(self, option) != default:
+                    raise self._fail(option, f"{option} is an option of method=oidn, not of method={self.method}")
+
+    def options(self, *, all_options: bool = False) -> list[tuple[str, str]]:
+        """As every filter's, but the method always written: the default method has changed
+        before, and a recorded chain must not change with it."""
+        out = super().options(all_options=all_options)
+        if self.strength != 0.0 and all(k != "method" for k, _ in out):
+            at = 1 if out and out[0][0] == "strength" else 0
+            out.insert(at, ("method", self.method))
+        return out
+
+    def preflight(self, width: int, height: int) -> None:
+        if self.method != "oidn" or self.strength == 0.0:
+            return
+        if not available():
+            raise FilterError(
+                "denoise: method=oidn needs Open Image Denoise (the pyoidn package), which does not run here; "
+                "install pyoidn or choose another method (bilateral, nlmeans, tv, wavelet, guided)"
+            )
+        for kind in ("albedo", "normal"):
+            if getattr(self, kind):
+                check_pass(kind, getattr(self, kind), width, height)
 
     def footprint(self, height: int, width: int) -> Footprint:
         if self.strength == 0.0:
             return Footprint()
+        if self.method == "oidn":
+            return Footprint(rows=band_rows_needed())
         why = {
             "tv": "total variation is a global minimisation over the frame",
             "wavelet": "the wavelet shrinkage thresholds come from the whole frame's coefficients",
@@ -178,9 +194,11 @@ class Denoise(ParamFilter):
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0:
             return w.copy()
-        d, bad = _display(w, ctx)
+        if self.method == "oidn":
+            return self._oidn(w, ctx)
+        d, bad = display_finite(w, ctx)
         sigma = self.noise_value or noise_sigma(d)
-        level = _GAIN[self.method] * self.strength * sigma
+        level = GAIN[self.method] * self.strength * sigma
         edge = self.strength * self.edge_value or level
         if self.method in ("guided", "bilateral"):
             if edge == 0.0:
@@ -191,14 +209,40 @@ class Denoise(ParamFilter):
             else:
                 # W as its own range guide is prefiltered: unfiltered, its grain counts as edges
                 # and survives (2.3 dB less on the benchmark, at its best strength).
-                guide = _prefilter(d) if self.guide == "w" else _guide_image(self.guide, self.name, w, ctx)
+                guide = prefilter(d) if self.guide == "w" else _guide_image(self.guide, self.name, w, ctx)
                 out = self._bilateral(d, guide, edge)
         else:
             if level == 0.0:
                 return w.copy()
             out = self._restoration(d, level, sigma).reshape(d.shape)  # skimage drops one channel
-        lo, hi = _finite_range([w])
-        return _bounded(colour.from_display(out.astype(np.float32, copy=False), ctx), w, bad, lo, hi)
+        lo, hi = finite_range([w])
+        return bounded(colour.from_display(out.astype(np.float32, copy=False), ctx), w, bad, lo, hi)
+
+    def _oidn(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
+        row0, height = ctx.rows_of(w.shape[0])
+        skip = aligned_start(row0)  # the top rows of a band, to start on OIDN's grid
+        if skip >= w.shape[0]:
+            return w.copy()
+        lin = colour.to_linear(w[skip:], ctx)
+        bad = nonfinite_mask(w[skip:])
+        x = np.maximum(np.nan_to_num(lin, nan=0.0, posinf=0.0, neginf=0.0), 0.0).astype(np.float32, copy=False)
+        grey = x.shape[2] == 1
+        if grey:
+            x = np.repeat(x, 3, axis=2)
+        passes = {
+            kind: read_pass(kind, spec, ctx.frame, row0 + skip, x.shape[0], w.shape[1], height) if spec else None
+            for kind, spec in (("albedo", self.albedo), ("normal", self.normal))
+        }
+        den = oidn_rgb(x, passes["albedo"], passes["normal"], quality=self.quality)
+        if grey:
+            den = den.mean(axis=2, keepdims=True, dtype=np.float32)
+        if self.strength != 1.0:
+            den = lin + np.float32(self.strength) * (den - lin)
+        out = np.array(w, dtype=np.float32)
+        out[skip:] = colour.from_linear(den, ctx)
+        if bad is not None:
+            out[skip:][bad] = w[skip:][bad]
+        return out
 
     def _guided(self, d: np.ndarray, guide: np.ndarray, edge: float) -> np.ndarray:
         # One-channel guides only (OpenCV's three-channel path degrades to a box filter for
@@ -253,158 +297,16 @@ class Denoise(ParamFilter):
 def denoise(
     w: np.ndarray,
     strength: float = 1.0,
-    method: str = "bilateral",
+    method: str = "oidn",
     guide: str = "w",
     radius_px: int = 3,
     noise_value: float = 0.0,
     edge_value: float = 0.0,
+    quality: str = "high",
+    albedo: str = "",
+    normal: str = "",
     *,
     ctx: FrameContext | None = None,
 ) -> np.ndarray:
     """Function form of :class:`Denoise`."""
-    return Denoise(strength, method, guide, radius_px, noise_value, edge_value)(w, ctx)
-
-
-def _prefilter(d: np.ndarray) -> np.ndarray:
-    import cv2
-
-    return as3d(cv2.GaussianBlur(d, (0, 0), _PREFILTER_PX, borderType=cv2.BORDER_REFLECT))
-
-
-def _flow_lumas(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Luma of two prefiltered display-encoded frames at the flow size."""
-    import cv2
-
-    size = flow_size(*a.shape[:2])
-
-    def small(x: np.ndarray) -> np.ndarray:
-        return colour.luma(
-            as3d(cv2.resize(x, size, interpolation=cv2.INTER_AREA)) if size != (x.shape[1], x.shape[0]) else x
-        )
-
-    return small(a), small(b)
-
-
-def _warp(x: np.ndarray, maps: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-    import cv2
-
-    return as3d(cv2.remap(x, maps[0], maps[1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE))
-
-
-def _flow_maps(cur: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """``cv2.remap`` maps from DIS optical flow (full resolution, px) from ``cur`` to ``other``
-    (prefiltered frames), as in filters.temporal: ``cur(x)`` matches ``other(x + flow(x))``."""
-
-    h, w = cur.shape[:2]
-    flow = flow_of_lumas(*_flow_lumas(cur, other), h, w)
-    if flow is None:
-        return None
-    gx, gy = pixel_grid(h, w)
-    return gx + flow[..., 0], gy + flow[..., 1]
-
-
-@dataclass(frozen=True)
-class DenoiseTemporal(ParamFilter):
-    """Average W with its neighbouring frames along the optical flow, where they agree.
-
-    Colour space: display-encoded values, as :class:`Denoise`.
-
-    Each neighbour within ``radius_frames`` is warped onto the current frame with DIS optical
-    flow (``cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_FAST)`` on 8-bit luma,
-    downscaled to at most 480 px, of the frames prefiltered by a 1 px Gaussian so that the
-    flow follows the picture rather than the grain; ``motion=none``: not warped). A warped
-    neighbour counts, per pixel, with the weight ``exp(-m / (2 t^2))``, where ``m`` is the
-    mean over the channels of the squared difference of the prefiltered current frame and
-    the prefiltered warped neighbour, and ``t = 1.5 * strength * sigma`` (``sigma`` is
-    ``noise_value``, or estimated on the current frame as in :class:`Denoise`). The current
-    frame counts with weight 1. So the noise is averaged where the flow found the same
-    surface, and occlusions, flow errors and changes of the lighting are left alone (no
-    ghosting). Windows stop at the ends of the sequence.
-
-    The result is a weighted mean of the frames of the window, clipped to their per-channel
-    finite range. Identity: ``strength=0`` or ``radius_frames=0``; also a frame without
-    neighbours, and a W without measurable noise when ``noise_value=0``. Non-finite neighbour
-    samples count with weight 0; a non-finite current pixel stays as it is.
-    """
-
-    name: ClassVar[str] = "denoise_temporal"
-    colour_space: ClassVar[str] = "display-encoded"
-    identity: ClassVar[str] = "strength=0 or radius_frames=0"
-
-    radius_frames: int = param(2, "frames on each side of the current one", unit="frames", range=(0, 8))
-    strength: float = param(1.0, "similarity threshold (multiplies the noise level)", unit="x", range=(0.0, 4.0))
-    motion: str = param("flow", "motion compensation", choices=("flow", "none"))
-    noise_value: float = param(
-        0.0, "noise standard deviation of W (0 = estimated per frame)", unit="value", range=(0.0, 1.0)
-    )
-
-    def footprint(self, height: int, width: int) -> Footprint:
-        if self.strength == 0.0 or self.radius_frames == 0:
-            return Footprint()
-        return whole_frame(
-            self.name,
-            "the optical flow is computed on the downscaled whole frame, and "
-            "the noise level and the clipping range are the whole frame's",
-        )
-
-    def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
-        if self.strength == 0.0 or self.radius_frames == 0:
-            return w.copy()
-        others = []
-        for off in range(-self.radius_frames, self.radius_frames + 1):
-            if off == 0 or off not in ctx.neighbours:
-                continue
-            nb = ctx.neighbours[off]
-            if not isinstance(nb, np.ndarray) or nb.shape != w.shape or nb.dtype.kind != "f":
-                raise FilterError(
-                    f"{self.name}: neighbour {off:+d} must be a float array of W's shape {w.shape}, "
-                    f"got {getattr(nb, 'shape', type(nb).__name__)}"
-                )
-            others.append(nb.astype(np.float32, copy=False))
-        if not others:
-            return w.copy()
-        d, bad = _display(w, ctx)
-        t = self.strength * (self.noise_value or _TEMPORAL_GAIN * noise_sigma(d))
-        if t == 0.0:
-            return w.copy()
-        ref = _prefilter(d)
-        num = d.astype(np.float32, copy=True)
-        den = np.ones_like(d)
-        for nb in others:
-            nd = colour.to_display(nb, ctx).astype(np.float32, copy=False)
-            ok = np.isfinite(nd)
-            finite = bool(ok.all())
-            if not finite:
-                nd = np.where(ok, nd, d)
-            near = _prefilter(nd)
-            maps = _flow_maps(ref, near) if self.motion == "flow" else None
-            if maps is not None:
-                nd = _warp(nd, maps)
-                near = _prefilter(nd)  # cheaper than a second warp
-                if not finite:
-                    ok = _warp(ok.astype(np.float32), maps) > 0.999
-            diff = near - ref
-            diff *= diff
-            m = diff[:, :, :1].copy()  # mean over the channels, without a strided reduction
-            for c in range(1, diff.shape[2]):
-                m += diff[:, :, c : c + 1]
-            wt = np.exp(m * np.float32(-0.5 / (t * t * diff.shape[2])))
-            if not finite:
-                wt = wt * ok
-            num += wt * nd
-            den += wt
-        lo, hi = _finite_range([w, *others])
-        return _bounded(colour.from_display(num / den, ctx), w, bad, lo, hi)
-
-
-def denoise_temporal(
-    w: np.ndarray,
-    radius_frames: int = 2,
-    strength: float = 1.0,
-    motion: str = "flow",
-    noise_value: float = 0.0,
-    *,
-    ctx: FrameContext | None = None,
-) -> np.ndarray:
-    """Function form of :class:`DenoiseTemporal` (needs ``ctx.neighbours`` to do anything)."""
-    return DenoiseTemporal(radius_frames, strength, motion, noise_value)(w, ctx)
+    return Denoise(strength, method, guide, radius_px, noise_value, edge_value, quality, albedo, normal)(w, ctx)

@@ -6,7 +6,8 @@ from collections.abc import Mapping
 from types import MappingProxyType
 
 from .blur import Blur
-from .denoise import Denoise, DenoiseTemporal
+from .denoise import Denoise
+from .denoise_temporal import DenoiseTemporal
 from .dither import Dither
 from .edges import DarkenEdges
 from .grain import Grain

@@ -90,7 +90,7 @@ WHOLE = [
     (F.Granulate(motion="flow"), "flow"),
     (F.Temporal(motion="flow"), "flow"),
     (F.Regions(guide="w", regions=30), "superpixels"),
-    (F.Denoise(), "noise level"),
+    (F.Denoise(method="bilateral"), "noise level"),
     (F.Denoise(method="guided", noise_value=0.05), "range"),
     (F.Denoise(method="nlmeans"), "noise level"),
     (F.Denoise(method="tv", strength=2.0), "global"),

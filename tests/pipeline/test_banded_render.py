@@ -62,7 +62,7 @@ WHOLE = [
     ("temporal=motion=flow", "temporal"),
     ("grain=motion=flow", "grain"),
     ("regions=guide=w:regions=20", "regions"),
-    ("denoise", "denoise"),
+    ("denoise=method=bilateral", "denoise"),
     ("blur=sigma_px=12", "blur"),  # its band form's halo is most of a 53-row frame
 ]
 
