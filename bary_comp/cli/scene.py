@@ -182,7 +182,7 @@ def _merged(ctx: typer.Context, args: Namespace, params: Sequence[Param]):
 
             raise UsageError("not a scene recipe (a TOML file with a [scene] table)", path=scene)
         recipe = load_scene_recipe(scene)
-    base = recipe.scene if recipe is not None else SceneOptions(scene=os.path.abspath(scene or "") if scene else "")
+    base = recipe.scene if recipe is not None else SceneOptions(scene=os.path.abspath(scene) if scene else "")
     fields: dict[str, Any] = {}
     for p in params:
         if p.scene and (recipe is None or _given(ctx, p.name)):
