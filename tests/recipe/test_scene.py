@@ -136,6 +136,7 @@ def test_every_problem_with_its_line_at_once():
                 "projection_frame",
                 "lights",
                 "caustics",
+                "light_rig",
                 "light_paintings",
                 "chain",
             ]
