@@ -10,6 +10,7 @@ and the detail alike; these filters keep edges (of W, or of the paintings) while
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 from typing import ClassVar
 
 import numpy as np
@@ -18,8 +19,8 @@ from . import colour
 from ._neighbourhood import as3d, nonfinite_mask
 from .base import Footprint, FrameContext, whole_frame
 from .denoise_aux import check_pass, read_pass
-from .denoise_common import bounded, display_finite, finite_range, prefilter
-from .denoise_level import GAIN, noise_sigma
+from .denoise_common import PREFILTER_PX, bounded, display_finite, finite_range, prefilter
+from .denoise_level import GAIN, kept_px, method_level, noise_sigma
 from .denoise_oidn import QUALITIES, aligned_start, available, band_rows_needed, oidn_rgb
 from .denoise_temporal import DenoiseTemporal, denoise_temporal
 from .errors import FilterError
@@ -27,9 +28,30 @@ from .params import ParamFilter, param
 
 __all__ = ["Denoise", "DenoiseTemporal", "denoise", "denoise_temporal", "noise_sigma"]
 
+#: A prefilter narrower than this (px) leaves the guide as it is.
+MIN_PREFILTER_PX = 0.25
 #: The classical methods, whose level comes from the noise of the frame.
 CLASSICAL = ("guided", "bilateral", "nlmeans", "tv", "wavelet")
 METHODS = ("oidn", *CLASSICAL)
+
+
+def _linear_mean_kept(d: np.ndarray, out: np.ndarray, sigma_px: float) -> np.ndarray:
+    """The display-encoded result ``out`` of denoising ``d``, in linear light, with W's own local
+    mean in linear light above the scale ``sigma_px``: ``G(x) + (y - G(y))`` for linear ``x``
+    (W) and ``y`` (the result) and a Gaussian ``G`` of ``sigma_px`` (reflected borders).
+
+    Two reasons. A path tracer's noise has mean 0 in linear light; averaged as display-encoded
+    values it darkens (the mean of a concave curve of the samples is below the curve of their
+    mean), and ``G(x)`` is the unbiased mean. And a denoiser that keeps edges by thresholds
+    flattens texture finer than its threshold; below ``sigma_px`` it decides the detail, above
+    it W's own linear mean does, as a Gaussian blur would. Returns linear light."""
+    import cv2
+
+    x = colour.srgb_decode(d)
+    y = colour.srgb_decode(out.astype(np.float32, copy=False))
+    diff = np.ascontiguousarray(x - y, dtype=np.float32)
+    y += as3d(cv2.GaussianBlur(diff, (0, 0), sigma_px, borderType=cv2.BORDER_REFLECT))
+    return y
 
 
 def _guide_image(name: str, fname: str, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
@@ -197,8 +219,11 @@ class Denoise(ParamFilter):
         if self.method == "oidn":
             return self._oidn(w, ctx)
         d, bad = display_finite(w, ctx)
-        sigma = self.noise_value or noise_sigma(d)
-        level = GAIN[self.method] * self.strength * sigma
+        if self.noise_value:
+            sigma, damping = self.noise_value, 1.0
+            level = GAIN[self.method] * self.strength * sigma
+        else:
+            level, sigma, damping = method_level(self.method, self.strength, d)
         edge = self.strength * self.edge_value or level
         if self.method in ("guided", "bilateral"):
             if edge == 0.0:
@@ -207,16 +232,24 @@ class Denoise(ParamFilter):
                 guide = d if self.guide == "w" else _guide_image(self.guide, self.name, w, ctx)
                 out = self._guided(d, guide, edge)
             else:
-                # W as its own range guide is prefiltered: unfiltered, its grain counts as edges
-                # and survives (2.3 dB less on the benchmark, at its best strength).
-                guide = prefilter(d) if self.guide == "w" else _guide_image(self.guide, self.name, w, ctx)
+                guide = (
+                    self._own_guide(d, damping) if self.guide == "w" else _guide_image(self.guide, self.name, w, ctx)
+                )
                 out = self._bilateral(d, guide, edge)
         else:
             if level == 0.0:
                 return w.copy()
             out = self._restoration(d, level, sigma).reshape(d.shape)  # skimage drops one channel
         lo, hi = finite_range([w])
-        return bounded(colour.from_display(out.astype(np.float32, copy=False), ctx), w, bad, lo, hi)
+        return bounded(colour.from_linear(_linear_mean_kept(d, out, kept_px(sigma)), ctx), w, bad, lo, hi)
+
+    @staticmethod
+    def _own_guide(d: np.ndarray, damping: float) -> np.ndarray:
+        # W as its own range guide is prefiltered, so that its grain does not count as edges
+        # (unfiltered, the bilateral gained 2.3 dB less on the project's Cycles frames); less
+        # where W has texture of its own (damping), so that it is not blurred out of the guide.
+        sigma_px = PREFILTER_PX * damping
+        return prefilter(d, sigma_px) if sigma_px >= MIN_PREFILTER_PX else d
 
     def _oidn(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         row0, height = ctx.rows_of(w.shape[0])
@@ -282,15 +315,22 @@ class Denoise(ParamFilter):
             )
         if self.method == "tv":
             return restoration.denoise_tv_chambolle(d, weight=level, channel_axis=-1)
-        return restoration.denoise_wavelet(
+        # Cycle spinning (the mean over the four shifts of one pixel): Haar shrinkage alone
+        # leaves blocks, and gained 2 dB less on the benchmark.
+        return restoration.cycle_spin(
             d,
-            sigma=level,
-            wavelet="db1",
-            mode="soft",
-            method="BayesShrink",
+            partial(
+                restoration.denoise_wavelet,
+                sigma=level,
+                wavelet="db1",
+                mode="soft",
+                method="VisuShrink",
+                convert2ycbcr=False,
+                rescale_sigma=True,
+                channel_axis=-1,
+            ),
+            max_shifts=1,
             channel_axis=-1,
-            convert2ycbcr=False,
-            rescale_sigma=True,
         )
 
 

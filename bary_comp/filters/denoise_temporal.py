@@ -17,8 +17,14 @@ from .denoise_level import noise_sigma
 from .errors import FilterError
 from .params import ParamFilter, param
 
-#: The similarity threshold of a warped neighbour, as a multiple of the noise sigma.
-_TEMPORAL_GAIN = 1.5
+#: The similarity threshold of a warped neighbour: these multiples of the noise of the raw W and
+#: of the noise left in the filter's input (1.5 in all on raw W, as before a spatial stage).
+_RAW_GAIN = 0.3
+_INPUT_GAIN = 1.2
+#: A warped neighbour is clamped to the current frame's local mean +- this many local standard
+#: deviations (over 3x3 pixels), per channel.
+_CLAMP_STD = 1.0
+_CLAMP_PX = 3
 
 
 def _flow_lumas(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -53,23 +59,44 @@ def _flow_maps(cur: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return gx + flow[..., 0], gy + flow[..., 1]
 
 
+def _local_range(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per channel, the local mean -+ _CLAMP_STD local standard deviations over 3x3 pixels."""
+    import cv2
+
+    k = (_CLAMP_PX, _CLAMP_PX)
+    mean = as3d(cv2.blur(d, k, borderType=cv2.BORDER_REFLECT))
+    sq = as3d(cv2.blur(d * d, k, borderType=cv2.BORDER_REFLECT))
+    spread = np.float32(_CLAMP_STD) * np.sqrt(np.maximum(sq - mean * mean, 0.0))
+    return mean - spread, mean + spread
+
+
 @dataclass(frozen=True)
 class DenoiseTemporal(ParamFilter):
-    """Average W with its neighbouring frames along the optical flow, where they agree.
+    """Average W with its neighbouring frames along the optical flow, where they agree: the
+    temporal stage after a spatial denoiser (``denoise,denoise_temporal``).
 
-    Colour space: display-encoded values, as :class:`~filters.denoise.Denoise`.
+    Colour space: display-encoded values, as ``denoise``'s classical methods.
 
     Each neighbour within ``radius_frames`` is warped onto the current frame with DIS optical
     flow (``cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_FAST)`` on 8-bit luma,
-    downscaled to at most 480 px, of the frames prefiltered by a 1 px Gaussian so that the
-    flow follows the picture rather than the grain; ``motion=none``: not warped). A warped
-    neighbour counts, per pixel, with the weight ``exp(-m / (2 t^2))``, where ``m`` is the
-    mean over the channels of the squared difference of the prefiltered current frame and
-    the prefiltered warped neighbour, and ``t = 1.5 * strength * sigma`` (``sigma`` is
-    ``noise_value``, or estimated on the current frame as in ``denoise``). The current
-    frame counts with weight 1. So the noise is averaged where the flow found the same
-    surface, and occlusions, flow errors and changes of the lighting are left alone (no
-    ghosting). Windows stop at the ends of the sequence.
+    downscaled to at most 480 px, of the frames prefiltered by a 1 px Gaussian; ``motion=none``:
+    not warped), clamped per channel to the current frame's local mean +- one local standard
+    deviation (3x3 pixels, as temporal anti-aliasing clamps its history), and counts, per
+    pixel, with the weight ``exp(-m / (2 t^2))``: ``m`` is the mean over the channels of the
+    squared difference of the prefiltered current frame and the prefiltered warped
+    neighbour, and ``t = strength * (0.3 * sigma_raw + 1.2 * sigma_in)``: ``sigma_raw`` is the
+    noise of the frame's raw W (its ``w`` guide, which the pipeline gives: the W before the
+    chain; without it, the filter's input), ``sigma_in`` the noise left in the filter's input,
+    both estimated as in ``denoise`` (``t = strength * noise_value`` when that is given). So
+    ``t`` is 1.5 times the noise on raw W, and 0.3 times the raw W's noise after a spatial
+    denoiser, whose output has almost none left. The current frame counts with weight 1.
+
+    So after a spatial denoiser, what is left of the noise (different in every frame with
+    Cycles' animated seed) is averaged where the flow found the same surface lit the same way,
+    and a change of the light, an occlusion or a flow error is left alone (the weight) or
+    limited to the current frame's own local range (the clamp): no ghosts. With a fixed seed
+    every frame has the same noise, there is nothing to average and the result stays the
+    spatial one. Windows stop at the ends of the sequence.
 
     The result is a weighted mean of the frames of the window, clipped to their per-channel
     finite range. Identity: ``strength=0`` or ``radius_frames=0``; also a frame without
@@ -81,11 +108,11 @@ class DenoiseTemporal(ParamFilter):
     colour_space: ClassVar[str] = "display-encoded"
     identity: ClassVar[str] = "strength=0 or radius_frames=0"
 
-    radius_frames: int = param(2, "frames on each side of the current one", unit="frames", range=(0, 8))
+    radius_frames: int = param(1, "frames on each side of the current one", unit="frames", range=(0, 8))
     strength: float = param(1.0, "similarity threshold (multiplies the noise level)", unit="x", range=(0.0, 4.0))
     motion: str = param("flow", "motion compensation", choices=("flow", "none"))
     noise_value: float = param(
-        0.0, "noise standard deviation of W (0 = estimated per frame)", unit="value", range=(0.0, 1.0)
+        0.0, "similarity threshold in display values (0 = from the raw W's noise)", unit="value", range=(0.0, 1.0)
     )
 
     def footprint(self, height: int, width: int) -> Footprint:
@@ -96,6 +123,17 @@ class DenoiseTemporal(ParamFilter):
             "the optical flow is computed on the downscaled whole frame, and "
             "the noise level and the clipping range are the whole frame's",
         )
+
+    def _threshold(self, w: np.ndarray, d: np.ndarray, ctx: FrameContext) -> float:
+        if self.noise_value:
+            return self.strength * self.noise_value
+        raw = ctx.guides.get("w")
+        own = noise_sigma(d)
+        if raw is None or np.shape(raw) != w.shape:
+            sigma_raw = own
+        else:
+            sigma_raw = noise_sigma(display_finite(np.asarray(raw, dtype=np.float32), ctx)[0])
+        return self.strength * (_RAW_GAIN * sigma_raw + _INPUT_GAIN * own)
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0 or self.radius_frames == 0:
@@ -114,12 +152,13 @@ class DenoiseTemporal(ParamFilter):
         if not others:
             return w.copy()
         d, bad = display_finite(w, ctx)
-        t = self.strength * (self.noise_value or _TEMPORAL_GAIN * noise_sigma(d))
+        t = self._threshold(w, d, ctx)
         if t == 0.0:
             return w.copy()
         ref = prefilter(d)
+        lo_local, hi_local = _local_range(d)
         num = d.astype(np.float32, copy=True)
-        den = np.ones_like(d)
+        den = np.ones_like(d[:, :, :1])
         for nb in others:
             nd = colour.to_display(nb, ctx).astype(np.float32, copy=False)
             ok = np.isfinite(nd)
@@ -140,8 +179,8 @@ class DenoiseTemporal(ParamFilter):
                 m += diff[:, :, c : c + 1]
             wt = np.exp(m * np.float32(-0.5 / (t * t * diff.shape[2])))
             if not finite:
-                wt = wt * ok
-            num += wt * nd
+                wt = wt * ok.all(axis=2, keepdims=True)
+            num += wt * np.clip(nd, lo_local, hi_local)
             den += wt
         lo, hi = finite_range([w, *others])
         return bounded(colour.from_display(num / den, ctx), w, bad, lo, hi)
@@ -149,7 +188,7 @@ class DenoiseTemporal(ParamFilter):
 
 def denoise_temporal(
     w: np.ndarray,
-    radius_frames: int = 2,
+    radius_frames: int = 1,
     strength: float = 1.0,
     motion: str = "flow",
     noise_value: float = 0.0,

@@ -17,9 +17,36 @@ SIZE = (20, 24)
 NOISE = 0.04
 
 
+#: The Gaussian of W's linear mean kept for this noise: 0.5 px + 8 px per unit of noise.
+KEPT_PX = 0.5 + 8.0 * NOISE
+
+
 def clipped(w, den_display):
-    """The documented end of every method: back to linear, clipped to W's per-channel range."""
-    return np.clip(ref.srgb_decode(den_display), w.min(axis=(0, 1)), w.max(axis=(0, 1)))
+    """The documented end of every classical method: back to linear, W's own local linear mean
+    kept (``y + G(x - y)``, G a Gaussian of KEPT_PX, reflected borders), clipped to W's
+    per-channel range."""
+    x = ref.srgb_decode(ref.srgb_encode(w).astype(np.float32))
+    y = ref.srgb_decode(den_display)
+    y = y + ref.gaussian_blur(x - y, KEPT_PX, ref.opencv_default_radius(KEPT_PX))
+    return np.clip(y, w.min(axis=(0, 1)), w.max(axis=(0, 1)))
+
+
+def wavelet(d, sigma):
+    return restoration.cycle_spin(
+        d,
+        lambda x: restoration.denoise_wavelet(
+            x,
+            sigma=sigma,
+            wavelet="db1",
+            mode="soft",
+            method="VisuShrink",
+            channel_axis=-1,
+            convert2ycbcr=False,
+            rescale_sigma=True,
+        ),
+        max_shifts=1,
+        channel_axis=-1,
+    )
 
 
 REFERENCES = [
@@ -34,28 +61,16 @@ REFERENCES = [
     (
         f"denoise=method=nlmeans:noise_value={NOISE}:radius_px=2",
         lambda d: restoration.denoise_nl_means(
-            d, h=4.0 * NOISE, sigma=NOISE, patch_size=5, patch_distance=2, fast_mode=True, channel_axis=-1
+            d, h=2.8 * NOISE, sigma=NOISE, patch_size=5, patch_distance=2, fast_mode=True, channel_axis=-1
         ),
     ),
     (
         f"denoise=method=nlmeans:noise_value={NOISE}:radius_px=4:strength=0.5",
         lambda d: restoration.denoise_nl_means(
-            d, h=2.0 * NOISE, sigma=NOISE, patch_size=5, patch_distance=4, fast_mode=True, channel_axis=-1
+            d, h=1.4 * NOISE, sigma=NOISE, patch_size=5, patch_distance=4, fast_mode=True, channel_axis=-1
         ),
     ),
-    (
-        f"denoise=method=wavelet:noise_value={NOISE}",
-        lambda d: restoration.denoise_wavelet(
-            d,
-            sigma=2.0 * NOISE,
-            wavelet="db1",
-            mode="soft",
-            method="BayesShrink",
-            channel_axis=-1,
-            convert2ycbcr=False,
-            rescale_sigma=True,
-        ),
-    ),
+    (f"denoise=method=wavelet:noise_value={NOISE}", lambda d: wavelet(d, 0.72 * NOISE)),
 ]
 
 

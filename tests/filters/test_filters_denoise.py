@@ -9,16 +9,22 @@ import pytest
 from bary_comp import filters as F
 from bary_comp.filters import FilterError, FrameContext
 from bary_comp.filters.denoise import noise_sigma
+from tests.filters import references as ref
 from tests.filters.helpers import smooth
 
 METHODS = ("guided", "bilateral", "nlmeans", "tv", "wavelet")
 H, W = 40, 48
 
 
-def step_scene(rng, sigma=0.06, c=3, width=W):
-    """A clean step edge (0.2 | 0.8, display values) down the middle and its noisy copy."""
+def step_scene(rng, sigma=0.06, c=3, width=W, *, path_traced=False):
+    """A clean step edge (0.2 | 0.8, display values) down the middle and its noisy copy:
+    Gaussian noise of display values, or (``path_traced``) a path tracer's noise, the mean of
+    8 exponential samples of the pixel's linear value (mean 0 in linear light, heavy-tailed)."""
     clean = np.where(np.arange(width) < width // 2, 0.2, 0.8).astype(np.float32)
     clean = np.broadcast_to(clean[None, :, None], (H, width, c)).copy()
+    if path_traced:
+        lin = ref.srgb_decode(clean) * rng.exponential(1.0, (8, *clean.shape)).mean(axis=0)
+        return clean, ref.srgb_encode(lin).astype(np.float32)
     noisy = (clean + sigma * rng.standard_normal(clean.shape)).astype(np.float32)
     return clean, noisy
 
@@ -86,9 +92,9 @@ def test_temporal_never_leaves_the_range_of_its_window(rng):
     assert (out.min(axis=(0, 1)) >= lo).all() and (out.max(axis=(0, 1)) <= hi).all()
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", ("oidn", *METHODS))
 def test_every_method_removes_noise(method, rng):
-    clean, noisy = step_scene(rng)
+    clean, noisy = step_scene(rng, path_traced=True)
     out = F.Denoise(method=method, guide="t1")(noisy, guides(clean))
     assert np.sqrt(np.mean((out - clean) ** 2)) < 0.6 * np.sqrt(np.mean((noisy - clean) ** 2))
 
@@ -107,7 +113,7 @@ def edge_and_flat_errors(out, clean):
 def test_guided_by_the_painting_keeps_its_edge_sharper_than_an_equal_gaussian(method, rng):
     """W's edge lies on an edge of the painting: guided by T1, the denoiser keeps it; a Gaussian
     that removes as much noise from the flat parts blurs it."""
-    clean, noisy = step_scene(rng, width=112)
+    clean, noisy = step_scene(rng, width=112, path_traced=True)
     out = F.Denoise(method=method, guide="t1")(noisy, guides(clean))
     edge_err, flat_err = edge_and_flat_errors(out, clean)
     # The smallest Gaussian (display-encoded values, as the denoiser's) that removes as much
@@ -118,7 +124,10 @@ def test_guided_by_the_painting_keeps_its_edge_sharper_than_an_equal_gaussian(me
         g_edge, g_flat = edge_and_flat_errors(g, clean)
         if g_flat <= flat_err:
             break
-    assert edge_err < 0.5 * g_edge, (edge_err, g_edge, sigma)
+    # Sharper by a margin (bilateral: by a third; guided, whose level is set high for the
+    # heavy tails of a path tracer's noise: by a tenth). W's own linear mean is kept above the
+    # scale of the noise, and brings back a little of the noise's lowest frequencies there.
+    assert edge_err < (0.7 if method == "bilateral" else 0.9) * g_edge, (edge_err, g_edge, sigma)
 
 
 def test_noise_estimate_of_white_noise(rng):
@@ -167,3 +176,38 @@ def test_temporal_rejects_a_neighbour_of_the_wrong_shape(rng):
     w = smooth(rng, H, W, 3)
     with pytest.raises(FilterError, match=r"denoise_temporal: neighbour \+1"):
         F.DenoiseTemporal()(w, FrameContext(neighbours={0: w, 1: w[:, :, :1]}))
+
+
+def after_a_spatial_denoiser(rng, same_noise: bool):
+    """A static scene as ``denoise`` leaves it: the clean picture plus a small residual error
+    (0.004), the same in every frame (fixed seed) or not (animated seed); the raw W's noise
+    (0.05) is what the pipeline gives as the ``w`` guide."""
+    clean = smooth(rng, H, W, 3)
+    residual = [0.004 * rng.standard_normal(clean.shape).astype(np.float32) for _ in range(3)]
+    frames = {o: clean + residual[0 if same_noise else o + 1] for o in (-1, 0, 1)}
+    raw = clean + 0.05 * rng.standard_normal(clean.shape).astype(np.float32)
+    return clean, frames, FrameContext(blend_space="display", guides={"w": raw}, neighbours=frames)
+
+
+def test_temporal_after_a_spatial_denoiser_averages_what_is_left(rng):
+    clean, frames, ctx = after_a_spatial_denoiser(rng, same_noise=False)
+    out = F.DenoiseTemporal()(frames[0], ctx)
+    # Three frames of independent residual: the error falls by about 1/sqrt(3) where kept.
+    assert np.sqrt(np.mean((out - clean) ** 2)) < 0.8 * np.sqrt(np.mean((frames[0] - clean) ** 2))
+
+
+def test_temporal_with_the_same_noise_in_every_frame_stays_near_the_frame(rng):
+    clean, frames, ctx = after_a_spatial_denoiser(rng, same_noise=True)
+    out = F.DenoiseTemporal()(frames[0], ctx)
+    # Nothing to average: the result moves by less than the residual itself, and no closer to
+    # clean than the frame by more than the clamp allows.
+    assert np.abs(out - frames[0]).max() < 0.004 * 4
+    err = lambda x: np.sqrt(np.mean((x - clean) ** 2))  # noqa: E731
+    assert 0.85 * err(frames[0]) < err(out) <= err(frames[0]) * 1.01
+
+
+def test_temporal_leaves_a_change_of_the_light_alone(rng):
+    clean, frames, ctx = after_a_spatial_denoiser(rng, same_noise=False)
+    lit = {-1: frames[-1] + 0.2, 0: frames[0], 1: frames[1] * 0.6}
+    out = F.DenoiseTemporal()(frames[0], FrameContext(blend_space="display", guides=ctx.guides, neighbours=lit))
+    np.testing.assert_allclose(out, frames[0], rtol=0, atol=1e-6)
