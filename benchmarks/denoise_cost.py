@@ -13,7 +13,8 @@ wall time and the CPU time of that call (all threads of the process: OIDN and Op
 core). The machine is shared, so wall times vary; CPU seconds vary less.
 
 ``--memory``: peak RSS of ``bary-comp`` rendering 10 and 40 frames (160x90, the set's stilllife
-frames repeated) with ``-w denoise`` and ``-w denoise,denoise_temporal``, each in its own process.
+frames repeated) and 12 and 36 frames (1920x1080, tiled from them) with ``-w denoise`` and
+``-w denoise,denoise_temporal``, each in its own process.
 """
 
 from __future__ import annotations
@@ -98,11 +99,12 @@ def write_passes(path: Path, albedo: np.ndarray, normal: np.ndarray) -> None:
 
 
 def peak_rss_mb(args: list[str]) -> float:
-    """Peak RSS (MB) of one bary-comp process."""
+    """Peak RSS (MB) of one bary-comp process: its VmHWM (ru_maxrss would count the parent's
+    pages, which survive the exec)."""
     code = (
-        "import resource, sys\nfrom bary_comp.cli import main\n"
+        "import sys\nfrom bary_comp.cli import main\n"
         "try:\n    main(sys.argv[1:])\nexcept SystemExit as exc:\n    assert exc.code in (0, None), exc.code\n"
-        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)"
+        "print(next(int(l.split()[1]) for l in open('/proc/self/status') if l.startswith('VmHWM')) / 1024)"
     )
     env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parent.parent))
     done = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, env=env)
@@ -111,20 +113,28 @@ def peak_rss_mb(args: list[str]) -> float:
     return float(done.stdout.strip().splitlines()[-1])
 
 
-def memory(tmp: Path) -> list[dict]:
+def memory(tmp: Path, sizes: tuple[tuple[int, int], ...] = ((160, 90), (1920, 1080))) -> list[dict]:
     scene = DATA / "stilllife"
-    for label, name in (("T0", "t0"), ("T1", "t1"), ("W16a", "w")):
-        frames = read_frames(scene / label)
-        for f in range(1, 41):
-            write_exr(tmp / name / f"{name}.{f:04d}.exr", frames[(f - 1) % len(frames)])
     rows = []
-    for chain in ("denoise", "denoise,denoise_temporal"):
-        for last in (10, 40):
-            out = tmp / f"out{last}"
-            args = [str(tmp / "t0"), str(tmp / "t1"), str(tmp / "w"), "-o", str(out / "c.####.exr"), "-q"]
-            args += ["-w", chain, "--frames", f"1-{last}", "--overwrite"]
-            rows.append({"chain": chain, "frames": last, "peak_rss_mb": peak_rss_mb(args)})
-            print(f"{chain:<28} {last:3d} frames: peak RSS {rows[-1]['peak_rss_mb']:.0f} MB", flush=True)
+    for width, height in sizes:
+        root = tmp / f"{width}x{height}"
+        count = 40 if width <= 640 else 36
+        for label, name in (("T0", "t0"), ("T1", "t1"), ("W16a", "w")):
+            frames = [tiled(x, width, height) for x in read_frames(scene / label)]
+            for f in range(1, count + 1):
+                write_exr(root / name / f"{name}.{f:04d}.exr", frames[(f - 1) % len(frames)])
+        for chain in ("denoise", "denoise,denoise_temporal"):
+            for last in (count // 4 if width <= 640 else count // 3, count):
+                out = root / f"out{last}"
+                args = [str(root / "t0"), str(root / "t1"), str(root / "w"), "-o", str(out / "c.####.exr"), "-q"]
+                args += ["-w", chain, "--frames", f"1-{last}", "--overwrite"]
+                rows.append(
+                    {"size": f"{width}x{height}", "chain": chain, "frames": last, "peak_rss_mb": peak_rss_mb(args)}
+                )
+                print(
+                    f"{width}x{height} {chain:<28} {last:3d} frames: peak RSS {rows[-1]['peak_rss_mb']:.0f} MB",
+                    flush=True,
+                )
     return rows
 
 

@@ -28,6 +28,8 @@ from .params import ParamFilter, param
 
 __all__ = ["Denoise", "DenoiseTemporal", "denoise", "denoise_temporal", "noise_sigma"]
 
+#: OIDN runs on whole frames up to this many pixels (4096 x 2304), in bands above.
+OIDN_WHOLE_PIXELS = 4096 * 2304
 #: A prefilter narrower than this (px) leaves the guide as it is.
 MIN_PREFILTER_PX = 0.25
 #: The classical methods, whose level comes from the noise of the frame.
@@ -94,16 +96,18 @@ class Denoise(ParamFilter):
     is ``w + strength * (oidn(w) - w)``, so ``strength`` is at most 1 here; 1-channel W is
     denoised as grey. OIDN keeps no state between frames and needs no noise level. Band form:
     a band with 111 rows of halo, cut to start on the frame's grid of 16 rows, gives the whole
-    frame's result bit for bit (docs/filters-in-bands.md). Non-finite pixels enter OIDN as 0
-    and keep their own value.
+    frame's result bit for bit (docs/filters-in-bands.md); it costs 1.4 times the work in the
+    pipeline's bands, so frames up to 4096 x 2304 run whole (OIDN bounds its own memory by
+    tiling), larger ones in bands. Non-finite pixels enter OIDN as 0 and keep their own value.
 
     The classical methods work on display-encoded values (W is encoded first in the linear
     blend space), where a path tracer's noise is closer to uniform over the tones;
     ``noise_value`` and ``edge_value`` are in display-encoded units. The noise level ``sigma``
-    is ``noise_value``, or (``noise_value=0``) estimated on each frame
-    (:func:`~filters.denoise_level.noise_sigma`). Each method is set from
-    ``level = gain * strength * sigma`` with the per-method gains of
-    :data:`~filters.denoise_level.GAIN`:
+    is ``noise_value``, or (``noise_value=0``) estimated on each frame from its finest detail,
+    robustly (fireflies do not raise it), with the share ``nu`` of that detail that is noise
+    (:mod:`filters.denoise_level`). Each method is set from
+    ``level = gain * strength * sigma * nu^4`` (``gain * strength * noise_value`` when given)
+    with the per-method gains of :data:`~filters.denoise_level.GAIN`:
 
     - ``guided``: He's guided filter (``cv2.ximgproc.guidedFilter``), box windows of radius
       ``radius_px``, regulariser ``edge^2``, guided by display-encoded ``ctx.guides[guide]``
@@ -118,8 +122,8 @@ class Denoise(ParamFilter):
       patch distances are corrected for the noise).
     - ``tv``: total-variation (ROF) denoising by Chambolle's projection
       (``skimage.restoration.denoise_tv_chambolle``, ``weight = level``).
-    - ``wavelet``: BayesShrink soft thresholding of the Daubechies-1 wavelet coefficients
-      (``skimage.restoration.denoise_wavelet``, ``sigma = level``, per channel).
+    - ``wavelet``: VisuShrink soft thresholding of the Daubechies-1 wavelet coefficients
+      (``skimage.restoration.denoise_wavelet``, ``sigma = level``, per channel), cycle-spun.
 
     ``edge`` is ``edge_value * strength``, or (``edge_value=0``) ``level``.
     ``guide`` and ``edge_value`` apply to guided and bilateral, ``radius_px`` to guided,
@@ -128,9 +132,20 @@ class Denoise(ParamFilter):
     A painting as the guide (``guide=t1``, ``guide=t0``) is a trap where W's edges are not the
     painting's: the guide's edges are kept and W's own (shadows, the lit side of each object)
     are smoothed away, and the guided filter's local linear model copies the painting's texture
-    into W. On the benchmark's Cycles frames (docs/benchmarks.md, Denoise) ``guided`` by T1 is
-    worse than no denoising at all; it helps only where W's edges lie on the painting's (a
-    light matte painted to the objects).
+    into W. On the benchmark's Cycles scenes (docs/benchmarks.md, Denoise) ``guided`` by T1
+    loses to a plain Gaussian on 10 of 16 cases and is worse than no denoising on three (a
+    textured wall at 64 samples per pixel: 33.70 dB against 38.24 for the raw W, 39.81 for
+    OIDN). It helps where W's structure lies on the painting's (a ground whose blotches the
+    painting has too, at 4 samples: 30.51 dB against 29.03 guided by W).
+
+    Then W's own local mean in linear light is kept above the scale
+    :func:`~filters.denoise_level.kept_px` (0.5 px + 8 px per unit of ``sigma``, at most 1.5 px):
+    ``G(x) + (y - G(y))`` for W ``x``, the result ``y`` and that Gaussian ``G``, since a path
+    tracer's noise has mean 0 in linear light and its display-encoded mean is darker. The
+    bilateral's own guide (``guide=w``) is prefiltered by ``nu^4`` px; the wavelet method is
+    VisuShrink over the mean of four shifts of one pixel (``skimage.restoration.cycle_spin``).
+    On textured W (a bump-mapped wall) the classical methods do not beat a well-chosen plain
+    Gaussian of 0.4-0.7 px: OIDN does.
 
     Every classical result is clipped to the per-channel range of the input frame's finite
     values: the maximum principle that the bilateral, NL-means and TV results satisfy by
@@ -204,6 +219,12 @@ class Denoise(ParamFilter):
         if self.strength == 0.0:
             return Footprint()
         if self.method == "oidn":
+            if height * width <= OIDN_WHOLE_PIXELS:
+                return whole_frame(
+                    self.name,
+                    "OIDN is cheaper on the whole frame (its band form needs 111 rows of halo, 1.4 times the "
+                    "work in the pipeline's bands) and keeps its own memory bounded by tiling the frame",
+                )
             return Footprint(rows=band_rows_needed())
         why = {
             "tv": "total variation is a global minimisation over the frame",

@@ -17,10 +17,10 @@ from .denoise_level import noise_sigma
 from .errors import FilterError
 from .params import ParamFilter, param
 
-#: The similarity threshold of a warped neighbour: these multiples of the noise of the raw W and
-#: of the noise left in the filter's input (1.5 in all on raw W, as before a spatial stage).
-_RAW_GAIN = 0.3
-_INPUT_GAIN = 1.2
+#: The similarity threshold of a warped neighbour, as a multiple of the noise of the raw W: on
+#: the raw W itself, and after other filters (a spatial denoiser), which leave little noise.
+_RAW_GAIN = 1.5
+_AFTER_GAIN = 0.3
 #: A warped neighbour is clamped to the current frame's local mean +- this many local standard
 #: deviations (over 3x3 pixels), per channel.
 _CLAMP_STD = 1.0
@@ -84,12 +84,12 @@ class DenoiseTemporal(ParamFilter):
     deviation (3x3 pixels, as temporal anti-aliasing clamps its history), and counts, per
     pixel, with the weight ``exp(-m / (2 t^2))``: ``m`` is the mean over the channels of the
     squared difference of the prefiltered current frame and the prefiltered warped
-    neighbour, and ``t = strength * (0.3 * sigma_raw + 1.2 * sigma_in)``: ``sigma_raw`` is the
-    noise of the frame's raw W (its ``w`` guide, which the pipeline gives: the W before the
-    chain; without it, the filter's input), ``sigma_in`` the noise left in the filter's input,
-    both estimated as in ``denoise`` (``t = strength * noise_value`` when that is given). So
-    ``t`` is 1.5 times the noise on raw W, and 0.3 times the raw W's noise after a spatial
-    denoiser, whose output has almost none left. The current frame counts with weight 1.
+    neighbour, and ``t = strength * 0.3 * sigma``, ``sigma`` the noise of the frame's raw W (its
+    ``w`` guide, which the pipeline gives: the W before the chain), estimated as in ``denoise``
+    (the noise a spatial denoiser before this filter leaves is a small part of it). On the raw
+    W itself (the first filter of a chain, or no ``w`` guide) ``t = strength * 1.5 * sigma`` of
+    its input; ``t = strength * noise_value`` when that is given. The current frame counts with
+    weight 1.
 
     So after a spatial denoiser, what is left of the noise (different in every frame with
     Cycles' animated seed) is averaged where the flow found the same surface lit the same way,
@@ -128,12 +128,9 @@ class DenoiseTemporal(ParamFilter):
         if self.noise_value:
             return self.strength * self.noise_value
         raw = ctx.guides.get("w")
-        own = noise_sigma(d)
-        if raw is None or np.shape(raw) != w.shape:
-            sigma_raw = own
-        else:
-            sigma_raw = noise_sigma(display_finite(np.asarray(raw, dtype=np.float32), ctx)[0])
-        return self.strength * (_RAW_GAIN * sigma_raw + _INPUT_GAIN * own)
+        if raw is None or np.shape(raw) != w.shape or np.array_equal(raw, w, equal_nan=True):
+            return self.strength * _RAW_GAIN * noise_sigma(d)
+        return self.strength * _AFTER_GAIN * noise_sigma(display_finite(np.asarray(raw, dtype=np.float32), ctx)[0])
 
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0 or self.radius_frames == 0:

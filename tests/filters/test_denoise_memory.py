@@ -4,6 +4,7 @@ its neighbours through the pipeline's window, which is released as the render mo
 import tracemalloc
 
 import numpy as np
+import pytest
 
 from bary_comp import filters, render
 from tests.imagefiles import write_sequence
@@ -30,7 +31,14 @@ def peak_mb(root, frames: str, chain: str) -> float:
         tracemalloc.stop()
 
 
-def test_peak_memory_does_not_grow_with_the_sequence(tmp_path):
+@pytest.mark.parametrize(
+    "chain",
+    [
+        "denoise_temporal=radius_frames=3,denoise=method=nlmeans",
+        "denoise=quality=fast,denoise_temporal",  # OIDN (its scratch is native: see benchmarks/denoise_cost.py)
+    ],
+)
+def test_peak_memory_does_not_grow_with_the_sequence(tmp_path, chain):
     rng = np.random.default_rng(1801)
     for label in ("T0", "T1", "W"):
         write_sequence(
@@ -40,8 +48,9 @@ def test_peak_memory_does_not_grow_with_the_sequence(tmp_path):
             ext="exr",
             pixel_type="half",
         )
-    chain = "denoise_temporal=radius_frames=3,denoise=method=nlmeans"
     peak_mb(tmp_path, "1-4", chain)  # warm-up: imports and first-use caches
     short, long = peak_mb(tmp_path, "1-10", chain), peak_mb(tmp_path, "1-40", chain)
-    # Keeping the 30 extra frames' W (or their intermediates) would add 30 frames or more.
-    assert long < short + 8 * FRAME_MB, (short, long, FRAME_MB)
+    # Keeping the 30 extra frames' W (or their intermediates) would add 30 frames or more; the
+    # frames in flight at the peak vary with the threads' timing (by up to a dozen here, more
+    # where OIDN's lock holds frames back).
+    assert long < short + 15 * FRAME_MB, (short, long, FRAME_MB)

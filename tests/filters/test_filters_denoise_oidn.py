@@ -155,12 +155,27 @@ def tall(rng, h=300, w=24):
     return lit_scene(rng, h, w)[1]
 
 
+def in_bands(f, w, band_rows, halo, ctx=None):
+    """``f`` band by band with ``halo`` rows (filters.bands' cutting), whatever its footprint."""
+    ctx = FrameContext() if ctx is None else ctx
+    out = np.empty_like(w)
+    for y0, y1, a, b in band_spans(w.shape[0], band_rows, halo):
+        out[y0:y1] = f(w[a:b], band_context(ctx, a, b, w.shape[0]))[y0 - a : y1 - a]
+    return out
+
+
+def test_whole_frames_up_to_4k_bands_above():
+    f = F.Denoise()
+    assert f.footprint(2304, 4096).whole_frame and "1.4 times" in f.footprint(2160, 3840).reason
+    assert f.footprint(4320, 7680).rows == oidn.CONTEXT_ROWS + oidn.ALIGN_ROWS - 1 == 111
+    assert F.Denoise(strength=0.0).footprint(2160, 3840).pointwise
+
+
 @pytest.mark.parametrize("band_rows", [7, 16, 45])
 def test_bands_with_the_declared_halo_are_the_whole_frame_bit_for_bit(band_rows, rng):
     w = tall(rng)
     f = F.Denoise(quality="fast")
-    assert f.footprint(*w.shape[:2]).rows == oidn.CONTEXT_ROWS + oidn.ALIGN_ROWS - 1 == 111
-    np.testing.assert_array_equal(run_in_bands(f, w, band_rows=band_rows), f(w))
+    np.testing.assert_array_equal(in_bands(f, w, band_rows, oidn.band_rows_needed()), f(w))
 
 
 def test_the_halo_and_the_grid_are_both_needed(rng):
@@ -168,15 +183,9 @@ def test_the_halo_and_the_grid_are_both_needed(rng):
     f = F.Denoise(quality="fast")
     whole = f(w)
 
-    def bands(halo):
-        out = np.empty_like(w)
-        for y0, y1, a, b in band_spans(w.shape[0], 40, halo):
-            out[y0:y1] = f(w[a:b], band_context(FrameContext(), a, b, w.shape[0]))[y0 - a : y1 - a]
-        return out
-
-    assert not np.array_equal(bands(48), whole)  # half the context
+    assert not np.array_equal(in_bands(f, w, 40, 48), whole)  # half the context
     # Without the cut to the grid of 16 rows: bands starting off the grid differ.
-    np.testing.assert_array_equal(bands(111), whole)
+    np.testing.assert_array_equal(in_bands(f, w, 40, 111), whole)
     unaligned = np.empty_like(w)
     for y0, y1, a, b in band_spans(w.shape[0], 40, 111):
         a2 = a - a % 8 if a % 16 else a  # a start on the grid of 8, off the grid of 16
@@ -247,7 +256,8 @@ def test_passes_in_bands(tmp_path, rng):
     write_file(tmp_path / "a.0003.exr", albedo, pixel_type="float")
     f = F.Denoise(albedo=str(tmp_path / "a.####.exr"), quality="fast")
     ctx = FrameContext(frame=3)
-    np.testing.assert_array_equal(run_in_bands(f, noisy, ctx, band_rows=50), f(noisy, ctx))
+    np.testing.assert_array_equal(in_bands(f, noisy, 50, oidn.band_rows_needed(), ctx), f(noisy, ctx))
+    np.testing.assert_array_equal(run_in_bands(f, noisy, ctx, band_rows=50), f(noisy, ctx))  # whole here
 
 
 def test_pass_errors_name_the_file_and_the_frame(tmp_path, rng):
@@ -277,3 +287,39 @@ def test_without_oidn_the_preflight_says_so(monkeypatch):
     with pytest.raises(FilterError, match="needs Open Image Denoise"):
         F.Denoise().preflight(W, H)
     F.Denoise(method="bilateral").preflight(W, H)  # the classical methods do not need it
+
+
+def test_the_renderer_in_bands_gives_the_whole_frames_bytes(tmp_path, monkeypatch, rng):
+    """Through the renderer, OIDN with passes from W's own multilayer files, in bands (as for a
+    frame above 4096 x 2304) and whole: the same float EXR bytes."""
+    import importlib
+
+    from bary_comp import render
+    from bary_comp.pipeline import banded
+    from tests.imagefiles import read_file
+
+    h, w = 300, 24
+    layers = LAYOUTS["blender"]
+    for f in (1, 2):
+        _, noisy, albedo, normal = passes_scene(rng, h=h, w=w)
+        write_file(tmp_path / "W" / f"w.{f:04d}.exr", np.concatenate([noisy, albedo, normal], axis=2), channels=layers)
+        for name in ("t0", "t1"):
+            write_file(tmp_path / name.upper() / f"{name}.{f:04d}.exr", rng.random((h, w, 3)).astype(np.float32))
+    module = importlib.import_module("bary_comp.filters.denoise")
+    monkeypatch.setattr(module, "OIDN_WHOLE_PIXELS", 0)
+    monkeypatch.setattr(banded, "BAND_ROWS", 40)
+    monkeypatch.setattr(banded, "HALO_FACTOR", 1)
+    heights: list[int] = []
+    real = module.oidn_rgb
+    monkeypatch.setattr(module, "oidn_rgb", lambda x, *a, **k: heights.append(x.shape[0]) or real(x, *a, **k))
+    chain = f"denoise=quality=fast:albedo={tmp_path / 'W'}:normal={tmp_path / 'W'}"
+    for whole in (False, True):
+        if whole:
+            monkeypatch.setenv(banded.WHOLE_FRAMES_ENV, "1")
+        out = tmp_path / ("whole" if whole else "bands") / "c.####.exr"
+        heights.clear()
+        render(str(tmp_path / "T0"), str(tmp_path / "T1"), str(tmp_path / "W"), str(out), chain=chain, exr_type="float")
+        assert (max(heights) == h) if whole else (max(heights) < h), heights
+    for f in (1, 2):
+        got, want = (read_file(tmp_path / d / f"c.{f:04d}.exr") for d in ("bands", "whole"))
+        np.testing.assert_array_equal(got, want)

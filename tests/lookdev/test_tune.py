@@ -145,7 +145,7 @@ def test_render_matches_a_direct_computation(tuner, tmp_path):
 
 def test_render_with_the_denoise_filters_matches_the_pipeline(tuner, tmp_path):
     """The denoisers in the tuner: painting guide and neighbour frames as in a render."""
-    chain = "denoise_temporal=radius_frames=1,denoise=strength=2.0:method=bilateral:guide=t1"  # canonical order
+    chain = "denoise_temporal,denoise=strength=2.0:method=bilateral:guide=t1"  # canonical order
     status, headers, body = tuner.get(render_path(1002, chain))
     assert status == 200 and headers["X-Bary-Chain"] == chain
     np.testing.assert_array_equal(decode_png(body), direct_composite(tuner.root, chain, 1002, tmp_path))
