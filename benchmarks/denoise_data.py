@@ -5,7 +5,8 @@
 Each scene of ``benchmarks/denoise_scenes.py`` (160x90, frames 1-6): the paintings ``T0``,
 ``T1`` (16 samples per pixel), the weight at 4, 16 and 64 samples with Cycles' animated seed
 (``W4a``, ``W16a``, ``W64a``), at 4 and 16 with a fixed seed (``W4f``, ``W16f``: the same noise
-in every frame) and the reference at 1024 (``W1024a``). About 25 minutes on 2 cores, 8 MB.
+in every frame) and the reference at 1024 (``W1024a``). About 90 minutes on 2 busy cores, 36 MB
+with the temporal set.
 The temporal set: ``--scenes stilllife-slow,studio-slow --passes W1024a,W16a,W16f,W4a,W4f,T0,T1``
 (the light moving a tenth as far).
 Blender is ``blender`` on PATH (Debian's 3.4.1), or ``--blender PATH``.

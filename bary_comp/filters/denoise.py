@@ -171,7 +171,12 @@ class Denoise(ParamFilter):
         range=(0.0, 4.0),
     )
     method: str = param("oidn", "denoiser", choices=METHODS)
-    guide: str = param("w", "edge image of guided and bilateral", choices=("w", "t1", "t0"))
+    guide: str = param(
+        "w",
+        "edge image of guided and bilateral; t1/t0 only where W's edges are the painting's (a trap "
+        "elsewhere: guided by T1 lost to a plain blur on 10 of 16 Cycles renders, below no denoising on 3)",
+        choices=("w", "t1", "t0"),
+    )
     radius_px: int = param(3, "window radius (guided, bilateral); search distance (nlmeans)", unit="px", range=(1, 32))
     noise_value: float = param(
         0.0, "noise standard deviation of W (0 = estimated per frame; not oidn)", unit="value", range=(0.0, 1.0)

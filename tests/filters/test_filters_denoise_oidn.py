@@ -5,6 +5,7 @@ renderers' files, the band form, and the errors."""
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pyoidn
 import pytest
@@ -323,3 +324,12 @@ def test_the_renderer_in_bands_gives_the_whole_frames_bytes(tmp_path, monkeypatc
     for f in (1, 2):
         got, want = (read_file(tmp_path / d / f"c.{f:04d}.exr") for d in ("bands", "whole"))
         np.testing.assert_array_equal(got, want)
+
+
+def test_a_pass_larger_than_ws_proxy_is_resized_to_it(tmp_path, rng):
+    # The tuner denoises downscaled proxies of W; the passes on disk are at W's full size.
+    _, noisy, albedo, _ = passes_scene(rng, h=2 * H, w=2 * W)
+    write_file(tmp_path / "a.exr", albedo, pixel_type="float")
+    small = cv2.resize(noisy, (W, H), interpolation=cv2.INTER_AREA)
+    want = direct(small, cv2.resize(albedo, (W, H), interpolation=cv2.INTER_AREA))
+    np.testing.assert_array_equal(F.Denoise(albedo=str(tmp_path / "a.exr"))(small), want)
