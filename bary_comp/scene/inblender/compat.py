@@ -7,7 +7,7 @@ formats need ``media_type``), adding images in the compositor (MixRGB in 3.x, th
 in 5.0), the sharp Glossy and Refraction distributions (``SHARP`` in 3.x; 4.0 dropped it, and GGX
 at roughness 0 is the same perfect mirror), colour-space names (``Linear`` in 3.4, ``Linear
 Rec.709`` in 5.0), EEVEE's engine id (``BLENDER_EEVEE_NEXT`` in 4.2-4.4), the 5.0 working space and
-white balance, corner normals (``calc_normals_split`` in 3.x, ``corner_normals`` in 4.1+), the glTF
+white balance, custom normals (``calc_normals_split`` in 3.x, ``corner_normals`` in 4.1+) and auto smooth (3.x), the glTF
 importer's ``numpy.bool`` under 3.4 and whether the build has USD.
 
 The Principled BSDF, whose inputs 4.0 renamed, is not used: the passes' materials are built from
@@ -245,15 +245,30 @@ def light_group_socket(name: str) -> str:
 # --- meshes ----------------------------------------------------------------------------------
 
 
-def corner_normals(mesh: Any) -> array:
-    """The mesh's corner (split) normals, three floats per loop."""
-    values = array("f", bytes(4 * 3 * len(mesh.loops)))
-    if hasattr(mesh, "corner_normals"):  # 4.1+
-        mesh.corner_normals.foreach_get("vector", values)
-    else:
-        mesh.calc_normals_split()
-        mesh.loops.foreach_get("normal", values)
-    return values
+def shading_parts(mesh: Any) -> list[array]:
+    """What a mesh's shading normals follow besides its positions and corners: smooth faces, sharp
+    edges, 3.x's auto smooth and any custom normals.
+
+    The normals themselves are not hashed: 3.4 computes corner normals in threads and their last
+    bits change from one call to the next (up to 6e-8 on the sample's sphere), so a still mesh
+    would key a new render every frame. Custom normals are data, hashed rounded to 1/1024."""
+    smooth = array("b", bytes(len(mesh.polygons)))
+    mesh.polygons.foreach_get("use_smooth", smooth)
+    sharp = array("b", bytes(len(mesh.edges)))
+    mesh.edges.foreach_get("use_edge_sharp", sharp)
+    edges = array("i", bytes(4 * 2 * len(mesh.edges)))
+    mesh.edges.foreach_get("vertices", edges)
+    auto = array("f", [float(getattr(mesh, "use_auto_smooth", False)), getattr(mesh, "auto_smooth_angle", 0.0)])
+    parts = [smooth, sharp, edges, auto]
+    if mesh.has_custom_normals:
+        normals = array("f", bytes(4 * 3 * len(mesh.loops)))
+        if hasattr(mesh, "corner_normals"):  # 4.1+
+            mesh.corner_normals.foreach_get("vector", normals)
+        else:
+            mesh.calc_normals_split()
+            mesh.loops.foreach_get("normal", normals)
+        parts.append(array("i", (round(n * 1024.0) for n in normals)))
+    return parts
 
 
 # --- importers -------------------------------------------------------------------------------

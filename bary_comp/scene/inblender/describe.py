@@ -2,7 +2,7 @@
 
 ``geometry`` (what T0 and T1 depend on, paintings and settings aside): every instance the
 depsgraph draws, with its object's name, world matrix, render visibility, modifier settings and
-evaluated mesh (vertex positions, topology, corner normals: deformers applied), every camera's
+evaluated mesh (vertex positions, topology, what its normals follow: deformers applied), every camera's
 matrix and lens, the scene's camera and frame size. ``lighting``: every light's settings and world
 matrix and the world's shader. W depends on both. The digests are SHA-256 of those values in a
 fixed order; the depsgraph is the viewport's (Python has no render depsgraph), so render-only
@@ -85,7 +85,7 @@ def _mesh_digest(evaluated: Any) -> str:
         mesh.vertices.foreach_get("co", positions)
         corners = array("i", bytes(4 * len(mesh.loops)))
         mesh.loops.foreach_get("vertex_index", corners)
-        for part in (positions, corners, compat.corner_normals(mesh)):
+        for part in (positions, corners, *compat.shading_parts(mesh)):
             digest.update(len(part).to_bytes(8, "little"))
             digest.update(part.tobytes())
         return digest.hexdigest()

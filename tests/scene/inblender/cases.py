@@ -17,6 +17,8 @@ import numpy as np
 
 from tests.scene.inblender import geometry as geo
 
+SAMPLE_SCENE = Path(__file__).resolve().parents[3] / "sample_sequences" / "scene" / "still-life.blend"
+
 RIGHT = math.pi / 2
 POINT_FILTER = 0.01
 
@@ -423,6 +425,13 @@ def runs(root: Path, files: dict[str, Path]) -> dict[tuple[str, str], dict]:
         ("sticky", "sticky"),
     ):
         requests[("digests", run)] = {"protocol": 1, "action": "describe", "scene": str(scene(name)), "frames": [1, 2]}
+    # the sample's still scene, whose sphere's corner normals 3.4 computes differently call to call
+    requests[("digests", "still")] = {
+        "protocol": 1,
+        "action": "describe",
+        "scene": str(SAMPLE_SCENE),
+        "frames": [1, 2, 3, 4, 5, 6],
+    }
     requests[("formats", "usda")] = {"protocol": 1, "action": "describe", "scene": str(files["usda"]), "frames": [1]}
     return requests
 

@@ -42,6 +42,12 @@ def test_geometry_digests_follow_what_moves_and_lighting_digests_the_lights(rend
     assert base["blender"].startswith(rendered.blender.name)
 
 
+def test_a_still_scene_has_one_geometry_digest_on_every_frame(rendered):
+    result = rendered.result("digests", "still")
+    assert result["ok"], result
+    assert len(set(result["digests"]["geometry"].values())) == 1
+
+
 def _render_request(rendered, folder, frames, samples=4, passes=None) -> dict:
     painting = rendered.root / "paintings" / "sticky.exr"
     return {
