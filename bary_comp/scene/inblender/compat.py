@@ -245,7 +245,7 @@ def light_group_socket(name: str) -> str:
 # --- meshes ----------------------------------------------------------------------------------
 
 
-def shading_parts(mesh: Any) -> list[array]:
+def shading_parts(mesh: Any) -> list[array[Any]]:
     """What a mesh's shading normals follow besides its positions and corners: smooth faces, sharp
     edges, 3.x's auto smooth and any custom normals.
 
@@ -259,7 +259,7 @@ def shading_parts(mesh: Any) -> list[array]:
     edges = array("i", bytes(4 * 2 * len(mesh.edges)))
     mesh.edges.foreach_get("vertices", edges)
     auto = array("f", [float(getattr(mesh, "use_auto_smooth", False)), getattr(mesh, "auto_smooth_angle", 0.0)])
-    parts = [smooth, sharp, edges, auto]
+    parts: list[array[Any]] = [smooth, sharp, edges, auto]
     if mesh.has_custom_normals:
         normals = array("f", bytes(4 * 3 * len(mesh.loops)))
         if hasattr(mesh, "corner_normals"):  # 4.1+

@@ -85,7 +85,8 @@ def _mesh_digest(evaluated: Any) -> str:
         mesh.vertices.foreach_get("co", positions)
         corners = array("i", bytes(4 * len(mesh.loops)))
         mesh.loops.foreach_get("vertex_index", corners)
-        for part in (positions, corners, *compat.shading_parts(mesh)):
+        parts: list[array[Any]] = [positions, corners, *compat.shading_parts(mesh)]
+        for part in parts:
             digest.update(len(part).to_bytes(8, "little"))
             digest.update(part.tobytes())
         return digest.hexdigest()
