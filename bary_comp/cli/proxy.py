@@ -7,6 +7,7 @@ Heavy modules (numpy, scipy, trimesh, psd-tools, usd-core) load inside the comma
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import typer
 
@@ -66,6 +67,25 @@ def _outputs(args: Namespace) -> list[str]:
     return paths
 
 
+def proxy_options(args: Namespace, **settings: Any):
+    """The proxy's settings from the options ``bary-comp proxy`` and ``bary-comp scene MASKS``
+    share; ``settings`` (the objects, a default frame rate) go over them."""
+    from bary_comp.proxy import ProxyOptions
+
+    fields: dict[str, Any] = {
+        "order": tuple(n.strip() for n in args.order.split(",")) if args.order else None,
+        "ignore": tuple(args.ignore or ()),
+        "labels": None if args.labels is None else str(args.labels),
+        "fov_deg": args.fov_deg,
+        "tilt_deg": args.camera_tilt_deg,
+        "orthographic": args.orthographic,
+        "cell_px": args.cell_px,
+        "completion": args.completion,
+        "fps": args.fps,
+    }
+    return ProxyOptions(**{**fields, **settings})
+
+
 @command(PROXY)
 def proxy_command(args: Namespace) -> None:
     """Build bas-relief proxy geometry registered to a painting from its layers (masks)."""
@@ -74,7 +94,7 @@ def proxy_command(args: Namespace) -> None:
     from bary_comp.errors import BaryCompError
     from bary_comp.io.output_safety import check_outputs
     from bary_comp.objects import parse_object_options
-    from bary_comp.proxy import ProxyOptions, build_proxy, write_glb
+    from bary_comp.proxy import build_proxy, write_glb
 
     outputs = _outputs(args)
     try:
@@ -87,18 +107,7 @@ def proxy_command(args: Namespace) -> None:
             replace=args.overwrite,
             example="proxy.glb",
         )
-        options = ProxyOptions(
-            order=tuple(n.strip() for n in args.order.split(",")) if args.order else None,
-            objects=parse_object_options(args.object or []),
-            ignore=tuple(args.ignore or ()),
-            labels=None if args.labels is None else str(args.labels),
-            fov_deg=args.fov_deg,
-            tilt_deg=args.camera_tilt_deg,
-            orthographic=args.orthographic,
-            cell_px=args.cell_px,
-            completion=args.completion,
-            fps=args.fps,
-        )
+        options = proxy_options(args, objects=parse_object_options(args.object or []))
         proxy = build_proxy(args.masks, options)
         write_glb(proxy, args.output)
         if args.usd is not None:

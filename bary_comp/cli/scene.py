@@ -368,19 +368,9 @@ def _from_masks(options, args: Namespace, objects):
 
     if not is_masks(options.scene, None if args.labels is None else str(args.labels)):
         return options
-    from bary_comp.proxy import ProxyOptions
+    from bary_comp.cli.proxy import proxy_options
 
-    proxy = ProxyOptions(
-        order=tuple(n.strip() for n in args.order.split(",")) if args.order else None,
-        ignore=tuple(args.ignore or ()),
-        labels=None if args.labels is None else str(args.labels),
-        fov_deg=args.fov_deg,
-        tilt_deg=args.camera_tilt_deg,
-        orthographic=args.orthographic,
-        cell_px=args.cell_px,
-        completion=args.completion,
-        fps=args.fps or 24.0,
-    )
+    proxy = proxy_options(args, fps=args.fps or 24.0)
     return proxy_scene(options, proxy, objects)
 
 
