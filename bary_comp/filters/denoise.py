@@ -20,6 +20,7 @@ from ._neighbourhood import as3d, nonfinite_mask
 from .base import Footprint, FrameContext, whole_frame
 from .denoise_aux import check_pass, read_pass
 from .denoise_common import PREFILTER_PX, bounded, display_finite, finite_range, prefilter
+from .denoise_guard import guarded_level, safeguard, texture_ratio
 from .denoise_level import GAIN, kept_px, method_level, noise_sigma
 from .denoise_oidn import QUALITIES, aligned_start, available, band_rows_needed, oidn_rgb
 from .denoise_temporal import DenoiseTemporal, denoise_temporal
@@ -144,8 +145,15 @@ class Denoise(ParamFilter):
     tracer's noise has mean 0 in linear light and its display-encoded mean is darker. The
     bilateral's own guide (``guide=w``) is prefiltered by ``nu^4`` px; the wavelet method is
     VisuShrink over the mean of four shifts of one pixel (``skimage.restoration.cycle_spin``).
-    On textured W (a bump-mapped wall) the classical methods do not beat a well-chosen plain
-    Gaussian of 0.4-0.7 px: OIDN does.
+
+    With the level estimated (``noise_value=0``), a safeguard (:mod:`filters.denoise_guard`):
+    the result is mixed with the plain Gaussian of W (0.3-1.0 px) that Stein's unbiased risk
+    estimate picks for the frame, ``a y + (1 - a) G x``, ``a`` 0.6-0.7 and lower where W has
+    texture of its own (a texture ratio of the 2x2 block means' detail against the pixels'),
+    where the level of guided, tv and wavelet is lowered too; the guided filter's edge is at
+    most 0.6. An edge-aware smoother keeps the noise or flattens the texture there, and a plain
+    Gaussian of the right width does neither badly. On textured W at few samples per pixel
+    they are still no better than that Gaussian by much: OIDN is.
 
     Every classical result is clipped to the per-channel range of the input frame's finite
     values: the maximum principle that the bilateral, NL-means and TV results satisfy by
@@ -245,11 +253,14 @@ class Denoise(ParamFilter):
         if self.method == "oidn":
             return self._oidn(w, ctx)
         d, bad = display_finite(w, ctx)
+        ratio = 1.0
         if self.noise_value:
             sigma, damping = self.noise_value, 1.0
             level = GAIN[self.method] * self.strength * sigma
         else:
             level, sigma, damping = method_level(self.method, self.strength, d)
+            ratio = texture_ratio(d)
+            level = guarded_level(self.method, level, ratio)
         edge = self.strength * self.edge_value or level
         if self.method in ("guided", "bilateral"):
             if edge == 0.0:
@@ -267,7 +278,10 @@ class Denoise(ParamFilter):
                 return w.copy()
             out = self._restoration(d, level, sigma).reshape(d.shape)  # skimage drops one channel
         lo, hi = finite_range([w])
-        return bounded(colour.from_linear(_linear_mean_kept(d, out, kept_px(sigma)), ctx), w, bad, lo, hi)
+        y = _linear_mean_kept(d, out, kept_px(sigma))
+        if not self.noise_value:
+            y = safeguard(self.method, colour.srgb_decode(d), y, ratio, sigma)
+        return bounded(colour.from_linear(y, ctx), w, bad, lo, hi)
 
     @staticmethod
     def _own_guide(d: np.ndarray, damping: float) -> np.ndarray:
