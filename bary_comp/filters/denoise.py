@@ -135,9 +135,9 @@ class Denoise(ParamFilter):
     are smoothed away, and the guided filter's local linear model copies the painting's texture
     into W. On the benchmark's Cycles scenes (docs/benchmarks.md, Denoise) ``guided`` by T1
     loses to a plain Gaussian on 10 of 16 cases and is worse than no denoising on three (a
-    textured wall at 64 samples per pixel: 33.70 dB against 38.24 for the raw W, 39.81 for
+    textured wall at 64 samples per pixel: 34.89 dB against 38.24 for the raw W, 39.81 for
     OIDN). It helps where W's structure lies on the painting's (a ground whose blotches the
-    painting has too, at 4 samples: 30.51 dB against 29.03 guided by W).
+    painting has too, at 4 samples: 30.41 dB against 28.82 guided by W).
 
     Then W's own local mean in linear light is kept above the scale
     :func:`~filters.denoise_level.kept_px` (0.5 px + 8 px per unit of ``sigma``, at most 1.5 px):

@@ -14,7 +14,8 @@ diagonal Haar detail (not a median: the fireflies are part of the noise the Gaus
 Cycles samples its pixel filter by importance (no sample is splat over two pixels), so its
 noise is nearly independent between pixels: on the benchmark set the robust deviation of the
 finest diagonal detail of the 2x2 block means is 1.0-1.25 times half that of the pixels
-(the ratio white noise gives), where texture gives 1.45-2.3.
+(the ratio white noise gives); W's own ratio is 1.0-1.33 on the smooth scenes' frames and
+1.33-2.34 on a bump-mapped wall's.
 
 That ratio, :func:`texture_ratio`, is the texture measure: the diagonal detail of the block
 means against the pixels', robust (medians), ``1`` for white noise. Texture has more detail at
