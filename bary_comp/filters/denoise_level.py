@@ -21,6 +21,9 @@ not its tail; the methods' gains are set on renders that have both (the fireflie
 what the body's level leaves, and the linear-light mean of the denoisers spreads their energy
 instead of keeping or dropping it).
 
+With the level estimated, :mod:`filters.denoise_guard` then mixes the method's result with
+the plain Gaussian of least SURE (and lowers some levels on texture, caps the guided one).
+
 The gains (:data:`GAIN`) and :data:`NU_POWER` were chosen on the ``tune`` part of
 ``benchmarks/denoise_set.py`` (Cycles scenes at 4, 16 and 64 samples per pixel and the
 project's own Cycles frames); docs/benchmarks.md reports them on the other scenes.
@@ -35,8 +38,9 @@ MAD_TO_SIGMA = 0.6744897501960817
 #: Per method: the method's smoothing setting at strength 1, as a multiple of
 #: ``sigma * nu^NU_POWER`` (the guided filter's and the bilateral's edge threshold, NL-means
 #: ``h``, TV ``weight``, the wavelet threshold). Large because a path tracer's noise is
-#: heavy-tailed and correlated by its pixel filter (Cycles: 1.5 px wide): its deviation is
-#: 1.3-2 times what the robust estimate of the finest detail measures.
+#: heavy-tailed (fireflies): its deviation is 1.3-2 times what the robust estimate of the
+#: finest detail measures. (Nearly independent between pixels: Cycles samples its pixel
+#: filter by importance; see :mod:`filters.denoise_guard`.)
 GAIN = {"guided": 9.6, "bilateral": 12.0, "nlmeans": 2.8, "tv": 2.0, "wavelet": 0.72}
 #: How fast the level falls with the noise share ``nu``.
 NU_POWER = 4.0
