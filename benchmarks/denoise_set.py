@@ -121,7 +121,9 @@ def run_chain(text: str, case: dict) -> tuple[list[np.ndarray], float]:
         chain,
         frames,
         lambda f: ws[f - 1],
-        lambda f, guides, nbs, neighbour_guides=None: FrameContext(frame=f, guides=guides, neighbours=nbs),
+        lambda f, guides, nbs, neighbour_guides=None: FrameContext(
+            frame=f, guides=guides, neighbours=nbs, neighbour_guides=neighbour_guides or {}
+        ),
         lambda f: {"t0": t0[f - 1], "t1": t1[f - 1], "w": ws[f - 1]},
     )
     t = time.perf_counter()
