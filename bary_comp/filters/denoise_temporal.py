@@ -33,7 +33,7 @@ _CLAMP_PX = 3
 _LOCAL_PX = 11
 _LEFT_SHARE = 0.03
 _SAME_NOISE_RHO = 0.5
-_AFTER_CLAMP_STD = 1.5
+_AFTER_CLAMP_STD = 2.5
 
 
 def _flow_lumas(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -129,7 +129,9 @@ def _mse_weight(
     pn = _local_mean(_channel_sum(rn * rn))
     live = (pc > 1e-8) & (pn > 1e-8)
     rho = cross / np.sqrt(np.maximum(pc * pn, 1e-20))
-    if not live.any() or float(np.median(rho[live])) > _SAME_NOISE_RHO:
+    # The median on every other row and column: a quarter of the cost, the same decision.
+    sub = live[::2, ::2]
+    if not sub.any() or float(np.median(rho[::2, ::2][sub])) > _SAME_NOISE_RHO:
         return None
     c = rc.shape[2]
     dr = rc - rn
@@ -172,7 +174,7 @@ class DenoiseTemporal(ParamFilter):
     mean square of the difference of the two frames' residual noise (what averaging removes: the
     share of the raw noise a spatial denoiser leaves, tuned on the benchmark set). Per pixel the
     neighbour is taken warped or not, whichever differs less (a moving light misleads the flow);
-    k = 1.5.
+    k = 2.5.
 
     On the raw W itself (the first filter of a chain, no ``w`` guide, no neighbour's raw W, or
     ``noise_value`` given): the weight is ``exp(-m / (2 t^2))``, ``m`` the mean over the
@@ -238,12 +240,15 @@ class DenoiseTemporal(ParamFilter):
         if not others:
             return w.copy()
         d, bad = display_finite(w, ctx)
-        t = self._threshold(w, d, ctx)
-        if t == 0.0:
-            return w.copy()
         raw = ctx.guides.get("w") if not self.noise_value else None
         after = raw is not None and np.shape(raw) == w.shape and not np.array_equal(raw, w, equal_nan=True)
+        after = after and all(off in ctx.neighbour_guides and "w" in ctx.neighbour_guides[off] for off, _ in others)
         rc = _raw_residual(raw, d, ctx) if after else None
+        # The similarity test's threshold only where it is used (its robust medians are most of
+        # the cost of a frame).
+        t = 0.0 if after else self._threshold(w, d, ctx)
+        if not after and t == 0.0:
+            return w.copy()
         ref = prefilter(d)
         lo_local, hi_local = _local_range(d, _AFTER_CLAMP_STD if after else _CLAMP_STD)
         num = d.astype(np.float32, copy=True)
@@ -258,8 +263,8 @@ class DenoiseTemporal(ParamFilter):
             maps = _flow_maps(ref, near) if self.motion == "flow" else None
             if not finite and maps is not None:
                 ok_warped = _warp(ok.astype(np.float32), maps) > 0.999
-            raw_n = ctx.neighbour_guides[off].get("w") if off in ctx.neighbour_guides else None
-            if rc is not None and raw_n is not None:
+            if rc is not None:
+                raw_n = ctx.neighbour_guides[off]["w"]
                 got = _mse_weight(rc, nd, near, ref, raw_n, maps, ctx, self.strength**2 * _LEFT_SHARE)
                 if got is None:
                     continue
