@@ -62,13 +62,23 @@ def cpu_seconds() -> float:
     return time.process_time()
 
 
-def measure(text: str, ws: list, t0: np.ndarray, t1: np.ndarray, repeats: int) -> tuple[float, float]:
+def measure(
+    text: str, ws: list, t0: np.ndarray, t1: np.ndarray, repeats: int, raws: list | None = None
+) -> tuple[float, float]:
+    """``raws``: the raw Ws of the frames ``ws`` (the pipeline's ``w`` guides), when ``ws`` are
+    their output of other filters."""
     from bary_comp import filters
     from bary_comp.filters import FrameContext
 
     chain = filters.parse(text)
     w = ws[2]
-    ctx = FrameContext(frame=1, guides={"t0": t0, "t1": t1, "w": w}, neighbours={o: ws[2 + o] for o in range(-2, 3)})
+    raws = raws or ws
+    ctx = FrameContext(
+        frame=1,
+        guides={"t0": t0, "t1": t1, "w": raws[2]},
+        neighbours={o: ws[2 + o] for o in range(-2, 3)},
+        neighbour_guides={o: {"t0": t0, "t1": t1, "w": raws[2 + o]} for o in range(-2, 3)},
+    )
     chain(w, ctx)  # warm-up: imports, OIDN's device and filter, first-use caches
     best = (float("inf"), float("inf"))
     for _ in range(repeats):
@@ -167,7 +177,7 @@ def main(argv=None) -> int:
                 from bary_comp import filters
 
                 frames = [filters.Denoise()(x) for x in ws]
-            wall, cpu = measure(text, frames, t0, t1, args.repeats)
+            wall, cpu = measure(text, frames, t0, t1, args.repeats, raws=ws)
             rows.append({"method": name, "chain": CHAINS[name], "wall_s": wall, "cpu_s": cpu})
             print(f"{name:<46} wall {wall:6.2f} s   cpu {cpu:6.2f} s", flush=True)
         if args.memory:
