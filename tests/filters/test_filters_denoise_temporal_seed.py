@@ -13,6 +13,7 @@ from scipy import ndimage
 
 from bary_comp import filters as F
 from bary_comp.filters import FrameContext
+from tests.filters.anchors import random_inputs, render
 from tests.filters.helpers import smooth
 
 H, W = 64, 80
@@ -98,11 +99,13 @@ def test_a_neighbour_without_its_raw_w_uses_the_similarity_test(rng):
     assert rms(out - clean) < rms(den[0] - clean)
 
 
-def test_nonfinite_neighbour_samples_are_left_out(rng):
+def test_nonfinite_samples_are_left_out(rng):
     clean = picture(rng)
     den, ctx = sequence({o: clean for o in (-1, 0, 1)}, {o: white(rng, clean.shape) for o in (-1, 0, 1)})
     den[1][10:14, 20:24] = np.nan
     den[-1][30, 40, 1] = np.inf
+    ctx.neighbour_guides[1]["w"][5, 5, 0] = np.nan  # and in a raw W
+    ctx.guides["w"][7, 9, 2] = -np.inf
     out = F.DenoiseTemporal()(den[0], ctx)
     assert np.isfinite(out).all()
     # Where a neighbour is not finite only the other one counts: still within the frames' range.
@@ -120,3 +123,33 @@ def test_a_moving_picture_is_averaged_along_the_flow(rng):
     out = F.DenoiseTemporal()(den[0], ctx)
     inner = (slice(6, -6), slice(8, -8))
     assert rms((out - clean[0])[inner]) < 0.85 * rms((den[0] - clean[0])[inner])
+
+
+def noisy_sequence(root, rng, *, same_noise: bool) -> None:
+    """Five frames of a W whose light brightens by 2% a frame, with the same noise in every
+    frame or noise drawn anew in each."""
+    base = smooth(rng, 40, 48, 3, sigma=6.0)
+    noise = white(rng, base.shape)
+    w = {}
+    for f in range(1, 6):
+        n = noise if same_noise else white(rng, base.shape)
+        w[f] = np.clip(base * np.float32(1 + 0.02 * f) + n, 0.0, 1.0).astype(np.float32)
+    random_inputs(root, np.random.default_rng(5), frames=range(1, 6), size=(40, 48), w=w)
+
+
+def test_through_the_pipeline_the_same_noise_gives_the_spatial_result(tmp_path):
+    """The pipeline gives the temporal stage every frame's raw W: with the same noise in every
+    frame the chain renders what its spatial denoiser alone renders; with new noise in every
+    frame it does not."""
+    spatial_chain = f"denoise=method=tv:noise_value={NOISE}"
+    for same in (True, False):
+        root = tmp_path / ("fixed" if same else "animated")
+        noisy_sequence(root, np.random.default_rng(2301), same_noise=same)
+        alone = render(root, "-w", spatial_chain)
+        (root / "out").rename(root / "alone")
+        both = render(root, "-w", f"{spatial_chain},denoise_temporal")
+        worst = max(float(np.abs(both[f] - alone[f]).max()) for f in alone)
+        if same:
+            assert worst < 1e-5, worst
+        else:
+            assert worst > 1e-3, worst
