@@ -191,7 +191,8 @@ class DenoiseTemporal(ParamFilter):
 
     The result is a weighted mean of the frames of the window, clipped to their per-channel
     finite range. Identity: ``strength=0`` or ``radius_frames=0``; also a frame without
-    neighbours, and a W without measurable noise when ``noise_value=0``. Non-finite neighbour
+    neighbours, a frame whose neighbours all have its noise, and on the raw W a W without
+    measurable noise when ``noise_value=0``. Non-finite neighbour
     samples count with weight 0; a non-finite current pixel stays as it is.
     """
 
@@ -253,6 +254,7 @@ class DenoiseTemporal(ParamFilter):
         lo_local, hi_local = _local_range(d, _AFTER_CLAMP_STD if after else _CLAMP_STD)
         num = d.astype(np.float32, copy=True)
         den = np.ones_like(d[:, :, :1])
+        left_out = 0
         for off, nb in others:
             nd = colour.to_display(nb, ctx).astype(np.float32, copy=False)
             ok = np.isfinite(nd)
@@ -267,6 +269,7 @@ class DenoiseTemporal(ParamFilter):
                 raw_n = ctx.neighbour_guides[off]["w"]
                 got = _mse_weight(rc, nd, near, ref, raw_n, maps, ctx, self.strength**2 * _LEFT_SHARE)
                 if got is None:
+                    left_out += 1
                     continue
                 wt, nd = got
                 if not finite and maps is not None:
@@ -284,6 +287,8 @@ class DenoiseTemporal(ParamFilter):
                 wt = wt * ok.all(axis=2, keepdims=True)
             num += wt * np.clip(nd, lo_local, hi_local)
             den += wt
+        if left_out == len(others):
+            return w.copy()  # every neighbour has the same noise: exactly the spatial result
         lo, hi = finite_range([w, *(nb for _, nb in others)])
         return bounded(colour.from_display(num / den, ctx), w, bad, lo, hi)
 

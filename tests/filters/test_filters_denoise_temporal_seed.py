@@ -58,7 +58,7 @@ def test_the_same_noise_in_every_frame_gives_the_spatial_result(rng):
     clean = {o: base * np.float32(1 + 0.03 * o) for o in (-1, 0, 1)}
     den, ctx = sequence(clean, {o: n for o in clean})
     out = F.DenoiseTemporal()(den[0], ctx)
-    np.testing.assert_allclose(out, den[0], rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(out, den[0])
     # The same frames with the noise drawn anew in each are averaged: the test above can fail.
     den_a, ctx_a = sequence(clean, {o: white(rng, base.shape) for o in clean})
     assert np.abs(F.DenoiseTemporal()(den_a[0], ctx_a) - den_a[0]).max() > 1e-3
@@ -150,6 +150,6 @@ def test_through_the_pipeline_the_same_noise_gives_the_spatial_result(tmp_path):
         both = render(root, "-w", f"{spatial_chain},denoise_temporal")
         worst = max(float(np.abs(both[f] - alone[f]).max()) for f in alone)
         if same:
-            assert worst < 1e-5, worst
+            assert worst == 0.0, worst
         else:
             assert worst > 1e-3, worst
