@@ -201,10 +201,15 @@ class DenoiseTemporal(ParamFilter):
     identity: ClassVar[str] = "strength=0 or radius_frames=0"
 
     radius_frames: int = param(1, "frames on each side of the current one", unit="frames", range=(0, 8))
-    strength: float = param(1.0, "similarity threshold (multiplies the noise level)", unit="x", range=(0.0, 4.0))
+    strength: float = param(
+        1.0, "how much neighbours count (scales the noise share they may remove)", unit="x", range=(0.0, 4.0)
+    )
     motion: str = param("flow", "motion compensation", choices=("flow", "none"))
     noise_value: float = param(
-        0.0, "similarity threshold in display values (0 = from the raw W's noise)", unit="value", range=(0.0, 1.0)
+        0.0,
+        "similarity threshold in display values, on the raw W's own rule (0 = the noise is measured)",
+        unit="value",
+        range=(0.0, 1.0),
     )
 
     def footprint(self, height: int, width: int) -> Footprint:
