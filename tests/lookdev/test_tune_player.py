@@ -184,10 +184,14 @@ def test_a_chain_saved_from_side_b_renders_on_the_command_line_as_shown(browser,
     count = renders(browser)
     Select(browser.find_element(By.ID, "resolution")).select_by_value("full")
     settled(browser, count)
+    count = renders(browser)
     browser.find_element(By.ID, "edit-b").click()  # B starts with no chain; comparing turns on
+    settled(browser, count)
     count = renders(browser)
     Select(browser.find_element(By.ID, "preset")).select_by_value("vivid")
     browser.find_element(By.ID, "apply-preset").click()
+    # the preset's chain comes from the server: its first filter's controls, then its render
+    wait_for(browser, "document.querySelector('.filter[data-index=\"0\"] input[type=range]') !== null")
     settled(browser, count)
     slider = browser.find_element(By.CSS_SELECTOR, '.filter[data-index="0"] input[type=range]')
     count = renders(browser)
