@@ -24,7 +24,7 @@ def peak_mb(root, frames: str, chain: str) -> float:
             str(out / "c.####.exr"),
             chain=filters.parse(chain),
             frames=frames,
-            jobs=2,
+            jobs=1,
         )
         return tracemalloc.get_traced_memory()[1] / 1e6
     finally:
@@ -50,7 +50,8 @@ def test_peak_memory_does_not_grow_with_the_sequence(tmp_path, chain):
         )
     peak_mb(tmp_path, "1-4", chain)  # warm-up: imports and first-use caches
     short, long = peak_mb(tmp_path, "1-10", chain), peak_mb(tmp_path, "1-40", chain)
-    # Keeping the 30 extra frames' W (or their intermediates) would add 30 frames or more; the
-    # frames in flight at the peak vary with the threads' timing (by up to a dozen here, more
-    # where OIDN's lock holds frames back).
+    # Keeping the 30 extra frames' W (or their intermediates) would add 30 frames or more. One
+    # worker, so that the frames in flight at the peak do not vary with the threads' timing (with
+    # two they varied by up to a dozen frames under load; with one the 40 frames peak 1.3-1.6
+    # frames above the 10).
     assert long < short + 15 * FRAME_MB, (short, long, FRAME_MB)
