@@ -6,7 +6,9 @@ Each scene of ``benchmarks/denoise_scenes.py`` (160x90, frames 1-6): the paintin
 ``T1`` (16 samples per pixel), the weight at 4, 16 and 64 samples with Cycles' animated seed
 (``W4a``, ``W16a``, ``W64a``), at 4 and 16 with a fixed seed (``W4f``, ``W16f``: the same noise
 in every frame) and the reference at 1024 (``W1024a``). About 90 minutes on 2 busy cores, 36 MB
-with the temporal set.
+with the temporal set. ``quarry`` and ``cellar`` were rendered with
+``--scenes quarry,cellar --passes W1024a,W64a,W16a,W4a,T0,T1`` (20 minutes; the spatial table
+needs no fixed-seed pass).
 The temporal set: ``--scenes stilllife-slow,studio-slow --passes W1024a,W16a,W16f,W4a,W4f,T0,T1``
 (the light moving a tenth as far).
 Blender is ``blender`` on PATH (Debian's 3.4.1), or ``--blender PATH``.
@@ -24,7 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 SCRIPT = ROOT / "benchmarks" / "denoise_scenes.py"
 DEFAULT_OUT = ROOT / "benchmarks" / ".data" / "denoise"
-SCENES = ("stilllife", "room", "wall", "yard", "studio")
+SCENES = ("stilllife", "room", "wall", "yard", "studio", "quarry", "cellar")
 #: Pass name -> (samples per pixel, seed); the longest first, so two processes finish together.
 PASSES = {
     "W1024a": (1024, "animated"),

@@ -14,8 +14,8 @@ through a temporary name renamed when the whole pass is done:
   seed): the lit render with the scene's lights, white and grey diffuse objects and one glossy
   object (fireflies), multilayer with Blender's ``Denoising Albedo`` and ``Denoising Normal``
   passes beside ``Combined``. No denoiser (Debian's Blender 3.4 has no OIDN), no adaptive
-  sampling; light paths as Blender's defaults (indirect clamp 10) except ``room``, which
-  clamps nothing: fireflies as a path tracer makes them.
+  sampling; light paths as Blender's defaults (indirect clamp 10) except ``room`` and
+  ``cellar``, which clamp nothing: fireflies as a path tracer makes them.
 
 Scenes, each with a light that moves over the frames (``NAME-slow``: a tenth as far):
 
@@ -28,6 +28,10 @@ Scenes, each with a light that moves over the frames (``NAME-slow``: a tenth as 
 - ``yard``: a bumpy ground, a fence of thin slats, a rolling ball; a turning sun and a blue sky.
 - ``studio``: a monkey head and a cone on a glossy cyclorama, a spot light panning, a small
   bright emitter.
+- ``quarry``: bright daylight on stone: a brick wall and a cobbled ground (bump from brick and
+  Voronoi textures), three chipped stone blocks, a turning sun and a sky.
+- ``cellar``: a dim interior lit by one small moving lamp: a clear glass ball (caustics:
+  fireflies), a polished metal plate, diffuse walls; no indirect clamp.
 
 Made with Debian's blender 3.4.1, CPU, one thread per process.
 """
@@ -39,7 +43,7 @@ import sys
 
 import bpy
 
-SCENES = ("stilllife", "room", "wall", "yard", "studio")
+SCENES = ("stilllife", "room", "wall", "yard", "studio", "quarry", "cellar")
 #: ``NAME-slow``: the scene with every motion a tenth as far (a light that moves as in a shot,
 #: for the temporal denoiser; the plain scenes move across the whole scene in six frames).
 SLOW = 0.1
@@ -111,6 +115,53 @@ def bumpy(name: str, grey: float, scale: float) -> bpy.types.Material:
     bump.inputs["Strength"].default_value = 0.6
     links.new(noise.outputs["Fac"], bump.inputs["Height"])
     links.new(bump.outputs["Normal"], nodes["Principled BSDF"].inputs["Normal"])
+    return mat
+
+
+def bricks(name: str, grey: float) -> bpy.types.Material:
+    """Diffuse with a brick bump (mortar grooves) and a fine noise on the bricks."""
+    mat = diffuse(name, grey)
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    brick = nodes.new("ShaderNodeTexBrick")
+    brick.inputs["Scale"].default_value = 6.0
+    brick.inputs["Mortar Size"].default_value = 0.03
+    noise = nodes.new("ShaderNodeTexNoise")
+    noise.inputs["Scale"].default_value = 60.0
+    noise.inputs["Detail"].default_value = 3.0
+    height = nodes.new("ShaderNodeMath")
+    height.operation = "MULTIPLY_ADD"
+    height.inputs[2].default_value = 0.0
+    links.new(noise.outputs["Fac"], height.inputs[0])
+    links.new(brick.outputs["Fac"], height.inputs[1])
+    bump = nodes.new("ShaderNodeBump")
+    bump.inputs["Strength"].default_value = 0.7
+    links.new(height.outputs["Value"], bump.inputs["Height"])
+    links.new(bump.outputs["Normal"], nodes["Principled BSDF"].inputs["Normal"])
+    return mat
+
+
+def stones(name: str, grey: float, scale: float) -> bpy.types.Material:
+    """Diffuse with a Voronoi bump: cobbles or a chipped stone face."""
+    mat = diffuse(name, grey)
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    cells = nodes.new("ShaderNodeTexVoronoi")
+    cells.feature = "DISTANCE_TO_EDGE"
+    cells.inputs["Scale"].default_value = scale
+    bump = nodes.new("ShaderNodeBump")
+    bump.inputs["Strength"].default_value = 0.8
+    links.new(cells.outputs["Distance"], bump.inputs["Height"])
+    links.new(bump.outputs["Normal"], nodes["Principled BSDF"].inputs["Normal"])
+    return mat
+
+
+def glass(name: str) -> bpy.types.Material:
+    mat = bpy.data.materials.new(name)
+    mat.use_nodes = True
+    bsdf = mat.node_tree.nodes["Principled BSDF"]
+    bsdf.inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+    bsdf.inputs["Roughness"].default_value = 0.0
+    bsdf.inputs["Transmission"].default_value = 1.0
+    bsdf.inputs["IOR"].default_value = 1.45
     return mat
 
 
@@ -375,6 +426,75 @@ def wall(frames: int, lit: bool):
         moving = light("POINT", (-2.0, 0.1, 2.4), energy=60.0, shadow_soft_size=0.05)
         keyframes(moving, "location", ((-2.0, 0.1, 2.4), (2.0, 0.1, 2.4)), frames)
         light("AREA", (0.0, -3.0, 3.0), (0.9, 0.0, 0.0), energy=40.0, size=3.0)
+    return objs
+
+
+def quarry(frames: int, lit: bool):
+    """A bright exterior of stone: a brick wall and a cobbled ground (bump from brick and
+    Voronoi textures), stone blocks, a turning sun and a bright sky."""
+    objs = [
+        (
+            add("plane", size=8, location=(0.5, 2.0, 2.0), rotation=(math.pi / 2, 0, 0.35)),
+            bricks("bricks", 0.6),
+            (0.75, 0.45, 0.35),
+            "checker",
+        ),
+        (add("plane", size=16, location=(0, 2, 0)), stones("cobbles", 0.45, 14.0), (0.55, 0.5, 0.4), "blotch"),
+    ]
+    for i, (x, y, size) in enumerate(((-1.6, 0.6, 0.7), (-0.5, 1.2, 0.5), (1.2, 0.3, 0.8))):
+        block = add("cube", size=size, location=(x, y, size / 2), rotation=(0, 0, 0.4 * i))
+        objs.append((block, stones(f"block{i}", 0.6, 6.0), (0.4, 0.55, 0.7), "stripes"))
+    camera((0.0, -3.6, 1.4), (1.38, 0.0, 0.0), 32.0)
+    if lit:
+        sun = light("SUN", (0, 0, 5), energy=2.5, angle=0.02)
+        keyframes(sun, "rotation_euler", ((0.7, 0.3, -0.9), (0.8, 0.0, 0.5)), frames)
+        bg = bpy.context.scene.world.node_tree.nodes["Background"]
+        bg.inputs["Color"].default_value = (0.45, 0.55, 0.8, 1.0)
+        bg.inputs["Strength"].default_value = 0.5
+    return objs
+
+
+def cellar(frames: int, lit: bool):
+    """A dim interior lit by a small moving lamp: a glass ball (caustics: fireflies), a
+    polished metal plate, diffuse walls; nothing clamped."""
+    objs = [
+        (add("plane", size=6, location=(0, 0, 0)), diffuse("floor", 0.4), (0.5, 0.4, 0.3), "checker"),
+        (
+            add("plane", size=6, location=(0, 2.0, 1.5), rotation=(math.pi / 2, 0, 0)),
+            diffuse("back", 0.6),
+            (0.6, 0.55, 0.5),
+            "stripes",
+        ),
+        (
+            add("plane", size=6, location=(-2.2, 0, 1.5), rotation=(0, math.pi / 2, 0)),
+            diffuse("side", 0.6),
+            (0.5, 0.6, 0.55),
+            "blotch",
+        ),
+        (
+            add("uv_sphere", radius=0.4, location=(-0.5, 0.3, 0.4), segments=48, ring_count=24),
+            glass("glass"),
+            (0.9, 0.8, 0.3),
+            "",
+        ),
+        (
+            add("cube", size=1.0, location=(0.9, 0.8, 0.02), scale=(0.9, 0.6, 0.02)),
+            glossy("plate", 0.05),
+            (0.3, 0.4, 0.8),
+            "",
+        ),
+        (
+            add("cylinder", radius=0.2, depth=1.0, location=(0.6, 0.9, 0.5), vertices=32),
+            diffuse("jar", 0.8),
+            (0.8, 0.3, 0.2),
+            "stripes",
+        ),
+    ]
+    camera((0.0, -3.0, 1.3), (1.35, 0.0, 0.0), 30.0)
+    if lit:
+        lamp = light("POINT", (-1.2, -0.4, 1.6), energy=50.0, shadow_soft_size=0.03)
+        keyframes(lamp, "location", ((-1.2, -0.4, 1.6), (1.4, -0.2, 1.4)), frames)
+        bpy.context.scene.cycles.sample_clamp_indirect = 0.0
     return objs
 
 

@@ -1,4 +1,4 @@
-"""The denoise benchmark set: four Cycles scenes at 4, 16 and 64 samples per pixel against 1024.
+"""The denoise benchmark set: seven Cycles scenes at 4, 16 and 64 samples per pixel against 1024.
 
     python -m benchmarks.denoise_set [--data benchmarks/.data/denoise] [--part tune|report|all]
                                      [--chains NAME,...] [--json out.json]
@@ -6,8 +6,9 @@
 
 Data: ``python -m benchmarks.denoise_data`` renders it once (``benchmarks/denoise_scenes.py``,
 Debian's Blender 3.4; 160x90, frames 1-6). Tuned on ``stilllife``, ``room`` and ``wall`` and the
-project's own frames (the ``tune`` part), reported on ``yard`` and ``studio`` (``report``), which
-no setting was chosen on.
+project's own frames (the ``tune`` part), reported on ``yard``, ``studio``, ``quarry`` and
+``cellar`` (``report``), which no setting was chosen on (``quarry`` and ``cellar`` were added
+after the settings were fixed, to report on scenes no one had looked at).
 
 Figure: PSNR (dB) of W on the values where T0 and T1 differ (the only values the composite
 takes from W), W clamped to [0, 1] as the blend uses it, peak 1, against the 1024-sample W,
@@ -32,7 +33,7 @@ if __package__ in (None, ""):
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "benchmarks" / ".data" / "denoise"
 PROJECT = ROOT / "tests" / "data" / "cycles"
-PARTS = {"tune": ("stilllife", "room", "wall"), "report": ("yard", "studio")}
+PARTS = {"tune": ("stilllife", "room", "wall"), "report": ("yard", "studio", "quarry", "cellar")}
 SAMPLES = (4, 16, 64)
 SIGMAS_PX = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 #: Chains compared by default (``{aux}``: this case's albedo and normal options).
