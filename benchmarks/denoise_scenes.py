@@ -242,6 +242,16 @@ def light(kind: str, location, rotation=(0.0, 0.0, 0.0), **data) -> bpy.types.Ob
     return obj
 
 
+def sun_and_sky(frames: int, energy: float, angle: float, turn, sky, strength: float) -> None:
+    """A sun turning from ``turn[0]`` to ``turn[1]`` (Euler angles) over the frames, and a sky of
+    colour ``sky`` and ``strength`` as the world."""
+    sun = light("SUN", (0, 0, 5), energy=energy, angle=angle)
+    keyframes(sun, "rotation_euler", turn, frames)
+    bg = bpy.context.scene.world.node_tree.nodes["Background"]
+    bg.inputs["Color"].default_value = (*sky, 1.0)
+    bg.inputs["Strength"].default_value = strength
+
+
 # Each scene: objects as (object, W material, painting colour, pattern), then lights and world
 # for W only. The paintings' T0 is the shadow painting: darker and bluer.
 
@@ -359,11 +369,7 @@ def yard(frames: int, lit: bool):
     keyframes(ball, "rotation_euler", ((0.0, 0.0, 0.0), (0.0, 2.5 / 0.35, 0.0)), frames)
     camera((0.0, -3.4, 1.2), (1.4, 0.0, 0.0), 35.0)
     if lit:
-        sun = light("SUN", (0, 0, 5), energy=3.0, angle=0.03)
-        keyframes(sun, "rotation_euler", ((0.9, 0.0, -0.6), (0.9, 0.0, 0.2)), frames)
-        bg = bpy.context.scene.world.node_tree.nodes["Background"]
-        bg.inputs["Color"].default_value = (0.3, 0.45, 0.8, 1.0)
-        bg.inputs["Strength"].default_value = 0.6
+        sun_and_sky(frames, 3.0, 0.03, ((0.9, 0.0, -0.6), (0.9, 0.0, 0.2)), (0.3, 0.45, 0.8), 0.6)
     return objs
 
 
@@ -446,11 +452,7 @@ def quarry(frames: int, lit: bool):
         objs.append((block, stones(f"block{i}", 0.6, 6.0), (0.4, 0.55, 0.7), "stripes"))
     camera((0.0, -3.6, 1.4), (1.38, 0.0, 0.0), 32.0)
     if lit:
-        sun = light("SUN", (0, 0, 5), energy=2.5, angle=0.02)
-        keyframes(sun, "rotation_euler", ((0.7, 0.3, -0.9), (0.8, 0.0, 0.5)), frames)
-        bg = bpy.context.scene.world.node_tree.nodes["Background"]
-        bg.inputs["Color"].default_value = (0.45, 0.55, 0.8, 1.0)
-        bg.inputs["Strength"].default_value = 0.5
+        sun_and_sky(frames, 2.5, 0.02, ((0.7, 0.3, -0.9), (0.8, 0.0, 0.5)), (0.45, 0.55, 0.8), 0.5)
     return objs
 
 
