@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -22,6 +21,7 @@ from bary_comp.io.probe import read_props
 from bary_comp.objects import SCENE_KEYS, ObjectSettings, check_names, settings_from_properties
 from bary_comp.recipe.scene_model import SceneOptions
 from bary_comp.scene.describe import Description
+from bary_comp.scene.inblender.protocol import WORLD, light_pass_names
 from bary_comp.settings import LightRig, PaintingSpace, Projection, SceneLights
 
 PROTOCOL = 1
@@ -31,27 +31,8 @@ OBJECT_DEFAULTS = ObjectSettings(reflection=0.0, transmission=0.0, ior=1.45, fre
 PROTOCOL_SPACES = {PaintingSpace.srgb: "sRGB", PaintingSpace.linear: "Linear", PaintingSpace.raw: "Non-Color"}
 #: What T0 and T1 show where no proxy covers a pixel: their painting, as a backdrop.
 BACKDROP = "painting"
-WORLD = "world"  # the pass name part of the world's own W (W_world)
-_OUTSIDE_NAME = re.compile(r"[^A-Za-z0-9_.-]")
 #: Pixels the aspect of a painting may be off the camera's (its height scaled to the render's width).
 ASPECT_TOLERANCE_PX = 1.0
-
-
-def light_pass_names(names: Sequence[str]) -> dict[str, str]:
-    """The pass name part of each light (``W_<part>``), in the scene's order: every character
-    outside ``A-Z a-z 0-9 _ . -`` becomes ``_``, and a name then taken (by an earlier light, or
-    ``world``, the world's own) gets ``-2``, ``-3`` ...: ``"key light"`` is ``key_light``."""
-    taken = {WORLD}
-    out: dict[str, str] = {}
-    for name in names:
-        base = _OUTSIDE_NAME.sub("_", name) or "_"
-        part, n = base, 1
-        while part in taken:
-            n += 1
-            part = f"{base}-{n}"
-        taken.add(part)
-        out[name] = part
-    return out
 
 
 @dataclass(frozen=True)

@@ -10,11 +10,36 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 from .errors import SceneError
+
+#: The pass name part of the world's own W (``W_world``).
+WORLD = "world"
+_OUTSIDE_NAME = re.compile(r"[^A-Za-z0-9_.-]")
+
+
+def light_pass_names(names: Sequence[str]) -> dict[str, str]:
+    """The pass name part of each light (``W_<part>``), in the scene's order: every character
+    outside ``A-Z a-z 0-9 _ . -`` becomes ``_``, and a name then taken (by an earlier light, or
+    ``world``, the world's own) gets ``-2``, ``-3`` ...: ``"key light"`` is ``key_light``. The
+    one rule for bary-comp and the add-on (docs/scene-protocol.md)."""
+    taken = {WORLD}
+    out: dict[str, str] = {}
+    for name in names:
+        base = _OUTSIDE_NAME.sub("_", name) or "_"
+        part, n = base, 1
+        while part in taken:
+            n += 1
+            part = f"{base}-{n}"
+        taken.add(part)
+        out[name] = part
+    return out
+
 
 PROTOCOL = 1
 EVENT_PREFIX = "@bary-comp "

@@ -3,33 +3,14 @@ types check it before anything starts)."""
 
 from __future__ import annotations
 
-import re
 from typing import Any
 
 import bpy
 
 from .. import describe, protocol
 from ..passes import GEOMETRY_TYPES
+from ..protocol import WORLD, light_pass_names
 from .properties import DEFAULTS
-
-_OUTSIDE_NAME = re.compile(r"[^A-Za-z0-9_.-]")
-WORLD = "world"
-
-
-def light_pass_names(names: list[str]) -> dict[str, str]:
-    """bary-comp's rule for the pass name of each light (docs/scene-protocol.md): every character
-    outside ``A-Z a-z 0-9 _ . -`` becomes ``_``, and a name taken (by an earlier light, or by
-    ``world``) gets ``-2``, ``-3`` ...: ``"key light"`` is ``key_light``."""
-    taken, out = {WORLD}, {}
-    for name in names:
-        base = _OUTSIDE_NAME.sub("_", name) or "_"
-        part, n = base, 1
-        while part in taken:
-            n += 1
-            part = f"{base}-{n}"
-        taken.add(part)
-        out[name] = part
-    return out
 
 
 def _look(obj: Any) -> dict[str, Any]:
