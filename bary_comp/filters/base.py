@@ -86,6 +86,23 @@ class FrameContext:
             )
         return self.row0, height
 
+    def neighbour_frames(self, name: str, w: np.ndarray, radius_frames: int) -> list[tuple[int, np.ndarray]]:
+        """``(offset, float32 W)`` of the neighbours within ``radius_frames`` that exist, nearest
+        offsets in order, each checked to be a float array of ``w``'s shape (else a
+        :class:`FilterError` naming the filter ``name`` and the offset)."""
+        out = []
+        for off in range(-radius_frames, radius_frames + 1):
+            if off == 0 or off not in self.neighbours:
+                continue
+            nb = self.neighbours[off]
+            if not isinstance(nb, np.ndarray) or nb.shape != w.shape or nb.dtype.kind != "f":
+                raise FilterError(
+                    f"{name}: neighbour {off:+d} must be a float array of W's shape {w.shape}, "
+                    f"got {getattr(nb, 'shape', type(nb).__name__)}"
+                )
+            out.append((off, nb.astype(np.float32, copy=False)))
+        return out
+
 
 DEFAULT_CONTEXT = FrameContext()
 

@@ -14,7 +14,6 @@ from ._neighbourhood import as3d
 from .base import Footprint, FrameContext, whole_frame
 from .denoise_common import bounded, display_finite, finite_range, prefilter
 from .denoise_level import noise_sigma
-from .errors import FilterError
 from .params import ParamFilter, param
 
 #: The similarity threshold of a warped neighbour, as a multiple of the noise of the raw W: on
@@ -232,17 +231,7 @@ class DenoiseTemporal(ParamFilter):
     def _apply(self, w: np.ndarray, ctx: FrameContext) -> np.ndarray:
         if self.strength == 0.0 or self.radius_frames == 0:
             return w.copy()
-        others = []
-        for off in range(-self.radius_frames, self.radius_frames + 1):
-            if off == 0 or off not in ctx.neighbours:
-                continue
-            nb = ctx.neighbours[off]
-            if not isinstance(nb, np.ndarray) or nb.shape != w.shape or nb.dtype.kind != "f":
-                raise FilterError(
-                    f"{self.name}: neighbour {off:+d} must be a float array of W's shape {w.shape}, "
-                    f"got {getattr(nb, 'shape', type(nb).__name__)}"
-                )
-            others.append((off, nb.astype(np.float32, copy=False)))
+        others = ctx.neighbour_frames(self.name, w, self.radius_frames)
         if not others:
             return w.copy()
         d, bad = display_finite(w, ctx)

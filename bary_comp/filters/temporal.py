@@ -9,7 +9,6 @@ import numpy as np
 
 from ._flow import flow_field, flow_luma, sample_along
 from .base import Footprint, FrameContext, whole_frame
-from .errors import FilterError
 from .params import ParamFilter, param
 
 
@@ -74,16 +73,7 @@ class Temporal(ParamFilter):
             return w.copy()
         samples: list[tuple[int, np.ndarray]] = [(0, w)]
         current_luma = flow_luma(w, ctx) if self.motion == "flow" else None
-        for off in range(-r, r + 1):
-            if off == 0 or off not in ctx.neighbours:
-                continue
-            nb = ctx.neighbours[off]
-            if not isinstance(nb, np.ndarray) or nb.shape != w.shape or nb.dtype.kind != "f":
-                raise FilterError(
-                    f"temporal: neighbour {off:+d} must be a float array of W's shape {w.shape}, "
-                    f"got {getattr(nb, 'shape', type(nb).__name__)}"
-                )
-            nb = nb.astype(np.float32, copy=False)
+        for off, nb in ctx.neighbour_frames(self.name, w, r):
             if self.motion == "flow":
                 nb = warp_to(w, nb, ctx, current_luma=current_luma)
             samples.append((off, nb))
