@@ -65,6 +65,22 @@ def dask_client(scheduler: str | None, workers: int):
     return Client(cluster), cluster
 
 
+def worker_count(client, workers: int) -> int:
+    """How many workers the scheduler has (``workers`` while it reports none yet)."""
+    return max(1, len(client.scheduler_info().get("workers", {})) or workers)
+
+
+def task_result(future, first: int, last: int, error: type[BaryCompError]):
+    """A Dask task's result. bary-comp's own errors pass through; any other failure of the
+    worker is one ``error`` line naming the task's frames ``first``-``last``."""
+    try:
+        return future.result()
+    except BaryCompError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - a worker's failure is one line naming the frames
+        raise error(f"a Dask worker failed on frames {first}-{last}: {type(exc).__name__}: {exc}") from None
+
+
 def run_distributed(
     plan: Plan,
     inputs: Inputs | None = None,
@@ -83,7 +99,7 @@ def run_distributed(
     writer = None
     pending: deque = deque()
     try:
-        n_workers = max(1, len(client.scheduler_info().get("workers", {})) or plan.options.workers)
+        n_workers = worker_count(client, plan.options.workers)
         per_task = max(1, -(-len(frames) // (n_workers * TASKS_PER_WORKER)))
         chunks = [tuple(frames[i : i + per_task]) for i in range(0, len(frames), per_task)]
         client.run(_warm_up)
@@ -102,14 +118,7 @@ def run_distributed(
             submit_next()
         while pending:
             chunk, future = pending.popleft()
-            try:
-                results = future.result()
-            except BaryCompError:
-                raise
-            except Exception as exc:  # noqa: BLE001 - a worker's failure is one line naming the frames
-                raise RenderError(
-                    f"a Dask worker failed on frames {chunk[0]}-{chunk[-1]}: {type(exc).__name__}: {exc}"
-                ) from None
+            results = task_result(future, chunk[0], chunk[-1], RenderError)
             for frame, planes, counts in results:
                 if writer is not None:
                     writer.write_planes(planes)

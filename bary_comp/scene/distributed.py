@@ -16,8 +16,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from bary_comp.errors import BaryCompError, BlenderFailed, Interrupted
-from bary_comp.pipeline.distributed import dask_client
+from bary_comp.errors import BlenderFailed, Interrupted
+from bary_comp.pipeline.distributed import dask_client, task_result, worker_count
 from bary_comp.scene.blender import Blender
 from bary_comp.scene.cache import Cache, FrameKey
 from bary_comp.scene.stage import OnFrame, Renderer, RenderGroup, StageProgress, render_into_cache
@@ -68,7 +68,7 @@ def dask_renderer(
         client, cluster = dask_client(scheduler, workers)
         pending: deque = deque()
         try:
-            n_workers = max(1, len(client.scheduler_info().get("workers", {})) or workers)
+            n_workers = worker_count(client, workers)
             for group in groups:
                 for entry in group.request["passes"]:
                     if progress is not None:
@@ -80,15 +80,8 @@ def dask_renderer(
                     pending.append((part, future))
             while pending:
                 part, future = pending.popleft()
-                try:
-                    done = future.result()
-                except BaryCompError:
-                    raise
-                except Exception as exc:  # noqa: BLE001 - a worker's failure is one line naming the frames
-                    frames = part.request["frames"]
-                    raise BlenderFailed(
-                        f"a Dask worker failed on frames {frames[0]}-{frames[-1]}: {type(exc).__name__}: {exc}"
-                    ) from None
+                frames = part.request["frames"]
+                done = task_result(future, frames[0], frames[-1], BlenderFailed)
                 for name, frame in done:
                     on_frame(name, frame, part.keys[(name, frame)])
                     if progress is not None:
