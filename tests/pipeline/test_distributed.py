@@ -104,3 +104,25 @@ def test_dask_renders_several_lights_and_a_ramp_as_a_local_run(tmp_path, cluster
         assert names == sorted(os.listdir(tmp_path / remote)) and len(names) == 4
         for name in names:
             assert (tmp_path / local / name).read_bytes() == (tmp_path / remote / name).read_bytes(), name
+
+
+class _Future:
+    def __init__(self, exc: BaseException):
+        self.exc = exc
+
+    def result(self):
+        raise self.exc
+
+
+def test_a_worker_failure_is_one_error_naming_the_frames_and_own_errors_pass():
+    from bary_comp.errors import BlenderFailed, InputError, RenderError
+    from bary_comp.pipeline.distributed import task_result
+
+    with pytest.raises(RenderError, match=r"a Dask worker failed on frames 4-9: KeyError: 'x'"):
+        task_result(_Future(KeyError("x")), 4, 9, RenderError)
+    with pytest.raises(BlenderFailed, match="frames 1-1: OSError"):
+        task_result(_Future(OSError("gone")), 1, 1, BlenderFailed)
+    own = InputError("bad frame", path="w.0004.exr")
+    with pytest.raises(InputError) as caught:
+        task_result(_Future(own), 4, 9, RenderError)
+    assert caught.value is own
