@@ -38,10 +38,10 @@ CLASSICAL = ("guided", "bilateral", "nlmeans", "tv", "wavelet")
 METHODS = ("oidn", *CLASSICAL)
 
 
-def _linear_mean_kept(d: np.ndarray, out: np.ndarray, sigma_px: float) -> np.ndarray:
-    """The display-encoded result ``out`` of denoising ``d``, in linear light, with W's own local
-    mean in linear light above the scale ``sigma_px``: ``G(x) + (y - G(y))`` for linear ``x``
-    (W) and ``y`` (the result) and a Gaussian ``G`` of ``sigma_px`` (reflected borders).
+def _linear_mean_kept(x: np.ndarray, out: np.ndarray, sigma_px: float) -> np.ndarray:
+    """The display-encoded result ``out`` of denoising W, in linear light, with W's own local
+    mean in linear light above the scale ``sigma_px``: ``G(x) + (y - G(y))`` for W ``x`` (linear
+    light) and the result ``y`` and a Gaussian ``G`` of ``sigma_px`` (reflected borders).
 
     Two reasons. A path tracer's noise has mean 0 in linear light; averaged as display-encoded
     values it darkens (the mean of a concave curve of the samples is below the curve of their
@@ -50,7 +50,6 @@ def _linear_mean_kept(d: np.ndarray, out: np.ndarray, sigma_px: float) -> np.nda
     it W's own linear mean does, as a Gaussian blur would. Returns linear light."""
     import cv2
 
-    x = colour.srgb_decode(d)
     y = colour.srgb_decode(out.astype(np.float32, copy=False))
     diff = np.ascontiguousarray(x - y, dtype=np.float32)
     y += as3d(cv2.GaussianBlur(diff, (0, 0), sigma_px, borderType=cv2.BORDER_REFLECT))
@@ -278,9 +277,10 @@ class Denoise(ParamFilter):
                 return w.copy()
             out = self._restoration(d, level, sigma).reshape(d.shape)  # skimage drops one channel
         lo, hi = finite_range([w])
-        y = _linear_mean_kept(d, out, kept_px(sigma))
+        x = colour.srgb_decode(d)  # W in linear light, for the kept mean and the safeguard
+        y = _linear_mean_kept(x, out, kept_px(sigma))
         if not self.noise_value:
-            y = safeguard(self.method, colour.srgb_decode(d), y, ratio, sigma)
+            y = safeguard(self.method, x, y, ratio, sigma)
         return bounded(colour.from_linear(y, ctx), w, bad, lo, hi)
 
     @staticmethod

@@ -42,6 +42,8 @@ on the other scenes.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ._neighbourhood import as3d
@@ -146,6 +148,7 @@ def gaussian(x: np.ndarray, sigma_px: float) -> np.ndarray:
     )
 
 
+@lru_cache(maxsize=len(SURE_PX))
 def centre_weight(sigma_px: float) -> float:
     """The centre weight of the 2D Gaussian :func:`gaussian` applies (its kernel's trace share)."""
     size = 2 * int(np.ceil(4 * sigma_px)) + 9
