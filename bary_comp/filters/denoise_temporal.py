@@ -93,6 +93,11 @@ def _channel_sum(x: np.ndarray) -> np.ndarray:
     return out
 
 
+def _local_power(r: np.ndarray) -> np.ndarray:
+    """The local mean over _LOCAL_PX x _LOCAL_PX pixels of ``r``'s square summed over the channels."""
+    return _local_mean(_channel_sum(r * r))
+
+
 def _raw_residual(raw, d: np.ndarray, ctx: FrameContext) -> np.ndarray | None:
     """The raw W (display-encoded) minus ``d``, its spatially denoised value: the raw noise
     (and what the denoiser took for it); None without a usable raw W."""
@@ -102,11 +107,20 @@ def _raw_residual(raw, d: np.ndarray, ctx: FrameContext) -> np.ndarray | None:
 
 
 def _mse_weight(
-    rc: np.ndarray, nd: np.ndarray, near: np.ndarray, ref: np.ndarray, raw_n, maps, ctx: FrameContext, share: float
+    rc: np.ndarray,
+    pc: np.ndarray,
+    nd: np.ndarray,
+    near: np.ndarray,
+    ref: np.ndarray,
+    raw_n,
+    maps,
+    ctx: FrameContext,
+    share: float,
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """The weight (relative to the current frame's 1) and the values of one spatially denoised
     neighbour ``nd`` (display, prefiltered ``near``), from the residual noise of the raw Ws
-    (``rc`` the current frame's, ``raw_n`` the neighbour's raw W); None: leave it out.
+    (``rc`` the current frame's, ``pc`` its :func:`_local_power`, ``raw_n`` the neighbour's raw
+    W); None: leave it out.
 
     Per pixel, the mean of the current ``c`` and the neighbour ``n`` with ``n``'s share
     ``a = s^2 / E[(n - c)^2]`` (at most 1/2) has the least squared error when ``s^2`` is the
@@ -124,8 +138,7 @@ def _mse_weight(
     if rn is None:
         return None
     cross = _local_mean(_channel_sum(rc * rn))
-    pc = _local_mean(_channel_sum(rc * rc))
-    pn = _local_mean(_channel_sum(rn * rn))
+    pn = _local_power(rn)
     live = (pc > 1e-8) & (pn > 1e-8)
     rho = cross / np.sqrt(np.maximum(pc * pn, 1e-20))
     # The median on every other row and column: a quarter of the cost, the same decision.
@@ -239,6 +252,7 @@ class DenoiseTemporal(ParamFilter):
         after = raw is not None and np.shape(raw) == w.shape and not np.array_equal(raw, w, equal_nan=True)
         after = after and all(off in ctx.neighbour_guides and "w" in ctx.neighbour_guides[off] for off, _ in others)
         rc = _raw_residual(raw, d, ctx) if after else None
+        pc = _local_power(rc) if rc is not None else None  # the same for every neighbour
         # The similarity test's threshold only where it is used (its robust medians are most of
         # the cost of a frame).
         t = 0.0 if after else self._threshold(w, d, ctx)
@@ -259,9 +273,9 @@ class DenoiseTemporal(ParamFilter):
             maps = _flow_maps(ref, near) if self.motion == "flow" else None
             if not finite and maps is not None:
                 ok_warped = _warp(ok.astype(np.float32), maps) > 0.999
-            if rc is not None:
+            if rc is not None and pc is not None:
                 raw_n = ctx.neighbour_guides[off]["w"]
-                got = _mse_weight(rc, nd, near, ref, raw_n, maps, ctx, self.strength**2 * _LEFT_SHARE)
+                got = _mse_weight(rc, pc, nd, near, ref, raw_n, maps, ctx, self.strength**2 * _LEFT_SHARE)
                 if got is None:
                     left_out += 1
                     continue
