@@ -53,3 +53,30 @@ def test_each_default_beats_the_best_plain_gaussian_on_blenders_frames(frames, m
     denoised = psnr([chain(x) for x in w], refs, masks)
     assert gaussian > raw + 3.0  # the frames are noisy enough for the comparison to mean something
     assert denoised > gaussian, (method, denoised, gaussian)
+
+
+def test_denoise_temporal_after_oidn_comes_closer_to_the_1024_sample_composite(tmp_path):
+    """Cycles' animated seed (the frames' noise changes every frame): through the pipeline, the
+    composite with ``denoise,denoise_temporal`` is nearer the composite of the 1024-sample W than
+    with ``denoise`` alone."""
+    from bary_comp import render
+
+    def composite(w: str, chain: str) -> list[np.ndarray]:
+        out = tmp_path / f"{w}-{chain}"
+        render(
+            str(CYCLES / "T0"),
+            str(CYCLES / "T1"),
+            str(CYCLES / w),
+            str(out / "c.####.exr"),
+            chain=filters.parse(chain) if chain else None,
+        )
+        return [read_file(out / f"c.{f:04d}.exr").astype(np.float64) for f in FRAMES]
+
+    def psnr_to(ref, got) -> float:
+        se = sum(float(((g - r) ** 2).sum()) for g, r in zip(got, ref))
+        return 10.0 * np.log10(sum(r.size for r in ref) / se)
+
+    ref = composite("W1024", "")
+    spatial = psnr_to(ref, composite("W16", "denoise"))
+    temporal = psnr_to(ref, composite("W16", "denoise,denoise_temporal"))
+    assert temporal > spatial + 0.03, (temporal, spatial)
