@@ -1,13 +1,12 @@
 """Dense optical flow between two frames, and sampling an image along it.
 
-One DIS optical-flow engine per thread (OpenCV algorithms are not re-entrant), computed on small
-8-bit luma: the frames are downscaled so that their longer side is at most ``FLOW_MAX_SIDE``.
+A new DIS optical-flow engine for every flow (see :func:`dis_engine`), computed on small 8-bit
+luma: the frames are downscaled so that their longer side is at most ``FLOW_MAX_SIDE``.
 OpenCV is imported on first use, like every filter's, so that listing filters starts fast.
 """
 
 from __future__ import annotations
 
-import threading
 from functools import lru_cache
 
 import numpy as np
@@ -18,18 +17,15 @@ from .base import FrameContext
 #: Optical flow is computed on 8-bit luma downscaled so that its longer side is at most this.
 FLOW_MAX_SIDE = 480
 
-_local = threading.local()
-
 
 def dis_engine():
-    """This thread's DIS optical-flow object (fast preset)."""
+    """A new DIS optical-flow object (fast preset) for one flow. Not one per thread, reused:
+    OpenCV's DIS keeps state from its last call, and the flow of the same pair then differs
+    (on 53x37 frames, 199 times in 200 after other pairs), so a frame's flow would depend on
+    which frames its thread happened to compute before. Making one costs about 13 us."""
     import cv2
 
-    dis = getattr(_local, "dis", None)
-    if dis is None:
-        dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_FAST)
-        _local.dis = dis
-    return dis
+    return cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_FAST)
 
 
 @lru_cache(maxsize=4)
