@@ -19,7 +19,7 @@ PACKAGES = ("bary_comp",)
 # The command line and the package's lazy API import the rest on first use: `bary-comp --help` must
 # not pay for numpy, OpenImageIO, OpenCV and PyAV (about a second on a busy machine).
 LAZY = ("bary_comp/__init__.py", "bary_comp/cli/")
-HEAVY = ("numpy", "OpenImageIO", "cv2", "av", "pyspng")
+HEAVY = ("numpy", "OpenImageIO", "cv2", "av")
 
 
 def _module_name(path: Path) -> str:

@@ -1,12 +1,13 @@
-"""A fast PNG decode: inflate through ISA-L, unfilter through libspng (or libpng).
+"""A fast PNG decode: inflate through ISA-L, unfilter through FFmpeg's PNG decoder.
 
 zlib's inflate is most of a PNG decoder's time on rendered frames; ISA-L inflates the same
-stream two to three times faster. The inflated, still-filtered scanlines go to libspng (pyspng)
-as a *stored* deflate stream, which it copies instead of inflating, and it undoes the row
-filters with SIMD code (a 1080p frame of Paeth rows: 10 ms, against libpng's 36 ms). Without
-pyspng, OpenCV's libpng takes the stored stream instead. The pixels are exactly those that
-libpng gives for the original file; the CRCs of the original IHDR and IDAT chunks and the
-stream's Adler-32 are checked here.
+stream two to three times faster. The inflated, still-filtered scanlines go to FFmpeg's PNG
+decoder (PyAV) as a *stored* deflate stream, which it copies instead of inflating, and it undoes
+the row filters with SIMD code (a 1080p frame of Paeth rows: 7 ms, against libspng's 13 ms and
+libpng's 20-36 ms) without holding the GIL, so that the workers decode their frames side by side
+(libspng through pyspng holds it, and two workers' decodes took turns). The pixels are exactly
+those that libpng gives for the original file; the CRCs of the original IHDR and IDAT chunks and
+the stream's Adler-32 are checked here.
 
 Only the plain layouts take this path: 8- and 16-bit grey, RGB and RGBA, not interlaced, without
 a transparency key. ``decode`` returns None for the others (palette, 1/2/4-bit, grey + alpha,
@@ -109,30 +110,22 @@ def decode(data: bytes) -> np.ndarray | None:
     header = SIGNATURE + struct.pack(">I", 13) + b"IHDR" + bytes(ihdr) + data[29:33]
     stored = b"".join([header, struct.pack(">I", length), b"IDAT", *pieces, struct.pack(">I", crc), _IEND])
     del pieces
-    pixels = _unfilter(stored, channels)
+    pixels = _unfilter(stored)
     if pixels is not None and pixels.shape[:2] != (height, width):
         raise PngError(f"the image data decodes to {pixels.shape[1]}x{pixels.shape[0]} pixels, not {width}x{height}")
     return pixels  # None when the unfiltering library declines: the general reader decides
 
 
-def _unfilter(stored: bytes, channels: int) -> np.ndarray | None:
-    try:
-        import pyspng
-    except ImportError:
-        pyspng = None
-    if pyspng is not None:
-        try:
-            pixels = pyspng.load(stored)
-        except RuntimeError:
-            return None
-        # libspng gives 16-bit grey and RGB with an added opaque alpha channel.
-        return pixels.reshape(pixels.shape[:2] + (-1,))[:, :, :channels]
-    import cv2
+def _unfilter(stored: bytes) -> np.ndarray | None:
+    import av
 
-    pixels = cv2.imdecode(np.frombuffer(stored, np.uint8), cv2.IMREAD_UNCHANGED)
-    if pixels is None:
+    decoder = av.CodecContext.create("png", "r")
+    decoder.thread_count = 1  # one frame: FFmpeg's frame threads would only add start-up
+    try:
+        frames = decoder.decode(av.Packet(stored))
+    except av.FFmpegError:
+        return None  # a size FFmpeg refuses (over 2^28 pixels, say): the general reader decides
+    if len(frames) != 1:
         return None
-    if channels == 1:
-        return pixels.reshape(pixels.shape[:2] + (1,))
-    # OpenCV hands colour over as BGR(A); swapping in place costs a fraction of a millisecond.
-    return cv2.cvtColor(pixels, cv2.COLOR_BGR2RGB if channels == 3 else cv2.COLOR_BGRA2RGBA, dst=pixels)
+    pixels = frames[0].to_ndarray()  # 16-bit big-endian samples come back in native order
+    return pixels.reshape(pixels.shape[:2] + (-1,))

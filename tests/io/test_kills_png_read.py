@@ -1,8 +1,5 @@
-"""The PNG decoder without libspng (OpenCV's libpng unfilters instead), against the codes
-written here (mutants of bary_comp/io/png_read.py that survived the rest of the suite:
-docs/testing.md)."""
-
-import sys
+"""The PNG decoder against the codes written here, not against another decoder (mutants of
+bary_comp/io/png_read.py that survived the rest of the suite: docs/testing.md)."""
 
 import numpy as np
 import pytest
@@ -13,11 +10,10 @@ from tests.imagefiles import write_file
 
 @pytest.mark.parametrize("channels", [1, 3, 4])
 @pytest.mark.parametrize("dtype", [np.uint8, np.uint16])
-def test_fallback_decoder_gives_the_stored_codes(tmp_path, monkeypatch, channels, dtype):
+def test_decoder_gives_the_stored_codes(tmp_path, channels, dtype):
     top = np.iinfo(dtype).max
     codes = np.random.default_rng(channels).integers(0, top + 1, (5, 7, channels)).astype(dtype)
     path = write_file(tmp_path / "p.png", codes, attrs=(("oiio:UnassociatedAlpha", 1),))
-    monkeypatch.setitem(sys.modules, "pyspng", None)  # import pyspng now raises ImportError
     got = png_read.decode(path.read_bytes())
     assert got is not None and got.dtype == dtype
     np.testing.assert_array_equal(got, codes)

@@ -1,7 +1,6 @@
 """The fast PNG decoder: the same codes as libpng through OpenImageIO, or None, or a clear error."""
 
 import struct
-import sys
 import zlib
 
 import numpy as np
@@ -56,17 +55,10 @@ def _pixels(shape, dtype, seed=0):
     return np.clip(ramp + noise, 0, top).astype(dtype)
 
 
-@pytest.fixture(params=[False, True], ids=["libspng", "libpng"])
-def without_pyspng(request, monkeypatch):
-    if request.param:
-        monkeypatch.setitem(sys.modules, "pyspng", None)
-    return request.param
-
-
 @pytest.mark.parametrize("channels", [1, 3, 4])
 @pytest.mark.parametrize("dtype", [np.uint8, np.uint16])
 @pytest.mark.parametrize("filt", list(FILTERS))
-def test_same_codes_as_libpng(tmp_path, channels, dtype, filt, without_pyspng):
+def test_same_codes_as_libpng(tmp_path, channels, dtype, filt):
     pixels = _pixels((23, 41, channels), dtype, seed=channels)
     path = write_file(tmp_path / "a.png", pixels, attrs=[("png:filter", FILTERS[filt]), ("oiio:UnassociatedAlpha", 1)])
     got = png_read.decode(path.read_bytes())
