@@ -182,3 +182,21 @@ def test_read_errors_name_the_file(tmp_path):
     with pytest.raises(ImageReadError, match="truncated") as err:
         read_pixels(str(path), selection, part)
     assert str(path) in str(err.value)
+
+
+def test_a_frame_ffmpeg_declines_goes_to_the_general_reader(tmp_path, monkeypatch):
+    import av
+
+    pixels = _pixels((12, 10, 3), np.uint8)
+    path = write_file(tmp_path / "a.png", pixels)
+    props, part, selection = _whole(path)
+
+    class Refusing:
+        thread_count = 0
+
+        def decode(self, packet):
+            raise av.InvalidDataError(1094995529, "Invalid data found when processing input")
+
+    monkeypatch.setattr(av.CodecContext, "create", lambda *args: Refusing())
+    assert png_read.decode(path.read_bytes()) is None
+    np.testing.assert_array_equal(read_pixels(str(path), selection, part), pixels)
