@@ -124,7 +124,7 @@ def _unfilter(stored: bytes) -> np.ndarray | None:
     try:
         frames = decoder.decode(av.Packet(stored))
     except av.FFmpegError:
-        return None  # a size FFmpeg refuses (over 2^28 pixels, say): the general reader decides
+        return None  # a frame FFmpeg refuses (rows of over 2 GiB in all, say): the general reader decides
     if len(frames) != 1:
         return None
     pixels = frames[0].to_ndarray()  # 16-bit big-endian samples come back in native order
