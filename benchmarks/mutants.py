@@ -97,7 +97,7 @@ TARGETS = (
     Target(
         "transfer",
         "bary_comp/colour/transfer.py",
-        ("_decode", "_encode", "decode_lut", "linear_to_srgb_uint8", "_by_strips"),
+        ("_decode", "_encode", "decode_lut", "linear_to_srgb_uint8", "_srgb_codes"),
         _tests("transfer", "test_colour.py"),
     ),
     Target(
