@@ -1,6 +1,8 @@
 """The PNG decoder against the codes written here, not against another decoder (mutants of
 bary_comp/io/png_read.py that survived the rest of the suite: docs/testing.md)."""
 
+import zlib
+
 import numpy as np
 import pytest
 
@@ -23,8 +25,6 @@ def test_decoder_gives_the_stored_codes(tmp_path, channels, dtype):
 def test_stored_stream_is_a_whole_zlib_stream(size):
     # FFmpeg's decoder stops once it has every row, so it would take a stream without its last
     # block's true length or its Adler-32; zlib itself checks both.
-    import zlib
-
     raw = np.random.default_rng(size).integers(0, 256, size, dtype=np.uint8).tobytes()
     inflater = zlib.decompressobj()
     assert inflater.decompress(b"".join(png_read._stored_stream(raw))) == raw
