@@ -200,3 +200,34 @@ def test_a_frame_ffmpeg_declines_goes_to_the_general_reader(tmp_path, monkeypatc
     monkeypatch.setattr(av.CodecContext, "create", lambda *args: Refusing())
     assert png_read.decode(path.read_bytes()) is None
     np.testing.assert_array_equal(read_pixels(str(path), selection, part), pixels)
+
+
+#: FFmpeg's PNG encoder (PyAV, in process): its pixel format by (channels, dtype).
+_FFMPEG_FORMATS = {
+    (1, np.uint8): "gray",
+    (3, np.uint8): "rgb24",
+    (4, np.uint8): "rgba",
+    (1, np.uint16): "gray16be",
+    (3, np.uint16): "rgb48be",
+    (4, np.uint16): "rgba64be",
+}
+
+
+@pytest.mark.parametrize("channels", [1, 3, 4])
+@pytest.mark.parametrize("dtype", [np.uint8, np.uint16])
+@pytest.mark.parametrize("pred", ["none", "sub", "up", "avg", "paeth", "mixed"])
+def test_files_ffmpeg_wrote_give_libpngs_codes(tmp_path, channels, dtype, pred):
+    import av
+
+    pixels = _pixels((19, 37, channels), dtype, seed=7 + channels)
+    encoder = av.CodecContext.create("png", "w")
+    encoder.width, encoder.height = 37, 19
+    encoder.pix_fmt = _FFMPEG_FORMATS[channels, dtype]
+    encoder.options = {"pred": pred}
+    frame = av.VideoFrame.from_ndarray(pixels if channels > 1 else pixels[:, :, 0], format=encoder.pix_fmt)
+    path = tmp_path / "ffmpeg.png"
+    path.write_bytes(b"".join(bytes(p) for p in [*encoder.encode(frame), *encoder.encode(None)]))
+    got = png_read.decode(path.read_bytes())
+    assert got is not None and got.dtype == dtype
+    np.testing.assert_array_equal(got, _libpng_codes(path))
+    np.testing.assert_array_equal(got, pixels)
